@@ -30,6 +30,7 @@
 
 pub mod cli;
 pub mod job;
+pub mod numbers;
 pub mod output;
 pub mod render;
 pub mod report;

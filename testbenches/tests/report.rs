@@ -4,11 +4,10 @@
 use std::path::Path;
 
 use clap::Parser;
-use testbenches::cli::{self, Cli};
+use testbenches::cli::{self, parse_shard, Cli};
 use testbenches::job::{run_job, JobConfig};
 use testbenches::report::{
-    default_size, lt_errors, pareto_front, parse_shard, read_shards, render_report, run_sweep,
-    Sweep,
+    default_size, lt_errors, pareto_front, read_shards, render_report, run_sweep, Sweep,
 };
 use testbenches::scene::parse_str;
 

@@ -2,7 +2,8 @@
 
 use std::path::Path;
 
-use testbenches::cli::{check_report, SEED_INTERSECTION_TESTS};
+use testbenches::cli::check_report;
+use testbenches::job::SEED_INTERSECTION_TESTS;
 use testbenches::render::{render, RenderOptions, SoftwareIntersector};
 use testbenches::scene::parse_file;
 use testbenches::scenes::{many_spheres, MANY_SEED, MANY_SPHERES};

@@ -1,0 +1,84 @@
+//! `rtaccel intersect`: one ray-shape test through the datapath, printed as JSON.
+
+use modules::datapath::{intersect_report, IntersectReport};
+use modules::format::FormatChoice;
+use modules::geom::{Ray, Shape};
+use modules::Algorithm;
+
+use super::args::{parse_algorithm, parse_format, parse_numbers};
+use super::error::CliError;
+use super::stdout::stdout;
+
+/// `rtaccel intersect`: one test through the datapath.
+#[derive(Debug, Clone, clap::Args)]
+#[command(group(clap::ArgGroup::new("shape").required(true).args(["sphere", "plane"])))]
+pub struct IntersectArgs {
+    /// Number format (f64, f32, qI.F, or auto from the ray and shape).
+    #[arg(long, default_value = "f64", value_parser = parse_format)]
+    pub format: FormatChoice,
+    /// Ray-sphere algorithm: textbook or robust.
+    #[arg(long, default_value = "robust", value_parser = parse_algorithm)]
+    pub algorithm: Algorithm,
+    /// The ray: origin and direction OX,OY,OZ,DX,DY,DZ (the direction is normalised).
+    #[arg(long, value_parser = parse_numbers::<6>, allow_hyphen_values = true)]
+    pub ray: [f64; 6],
+    /// A sphere CX,CY,CZ,R (R > 0).
+    #[arg(long, value_parser = parse_numbers::<4>, allow_hyphen_values = true)]
+    pub sphere: Option<[f64; 4]>,
+    /// A plane NX,NY,NZ,D: points p with N·p = D (the normal is normalised).
+    #[arg(long, value_parser = parse_numbers::<4>, allow_hyphen_values = true)]
+    pub plane: Option<[f64; 4]>,
+}
+
+/// One test through the datapath (conversion of the shape and the ray included): the JSON
+/// `rtaccel intersect` prints, the intersect JSON's required keys (README) followed by the resolved `format` and the
+/// `algorithm`.
+pub fn intersect_once(args: &IntersectArgs) -> Result<IntersectReport, CliError> {
+    let [ox, oy, oz, dx, dy, dz] = args.ray;
+    let dir = glam::DVec3::new(dx, dy, dz);
+    if !(dir.length() > 0.0 && dir.length().is_finite()) {
+        return Err(CliError::Usage(
+            "--ray: the direction must be a non-zero vector".to_string(),
+        ));
+    }
+    let ray = Ray::new(glam::DVec3::new(ox, oy, oz), dir);
+    let shape = match (args.sphere, args.plane) {
+        (Some([cx, cy, cz, r]), None) => {
+            if r <= 0.0 {
+                return Err(CliError::Usage(format!(
+                    "--sphere: the radius must be > 0, found {r}"
+                )));
+            }
+            Shape::Sphere {
+                center: glam::DVec3::new(cx, cy, cz),
+                radius: r,
+            }
+        }
+        (None, Some([nx, ny, nz, d])) => {
+            let n = glam::DVec3::new(nx, ny, nz);
+            if !(n.length() > 0.0 && n.length().is_finite()) {
+                return Err(CliError::Usage(
+                    "--plane: the normal must be a non-zero vector".to_string(),
+                ));
+            }
+            Shape::Plane {
+                normal: n.normalize(),
+                distance: d,
+            }
+        }
+        _ => {
+            return Err(CliError::Usage(
+                "give exactly one of --sphere and --plane".to_string(),
+            ))
+        }
+    };
+    intersect_report(args.format, args.algorithm, &ray, &shape)
+        .map_err(|e| CliError::Usage(format!("--format {}: {e}", args.format)))
+}
+
+pub fn run_intersect(args: &IntersectArgs) -> Result<(), CliError> {
+    let report = intersect_once(args)?;
+    let json = serde_json::to_string(&report).map_err(|e| CliError::Failure(e.to_string()))?;
+    stdout(&format!("{json}\n"))?;
+    Ok(())
+}

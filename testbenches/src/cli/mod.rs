@@ -1,0 +1,159 @@
+//! The `rtaccel` command line. Exit status: 0 success, 2 bad input or usage
+//! (scene errors name file, line and column; too many objects for the cache names the file, the
+//! limit and the option), 1 other failure (a deadlocked or bounded-out model run, an unwritable
+//! output).
+//!
+//! `rtaccel render` runs a [`crate::job`]: the f64 software path, then the accelerator model
+//! (every primary and shadow ray through `Accelerator::find_intersections`), the comparison,
+//! and writes the PNG, the error map and the stats JSON atomically.
+//!
+//! # Default format: `q16.16`, algorithm `textbook`
+//! `--format` defaults to `q16.16`, the seed's 32-bit fixed point, not `auto`. Measured with
+//! `seed-parallel` at 320x240 on the committed scenes (README.md has the table): with
+//! `textbook`, `auto` picks a 64-bit format for `seed.pov`, `far.pov` and `features.pov` (the
+//! shadow rays starting on the far floor need the integer bits), whose 132 DSP48E slices do not
+//! fit the seed's device, so the default job would fail; where it fits it can lose fraction
+//! bits (`grazing.pov`: q20.12, 21.4 dB against 38.1 dB for `q16.16`). With `robust`, `auto`
+//! wins on some scenes (`spheres.pov` q8.24 98.7 dB, `grazing.pov` q12.20 97.0 dB) and loses
+//! on others (`far.pov` q20.12 20.4 dB, `features.pov` q24.8 15.8 dB, against 34.7 and 53.5 dB).
+//! `q16.16` is what the seed's hardware had and what its 44 DSP48E slices and 363 ns per test
+//! were measured with, and it is the same design on every scene. `--algorithm` defaults to the
+//! seed's `textbook` for the same reason (the summary compares like for like); `robust` is
+//! more accurate (seed scene: 57.3 dB and no overflow, against 51.9 dB and 466 pixels touched
+//! by overflow) at 10 multipliers (40 DSP48E) instead of 11 (44).
+
+mod args;
+mod check;
+mod error;
+mod intersect;
+mod presets;
+mod progress;
+mod render;
+mod report;
+mod stdout;
+mod summary;
+
+use std::ffi::OsString;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+pub use args::{
+    job_config, parse_shard, parse_sim_time, parse_size, ModelArgs, Size, MAX_IMAGE_PIXELS,
+    MAX_IMAGE_SIDE,
+};
+pub use check::{check_report, check_text, CheckArgs};
+pub use error::{job_error, CliError};
+pub use intersect::{intersect_once, IntersectArgs};
+pub use presets::PresetsArgs;
+pub use progress::RowProgress;
+pub use render::{RenderArgs, DEFAULT_SCENE};
+pub use report::ReportArgs;
+pub use summary::summary;
+
+/// `rtaccel`: render POV-Ray scenes through the ray-tracing accelerator model.
+#[derive(Debug, Parser)]
+#[command(name = "rtaccel", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do (default: `render` of scenes/seed.pov).
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Render a scene through the accelerator model: PNG, error map against the f64 path,
+    /// stats JSON, summary beside the seed's figures.
+    Render(RenderArgs),
+    /// Parse a scene and elaborate the accelerator for it: what it instantiates.
+    Check(CheckArgs),
+    /// List the presets: clock, multipliers, DSP48E slices, unit latencies and IIs, fit.
+    Presets(PresetsArgs),
+    /// One ray-shape test through the datapath; prints JSON.
+    Intersect(IntersectArgs),
+    /// Speed against error over formats, algorithms, presets and fidelities.
+    Report(ReportArgs),
+}
+
+/// Entry point of the binary: parses `args`, runs, prints errors with miette, returns the status.
+pub fn main_with_args(args: impl IntoIterator<Item = OsString>) -> ExitCode {
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(e.exit_code().clamp(0, 255) as u8);
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let code = e.exit_code();
+            use std::io::Write;
+            // Scene errors get miette's caret snippet; the others are plain lines (a deadlock
+            // report lists one blocked process per line, unwrapped, for grep).
+            let _ = match e {
+                CliError::Scene(_) => writeln!(std::io::stderr(), "{:?}", miette::Report::new(e)),
+                e => writeln!(std::io::stderr(), "error: {e}"),
+            };
+            ExitCode::from(code)
+        }
+    }
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        None => render::run_render(&default_render_args()?),
+        Some(Command::Render(args)) => render::run_render(&args),
+        Some(Command::Check(args)) => check::run_check(&args),
+        Some(Command::Presets(args)) => presets::run_presets(&args),
+        Some(Command::Intersect(args)) => intersect::run_intersect(&args),
+        Some(Command::Report(args)) => report::run_report(&args),
+    }
+}
+
+/// `rtaccel render` with every default (what `rtaccel` with no arguments runs).
+pub fn default_render_args() -> Result<RenderArgs, CliError> {
+    match Cli::try_parse_from(["rtaccel", "render"]) {
+        Ok(Cli {
+            command: Some(Command::Render(args)),
+        }) => Ok(args),
+        Ok(_) => Err(CliError::Failure("default arguments".to_string())),
+        Err(e) => Err(CliError::Failure(e.to_string())),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use modules::accel::{Fidelity, LinkPreset, Preset};
+    use modules::Algorithm;
+    use tlm::Limits;
+
+    use super::*;
+    use crate::job::{self, JobConfig};
+
+    #[test]
+    fn no_arguments_means_render_with_every_default() {
+        let args = default_render_args().unwrap();
+        assert_eq!(args.scene, None);
+        let m = &args.model;
+        assert_eq!((m.size.width, m.size.height), (320, 240));
+        assert_eq!(m.preset, Preset::SeedParallel);
+        assert_eq!(m.format, job::DEFAULT_FORMAT);
+        assert_eq!(m.algorithm, Algorithm::Textbook);
+        assert_eq!((m.fidelity, m.link), (Fidelity::At, LinkPreset::Scemi));
+        assert_eq!((m.rays_in_flight, m.cache_capacity), (1, 256));
+        // The CLI's defaults are the job's.
+        let config = job_config(Path::new("scenes/seed.pov"), m, Limits::default(), None);
+        assert_eq!(
+            config,
+            JobConfig {
+                scene: "scenes/seed.pov".into(),
+                ..JobConfig::default()
+            }
+        );
+    }
+}

@@ -1,0 +1,159 @@
+//! `rtaccel render`: the arguments, the job they describe, the files it writes and the summary.
+
+use std::path::{Path, PathBuf};
+
+use modules::accel::{Fault, Fidelity};
+use tlm::{Limits, SimTime};
+
+use super::args::{job_config, parse_sim_time, parse_stall_fifo, parse_stuck_unit, ModelArgs};
+use super::error::{io_error, job_error, wave_error, CliError};
+use super::progress::RowProgress;
+use super::stdout::stdout;
+use super::summary::summary;
+use crate::job::{self, Pass};
+use crate::output;
+use crate::scene::parse_file;
+use crate::waves::{parse_ray_range, WaveOptions, DEFAULT_TRACE_RAYS};
+
+/// Default scene, relative to the working directory.
+pub const DEFAULT_SCENE: &str = "scenes/seed.pov";
+
+/// `rtaccel render`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RenderArgs {
+    /// Scene file (default scenes/seed.pov).
+    pub scene: Option<PathBuf>,
+    /// The accelerator.
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Output PNG (default out/<scene>.png).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Error map PNG against the f64 path (default out/<scene>-error.png).
+    #[arg(long)]
+    pub error_map: Option<PathBuf>,
+    /// Stats JSON (default out/<scene>.json).
+    #[arg(long)]
+    pub stats: Option<PathBuf>,
+    /// Bound the simulated time (from the start of the job), e.g. 500us, 20ms (units ps, ns,
+    /// us, ms, s).
+    #[arg(long, value_parser = parse_sim_time)]
+    pub max_sim_time: Option<SimTime>,
+    /// Bound each simulation run (one batch: a row's primary rays, or its shadow rays) in
+    /// kernel process activations.
+    #[arg(long)]
+    pub max_events: Option<u64>,
+    /// Fault injection: the unit UNIT hangs after OPS operations (default 0), e.g.
+    /// top.accel.pipe.sphere.sqrt@10 (needs --fidelity at).
+    #[arg(long, value_name = "UNIT[@OPS]", value_parser = parse_stuck_unit, conflicts_with = "stall_fifo")]
+    pub stuck_unit: Option<Fault>,
+    /// Fault injection: the process reading FIFO never reads it, e.g. top.accel.idfifo
+    /// (needs --fidelity at).
+    #[arg(long, value_name = "FIFO", value_parser = parse_stall_fifo)]
+    pub stall_fifo: Option<Fault>,
+    /// Waveform file (VCD) of the traced rays.
+    #[arg(long)]
+    pub vcd: Option<PathBuf>,
+    /// GTKWave save file for the VCD (needs --vcd).
+    #[arg(long)]
+    pub gtkw: Option<PathBuf>,
+    /// Perfetto / Chrome trace JSON (simulated time) of the traced rays.
+    #[arg(long)]
+    pub perfetto: Option<PathBuf>,
+    /// Which rays the wave and trace files cover: A..B, A..=B or N (default 0..4).
+    #[arg(long, value_parser = parse_ray_range)]
+    pub trace_rays: Option<std::ops::Range<u64>>,
+}
+
+/// The scene path: as given, or scenes/seed.pov (found from the working directory, else from the
+/// source tree this binary was built from, so `cargo run` works from anywhere in the checkout).
+pub fn scene_path(arg: &Option<PathBuf>) -> PathBuf {
+    match arg {
+        Some(p) => p.clone(),
+        None => {
+            let local = PathBuf::from(DEFAULT_SCENE);
+            if local.exists() {
+                local
+            } else {
+                let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
+                manifest.parent().unwrap_or(manifest).join(DEFAULT_SCENE)
+            }
+        }
+    }
+}
+
+pub fn default_output(scene: &Path, suffix: &str) -> PathBuf {
+    let stem = scene
+        .file_stem()
+        .map_or_else(|| "scene".into(), |s| s.to_string_lossy().into_owned());
+    PathBuf::from("out").join(format!("{stem}{suffix}"))
+}
+
+pub fn run_render(args: &RenderArgs) -> Result<(), CliError> {
+    let path = scene_path(&args.scene);
+    let scene = parse_file(&path)?;
+    let limits = Limits {
+        max_time: args.max_sim_time,
+        max_events: args.max_events,
+    };
+    let fault = args.stuck_unit.clone().or_else(|| args.stall_fifo.clone());
+    if fault.is_some() && args.model.fidelity != Fidelity::At {
+        return Err(CliError::Usage(format!(
+            "--stuck-unit and --stall-fifo need --fidelity at (got {})",
+            args.model.fidelity
+        )));
+    }
+    let mut config = job_config(&path, &args.model, limits, fault);
+    let waves = WaveOptions {
+        vcd: args.vcd.clone(),
+        gtkw: args.gtkw.clone(),
+        perfetto: args.perfetto.clone(),
+        trace_rays: args.trace_rays.clone().unwrap_or(DEFAULT_TRACE_RAYS),
+    };
+    if waves.is_active() {
+        // The wave options' own checks (fidelity, --gtkw without --vcd, empty range) on the
+        // accelerator configuration this job builds.
+        let mut accel = config.accel_config(0.0);
+        waves.apply(&mut accel).map_err(wave_error)?;
+        config.trace_rays = accel.trace_rays;
+    } else if args.trace_rays.is_some() {
+        return Err(CliError::Usage(
+            "--trace-rays selects the rays of --vcd, --gtkw or --perfetto; give one of them"
+                .to_string(),
+        ));
+    }
+    let mut progress = RowProgress::new(config.height)?;
+    let mut current: Option<Pass> = None;
+    let outcome = job::run_job_with_progress(&scene, &config, &mut |pass, done, _| {
+        if current != Some(pass) {
+            progress.start(pass.name());
+            current = Some(pass);
+        }
+        progress.tick(done);
+    });
+    progress.finish();
+    let outcome = outcome.map_err(|e| job_error(&path, &config, e))?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_output(&path, ".png"));
+    let err_map = args
+        .error_map
+        .clone()
+        .unwrap_or_else(|| default_output(&path, "-error.png"));
+    let stats_path = args
+        .stats
+        .clone()
+        .unwrap_or_else(|| default_output(&path, ".json"));
+    output::write_png(&out, &outcome.render.to_rgb8()).map_err(|e| io_error(&out, e))?;
+    output::write_png(&err_map, &outcome.error_map).map_err(|e| io_error(&err_map, e))?;
+    output::write_json(&stats_path, &outcome.stats).map_err(|e| io_error(&stats_path, e))?;
+    let mut wrote = vec![out, err_map, stats_path];
+    wrote.extend(waves.write(&outcome.accelerator).map_err(wave_error)?);
+    let wrote: Vec<String> = wrote.iter().map(|p| p.display().to_string()).collect();
+    stdout(&format!(
+        "{}wrote {}\n",
+        summary(&outcome.stats),
+        wrote.join(", ")
+    ))
+}

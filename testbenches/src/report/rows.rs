@@ -1,0 +1,112 @@
+//! The rows of a report: one configuration's deterministic figures, its wall-clock figures,
+//! and the job path's figures to check them against.
+
+use serde::{Deserialize, Serialize};
+
+use crate::job;
+
+/// The deterministic figures of one configuration.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Figures {
+    /// The format the datapath ran (`auto` resolved).
+    pub format_resolved: String,
+    /// Clock, MHz (`None`: no timing closure).
+    pub clock_mhz: Option<f64>,
+    /// Rays through the accelerator.
+    pub rays: u64,
+    /// Intersection tests.
+    pub intersection_tests: u64,
+    /// Accelerator cycles with a ray inside.
+    pub cycles: u64,
+    /// Cycles per test.
+    pub cycles_per_test: Option<f64>,
+    /// Modeled accelerator ns per test (the seed's measure).
+    pub ns_per_test: Option<f64>,
+    /// Modeled host + link + accelerator ns per test.
+    pub end_to_end_ns_per_test: Option<f64>,
+    /// Multipliers instantiated.
+    pub multipliers: u32,
+    /// DSP48E slices.
+    pub dsp48e: u32,
+    /// Whether the slices fit the preset's device.
+    pub fits: bool,
+    /// The busier link direction's busy time over the simulated time.
+    pub link_utilisation: f64,
+    /// PSNR against f64, dB (`None`: identical).
+    pub psnr_db: Option<f64>,
+    /// Pixels in the image.
+    pub pixels: u64,
+    /// Pixels whose 8-bit colour differs from f64's.
+    pub pixels_differing: u64,
+    /// Largest |Δt| of primary hits on the same object, scene units.
+    pub max_abs_dt: f64,
+    /// Mean |Δt| of those.
+    pub mean_abs_dt: Option<f64>,
+    /// Primary rays hitting another object than f64's (or hitting where it missed, or missing).
+    pub misclassified_hits: u64,
+    /// Fixed-point overflows.
+    pub overflows: u64,
+    /// Divisions by zero.
+    pub div_by_zero: u64,
+    /// Invalid operations.
+    pub invalid: u64,
+    /// Pixels a ray of which overflowed.
+    pub pixels_touched_by_overflow: u64,
+    /// Kernel process activations (the simulation's cost, deterministic).
+    pub kernel_activations: u64,
+}
+
+/// One row of the sweep: the configuration and its figures, or why it could not run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    /// Position in the sweep.
+    pub index: usize,
+    /// Preset.
+    pub preset: String,
+    /// Requested format.
+    pub format: String,
+    /// Algorithm.
+    pub algorithm: String,
+    /// Fidelity.
+    pub fidelity: String,
+    /// Figures, or the error message.
+    pub result: Result<Figures, String>,
+}
+
+/// Wall-clock figures of one row (differ between runs).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WallRow {
+    /// Position in the sweep.
+    pub index: usize,
+    /// Wall time inside the accelerator model, s.
+    pub sim_wall_s: f64,
+    /// Wall time of the configuration (elaboration, render, comparison), s.
+    pub total_wall_s: f64,
+}
+
+/// The model's figures of one configuration as [`crate::job::run_job`] reports them (used by
+/// the tests to check the sweep against the job path).
+pub fn figures_of_job(stats: &job::JobStats) -> (u64, u64, Option<f64>, u64, f64, u64) {
+    (
+        stats.intersection_tests,
+        stats.cycles,
+        stats.ns_per_test,
+        stats.pixels_differing_vs_f64,
+        stats.max_abs_depth_error,
+        stats.misclassified_primary_hits,
+    )
+}
+
+impl Figures {
+    /// The same tuple as [`figures_of_job`].
+    pub fn key_figures(&self) -> (u64, u64, Option<f64>, u64, f64, u64) {
+        (
+            self.intersection_tests,
+            self.cycles,
+            self.ns_per_test,
+            self.pixels_differing,
+            self.max_abs_dt,
+            self.misclassified_hits,
+        )
+    }
+}

@@ -1,0 +1,141 @@
+//! `report.md`: the table of every row beside the seed's, and the Pareto front.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use super::metrics::error_pct;
+use super::rows::Row;
+use super::seed::seed_rows;
+use super::sweep::Sweep;
+use crate::numbers::{fixed as opt, group_digits, sci};
+
+/// The command that reproduces the sweep.
+pub fn command_line(sweep: &Sweep) -> String {
+    let join = |v: Vec<String>| v.join(",");
+    format!(
+        "rtaccel report {} --size {}x{} --formats {} --algorithms {} --presets {} --fidelities {} --link {} --rays-in-flight {}",
+        sweep.scene,
+        sweep.width,
+        sweep.height,
+        join(sweep.formats.iter().map(|f| f.to_string()).collect()),
+        join(sweep.algorithms.iter().map(|f| f.to_string()).collect()),
+        join(sweep.presets.iter().map(|f| f.to_string()).collect()),
+        join(sweep.fidelities.iter().map(|f| f.to_string()).collect()),
+        sweep.link,
+        sweep.rays_in_flight
+    )
+}
+
+pub fn render_markdown(
+    sweep: &Sweep,
+    rows: &[Row],
+    pareto: &[usize],
+    lt: &BTreeMap<usize, f64>,
+) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# Speed against error: {} at {}x{}\n",
+        sweep.scene, sweep.width, sweep.height
+    );
+    let _ = writeln!(s, "Regenerate: `{} --out DIR`\n", command_line(sweep));
+    let _ = writeln!(
+        s,
+        "Every row renders the scene through the accelerator model and compares it with the f64 \
+         software path (same algorithm). `ns/test` is the accelerator's modeled time per test \
+         (cycles x clock period / tests, the seed's measure); `e2e ns/test` adds the {} link and \
+         the host. |Δt| is over primary rays hitting the same object as f64, in scene units; \
+         `misclass.` counts primary rays hitting another object (or hitting where f64 missed, or \
+         missing). `lt err` is lt's cycles against at's. ★: on the Pareto front of ns/test \
+         against pixels differing (at rows). Simulated tests per wall second are in \
+         [wall.md](wall.md). Seed rows quote the seed report (its DSP48E slice counts).\n",
+        sweep.link
+    );
+    let _ = writeln!(s, "![error against modeled speed](error-vs-speed.png)\n");
+    s.push_str("| | preset | format | algorithm | fid. | MHz | tests | cycles | cycles/test | ns/test | e2e ns/test | mult. | DSP48E | link util. | PSNR dB | px differing | max \\|Δt\\| | mean \\|Δt\\| | misclass. | overflows | lt err % |\n");
+    s.push_str("|---|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for r in rows {
+        let star = if pareto.contains(&r.index) { "★" } else { "" };
+        let fmt = match &r.result {
+            Ok(f) if f.format_resolved != r.format => {
+                format!("{} ({})", r.format, f.format_resolved)
+            }
+            _ => r.format.clone(),
+        };
+        match &r.result {
+            Ok(f) => {
+                let _ = writeln!(
+                    s,
+                    "| {star} | {} | {fmt} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}{} | {:.1}% | {} | {} | {} | {} | {} | {} | {} |",
+                    r.preset,
+                    r.algorithm,
+                    r.fidelity,
+                    f.clock_mhz.map_or("none".into(), |v| format!("{v}")),
+                    group_digits(f.intersection_tests),
+                    group_digits(f.cycles),
+                    opt(f.cycles_per_test, 3),
+                    opt(f.ns_per_test, 1),
+                    opt(f.end_to_end_ns_per_test, 1),
+                    f.multipliers,
+                    f.dsp48e,
+                    if f.fits { "" } else { " (does not fit)" },
+                    f.link_utilisation * 100.0,
+                    f.psnr_db.map_or("∞".into(), |v| format!("{v:.1}")),
+                    group_digits(f.pixels_differing),
+                    sci(f.max_abs_dt),
+                    f.mean_abs_dt.map_or("-".into(), sci),
+                    group_digits(f.misclassified_hits),
+                    group_digits(f.overflows),
+                    lt.get(&r.index).map_or(String::new(), |v| format!("{v:+.3}")),
+                );
+            }
+            Err(e) => {
+                let _ = writeln!(
+                    s,
+                    "| | {} | {fmt} | {} | {} | error: {} |||||||||||||||",
+                    r.preset,
+                    r.algorithm,
+                    r.fidelity,
+                    e.replace('|', "\\|").replace('\n', " ")
+                );
+            }
+        }
+    }
+    for (label, preset, clock, tests, ns, dsp) in seed_rows() {
+        let _ = writeln!(
+            s,
+            "| {label} | {preset} | | | | {} | {} | | | {} | | | {} | | | | | | | | |",
+            clock.map_or(String::new(), |v| format!("{v}")),
+            tests.map_or(String::new(), group_digits),
+            opt(ns, 1),
+            dsp.map_or(String::new(), |d| d.to_string()),
+        );
+    }
+    s.push_str("\nPareto front (at, fastest first):\n\n");
+    let mut front: Vec<&Row> = rows.iter().filter(|r| pareto.contains(&r.index)).collect();
+    front.sort_by(|a, b| {
+        let ns = |r: &Row| {
+            r.result
+                .as_ref()
+                .ok()
+                .and_then(|f| f.ns_per_test)
+                .unwrap_or(0.0)
+        };
+        ns(a).total_cmp(&ns(b)).then(a.index.cmp(&b.index))
+    });
+    for r in front {
+        if let Ok(f) = &r.result {
+            let _ = writeln!(
+                s,
+                "- {} {} {}: {} ns/test, {} pixels differing ({:.2}%)",
+                r.preset,
+                r.format,
+                r.algorithm,
+                opt(f.ns_per_test, 1),
+                group_digits(f.pixels_differing),
+                error_pct(f)
+            );
+        }
+    }
+    s
+}
