@@ -41,14 +41,13 @@
 //! A FIFO named as a module (`top.accel.idfifo`) gets its own scope with an `occupancy`
 //! variable; a port FIFO (`.in`, `.out`, `.rx`, `.tx`) is a variable of its module.
 
-use std::collections::BTreeMap;
 use std::io;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use modules::accel::{AccelConfig, Accelerator, Elaboration, Fidelity};
-use serde_json::{json, Value as Json};
-use tlm::trace::{Kind, RecordKind, Recorder, Value};
+use serde_json::Value as Json;
+use tlm::trace::{PerfettoLayout, Recorder};
 
 use crate::output::write_atomic;
 
@@ -307,17 +306,8 @@ pub fn perfetto(rec: &Recorder, elab: &Elaboration) -> String {
     s
 }
 
-/// Microseconds (the trace-event unit) from picoseconds.
-fn us(ps: u64) -> f64 {
-    ps as f64 / 1.0e6
-}
-
-/// The module a probe belongs to: its name without the last segment.
-fn module_of(name: &str) -> &str {
-    name.rsplit_once('.').map_or(name, |(m, _)| m)
-}
-
-/// Chrome trace-event JSON in simulated time (opens in ui.perfetto.dev):
+/// Chrome trace-event JSON in simulated time (opens in ui.perfetto.dev), tlm's
+/// [`Recorder::perfetto_json`] in this layout:
 /// - one process (`rtaccel <preset> <format>`), one thread track per module that has a
 ///   state, named by the module's hierarchical name: pipeline stages (`<stage>.state`:
 ///   slices `busy`, `stalled`, `stuck`) then units (`<unit>.busy`: slices `busy`);
@@ -331,134 +321,23 @@ pub fn perfetto_json(view: &Recorder, elab: &Elaboration) -> Json {
             .iter()
             .any(|(n, _)| n == name || format!("{n}.occupancy") == name)
     };
-    // Thread tracks: modules with a `.state` (pipeline stages, first, outer before inner)
-    // or a `.busy` probe (units, after), by name within each.
-    let mut order: Vec<(bool, usize, &str)> = Vec::new();
-    for p in &view.probes {
-        if is_state_probe(&p.name, p.kind) {
-            let m = module_of(&p.name);
-            if !order.iter().any(|&(_, _, n)| n == m) {
-                order.push((p.kind == Kind::Bool, m.matches('.').count(), m));
-            }
-        }
-    }
-    order.sort_unstable();
-    let order: Vec<&str> = order.into_iter().map(|(_, _, m)| m).collect();
-    let tids: BTreeMap<&str, u64> = order
-        .iter()
-        .enumerate()
-        .map(|(i, m)| (*m, i as u64 + 1))
-        .collect();
-    let mut events: Vec<Json> = vec![json!({
-        "ph": "M", "pid": 1, "name": "process_name",
-        "args": {"name": format!("rtaccel {} {}", elab.preset.name(), elab.format)}
-    })];
-    for (i, m) in order.iter().enumerate() {
-        let tid = i as u64 + 1;
-        events.push(
-            json!({"ph": "M", "pid": 1, "tid": tid, "name": "thread_name",
-                           "args": {"name": m}}),
-        );
-        events.push(
-            json!({"ph": "M", "pid": 1, "tid": tid, "name": "thread_sort_index",
-                           "args": {"sort_index": tid}}),
-        );
-    }
-    let end_ps = view.records.last().map_or(0, |r| r.time.as_ps());
-    // Open state slice per module thread: (name, begin ps).
-    let mut open_state: BTreeMap<u64, (String, u64)> = BTreeMap::new();
-    let mut slices: Vec<Json> = Vec::new();
-    let close = |slices: &mut Vec<Json>, tid: u64, name: &str, begin: u64, end: u64| {
-        if end > begin {
-            slices.push(json!({"ph": "X", "pid": 1, "tid": tid, "name": name,
-                               "ts": us(begin), "dur": us(end - begin)}));
-        }
-    };
-    // Async slices: (track, model id) -> unique id.
-    let mut async_ids: BTreeMap<(u32, u64), u64> = BTreeMap::new();
-    let mut next_id = 1u64;
-    for r in &view.records {
-        let t = r.time.as_ps();
-        match &r.kind {
-            RecordKind::SliceBegin { track, name, id } => {
-                let uid = next_id;
-                next_id += 1;
-                async_ids.insert((*track, *id), uid);
-                let cat = track_category(&view.tracks[*track as usize]);
-                events.push(
-                    json!({"ph": "b", "pid": 1, "cat": cat, "name": name, "id": uid,
-                                   "ts": us(t), "args": {"id": id}}),
-                );
-            }
-            RecordKind::SliceEnd { track, id } => {
-                if let Some(uid) = async_ids.remove(&(*track, *id)) {
-                    let cat = track_category(&view.tracks[*track as usize]);
-                    events.push(json!({"ph": "e", "pid": 1, "cat": cat, "id": uid,
-                                       "ts": us(t)}));
-                }
-            }
-            RecordKind::Value { probe, value } => {
-                let p = &view.probes[*probe as usize];
-                let state = is_state_probe(&p.name, p.kind);
-                let (next, counter) = match value {
-                    Value::Str(s) if state => {
-                        (Some((s != "idle" && s != "-").then(|| s.clone())), None)
-                    }
-                    Value::Bool(b) if state => (Some(b.then(|| "busy".to_string())), None),
-                    Value::Str(_) => (None, None),
-                    Value::Bool(b) => (None, Some(json!(u8::from(*b)))),
-                    Value::Int(n) => (None, Some(json!(n))),
-                    Value::Real(x) => (None, Some(json!(x))),
-                };
-                if let Some(v) = counter {
-                    let (name, key) = match p.name.strip_suffix(".occupancy") {
-                        Some(fifo) if fifo_probe(&p.name) => (fifo, "occupancy"),
-                        _ if fifo_probe(&p.name) => (p.name.as_str(), "occupancy"),
-                        _ => (p.name.as_str(), "value"),
-                    };
-                    events.push(json!({"ph": "C", "pid": 1, "name": name, "ts": us(t),
-                                       "args": {key: v}}));
-                }
-                let (Some(next), Some(&tid)) = (next, tids.get(module_of(&p.name))) else {
-                    continue;
-                };
-                if let Some((name, begin)) = open_state.remove(&tid) {
-                    if next.as_deref() == Some(name.as_str()) {
-                        open_state.insert(tid, (name, begin));
-                        continue;
-                    }
-                    close(&mut slices, tid, &name, begin, t);
-                }
-                if let Some(n) = next {
-                    open_state.insert(tid, (n, t));
-                }
-            }
-        }
-    }
-    for (tid, (name, begin)) in open_state {
-        close(&mut slices, tid, &name, begin, end_ps);
-    }
-    // Async slices still open at the end close there, marked unfinished.
-    let mut still_open: Vec<((u32, u64), u64)> = async_ids.into_iter().collect();
-    still_open.sort_by_key(|&(_, uid)| uid);
-    for ((track, _), uid) in still_open {
-        let cat = track_category(&view.tracks[track as usize]);
-        events.push(
-            json!({"ph": "e", "pid": 1, "cat": cat, "id": uid, "ts": us(end_ps),
-                           "args": {"unfinished": true}}),
-        );
-    }
-    events.extend(slices);
-    json!({"displayTimeUnit": "ns", "traceEvents": events})
+    let counter = counter_naming(|name| match name.strip_suffix(".occupancy") {
+        Some(fifo) if fifo_probe(name) => (fifo, "occupancy"),
+        _ if fifo_probe(name) => (name, "occupancy"),
+        _ => (name, "value"),
+    });
+    view.perfetto_json(&PerfettoLayout {
+        process_name: format!("rtaccel {} {}", elab.preset.name(), elab.format),
+        async_category: Some(&track_category),
+        module_states: true,
+        text_instants: false,
+        counter: &counter,
+    })
 }
 
-/// A stage's `<module>.state` (text) or a unit's `<module>.busy` (bit): shown as slices on
-/// the module's thread track.
-fn is_state_probe(name: &str, kind: Kind) -> bool {
-    matches!(
-        (name.rsplit('.').next(), kind),
-        (Some("state"), Kind::Str) | (Some("busy"), Kind::Bool)
-    )
+/// `f` as a counter naming of [`PerfettoLayout`] (the closure's signature, for any name).
+fn counter_naming<F: Fn(&str) -> (&str, &'static str)>(f: F) -> F {
+    f
 }
 
 /// `ray` for the ray track, `test` for the ray-object tests, else the track's name.

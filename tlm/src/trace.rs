@@ -19,6 +19,8 @@ mod names;
 mod perfetto;
 mod vcd_sink;
 
+pub use perfetto::PerfettoLayout;
+
 use crate::kernel::{Kernel, SimHandle};
 use crate::time::SimTime;
 

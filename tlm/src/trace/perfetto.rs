@@ -5,111 +5,80 @@ use std::io::{self, Write};
 
 use serde_json::{json, Value as Json};
 
-use super::{RecordKind, Recorder, Value};
+use super::{Kind, RecordKind, Recorder, Value};
 
 /// Microseconds (the trace-event unit) from picoseconds.
 fn us(ps: u64) -> f64 {
     ps as f64 / 1.0e6
 }
 
+/// The module a probe belongs to: its name without the last segment.
+fn module_of(name: &str) -> &str {
+    name.rsplit_once('.').map_or(name, |(m, _)| m)
+}
+
+/// A stage's `<module>.state` (text) or a unit's `<module>.busy` (bit).
+fn is_state_probe(name: &str, kind: Kind) -> bool {
+    matches!(
+        (name.rsplit('.').next(), kind),
+        (Some("state"), Kind::Str) | (Some("busy"), Kind::Bool)
+    )
+}
+
+/// How [`Recorder::perfetto_json`] lays a trace out. [`Default`] is the layout of
+/// [`Recorder::write_perfetto`].
+pub struct PerfettoLayout<'a> {
+    /// The one process's name.
+    pub process_name: String,
+    /// `None`: each slice track is a group of thread rows of complete slices (a slice goes on
+    /// the first row free when it begins, so overlapping slices never mis-nest).
+    /// `Some(category)`: slices are async events (`b`/`e`, a unique id each, the track's
+    /// `id` in `args`) of the category `category(track name)`.
+    pub async_category: Option<&'a dyn Fn(&str) -> &str>,
+    /// Show the state probes (`<module>.state` text: slices named by the state, none while
+    /// `idle` or `-`; `<module>.busy` bit: `busy` slices) as slices on one thread per
+    /// module, modules with a `.state` first (outer before inner), then those with a `.busy`,
+    /// by name within each; they are then not counters or instants.
+    pub module_states: bool,
+    /// Text probes (other than module states) as instant events (`true`) or left out.
+    pub text_instants: bool,
+    /// The counter name and argument key of an integer, real or bit probe, by probe name.
+    pub counter: &'a dyn Fn(&str) -> (&str, &'static str),
+}
+
+impl Default for PerfettoLayout<'_> {
+    fn default() -> Self {
+        PerfettoLayout {
+            process_name: "tlm simulation".to_string(),
+            async_category: None,
+            module_states: false,
+            text_instants: true,
+            counter: &|name| (name, "value"),
+        }
+    }
+}
+
 impl Recorder {
     /// Write Chrome trace-event JSON (opens in Perfetto and `chrome://tracing`) whose
-    /// timestamps are simulated time.
+    /// timestamps are simulated time, in the [`PerfettoLayout::default`] layout.
     ///
     /// Each slice track is shown as a group of rows named after the track: a slice goes on
     /// the first row of its track that is free when it begins, so overlapping slices (rays
     /// in flight) never mis-nest. Slices still open at the end are closed at the last record
     /// time with `"unfinished": true`. Int, Real and Bool probes become counters; Str probes
     /// become instant events.
-    pub fn write_perfetto<W: Write>(&self, mut w: W) -> io::Result<()> {
-        let mut events: Vec<Json> = vec![json!({
-            "ph": "M", "pid": 1, "name": "process_name", "args": {"name": "tlm simulation"}
-        })];
-        let end_ps = self.records.last().map_or(0, |r| r.time.as_ps());
-        // rows[track][row]: whether the row holds an open slice.
-        let mut rows: Vec<Vec<bool>> = vec![Vec::new(); self.tracks.len()];
-        let mut row_tids: BTreeMap<(u32, usize), u64> = BTreeMap::new();
-        let mut open: BTreeMap<(u32, u64), (usize, u64, String)> = BTreeMap::new();
-        let mut next_tid = 1u64;
-        let mut slices: Vec<Json> = Vec::new();
-        let mut tid_of = |track: u32, row: usize, tids: &mut BTreeMap<(u32, usize), u64>| {
-            *tids.entry((track, row)).or_insert_with(|| {
-                let t = next_tid;
-                next_tid += 1;
-                t
-            })
-        };
-        let complete = |tid: u64, name: &str, begin: u64, end: u64, id: u64, unfinished: bool| {
-            let mut args = json!({"id": id});
-            if unfinished {
-                args["unfinished"] = json!(true);
-            }
-            json!({"ph": "X", "pid": 1, "tid": tid, "name": name,
-                   "ts": us(begin), "dur": us(end - begin), "args": args})
-        };
-        for r in &self.records {
-            let t = r.time.as_ps();
-            match &r.kind {
-                RecordKind::SliceBegin { track, name, id } => {
-                    let rs = &mut rows[*track as usize];
-                    let row = match rs.iter().position(|busy| !busy) {
-                        Some(i) => i,
-                        None => {
-                            rs.push(false);
-                            rs.len() - 1
-                        }
-                    };
-                    rs[row] = true;
-                    tid_of(*track, row, &mut row_tids);
-                    open.insert((*track, *id), (row, t, name.clone()));
-                }
-                RecordKind::SliceEnd { track, id } => {
-                    if let Some((row, begin, name)) = open.remove(&(*track, *id)) {
-                        rows[*track as usize][row] = false;
-                        let tid = tid_of(*track, row, &mut row_tids);
-                        slices.push(complete(tid, &name, begin, t, *id, false));
-                    }
-                }
-                RecordKind::Value { probe, value } => {
-                    let name = &self.probes[*probe as usize].name;
-                    let v = match value {
-                        Value::Int(n) => json!(n),
-                        Value::Real(x) => json!(x),
-                        Value::Bool(b) => json!(u8::from(*b)),
-                        Value::Str(s) => {
-                            events.push(json!({"ph": "i", "s": "p", "pid": 1, "name": name,
-                                               "ts": us(t), "args": {"value": s}}));
-                            continue;
-                        }
-                    };
-                    events.push(json!({"ph": "C", "pid": 1, "name": name, "ts": us(t),
-                                       "args": {"value": v}}));
-                }
-            }
-        }
-        for ((track, id), (row, begin, name)) in open {
-            let tid = tid_of(track, row, &mut row_tids);
-            slices.push(complete(tid, &name, begin, end_ps, id, true));
-        }
-        for (&(track, row), &tid) in &row_tids {
-            let base = &self.tracks[track as usize];
-            let name = if row == 0 {
-                base.clone()
-            } else {
-                format!("{base} [{row}]")
-            };
-            events.push(
-                json!({"ph": "M", "pid": 1, "tid": tid, "name": "thread_name",
-                               "args": {"name": name}}),
-            );
-            events.push(
-                json!({"ph": "M", "pid": 1, "tid": tid, "name": "thread_sort_index",
-                               "args": {"sort_index": tid}}),
-            );
-        }
-        events.extend(slices);
-        let doc = json!({"displayTimeUnit": "ns", "traceEvents": events});
-        serde_json::to_writer_pretty(&mut w, &doc)?;
+    pub fn write_perfetto<W: Write>(&self, w: W) -> io::Result<()> {
+        self.write_perfetto_with(w, &PerfettoLayout::default())
+    }
+
+    /// [`write_perfetto`](Self::write_perfetto) in the layout `layout`: the JSON of
+    /// [`perfetto_json`](Self::perfetto_json), pretty-printed, and a newline.
+    pub fn write_perfetto_with<W: Write>(
+        &self,
+        mut w: W,
+        layout: &PerfettoLayout<'_>,
+    ) -> io::Result<()> {
+        serde_json::to_writer_pretty(&mut w, &self.perfetto_json(layout))?;
         writeln!(w)
     }
 
@@ -119,5 +88,235 @@ impl Recorder {
         self.write_perfetto(&mut buf)
             .expect("writing to a Vec<u8> cannot fail");
         String::from_utf8(buf).expect("serde_json emits UTF-8")
+    }
+
+    /// The trace-event document (`displayTimeUnit` ns, `traceEvents`) in the layout
+    /// `layout`. Events: the process name, the module threads' names, the records' events
+    /// (async slices, counters, instants) in record order, async slices still open at the
+    /// end (closed at the last record time with `"unfinished": true`), the slice rows'
+    /// names, then the complete slices.
+    pub fn perfetto_json(&self, layout: &PerfettoLayout<'_>) -> Json {
+        let mut events: Vec<Json> = vec![json!({
+            "ph": "M", "pid": 1, "name": "process_name", "args": {"name": layout.process_name}
+        })];
+        let module_tids = if layout.module_states {
+            self.module_threads()
+        } else {
+            BTreeMap::new()
+        };
+        let mut by_tid: Vec<(u64, &str)> = module_tids.iter().map(|(m, t)| (*t, *m)).collect();
+        by_tid.sort_unstable();
+        for (tid, m) in by_tid {
+            events.push(thread_name(tid, m));
+            events.push(thread_sort_index(tid));
+        }
+        let end_ps = self.records.last().map_or(0, |r| r.time.as_ps());
+        let mut slices: Vec<Json> = Vec::new();
+        let mut rows = SliceRows::new(self.tracks.len(), module_tids.len() as u64 + 1);
+        // Async slices: (track, model id) -> unique id.
+        let mut async_ids: BTreeMap<(u32, u64), u64> = BTreeMap::new();
+        let mut next_id = 1u64;
+        // Open state slice per module thread: (name, begin ps).
+        let mut open_state: BTreeMap<u64, (String, u64)> = BTreeMap::new();
+        for r in &self.records {
+            let t = r.time.as_ps();
+            match (&r.kind, layout.async_category) {
+                (RecordKind::SliceBegin { track, name, id }, Some(category)) => {
+                    let uid = next_id;
+                    next_id += 1;
+                    async_ids.insert((*track, *id), uid);
+                    let cat = category(&self.tracks[*track as usize]);
+                    events.push(json!({"ph": "b", "pid": 1, "cat": cat, "name": name,
+                                       "id": uid, "ts": us(t), "args": {"id": id}}));
+                }
+                (RecordKind::SliceEnd { track, id }, Some(category)) => {
+                    if let Some(uid) = async_ids.remove(&(*track, *id)) {
+                        let cat = category(&self.tracks[*track as usize]);
+                        events.push(json!({"ph": "e", "pid": 1, "cat": cat, "id": uid,
+                                           "ts": us(t)}));
+                    }
+                }
+                (RecordKind::SliceBegin { track, name, id }, None) => {
+                    rows.begin(*track, *id, name, t);
+                }
+                (RecordKind::SliceEnd { track, id }, None) => {
+                    if let Some(s) = rows.end(*track, *id, t, false) {
+                        slices.push(s);
+                    }
+                }
+                (RecordKind::Value { probe, value }, _) => {
+                    let p = &self.probes[*probe as usize];
+                    let tid = module_tids.get(module_of(&p.name)).copied();
+                    if let (Some(tid), true) = (tid, is_state_probe(&p.name, p.kind)) {
+                        let next = match value {
+                            Value::Str(s) => (s != "idle" && s != "-").then(|| s.clone()),
+                            Value::Bool(b) => b.then(|| "busy".to_string()),
+                            _ => continue,
+                        };
+                        if let Some((name, begin)) = open_state.remove(&tid) {
+                            if next.as_deref() == Some(name.as_str()) {
+                                open_state.insert(tid, (name, begin));
+                                continue;
+                            }
+                            slices.extend(state_slice(tid, &name, begin, t));
+                        }
+                        if let Some(n) = next {
+                            open_state.insert(tid, (n, t));
+                        }
+                        continue;
+                    }
+                    let v = match value {
+                        Value::Int(n) => json!(n),
+                        Value::Real(x) => json!(x),
+                        Value::Bool(b) => json!(u8::from(*b)),
+                        Value::Str(s) => {
+                            if layout.text_instants {
+                                events.push(json!({"ph": "i", "s": "p", "pid": 1,
+                                                   "name": p.name, "ts": us(t),
+                                                   "args": {"value": s}}));
+                            }
+                            continue;
+                        }
+                    };
+                    let (name, key) = (layout.counter)(&p.name);
+                    events.push(json!({"ph": "C", "pid": 1, "name": name, "ts": us(t),
+                                       "args": {key: v}}));
+                }
+            }
+        }
+        for (tid, (name, begin)) in open_state {
+            slices.extend(state_slice(tid, &name, begin, end_ps));
+        }
+        slices.extend(rows.finish(end_ps));
+        if let Some(category) = layout.async_category {
+            let mut still_open: Vec<((u32, u64), u64)> = async_ids.into_iter().collect();
+            still_open.sort_by_key(|&(_, uid)| uid);
+            for ((track, _), uid) in still_open {
+                let cat = category(&self.tracks[track as usize]);
+                events.push(json!({"ph": "e", "pid": 1, "cat": cat, "id": uid,
+                                   "ts": us(end_ps), "args": {"unfinished": true}}));
+            }
+        }
+        for (tid, track, row) in rows.threads() {
+            let base = &self.tracks[track as usize];
+            let name = if row == 0 {
+                base.clone()
+            } else {
+                format!("{base} [{row}]")
+            };
+            events.push(thread_name(tid, &name));
+            events.push(thread_sort_index(tid));
+        }
+        events.extend(slices);
+        json!({"displayTimeUnit": "ns", "traceEvents": events})
+    }
+
+    /// Thread ids of the modules that have a state probe (see
+    /// [`PerfettoLayout::module_states`]), from 1.
+    fn module_threads(&self) -> BTreeMap<&str, u64> {
+        let mut order: Vec<(bool, usize, &str)> = Vec::new();
+        for p in &self.probes {
+            if is_state_probe(&p.name, p.kind) {
+                let m = module_of(&p.name);
+                if !order.iter().any(|&(_, _, n)| n == m) {
+                    order.push((p.kind == Kind::Bool, m.matches('.').count(), m));
+                }
+            }
+        }
+        order.sort_unstable();
+        order
+            .into_iter()
+            .enumerate()
+            .map(|(i, (_, _, m))| (m, i as u64 + 1))
+            .collect()
+    }
+}
+
+fn thread_name(tid: u64, name: &str) -> Json {
+    json!({"ph": "M", "pid": 1, "tid": tid, "name": "thread_name", "args": {"name": name}})
+}
+
+fn thread_sort_index(tid: u64) -> Json {
+    json!({"ph": "M", "pid": 1, "tid": tid, "name": "thread_sort_index",
+           "args": {"sort_index": tid}})
+}
+
+/// A module's state slice, if it lasted.
+fn state_slice(tid: u64, name: &str, begin: u64, end: u64) -> Option<Json> {
+    (end > begin).then(|| {
+        json!({"ph": "X", "pid": 1, "tid": tid, "name": name,
+               "ts": us(begin), "dur": us(end - begin)})
+    })
+}
+
+/// Slice tracks as groups of thread rows of complete slices.
+struct SliceRows {
+    /// rows[track][row]: whether the row holds an open slice.
+    rows: Vec<Vec<bool>>,
+    /// Thread id of each (track, row) used, given in order of first use.
+    tids: BTreeMap<(u32, usize), u64>,
+    next_tid: u64,
+    /// Open slices: (track, id) -> (row, begin ps, name).
+    open: BTreeMap<(u32, u64), (usize, u64, String)>,
+}
+
+impl SliceRows {
+    fn new(tracks: usize, first_tid: u64) -> Self {
+        SliceRows {
+            rows: vec![Vec::new(); tracks],
+            tids: BTreeMap::new(),
+            next_tid: first_tid,
+            open: BTreeMap::new(),
+        }
+    }
+
+    fn tid(&mut self, track: u32, row: usize) -> u64 {
+        *self.tids.entry((track, row)).or_insert_with(|| {
+            let t = self.next_tid;
+            self.next_tid += 1;
+            t
+        })
+    }
+
+    fn begin(&mut self, track: u32, id: u64, name: &str, t: u64) {
+        let rs = &mut self.rows[track as usize];
+        let row = match rs.iter().position(|busy| !busy) {
+            Some(i) => i,
+            None => {
+                rs.push(false);
+                rs.len() - 1
+            }
+        };
+        rs[row] = true;
+        self.tid(track, row);
+        self.open.insert((track, id), (row, t, name.to_string()));
+    }
+
+    fn end(&mut self, track: u32, id: u64, t: u64, unfinished: bool) -> Option<Json> {
+        let (row, begin, name) = self.open.remove(&(track, id))?;
+        self.rows[track as usize][row] = false;
+        let tid = self.tid(track, row);
+        let mut args = json!({"id": id});
+        if unfinished {
+            args["unfinished"] = json!(true);
+        }
+        Some(json!({"ph": "X", "pid": 1, "tid": tid, "name": name,
+                    "ts": us(begin), "dur": us(t - begin), "args": args}))
+    }
+
+    /// The slices still open, closed at `end_ps` as unfinished.
+    fn finish(&mut self, end_ps: u64) -> Vec<Json> {
+        let open: Vec<(u32, u64)> = self.open.keys().copied().collect();
+        open.into_iter()
+            .filter_map(|(track, id)| self.end(track, id, end_ps, true))
+            .collect()
+    }
+
+    /// (thread id, track, row) of every row used, by track and row.
+    fn threads(&self) -> Vec<(u64, u32, usize)> {
+        self.tids
+            .iter()
+            .map(|(&(track, row), &tid)| (tid, track, row))
+            .collect()
     }
 }
