@@ -71,10 +71,9 @@ use modules::Algorithm;
 use tlm::trace::{RecordKind, Recorder, Value};
 use tlm::{Clock, SimHandle, SimTime};
 
-/// The track on which the accelerator opens one slice per ray (id = global ray index).
-pub const RAY_TRACK: &str = "top.accel.rays";
-/// The track on which it opens one slice per ray-object test.
-pub const TEST_TRACK: &str = "top.accel.tests";
+use crate::waves;
+
+pub use crate::waves::{RAY_TRACK, TEST_TRACK};
 
 /// Why a testbench step failed.
 #[derive(Debug, thiserror::Error)]
@@ -428,7 +427,7 @@ impl Testbench {
 
     /// The trace as VCD, scoped by module (what `rtaccel render --vcd` writes).
     pub fn vcd(&self) -> String {
-        crate::waves::vcd(&self.trace, self.acc.elaboration())
+        waves::vcd(&self.trace, self.acc.elaboration())
     }
 
     fn absorb(&mut self, new: Recorder) {

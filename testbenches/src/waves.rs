@@ -54,6 +54,11 @@ use crate::output::write_atomic;
 /// The rays traced when `--trace-rays` is not given: the first four.
 pub const DEFAULT_TRACE_RAYS: Range<u64> = 0..4;
 
+/// The track on which the accelerator opens one slice per ray (id = global ray index).
+pub const RAY_TRACK: &str = "top.accel.rays";
+/// The track on which it opens one slice per ray-object test.
+pub const TEST_TRACK: &str = "top.accel.tests";
+
 /// Last name segments of FIFOs that are ports of a module (kept as variables of it).
 const PORT_NAMES: [&str; 4] = ["in", "out", "rx", "tx"];
 
@@ -343,8 +348,8 @@ fn counter_naming<F: Fn(&str) -> (&str, &'static str)>(f: F) -> F {
 /// `ray` for the ray track, `test` for the ray-object tests, else the track's name.
 fn track_category(track: &str) -> &str {
     match track {
-        crate::testbench::RAY_TRACK => "ray",
-        crate::testbench::TEST_TRACK => "test",
+        RAY_TRACK => "ray",
+        TEST_TRACK => "test",
         other => other,
     }
 }
