@@ -2,7 +2,7 @@
 //! strings (only to name them in errors) and punctuation. Comments (`//`, nested `/* */`) are
 //! skipped here.
 
-use super::{ErrorKind, Span};
+use super::error::{ErrorKind, Span};
 
 /// One token and where it sits in the source.
 #[derive(Clone, Debug, PartialEq)]
