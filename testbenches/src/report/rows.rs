@@ -98,6 +98,35 @@ pub fn figures_of_job(stats: &job::JobStats) -> (u64, u64, Option<f64>, u64, f64
 }
 
 impl Figures {
+    /// The figures of a job's stats.
+    pub fn of_job(s: &job::JobStats) -> Figures {
+        Figures {
+            format_resolved: s.format.clone(),
+            clock_mhz: s.clock_mhz,
+            rays: s.rays,
+            intersection_tests: s.intersection_tests,
+            cycles: s.cycles,
+            cycles_per_test: s.cycles_per_test,
+            ns_per_test: s.ns_per_test,
+            end_to_end_ns_per_test: s.end_to_end_ns_per_test,
+            multipliers: s.multipliers,
+            dsp48e: s.dsp48e,
+            fits: s.fits,
+            link_utilisation: s.link_utilisation,
+            psnr_db: s.psnr_db_vs_f64,
+            pixels: u64::from(s.width) * u64::from(s.height),
+            pixels_differing: s.pixels_differing_vs_f64,
+            max_abs_dt: s.max_abs_depth_error,
+            mean_abs_dt: s.mean_abs_depth_error,
+            misclassified_hits: s.misclassified_primary_hits,
+            overflows: s.overflows,
+            div_by_zero: s.div_by_zero,
+            invalid: s.invalid,
+            pixels_touched_by_overflow: s.pixels_touched_by_overflow,
+            kernel_activations: s.kernel_activations,
+        }
+    }
+
     /// The same tuple as [`figures_of_job`].
     pub fn key_figures(&self) -> (u64, u64, Option<f64>, u64, f64, u64) {
         (

@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use modules::accel::{Fidelity, LinkPreset, Preset};
 use modules::format::FormatChoice;
@@ -14,8 +14,8 @@ use serde::{Deserialize, Serialize};
 use super::by_name;
 use super::rows::{Figures, Row, WallRow};
 use super::shard::Shard;
-use crate::job::{self, AcceleratorIntersector, JobConfig};
-use crate::render::{compare, render, Render};
+use crate::job::{self, JobConfig};
+use crate::render::Render;
 use crate::scene::Scene;
 
 /// Primary tests (pixels x objects) above which `report` halves its default 320x240 size.
@@ -245,57 +245,21 @@ pub fn run_sweep(
     })
 }
 
-/// One configuration against a shared f64 reference: the accelerator model's render, its
-/// figures, and the wall seconds inside the model.
+/// One configuration against a shared f64 reference (a [`job::run_job_with_reference`] of it):
+/// its figures, and the wall seconds inside the model.
 fn run_point(
     scene: &Scene,
     config: &JobConfig,
     reference: &Render,
 ) -> (Result<Figures, String>, f64) {
-    let run = || -> Result<(Figures, f64), String> {
-        let acc = job::elaborate(scene, config, job::rays_bound(scene, reference))
-            .map_err(|e| e.to_string())?;
-        let mut ai =
-            AcceleratorIntersector::new(acc, &scene.shapes()).map_err(|e| e.to_string())?;
-        let rendered = render(scene, &mut ai, &config.render_options(), &mut |_, _| {});
-        if let Some(e) = ai.take_error() {
-            return Err(e.to_string());
-        }
-        let test = rendered.map_err(|e| e.to_string())?;
-        let wall = ai.wall().as_secs_f64();
-        let a = ai.into_accelerator().stats();
-        let (cmp, _) = compare(&test, reference).map_err(|e| e.to_string())?;
-        Ok((
-            Figures {
-                format_resolved: a.format.clone(),
-                clock_mhz: a.clock_mhz,
-                rays: a.rays,
-                intersection_tests: a.intersection_tests,
-                cycles: a.cycles,
-                cycles_per_test: a.cycles_per_test,
-                ns_per_test: a.ns_per_test,
-                end_to_end_ns_per_test: a.end_to_end_ns_per_test,
-                multipliers: a.multipliers,
-                dsp48e: a.dsp48e,
-                fits: a.fits,
-                link_utilisation: a.link_utilisation,
-                psnr_db: cmp.psnr_db,
-                pixels: u64::from(test.width) * u64::from(test.height),
-                pixels_differing: cmp.pixels_differing,
-                max_abs_dt: cmp.max_abs_depth_error,
-                mean_abs_dt: cmp.mean_abs_depth_error,
-                misclassified_hits: cmp.hit_mismatches,
-                overflows: a.counters.overflows,
-                div_by_zero: a.counters.div_by_zero,
-                invalid: a.counters.invalid,
-                pixels_touched_by_overflow: test.counts.pixels_touched_by_overflow,
-                kernel_activations: a.kernel_activations,
-            },
-            wall,
-        ))
-    };
-    match run() {
-        Ok((f, wall)) => (Ok(f), wall),
-        Err(e) => (Err(e), 0.0),
+    match job::run_job_with_reference(
+        scene,
+        config,
+        reference.clone(),
+        Duration::ZERO,
+        &mut |_, _, _| {},
+    ) {
+        Ok(job) => (Ok(Figures::of_job(&job.stats)), job.stats.sim_wall_s),
+        Err(e) => (Err(e.to_string()), 0.0),
     }
 }

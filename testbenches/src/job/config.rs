@@ -1,0 +1,142 @@
+//! What a job renders and how it models the accelerator; why a job fails; its passes.
+
+use std::ops::Range;
+
+use modules::accel::{AccelConfig, ElabError, Fault, Fidelity, LinkPreset, Preset, RunError};
+use modules::format::{Format, FormatChoice};
+use modules::Algorithm;
+use tlm::Limits;
+
+use crate::render::{RenderError, RenderOptions};
+
+/// The default number format of a job: `q16.16`, the seed's 32-bit fixed point (see the CLI
+/// docs for why it is the default rather than `auto`).
+pub const DEFAULT_FORMAT: FormatChoice =
+    FormatChoice::Exact(Format::Fixed(modules::format::FixedFormat::Q16_16));
+
+/// What to render and how to model the accelerator.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JobConfig {
+    /// Scene name for the stats (the file as given).
+    pub scene: String,
+    /// Image width, pixels.
+    pub width: u32,
+    /// Image height, pixels.
+    pub height: u32,
+    /// Microarchitecture.
+    pub preset: Preset,
+    /// Datapath format (`auto` resolves from the scene and the f64 pass's ray origins).
+    pub format: FormatChoice,
+    /// Ray-sphere algorithm (the f64 reference uses the same).
+    pub algorithm: Algorithm,
+    /// Timing fidelity.
+    pub fidelity: Fidelity,
+    /// Host link.
+    pub link: LinkPreset,
+    /// Rays the host may have unanswered (1: the seed's blocking host).
+    pub rays_in_flight: usize,
+    /// ObjectCache slots (the seed: 256).
+    pub cache_capacity: usize,
+    /// Bounds of each simulation run (simulated time, process activations).
+    pub limits: Limits,
+    /// Fault injection (`at` only).
+    pub fault: Option<Fault>,
+    /// Record traces only while rays `A..B` are in flight (`None`: no recording unless
+    /// [`JobConfig::record`]).
+    pub trace_rays: Option<Range<u64>>,
+    /// Record the whole run (probes, FIFO occupancy, slices) when `trace_rays` is `None`.
+    pub record: bool,
+    /// Simulate a preset whose DSP48E slices exceed its device (`seed-naive`) instead of
+    /// refusing it.
+    pub allow_unfit: bool,
+}
+
+impl Default for JobConfig {
+    /// The default job: `seed-parallel`, q16.16, textbook (the seed's), `at`, Sce-Mi, one ray in
+    /// flight, 256 cache slots, 320x240.
+    fn default() -> Self {
+        JobConfig {
+            scene: "scene".to_string(),
+            width: 320,
+            height: 240,
+            preset: Preset::SeedParallel,
+            format: DEFAULT_FORMAT,
+            algorithm: Algorithm::Textbook,
+            fidelity: Fidelity::At,
+            link: LinkPreset::Scemi,
+            rays_in_flight: 1,
+            cache_capacity: 256,
+            limits: Limits::default(),
+            fault: None,
+            trace_rays: None,
+            record: false,
+            allow_unfit: false,
+        }
+    }
+}
+
+impl JobConfig {
+    /// The render size.
+    pub fn render_options(&self) -> RenderOptions {
+        RenderOptions {
+            width: self.width,
+            height: self.height,
+        }
+    }
+
+    /// The accelerator configuration for a scene whose ray origins reach `rays_bound`.
+    pub fn accel_config(&self, rays_bound: f64) -> AccelConfig {
+        AccelConfig {
+            format: self.format,
+            algorithm: self.algorithm,
+            fidelity: self.fidelity,
+            link: self.link,
+            rays_in_flight: self.rays_in_flight,
+            cache_capacity: self.cache_capacity,
+            limits: self.limits,
+            rays_bound,
+            check_device: !self.allow_unfit,
+            trace_rays: self.trace_rays.clone(),
+            fault: self.fault.clone(),
+            ..AccelConfig::new(self.preset)
+        }
+    }
+}
+
+/// Why a job failed.
+#[derive(Debug, thiserror::Error)]
+pub enum JobError {
+    /// The accelerator could not be elaborated for the scene (too many objects, preset does not
+    /// fit, no format fits, unknown fault target, bad configuration).
+    #[error("{0}")]
+    Elab(ElabError),
+    /// A simulation run failed (deadlock naming the blocked processes, a limit reached, a
+    /// model invariant broken).
+    #[error("{0}")]
+    Run(RunError),
+    /// The renderer failed (empty image, bad answers).
+    #[error("{0}")]
+    Render(RenderError),
+    /// The per-ray exception counts of a batch did not add up to the accelerator's.
+    #[error("model error: {0}")]
+    Attribution(String),
+}
+
+/// Which pass a progress callback reports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pass {
+    /// The f64 software path.
+    Reference,
+    /// The accelerator model.
+    Accelerator,
+}
+
+impl Pass {
+    /// `"f64 reference"` or `"accelerator"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Pass::Reference => "f64 reference",
+            Pass::Accelerator => "accelerator",
+        }
+    }
+}

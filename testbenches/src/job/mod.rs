@@ -1,0 +1,388 @@
+//! One render job through the accelerator model: what `rtaccel render` runs and what
+//! `rtaccel report` sweeps.
+//!
+//! [`run_job`] renders the scene twice: through the f64 software path (the reference, and the
+//! measure of how far ray origins reach, which `--format auto` needs), then through the
+//! accelerator model with an [`AcceleratorIntersector`]: the scene's objects are loaded once
+//! through the ShapeLoader at elaboration, and every primary and shadow ray goes through
+//! [`Accelerator::find_intersections`], a row of primary rays and then that row's shadow rays
+//! per batch. It compares the two images and fills [`JobStats`] with the `--stats` JSON's
+//! required keys (listed in README.md) and the model's other figures.
+//!
+//! It is pure: no printing, no files. The deterministic figures (everything in [`JobStats`]
+//! except `sim_wall_s` and the `wall` section) are the same, bit for bit, on every run of the
+//! same scene and configuration; the wall-clock figures are measured and kept apart in
+//! [`WallStats`].
+//!
+//! ```
+//! use testbenches::job::{run_job, JobConfig};
+//! use testbenches::scene::parse_str;
+//!
+//! let scene = parse_str("s.pov", "camera { location <0,1,-4> look_at 0 }
+//!     light_source { <3,5,-4> color rgb 1 }
+//!     sphere { 0, 1 pigment { color rgb <1,0.5,0> } } plane { y, -1 pigment { color rgb 0.7 } }").unwrap();
+//! let config = JobConfig { width: 16, height: 12, ..JobConfig::default() };
+//! let job = run_job(&scene, &config).unwrap();
+//! let s = &job.stats;
+//! assert_eq!((s.preset.as_str(), s.rays), ("seed-parallel", s.primary_rays + s.shadow_rays));
+//! assert_eq!(s.intersection_tests, s.rays * 2);
+//! assert!(s.cycles > 0 && s.ns_per_test.unwrap() > 0.0);
+//! // The model's image is close to the f64 path's.
+//! assert!(s.psnr_db_vs_f64.map_or(true, |db| db > 30.0), "{s:?}");
+//! ```
+
+mod config;
+mod intersector;
+mod stats;
+
+use std::time::{Duration, Instant};
+
+use image::RgbImage;
+use modules::accel::{AccelStats, Accelerator, Elaboration};
+
+use crate::render::{compare, render, Comparison, Render, SoftwareIntersector};
+use crate::scene::Scene;
+
+pub use config::{JobConfig, JobError, Pass, DEFAULT_FORMAT};
+pub use intersector::AcceleratorIntersector;
+use intersector::Timed;
+pub use stats::{
+    JobStats, SeedFigures, WallStats, SEED_ACCELERATOR_NS_PER_TEST, SEED_INTERSECTION_TESTS,
+    SEED_SOFTWARE_NS_PER_TEST,
+};
+
+/// What a job produced.
+pub struct JobOutcome {
+    /// The model's render.
+    pub render: Render,
+    /// The f64 software path's render.
+    pub reference: Render,
+    /// The comparison of the two.
+    pub comparison: Comparison,
+    /// Per-pixel error map (see [`crate::render::compare`]).
+    pub error_map: RgbImage,
+    /// The figures.
+    pub stats: JobStats,
+    /// The accelerator's own figures.
+    pub accel_stats: AccelStats,
+    /// The accelerator after the run (elaboration, recorder for waveforms).
+    pub accelerator: Accelerator,
+}
+
+/// The bound on ray-origin coordinates `auto` must hold: the f64 pass's measure, or the camera
+/// and lights if that is larger.
+pub fn rays_bound(scene: &Scene, reference: &Render) -> f64 {
+    reference
+        .max_abs_ray_origin
+        .max(scene.needs().ray_origin_max_abs_coordinate)
+}
+
+/// The f64 software-path render of `scene` and its wall time inside the intersector.
+pub fn render_reference(
+    scene: &Scene,
+    config: &JobConfig,
+    progress: &mut dyn FnMut(Pass, u32, u32),
+) -> Result<(Render, Duration), JobError> {
+    let mut sw = SoftwareIntersector::with_algorithm(config.algorithm);
+    let mut timed = Timed {
+        inner: &mut sw,
+        wall: Duration::ZERO,
+    };
+    let r = render(scene, &mut timed, &config.render_options(), &mut |d, n| {
+        progress(Pass::Reference, d, n)
+    })
+    .map_err(JobError::Render)?;
+    Ok((r, timed.wall))
+}
+
+/// Elaborates the accelerator for `scene` (objects loaded through the ShapeLoader).
+pub fn elaborate(
+    scene: &Scene,
+    config: &JobConfig,
+    rays_bound: f64,
+) -> Result<Accelerator, JobError> {
+    let acc = Accelerator::elaborate(config.accel_config(rays_bound), &scene.shapes())
+        .map_err(JobError::Elab)?;
+    if config.record && config.trace_rays.is_none() {
+        if let Some(h) = acc.sim_handle() {
+            h.set_recording(true);
+        }
+    }
+    Ok(acc)
+}
+
+/// Runs the job (see the module docs).
+pub fn run_job(scene: &Scene, config: &JobConfig) -> Result<JobOutcome, JobError> {
+    run_job_with_progress(scene, config, &mut |_, _, _| {})
+}
+
+/// [`run_job`], calling `progress(pass, rows_done, rows)` after each row of each pass.
+pub fn run_job_with_progress(
+    scene: &Scene,
+    config: &JobConfig,
+    progress: &mut dyn FnMut(Pass, u32, u32),
+) -> Result<JobOutcome, JobError> {
+    let started = Instant::now();
+    let (reference, software_wall) = render_reference(scene, config, progress)?;
+    run_model(scene, config, reference, software_wall, started, progress)
+}
+
+/// [`run_job`] with the f64 reference already rendered (a sweep renders it once per scene,
+/// size and algorithm): `reference` and its wall time `reference_wall` must come from
+/// [`render_reference`] with the same size and algorithm as `config`.
+pub fn run_job_with_reference(
+    scene: &Scene,
+    config: &JobConfig,
+    reference: Render,
+    reference_wall: Duration,
+    progress: &mut dyn FnMut(Pass, u32, u32),
+) -> Result<JobOutcome, JobError> {
+    run_model(
+        scene,
+        config,
+        reference,
+        reference_wall,
+        Instant::now(),
+        progress,
+    )
+}
+
+fn run_model(
+    scene: &Scene,
+    config: &JobConfig,
+    reference: Render,
+    software_wall: Duration,
+    started: Instant,
+    progress: &mut dyn FnMut(Pass, u32, u32),
+) -> Result<JobOutcome, JobError> {
+    let bound = rays_bound(scene, &reference);
+    let t = Instant::now();
+    let acc = elaborate(scene, config, bound)?;
+    let elaborate_wall = t.elapsed();
+    let shapes = scene.shapes();
+    let mut ai = AcceleratorIntersector::new(acc, &shapes)?;
+    let rendered = render(scene, &mut ai, &config.render_options(), &mut |d, n| {
+        progress(Pass::Accelerator, d, n)
+    });
+    if let Some(e) = ai.take_error() {
+        return Err(e);
+    }
+    let test = rendered.map_err(JobError::Render)?;
+    let sim_wall = ai.wall();
+    let accelerator = ai.into_accelerator();
+    let (comparison, error_map) = compare(&test, &reference).map_err(JobError::Render)?;
+    let a = accelerator.stats();
+    let e: &Elaboration = accelerator.elaboration();
+    let counts = test.counts;
+    let software_tests = reference.counts.intersection_tests;
+    let wall = WallStats {
+        sim_wall_s: sim_wall.as_secs_f64(),
+        elaborate_wall_s: elaborate_wall.as_secs_f64(),
+        software_wall_s: software_wall.as_secs_f64(),
+        software_ns_per_test: (software_tests > 0)
+            .then(|| software_wall.as_secs_f64() * 1e9 / software_tests as f64),
+        total_wall_s: started.elapsed().as_secs_f64(),
+    };
+    let stats = JobStats {
+        scene: config.scene.clone(),
+        width: config.width,
+        height: config.height,
+        preset: a.preset.to_string(),
+        format: a.format.clone(),
+        algorithm: a.algorithm.to_string(),
+        clock_mhz: a.clock_mhz,
+        rays: a.rays,
+        intersection_tests: a.intersection_tests,
+        cycles: a.cycles,
+        ns_per_test: a.ns_per_test,
+        sim_wall_s: wall.sim_wall_s,
+        psnr_db_vs_f64: comparison.psnr_db,
+        pixels_differing_vs_f64: comparison.pixels_differing,
+        max_abs_depth_error: comparison.max_abs_depth_error,
+        overflows: a.counters.overflows,
+        multipliers: a.multipliers,
+        end_to_end_ns_per_test: a.end_to_end_ns_per_test,
+        link_utilisation: a.link_utilisation,
+        format_requested: config.format.to_string(),
+        fidelity: a.fidelity.to_string(),
+        link: a.link.to_string(),
+        rays_in_flight: config.rays_in_flight,
+        cache_capacity: config.cache_capacity,
+        objects: e.objects,
+        paths: e.paths.iter().map(|p| p.to_string()).collect(),
+        dsp48e: a.dsp48e,
+        device: a.device.name.to_string(),
+        device_dsp48e: a.device.dsp48e,
+        fits: a.fits,
+        div_by_zero: a.counters.div_by_zero,
+        invalid: a.counters.invalid,
+        pixels_touched_by_overflow: counts.pixels_touched_by_overflow,
+        pixels_touched_by_invalid: counts.pixels_touched_by_invalid,
+        pixels_touched_by_div_by_zero: counts.pixels_touched_by_div_by_zero,
+        primary_rays: counts.primary_rays,
+        shadow_rays: counts.shadow_rays,
+        primary_hits: counts.primary_hits,
+        misclassified_primary_hits: comparison.hit_mismatches,
+        mean_abs_depth_error: comparison.mean_abs_depth_error,
+        cycles_per_test: a.cycles_per_test,
+        end_to_end_ns: a.end_to_end_ns,
+        load_ns: a.load_ns,
+        link_messages: a.link_messages,
+        link_bytes: a.link_bytes,
+        kernel_activations: a.kernel_activations,
+        max_abs_ray_origin: test.max_abs_ray_origin,
+        seed: SeedFigures::default(),
+        wall,
+    };
+    Ok(JobOutcome {
+        render: test,
+        reference,
+        comparison,
+        error_map,
+        stats,
+        accel_stats: a,
+        accelerator,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use modules::accel::{ElabError, Fault, Fidelity};
+
+    use super::*;
+    use crate::scene::parse_str;
+
+    const SCENE: &str = "camera { location <0,1,-4> look_at 0 }
+        light_source { <3,5,-4> color rgb 1 }
+        sphere { 0, 1 pigment { color rgb <1,0.5,0> } } plane { y, -1 pigment { color rgb 0.7 } }";
+
+    fn small() -> JobConfig {
+        JobConfig {
+            width: 12,
+            height: 9,
+            ..JobConfig::default()
+        }
+    }
+
+    #[test]
+    fn every_ray_goes_through_the_accelerator() {
+        let scene = parse_str("s.pov", SCENE).unwrap();
+        let job = run_job(&scene, &small()).unwrap();
+        let s = &job.stats;
+        assert_eq!(s.rays, job.render.counts.rays);
+        assert_eq!(s.intersection_tests, job.render.counts.intersection_tests);
+        assert_eq!(s.primary_rays, 12 * 9);
+        assert_eq!(job.accel_stats.rays, s.primary_rays + s.shadow_rays);
+        assert_eq!(s.objects, 2);
+        assert_eq!(s.paths, ["sphere", "plane"]);
+        assert_eq!((s.multipliers, s.dsp48e), (11, 44));
+        assert_eq!(s.clock_mhz, Some(64.0));
+        assert!(s.end_to_end_ns_per_test.unwrap() > s.ns_per_test.unwrap());
+        // Objects crossed the link once (at elaboration), then one message per ray each way.
+        assert_eq!(s.link_messages, 2 * s.rays + 2);
+    }
+
+    #[test]
+    fn deterministic_figures_repeat_exactly() {
+        let scene = parse_str("s.pov", SCENE).unwrap();
+        let a = run_job(&scene, &small()).unwrap();
+        let b = run_job(&scene, &small()).unwrap();
+        assert_eq!(a.stats.deterministic_json(), b.stats.deterministic_json());
+        assert_eq!(a.render, b.render);
+    }
+
+    #[test]
+    fn a_reused_reference_gives_the_same_figures() {
+        let scene = parse_str("s.pov", SCENE).unwrap();
+        let config = small();
+        let (reference, wall) = render_reference(&scene, &config, &mut |_, _, _| {}).unwrap();
+        let a = run_job(&scene, &config).unwrap();
+        let b =
+            run_job_with_reference(&scene, &config, reference, wall, &mut |_, _, _| {}).unwrap();
+        assert_eq!(a.stats.deterministic_json(), b.stats.deterministic_json());
+    }
+
+    #[test]
+    fn fidelities_answer_the_same() {
+        let scene = parse_str("s.pov", SCENE).unwrap();
+        let at = run_job(&scene, &small()).unwrap();
+        for fidelity in [Fidelity::Lt, Fidelity::Untimed] {
+            let other = run_job(
+                &scene,
+                &JobConfig {
+                    fidelity,
+                    ..small()
+                },
+            )
+            .unwrap();
+            assert_eq!(other.render.color, at.render.color, "{fidelity}");
+        }
+    }
+
+    #[test]
+    fn overflowing_format_marks_the_pixels_it_touched() {
+        // q8.24 holds |x| < 128: the plane's far hits overflow, the near sphere does not.
+        let scene = parse_str("s.pov", SCENE).unwrap();
+        let mut touched_at_each = Vec::new();
+        for fidelity in [Fidelity::Untimed, Fidelity::Lt, Fidelity::At] {
+            let config = JobConfig {
+                format: "q8.24".parse().unwrap(),
+                fidelity,
+                ..small()
+            };
+            let job = run_job(&scene, &config).unwrap();
+            let s = &job.stats;
+            assert!(s.overflows > 0, "{fidelity}: {s:?}");
+            let touched = job
+                .render
+                .exceptions
+                .iter()
+                .filter(|e| e.overflow())
+                .count() as u64;
+            assert_eq!(s.pixels_touched_by_overflow, touched);
+            assert!(touched > 0 && touched < 12 * 9, "{fidelity}: {touched}");
+            touched_at_each.push((s.overflows, touched));
+        }
+        assert!(
+            touched_at_each.windows(2).all(|w| w[0] == w[1]),
+            "{touched_at_each:?}"
+        );
+    }
+
+    #[test]
+    fn deadlock_is_an_error_naming_the_blocked_processes() {
+        let scene = parse_str("s.pov", SCENE).unwrap();
+        let config = JobConfig {
+            fault: Some(Fault::StalledFifo {
+                fifo: "top.accel.idfifo".to_string(),
+            }),
+            ..small()
+        };
+        let err = match run_job(&scene, &config) {
+            Err(e) => e,
+            Ok(_) => panic!("a stalled IdFifo must deadlock"),
+        };
+        let msg = err.to_string();
+        assert!(matches!(err, JobError::Run(_)), "{msg}");
+        assert!(
+            msg.contains("deadlock") && msg.contains("top.accel"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn too_many_objects_is_an_elaboration_error() {
+        let scene = parse_str("s.pov", SCENE).unwrap();
+        let config = JobConfig {
+            cache_capacity: 1,
+            ..small()
+        };
+        assert!(matches!(
+            run_job(&scene, &config),
+            Err(JobError::Elab(ElabError::TooManyObjects {
+                objects: 2,
+                capacity: 1
+            }))
+        ));
+    }
+}

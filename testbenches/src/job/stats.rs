@@ -1,0 +1,167 @@
+//! The `--stats` figures of a job, the seed's figures beside them, and the wall-clock ones.
+
+use serde::Serialize;
+
+/// The seed's intersection tests for its 320x240 plane-and-sphere scene.
+pub const SEED_INTERSECTION_TESTS: u64 = 280_916;
+/// The seed's software time per test on a Pentium D 2.8 GHz, ns.
+pub const SEED_SOFTWARE_NS_PER_TEST: f64 = 525.0;
+/// The seed's accelerator time per test (simulated cycles x 1/64 MHz), ns.
+pub const SEED_ACCELERATOR_NS_PER_TEST: f64 = 363.0;
+
+/// The seed's figures, carried in the stats so a reader sees them beside the model's.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SeedFigures {
+    /// Tests of the seed's 320x240 scene.
+    pub intersection_tests: u64,
+    /// Software (Pentium D 2.8 GHz) ns per test.
+    pub software_ns_per_test: f64,
+    /// Accelerator ns per test (64 MHz).
+    pub accelerator_ns_per_test: f64,
+}
+
+impl Default for SeedFigures {
+    fn default() -> Self {
+        SeedFigures {
+            intersection_tests: SEED_INTERSECTION_TESTS,
+            software_ns_per_test: SEED_SOFTWARE_NS_PER_TEST,
+            accelerator_ns_per_test: SEED_ACCELERATOR_NS_PER_TEST,
+        }
+    }
+}
+
+/// Wall-clock figures of this host (differ between runs; everything else does not).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WallStats {
+    /// Wall time inside the accelerator model (its `find_intersections` calls), s.
+    pub sim_wall_s: f64,
+    /// Wall time of elaboration (building the modules, loading the scene), s.
+    pub elaborate_wall_s: f64,
+    /// Wall time inside the f64 software path's intersection calls, s.
+    pub software_wall_s: f64,
+    /// The f64 software path's wall time per test on this host, ns (the seed: 525).
+    pub software_ns_per_test: Option<f64>,
+    /// Wall time of the whole job, s.
+    pub total_wall_s: f64,
+}
+
+/// The `--stats` JSON: the required keys first (in the order README.md lists them), then the model's other figures.
+/// `clock_mhz` is `null` for a preset without timing closure (`seed-naive`: its cycles are
+/// converted at 60 MHz), `ns_per_test` and `end_to_end_ns_per_test` are `null` at the
+/// `untimed` fidelity, `psnr_db_vs_f64` is `null` when the images are identical (infinite
+/// PSNR). Wall-clock figures: `sim_wall_s` (contract) and `wall`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JobStats {
+    /// Scene file as given.
+    pub scene: String,
+    /// Image width, pixels.
+    pub width: u32,
+    /// Image height, pixels.
+    pub height: u32,
+    /// Accelerator preset.
+    pub preset: String,
+    /// Datapath format (resolved, e.g. `q16.16` for `auto`).
+    pub format: String,
+    /// Ray-sphere algorithm.
+    pub algorithm: String,
+    /// The preset's clock, MHz.
+    pub clock_mhz: Option<f64>,
+    /// Primary + shadow rays sent to the accelerator.
+    pub rays: u64,
+    /// Ray-object tests the accelerator performed (rays x objects, as the seed counts).
+    pub intersection_tests: u64,
+    /// Accelerator cycles with a ray inside.
+    pub cycles: u64,
+    /// Accelerator time per test: cycles x clock period / tests, ns (the seed's measure).
+    pub ns_per_test: Option<f64>,
+    /// Wall time of the model simulation, s.
+    pub sim_wall_s: f64,
+    /// PSNR of the model's image against the f64 path's, dB (`null`: identical).
+    pub psnr_db_vs_f64: Option<f64>,
+    /// Pixels whose 8-bit colour differs from the f64 path's.
+    pub pixels_differing_vs_f64: u64,
+    /// Largest |primary depth - f64 depth| where both hit the same object, scene units.
+    pub max_abs_depth_error: f64,
+    /// Fixed-point overflows (loading and tests).
+    pub overflows: u64,
+    /// Multipliers the instantiated units use.
+    pub multipliers: u32,
+    /// Simulated time of host + link + accelerator per test, ns.
+    pub end_to_end_ns_per_test: Option<f64>,
+    /// The busier link direction's busy time over the simulated time.
+    pub link_utilisation: f64,
+    /// Requested format (`auto` or the format itself).
+    pub format_requested: String,
+    /// Fidelity.
+    pub fidelity: String,
+    /// Link preset.
+    pub link: String,
+    /// Rays the host may have unanswered.
+    pub rays_in_flight: usize,
+    /// ObjectCache slots.
+    pub cache_capacity: usize,
+    /// Objects in the scene.
+    pub objects: usize,
+    /// Shape paths instantiated.
+    pub paths: Vec<String>,
+    /// DSP48E slices (25 x 18) of the multipliers.
+    pub dsp48e: u32,
+    /// Target device.
+    pub device: String,
+    /// DSP48E slices on the device.
+    pub device_dsp48e: u32,
+    /// Whether the slices fit the device.
+    pub fits: bool,
+    /// Divisions by zero (loading and tests).
+    pub div_by_zero: u64,
+    /// Invalid operations (loading and tests).
+    pub invalid: u64,
+    /// Pixels a ray of which (primary or shadow) counted an overflow.
+    pub pixels_touched_by_overflow: u64,
+    /// Pixels a ray of which counted an invalid operation.
+    pub pixels_touched_by_invalid: u64,
+    /// Pixels a ray of which counted a division by zero.
+    pub pixels_touched_by_div_by_zero: u64,
+    /// Primary rays (one per pixel).
+    pub primary_rays: u64,
+    /// Shadow rays.
+    pub shadow_rays: u64,
+    /// Primary rays that hit an object (model).
+    pub primary_hits: u64,
+    /// Pixels whose primary ray hit another object than on the f64 path, or hit where it
+    /// missed, or missed where it hit.
+    pub misclassified_primary_hits: u64,
+    /// Mean |primary depth - f64 depth| where both hit the same object, scene units.
+    pub mean_abs_depth_error: Option<f64>,
+    /// Cycles per test.
+    pub cycles_per_test: Option<f64>,
+    /// Simulated time of all batches, ns.
+    pub end_to_end_ns: f64,
+    /// Simulated time of loading the scene, ns.
+    pub load_ns: f64,
+    /// Messages over the link (both directions).
+    pub link_messages: u64,
+    /// Bytes over the link (both directions).
+    pub link_bytes: u64,
+    /// Kernel process activations (simulation cost, deterministic).
+    pub kernel_activations: u64,
+    /// Largest |coordinate| of a ray origin sent, scene units (what `auto` must hold).
+    pub max_abs_ray_origin: f64,
+    /// The seed's figures.
+    pub seed: SeedFigures,
+    /// Wall-clock figures (not deterministic).
+    pub wall: WallStats,
+}
+
+impl JobStats {
+    /// The stats as JSON without the wall-clock figures (`sim_wall_s`, `wall`): identical bytes
+    /// on every run of the same job.
+    pub fn deterministic_json(&self) -> serde_json::Value {
+        let mut v = serde_json::to_value(self).unwrap_or_default();
+        if let Some(m) = v.as_object_mut() {
+            m.remove("sim_wall_s");
+            m.remove("wall");
+        }
+        v
+    }
+}
