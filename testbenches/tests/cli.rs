@@ -1,4 +1,4 @@
-//! The `rtaccel` contract (DESIGN.md, "The CLI"): exit codes, located error messages, JSON keys,
+//! The `rtaccel` command-line contract (README.md, "Usage"): exit codes, located error messages, JSON keys,
 //! default outputs, atomic writes and byte-identical reruns.
 
 use std::path::{Path, PathBuf};
@@ -25,7 +25,7 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// DESIGN.md's required `--stats` keys.
+/// The stats JSON's required keys, in their order (README.md lists them).
 const STATS_KEYS: &[&str] = &[
     "scene",
     "width",
@@ -388,7 +388,7 @@ fn intersect_prints_the_design_json() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let mut keys: Vec<&str> = v.as_object().unwrap().keys().map(|k| k.as_str()).collect();
     keys.sort_unstable();
-    // DESIGN.md's keys, then the resolved format and the algorithm (useful with `auto`).
+    // The intersect JSON's required keys (hit, t, point, shape, exception counts), then the resolved format and the algorithm (useful with `auto`).
     assert_eq!(
         keys,
         [
@@ -410,7 +410,7 @@ fn intersect_prints_the_design_json() {
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(
         text.starts_with("{\"hit\":true,\"t\":8.0,\"point\":"),
-        "DESIGN.md's key order: {text}"
+        "the intersect JSON's key order: {text}"
     );
     assert_eq!(v["hit"], true);
     assert_eq!(v["t"], 8.0);

@@ -31,7 +31,8 @@ pub struct IntersectArgs {
 }
 
 /// One test through the datapath (conversion of the shape and the ray included): the JSON
-/// `rtaccel intersect` prints, the intersect JSON's required keys (README) followed by the resolved `format` and the
+/// `rtaccel intersect` prints, its required keys (`hit`, `t`, `point`,
+/// `shape`, the exception counts) followed by the resolved `format` and the
 /// `algorithm`.
 pub fn intersect_once(args: &IntersectArgs) -> Result<IntersectReport, CliError> {
     let [ox, oy, oz, dx, dy, dz] = args.ray;
