@@ -320,6 +320,9 @@ pub struct Render {
     pub max_abs_ray_origin: f64,
     /// Rays and tests.
     pub counts: RenderCounts,
+    /// Per row, the index of its first primary ray among all rays sent (primary and shadow,
+    /// in sending order): where a row starts in the accelerator's ray numbering.
+    pub row_first_ray: Vec<u64>,
 }
 
 /// Why a render failed.
@@ -410,6 +413,7 @@ pub fn render(
         assumed_gamma: scene.assumed_gamma,
         max_abs_ray_origin: 0.0,
         counts: RenderCounts::default(),
+        row_first_ray: Vec::with_capacity(height as usize),
     };
     let mut max_abs_ray_origin = 0.0f64;
     let mut counts = RenderCounts::default();
@@ -464,6 +468,7 @@ pub fn render(
     let mut pending: Vec<PendingLight> = Vec::new();
     let mut shadow_rays = Vec::new();
     for j in 0..height {
+        out.row_first_ray.push(counts.rays);
         rays.clear();
         rays.extend((0..width).map(|i| primary_ray(&scene.camera, i, j, width, height)));
         let row = j as usize * width as usize;
@@ -747,6 +752,7 @@ mod tests {
             assumed_gamma: 1.0,
             max_abs_ray_origin: 0.0,
             counts: RenderCounts::default(),
+            row_first_ray: vec![0],
         };
         assert_eq!(r.to_rgb8().get_pixel(0, 0).0, [188, 124, 63]);
         r.assumed_gamma = 2.2;

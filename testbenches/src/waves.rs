@@ -50,9 +50,45 @@ use serde_json::Value as Json;
 use tlm::trace::{PerfettoLayout, Recorder};
 
 use crate::output::write_atomic;
+use crate::render::Render;
 
-/// The rays traced when `--trace-rays` is not given: the first four.
+/// The rays a [`WaveOptions`] traces by default: the first four the accelerator answers.
+/// (`rtaccel render` defaults to [`centre_row_rays`] instead: the first rays of an image are
+/// its top row, which in most scenes sees only the sky.)
 pub const DEFAULT_TRACE_RAYS: Range<u64> = 0..4;
+
+/// How many rays `rtaccel render` traces when `--trace-rays` is not given.
+pub const DEFAULT_TRACE_RAY_COUNT: u64 = 4;
+
+/// `count` rays at the middle of the image's centre row (row `height / 2`, columns from
+/// `(width - count) / 2`, fewer if the row is narrower), numbered as the renderer sends them to
+/// the accelerator: after every primary ray of the rows above and their shadow rays, as
+/// `reference` (the f64 pass) counted them. The accelerator sends the same rays where its
+/// answers agree with the f64 pass's above that row.
+///
+/// ```
+/// use testbenches::render::{render, RenderOptions, SoftwareIntersector};
+/// use testbenches::scene::parse_str;
+/// use testbenches::waves::centre_row_rays;
+///
+/// let scene = parse_str("s.pov", "camera { location <0,0,-4> look_at 0 }
+///     light_source { <3,5,-4> color rgb 1 } sphere { 0, 1 }").unwrap();
+/// let opts = RenderOptions { width: 8, height: 6 };
+/// let r = render(&scene, &mut SoftwareIntersector::new(), &opts, &mut |_, _| {}).unwrap();
+/// let rays = centre_row_rays(&r, 4);
+/// assert_eq!(rays.end - rays.start, 4);
+/// // Row 3, columns 2..6: after 3 rows of 8 primary rays and their shadow rays.
+/// assert_eq!(rays.start, r.row_first_ray[3] + 2);
+/// assert!(r.row_first_ray[3] > 3 * 8, "the sphere's hits above sent shadow rays");
+/// ```
+pub fn centre_row_rays(reference: &Render, count: u64) -> Range<u64> {
+    let width = u64::from(reference.width);
+    let row = (reference.height / 2) as usize;
+    let first = reference.row_first_ray.get(row).copied().unwrap_or(0);
+    let count = count.min(width).max(1);
+    let start = first + width.saturating_sub(count) / 2;
+    start..start + count
+}
 
 /// The track on which the accelerator opens one slice per ray (id = global ray index).
 pub const RAY_TRACK: &str = "top.accel.rays";
@@ -203,7 +239,8 @@ impl WaveOptions {
             move |source| WaveError::Io { path, source }
         };
         if let Some(p) = &self.vcd {
-            write_atomic(p, |w| view.write_vcd(w)).map_err(io(p))?;
+            let text = with_reset_values(&view.to_vcd());
+            write_atomic(p, |w| w.write_all(text.as_bytes())).map_err(io(p))?;
             written.push(p.clone());
         }
         if let (Some(g), Some(v)) = (&self.gtkw, &self.vcd) {
@@ -291,9 +328,39 @@ pub fn module_view(rec: &Recorder, elab: &Elaboration) -> Recorder {
     view
 }
 
-/// The trace as VCD, scoped by module (see the module docs).
+/// The trace as VCD, scoped by module (see the module docs), every probe with a defined
+/// value from time 0 ([`with_reset_values`]).
 pub fn vcd(rec: &Recorder, elab: &Elaboration) -> String {
-    module_view(rec, elab).to_vcd()
+    with_reset_values(&module_view(rec, elab).to_vcd())
+}
+
+/// `vcd` (as [`Recorder::to_vcd`] writes it) with every integer and bit variable at 0 in its
+/// `$dumpvars` instead of unknown (`x`), so a waveform viewer shows a defined reset value from
+/// time 0 until a probe's first write (text probes start as `-`, reals at 0.0 already).
+pub fn with_reset_values(vcd: &str) -> String {
+    const DUMPVARS: &str = "$dumpvars\n";
+    let Some(body) = vcd.find(DUMPVARS).map(|i| i + DUMPVARS.len()) else {
+        return vcd.to_string();
+    };
+    let Some(len) = vcd[body..].find("$end\n") else {
+        return vcd.to_string();
+    };
+    let mut out = String::with_capacity(vcd.len());
+    out.push_str(&vcd[..body]);
+    for line in vcd[body..body + len].lines() {
+        if let Some(id) = line.strip_prefix("bx ") {
+            out.push_str("b0 ");
+            out.push_str(id);
+        } else if let Some(id) = line.strip_prefix('x') {
+            out.push('0');
+            out.push_str(id);
+        } else {
+            out.push_str(line);
+        }
+        out.push('\n');
+    }
+    out.push_str(&vcd[body + len..]);
+    out
 }
 
 /// A GTKWave save file for [`vcd`] written at `vcd_path`: one group per module, integers in

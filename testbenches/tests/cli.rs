@@ -568,3 +568,66 @@ fn check_elaborates_the_seed_scene() {
         insta::assert_snapshot!("testbenches_cli_check_elaboration_seed", text);
     });
 }
+
+/// Without `--trace-rays` the wave files cover four rays at the middle of the image's centre
+/// row (numbered as the f64 pass sends them), which reach the seed scene's objects; every
+/// integer and bit variable has a defined value from time 0.
+#[test]
+fn default_trace_rays_are_the_centre_row_and_start_defined() {
+    use testbenches::render::{render, RenderOptions, SoftwareIntersector};
+    use testbenches::waves::{centre_row_rays, DEFAULT_TRACE_RAY_COUNT};
+
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene("seed.pov");
+    let o = rtaccel(
+        dir.path(),
+        &[
+            "render",
+            &s,
+            "--size",
+            "32x24",
+            "--vcd",
+            "w.vcd",
+            "--perfetto",
+            "w.json",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let parsed = testbenches::scene::parse_file(&s).unwrap();
+    let opts = RenderOptions {
+        width: 32,
+        height: 24,
+    };
+    let mut sw = SoftwareIntersector::with_algorithm(modules::Algorithm::Textbook);
+    let reference = render(&parsed, &mut sw, &opts, &mut |_, _| {}).unwrap();
+    let want = centre_row_rays(&reference, DEFAULT_TRACE_RAY_COUNT);
+    assert!(want.start > 12 * 32, "{want:?} is past the rows above");
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("w.json")).unwrap()).unwrap();
+    let mut rays: Vec<String> = json["traceEvents"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["ph"] == "b" && e["cat"] == "ray")
+        .map(|e| e["name"].as_str().unwrap().to_string())
+        .collect();
+    rays.dedup();
+    let names: Vec<String> = want.clone().map(|i| format!("ray {i}")).collect();
+    assert_eq!(rays, names);
+    // The centre of the seed scene is its sphere: the traced rays hit.
+    let vcd = std::fs::read_to_string(dir.path().join("w.vcd")).unwrap();
+    let hit_id = vcd
+        .lines()
+        .find_map(|l| l.strip_prefix("$var wire 1 ")?.strip_suffix(" hit $end"))
+        .expect("a hit variable");
+    assert!(vcd.lines().any(|l| l == format!("1{hit_id}")), "no hit");
+    // No unknown values: $dumpvars gives every variable a defined value.
+    let dumpvars = vcd.split("$dumpvars").nth(1).unwrap();
+    let dumpvars = &dumpvars[..dumpvars.find("$end").unwrap()];
+    assert!(
+        !dumpvars
+            .lines()
+            .any(|l| l.starts_with('x') || l.starts_with("bx")),
+        "{dumpvars}"
+    );
+}

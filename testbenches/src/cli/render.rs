@@ -12,8 +12,11 @@ use super::stdout::stdout;
 use super::summary::summary;
 use crate::job::{self, Pass};
 use crate::output;
+use crate::render::Render;
 use crate::scene::parse_file;
-use crate::waves::{parse_ray_range, WaveOptions, DEFAULT_TRACE_RAYS};
+use crate::waves::{
+    centre_row_rays, parse_ray_range, WaveOptions, DEFAULT_TRACE_RAYS, DEFAULT_TRACE_RAY_COUNT,
+};
 
 /// Default scene, relative to the working directory.
 pub const DEFAULT_SCENE: &str = "scenes/seed.pov";
@@ -60,7 +63,10 @@ pub struct RenderArgs {
     /// Perfetto / Chrome trace JSON (simulated time) of the traced rays.
     #[arg(long)]
     pub perfetto: Option<PathBuf>,
-    /// Which rays the wave and trace files cover: A..B, A..=B or N (default 0..4).
+    /// Which rays the wave and trace files cover: A..B, A..=B or N. Default: 4 rays at the
+    /// middle of the image's centre row, which reach the scene's objects (the first rays are
+    /// the top row, mostly sky); rays are numbered in sending order, primary rays of each row
+    /// then its shadow rays, as the f64 pass counts them.
     #[arg(long, value_parser = parse_ray_range)]
     pub trace_rays: Option<std::ops::Range<u64>>,
 }
@@ -124,13 +130,19 @@ pub fn run_render(args: &RenderArgs) -> Result<(), CliError> {
     }
     let mut progress = RowProgress::new(config.height)?;
     let mut current: Option<Pass> = None;
-    let outcome = job::run_job_with_progress(&scene, &config, &mut |pass, done, _| {
+    let mut on_row = |pass: Pass, done: u32, _| {
         if current != Some(pass) {
             progress.start(pass.name());
             current = Some(pass);
         }
         progress.tick(done);
-    });
+    };
+    let outcome = if waves.is_active() && args.trace_rays.is_none() {
+        let window = |reference: &Render| centre_row_rays(reference, DEFAULT_TRACE_RAY_COUNT);
+        job::run_job_with_trace_window(&scene, &config, &window, &mut on_row)
+    } else {
+        job::run_job_with_progress(&scene, &config, &mut on_row)
+    };
     progress.finish();
     let outcome = outcome.map_err(|e| job_error(&path, &config, e))?;
     let out = args

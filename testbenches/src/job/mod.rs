@@ -35,6 +35,7 @@ mod config;
 mod intersector;
 mod stats;
 
+use std::ops::Range;
 use std::time::{Duration, Instant};
 
 use image::RgbImage;
@@ -125,6 +126,24 @@ pub fn run_job_with_progress(
     let started = Instant::now();
     let (reference, software_wall) = render_reference(scene, config, progress)?;
     run_model(scene, config, reference, software_wall, started, progress)
+}
+
+/// [`run_job_with_progress`] that records the rays `window(reference)` picks once the f64
+/// reference is rendered (`config.trace_rays` is replaced): a window placed in the image, such
+/// as [`crate::waves::centre_row_rays`], needs the reference's ray numbering.
+pub fn run_job_with_trace_window(
+    scene: &Scene,
+    config: &JobConfig,
+    window: &dyn Fn(&Render) -> Range<u64>,
+    progress: &mut dyn FnMut(Pass, u32, u32),
+) -> Result<JobOutcome, JobError> {
+    let started = Instant::now();
+    let (reference, software_wall) = render_reference(scene, config, progress)?;
+    let config = JobConfig {
+        trace_rays: Some(window(&reference)),
+        ..config.clone()
+    };
+    run_model(scene, &config, reference, software_wall, started, progress)
 }
 
 /// [`run_job`] with the f64 reference already rendered (a sweep renders it once per scene,
