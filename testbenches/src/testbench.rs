@@ -59,7 +59,9 @@
 //! assert!(err.contains("top.accel.pipe.sphere.sqrt.done"), "{err}");
 //! ```
 
+use std::ffi::OsStr;
 use std::ops::RangeInclusive;
+use std::path::{Path, PathBuf};
 
 use modules::accel::{
     AccelConfig, AccelStats, Accelerator, BestHit, ElabError, Elaboration, Fidelity, LinkPreset,
@@ -550,6 +552,41 @@ impl TraceQuery for Recorder {
     }
 }
 
+/// The environment variable that names the snapshot directory of
+/// [`assert_trace_snapshot!`](crate::assert_trace_snapshot) explicitly.
+pub const SNAPSHOT_DIR_ENV: &str = "RTACCEL_SNAPSHOT_DIR";
+
+/// Where [`assert_trace_snapshot!`](crate::assert_trace_snapshot) keeps the snapshots of the
+/// crate at `manifest_dir` (its `CARGO_MANIFEST_DIR`): `$RTACCEL_SNAPSHOT_DIR` if set, else
+/// [`snapshot_dir_in`].
+pub fn snapshot_dir(manifest_dir: &str) -> PathBuf {
+    snapshot_dir_in(
+        Path::new(manifest_dir),
+        std::env::var_os(SNAPSHOT_DIR_ENV).as_deref(),
+    )
+}
+
+/// The snapshot directory of the crate at `manifest_dir`: `explicit` if given; else, for a
+/// crate whose parent directory holds this workspace's `Cargo.toml` (a member, or a crate
+/// beside them such as the fuzz targets), the workspace's `snapshots/`; else the crate's own
+/// `snapshots/` (a testbench crate elsewhere keeps its snapshots to itself).
+pub fn snapshot_dir_in(manifest_dir: &Path, explicit: Option<&OsStr>) -> PathBuf {
+    if let Some(dir) = explicit.filter(|d| !d.is_empty()) {
+        return PathBuf::from(dir);
+    }
+    let workspace = Path::new(env!("CARGO_MANIFEST_DIR")).parent();
+    let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    match (manifest_dir.parent(), workspace) {
+        (Some(parent), Some(ws)) if same(&parent.join("Cargo.toml"), &ws.join("Cargo.toml")) => {
+            parent.join("snapshots")
+        }
+        _ => manifest_dir.join("snapshots"),
+    }
+}
+
 /// What [`assert_trace_snapshot!`](crate::assert_trace_snapshot) snapshots: a trace's stable
 /// text and its module-scoped VCD.
 pub trait Traced {
@@ -569,9 +606,10 @@ impl Traced for Testbench {
 }
 
 /// Snapshot a testbench's trace (stable text) and its VCD in one line, as two insta
-/// snapshots `<name>` and `<name>_vcd` in the workspace's `snapshots/` directory (the
-/// calling crate's `CARGO_MANIFEST_DIR/../snapshots`). The calling crate needs `insta` as a
-/// dev-dependency.
+/// snapshots `<name>` and `<name>_vcd` in the directory [`snapshot_dir`] picks for the calling
+/// crate: this workspace's `snapshots/` for its own crates, the calling crate's own
+/// `snapshots/` for a crate elsewhere, or `$RTACCEL_SNAPSHOT_DIR` if set. The calling crate
+/// needs `insta` as a dev-dependency.
 ///
 /// ```
 /// # use glam::DVec3;
@@ -590,7 +628,7 @@ macro_rules! assert_trace_snapshot {
         let text = $crate::testbench::Traced::trace_text(tb);
         let vcd = $crate::testbench::Traced::trace_vcd(tb);
         ::insta::with_settings!({
-            snapshot_path => concat!(env!("CARGO_MANIFEST_DIR"), "/../snapshots"),
+            snapshot_path => $crate::testbench::snapshot_dir(env!("CARGO_MANIFEST_DIR")),
             prepend_module_to_snapshot => false,
             omit_expression => true,
         }, {
