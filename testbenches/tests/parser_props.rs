@@ -1,14 +1,15 @@
-//! Seeded property tests: random bytes and mutated valid scenes never panic the parser; they give
-//! a scene or an error, and an accepted scene renders. The seed is fixed (and printed on failure by
-//! the assertion messages); `PROPTEST_CASES` can raise the case count locally.
+//! Seeded randomised tests: random bytes and mutated valid scenes never panic the parser; they
+//! give a scene or an error, and an accepted scene renders. The generator is the tests' one
+//! seeded PCG (`common`), which prints the seed and case of a failure.
 
-use proptest::prelude::*;
-use proptest::test_runner::{Config, RngAlgorithm, RngSeed};
+mod common;
+
+use common::{for_cases, Pcg64, Rng};
 use testbenches::render::{render, RenderOptions, SoftwareIntersector};
 use testbenches::scene::parse_str;
 
-/// The fixed seed of every property test here.
-const SEED: u64 = 0x5CE4_EF02;
+/// Cases of each randomised test.
+const CASES: u64 = 400;
 
 const SCENES: &[&str] = &[
     include_str!("../../scenes/seed.pov"),
@@ -61,16 +62,6 @@ const SNIPPETS: &[&str] = &[
     "right -x",
 ];
 
-fn config() -> Config {
-    Config {
-        cases: 400,
-        rng_algorithm: RngAlgorithm::ChaCha,
-        rng_seed: RngSeed::Fixed(SEED),
-        failure_persistence: None,
-        ..Config::default()
-    }
-}
-
 /// Parses; on success renders a tiny image. Panics propagate (which is what the test catches).
 fn exercise(text: &str) {
     match parse_str("prop.pov", text) {
@@ -85,16 +76,13 @@ fn exercise(text: &str) {
                 &opts,
                 &mut |_, _| {},
             );
-            assert!(
-                r.is_ok(),
-                "seed {SEED:#x}: accepted scene failed to render: {r:?}\n{text}"
-            );
+            assert!(r.is_ok(), "accepted scene failed to render: {r:?}\n{text}");
         }
         Err(e) => {
             let msg = e.to_string();
             assert!(
                 msg.starts_with("prop.pov:") || msg.starts_with("cannot read"),
-                "seed {SEED:#x}: {msg}"
+                "{msg}"
             );
             let _ = format!("{:?}", miette::Report::new(e));
         }
@@ -109,14 +97,26 @@ enum Mutation {
     Duplicate { at: usize, len: usize },
 }
 
-fn mutation() -> impl Strategy<Value = Mutation> {
-    prop_oneof![
-        (any::<usize>(), 1usize..40).prop_map(|(at, len)| Mutation::Delete { at, len }),
-        (any::<usize>(), 0..SNIPPETS.len())
-            .prop_map(|(at, snippet)| Mutation::Insert { at, snippet }),
-        (any::<usize>(), any::<u8>()).prop_map(|(at, byte)| Mutation::Replace { at, byte }),
-        (any::<usize>(), 1usize..60).prop_map(|(at, len)| Mutation::Duplicate { at, len }),
-    ]
+fn mutation(rng: &mut Pcg64) -> Mutation {
+    let at = rng.random::<u64>() as usize;
+    match rng.random_range(0..4) {
+        0 => Mutation::Delete {
+            at,
+            len: rng.random_range(1..40),
+        },
+        1 => Mutation::Insert {
+            at,
+            snippet: rng.random_range(0..SNIPPETS.len()),
+        },
+        2 => Mutation::Replace {
+            at,
+            byte: rng.random(),
+        },
+        _ => Mutation::Duplicate {
+            at,
+            len: rng.random_range(1..60),
+        },
+    }
 }
 
 fn apply(src: &str, muts: &[Mutation]) -> String {
@@ -154,24 +154,33 @@ fn apply(src: &str, muts: &[Mutation]) -> String {
     String::from_utf8_lossy(&b).into_owned()
 }
 
-proptest! {
-    #![proptest_config(config())]
-
-    #[test]
-    fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
+#[test]
+fn random_bytes_never_panic() {
+    for_cases(CASES, |rng| {
+        let len = rng.random_range(0..400);
+        let bytes: Vec<u8> = (0..len).map(|_| rng.random()).collect();
         exercise(&String::from_utf8_lossy(&bytes));
-    }
+    });
+}
 
-    #[test]
-    fn random_token_soup_never_panics(parts in proptest::collection::vec(0..SNIPPETS.len(), 0..60)) {
-        let text: String = parts.iter().map(|&i| SNIPPETS[i]).collect::<Vec<_>>().join(" ");
-        exercise(&text);
-    }
+#[test]
+fn random_token_soup_never_panics() {
+    for_cases(CASES, |rng| {
+        let parts = rng.random_range(0..60);
+        let text: Vec<&str> = (0..parts)
+            .map(|_| SNIPPETS[rng.random_range(0..SNIPPETS.len())])
+            .collect();
+        exercise(&text.join(" "));
+    });
+}
 
-    #[test]
-    fn mutated_scenes_never_panic(scene in 0..SCENES.len(), muts in proptest::collection::vec(mutation(), 1..6)) {
-        exercise(&apply(SCENES[scene], &muts));
-    }
+#[test]
+fn mutated_scenes_never_panic() {
+    for_cases(CASES, |rng| {
+        let scene = SCENES[rng.random_range(0..SCENES.len())];
+        let muts: Vec<Mutation> = (0..rng.random_range(1..6)).map(|_| mutation(rng)).collect();
+        exercise(&apply(scene, &muts));
+    });
 }
 
 #[test]
