@@ -6,7 +6,8 @@ use plotters::coord::combinators::LogCoord;
 use plotters::prelude::*;
 
 use super::{
-    draw_legend, draw_plot, draw_preset_series, err, log_range, place_labels, Chart, Marker,
+    chart_on, draw_legend, draw_plot, draw_preset_series, err, log_range, place_labels, Chart,
+    Marker,
 };
 use crate::job::{SEED_ACCELERATOR_NS_PER_TEST, SEED_SOFTWARE_NS_PER_TEST};
 use crate::report::metrics::error_pct;
@@ -80,17 +81,11 @@ pub fn plot_error_vs_speed(
         .collect();
     let ((x0, x1), (y0, y1)) = (axes.x, axes.y);
     draw_plot(|root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(
-                format!(
-                    "Image error against modeled speed: {} at {}x{} (fidelity at)",
-                    sweep.scene, sweep.width, sweep.height
-                ),
-                ("sans-serif", 24),
-            )
-            .margin(16)
-            .x_label_area_size(56)
-            .y_label_area_size(90)
+        let caption = format!(
+            "Image error against modeled speed: {} at {}x{} (fidelity at)",
+            sweep.scene, sweep.width, sweep.height
+        );
+        let mut chart = chart_on(root, caption, 90)
             .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
             .map_err(err)?;
         chart

@@ -75,6 +75,22 @@ fn draw_plot(
     RgbImage::from_raw(PLOT_SIZE.0, PLOT_SIZE.1, buf).ok_or_else(|| "plot buffer size".to_string())
 }
 
+/// A chart on `root` captioned `caption`, with the plots' margin and axis label areas (`y_label_px`
+/// wide for the y axis).
+fn chart_on<'a, 'b>(
+    root: &'a DrawingArea<BitMapBackend<'b>, Shift>,
+    caption: String,
+    y_label_px: u32,
+) -> ChartBuilder<'a, 'b, BitMapBackend<'b>> {
+    let mut builder = ChartBuilder::on(root);
+    builder
+        .caption(caption, ("sans-serif", 24))
+        .margin(16)
+        .x_label_area_size(56)
+        .y_label_area_size(y_label_px);
+    builder
+}
+
 /// How a series' points are drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Marker {

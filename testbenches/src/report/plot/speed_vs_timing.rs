@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use image::RgbImage;
 use plotters::prelude::*;
 
-use super::{draw_legend, draw_plot, draw_preset_series, err, log_range, Marker};
+use super::{chart_on, draw_legend, draw_plot, draw_preset_series, err, log_range, Marker};
 use crate::report::rows::{Row, WallRow};
 use crate::report::sweep::Sweep;
 
@@ -39,17 +39,11 @@ pub fn plot_speed_vs_timing_error(
         pts.iter().map(|p| p.2).fold(1.0, f64::max) * 1.5,
     );
     draw_plot(|root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(
-                format!(
-                    "Simulation speed against timing error: {} at {}x{}",
-                    sweep.scene, sweep.width, sweep.height
-                ),
-                ("sans-serif", 24),
-            )
-            .margin(16)
-            .x_label_area_size(56)
-            .y_label_area_size(100)
+        let caption = format!(
+            "Simulation speed against timing error: {} at {}x{}",
+            sweep.scene, sweep.width, sweep.height
+        );
+        let mut chart = chart_on(root, caption, 100)
             .build_cartesian_2d(-xmax * 0.05..xmax, (y0..y1).log_scale())
             .map_err(err)?;
         chart
