@@ -33,6 +33,7 @@ pub mod csv;
 pub mod metrics;
 pub mod plot;
 pub mod rows;
+pub mod run;
 pub mod seed;
 pub mod shard;
 pub mod sweep;
@@ -48,8 +49,9 @@ use crate::output;
 
 pub use metrics::{lt_errors, pareto_front};
 pub use rows::{figures_of_job, Figures, Row, WallRow};
+pub use run::run_sweep;
 pub use shard::{join_shards, read_shards, Shard};
-pub use sweep::{default_size, run_sweep, Point, Sweep, DEFAULT_PRIMARY_TEST_BUDGET};
+pub use sweep::{default_size, Point, Sweep, DEFAULT_PRIMARY_TEST_BUDGET};
 pub use table::command_line;
 
 /// A rendered report: the files' contents.

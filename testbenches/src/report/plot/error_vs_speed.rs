@@ -5,10 +5,10 @@ use image::RgbImage;
 use plotters::coord::combinators::LogCoord;
 use plotters::prelude::*;
 
-use super::{
-    chart_on, draw_legend, draw_plot, draw_preset_series, err, log_range, place_labels, Chart,
-    Marker,
+use super::chart::{
+    chart_on, draw_legend, draw_plot, draw_preset_series, err, log_range, Chart, Marker,
 };
+use super::labels::place_labels;
 use crate::job::{SEED_ACCELERATOR_NS_PER_TEST, SEED_SOFTWARE_NS_PER_TEST};
 use crate::report::metrics::error_pct;
 use crate::report::rows::Row;

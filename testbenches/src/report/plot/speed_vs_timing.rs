@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use image::RgbImage;
 use plotters::prelude::*;
 
-use super::{chart_on, draw_legend, draw_plot, draw_preset_series, err, log_range, Marker};
+use super::chart::{chart_on, draw_legend, draw_plot, draw_preset_series, err, log_range, Marker};
 use crate::report::rows::{Row, WallRow};
 use crate::report::sweep::Sweep;
 
