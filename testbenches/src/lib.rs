@@ -8,7 +8,11 @@
 //!   file and Perfetto export of a run for a range of rays.
 //! - [`job`]: one render job through the accelerator model and the f64 path, with the
 //!   `--stats` figures (what `rtaccel render` and `rtaccel report` run).
-//! - [`cli`]: `rtaccel` itself; [`output`]: atomic output files; [`scenes`]: generated scenes.
+//! - [`report`]: the design-space sweep and its files (tables, CSV, plots); it parses no
+//!   arguments and prints nothing.
+//! - [`cli`]: `rtaccel` itself, one file per command, over all of the above.
+//! - [`output`]: atomic output files; [`numbers`]: number formatting of the text outputs;
+//!   [`scenes`]: generated scenes.
 //!
 //! ```
 //! use testbenches::render::{compare, render, DatapathIntersector, RenderOptions, SoftwareIntersector};

@@ -1,10 +1,11 @@
-//! `rtaccel report`: speed against error over the design space (formats x algorithms x presets
-//! x fidelities), as `report.md`, `report.csv` and PNG plots.
+//! The report library behind `rtaccel report`: speed against error over the design space
+//! (formats x algorithms x presets x fidelities), as `report.md`, `report.csv` and PNG plots.
+//! It parses no arguments and prints nothing (the command line is [`crate::cli`]'s).
 //!
-//! Every configuration renders the scene through the accelerator model with the same pieces
-//! [`crate::job::run_job`] uses ([`job::elaborate`], [`AcceleratorIntersector`], [`render`],
-//! [`compare`]); the f64 reference is rendered once per algorithm and shared by every
-//! configuration ([`job::render_reference`]). Configurations run in parallel (rayon); results
+//! Every configuration is a render job through the accelerator model
+//! ([`crate::job::run_job_with_reference`]) against the f64 reference, rendered once per
+//! algorithm and shared by every configuration ([`crate::job::render_reference`]).
+//! Configurations run in parallel (rayon); results
 //! are collected in sweep order, so the deterministic files (`report.md`, `report.csv`,
 //! `error-vs-speed.png`) are byte-identical whatever `--jobs`, and whether the sweep ran in one
 //! go or in `--shard I/N` slices joined by `--merge`. Wall-clock figures (simulated tests per
