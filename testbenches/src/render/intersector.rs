@@ -1,0 +1,185 @@
+//! What the renderer asks of an intersection engine, and the two host-side engines: the f64
+//! software path and the bit-true datapath in one number format.
+
+use modules::datapath::{reference, Counters, Datapath, DpShape};
+use modules::geom::{Hit, Ray, Shape};
+use modules::Algorithm;
+
+/// The nearest hit of one ray: which object (index into the loaded shapes) and where.
+/// Same shape as `modules::accel::BestHit`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BestHit {
+    /// Object index, in load order.
+    pub object: u32,
+    /// Depth, point and shape tag.
+    pub hit: Hit,
+}
+
+/// What the renderer asks of an intersection engine: load the scene's shapes once, then answer
+/// batches of rays with the nearest hit of each (one answer per ray, in order).
+pub trait Intersector {
+    /// Loads the shapes (object index = position). Called once per render, before any ray.
+    fn load(&mut self, shapes: &[Shape]) -> Result<(), String>;
+    /// The nearest hit of each ray, `None` for a miss.
+    fn find_intersections(&mut self, rays: &[Ray]) -> Vec<Option<BestHit>>;
+    /// Arithmetic exceptions counted so far (overflow, division by zero, invalid), if the
+    /// intersector has a number format that can raise them.
+    fn counters(&self) -> Option<Counters> {
+        None
+    }
+    /// The exceptions each ray of the last [`Intersector::find_intersections`] call counted
+    /// (conversion and tests; one entry per ray, in order), if the intersector has a number
+    /// format that can raise them. The renderer marks the pixels those rays belong to.
+    fn take_ray_exceptions(&mut self) -> Option<Vec<Counters>> {
+        None
+    }
+}
+
+/// The f64 software path: every ray against every shape through the one f64 reference test
+/// ([`modules::datapath::reference`]), nearest hit wins (the first on ties, as the seed's
+/// "better than the best" comparison).
+#[derive(Debug)]
+pub struct SoftwareIntersector {
+    algorithm: Algorithm,
+    shapes: Vec<Shape>,
+    intersection_tests: u64,
+}
+
+impl Default for SoftwareIntersector {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl SoftwareIntersector {
+    /// The f64 path with the `robust` ray-sphere algorithm; [`Intersector::load`] gives it shapes.
+    pub fn new() -> Self {
+        Self::with_algorithm(Algorithm::Robust)
+    }
+
+    /// The f64 path with a chosen ray-sphere algorithm.
+    pub fn with_algorithm(algorithm: Algorithm) -> Self {
+        SoftwareIntersector {
+            algorithm,
+            shapes: Vec::new(),
+            intersection_tests: 0,
+        }
+    }
+
+    /// Ray-shape tests performed so far.
+    pub fn intersection_tests(&self) -> u64 {
+        self.intersection_tests
+    }
+}
+
+/// Keeps the least-depth hit, the first one on ties.
+fn nearest<'a>(hits: impl Iterator<Item = (usize, Option<Hit>)> + 'a) -> Option<BestHit> {
+    let mut best: Option<BestHit> = None;
+    for (i, hit) in hits {
+        if let Some(hit) = hit {
+            if !matches!(best, Some(b) if b.hit.t <= hit.t) {
+                best = Some(BestHit {
+                    object: i as u32,
+                    hit,
+                });
+            }
+        }
+    }
+    best
+}
+
+impl Intersector for SoftwareIntersector {
+    fn load(&mut self, shapes: &[Shape]) -> Result<(), String> {
+        self.shapes = shapes.to_vec();
+        Ok(())
+    }
+
+    fn find_intersections(&mut self, rays: &[Ray]) -> Vec<Option<BestHit>> {
+        self.intersection_tests += rays.len() as u64 * self.shapes.len() as u64;
+        let alg = self.algorithm;
+        rays.iter()
+            .map(|ray| {
+                nearest(
+                    self.shapes
+                        .iter()
+                        .enumerate()
+                        .map(|(i, s)| (i, reference(ray, s, alg))),
+                )
+            })
+            .collect()
+    }
+}
+
+/// The bit-true datapath without the accelerator's timing: each shape converted once (the
+/// ShapeLoader's rounding), each ray converted, every (ray, shape) pair through
+/// [`Datapath::intersect`]. Its answers are what any timed model in the same format must give;
+/// exceptions are summed in [`Intersector::counters`].
+#[derive(Debug)]
+pub struct DatapathIntersector {
+    datapath: Datapath,
+    shapes: Vec<DpShape>,
+    counters: Counters,
+    rays_with_exceptions: u64,
+    last: Vec<Counters>,
+}
+
+impl DatapathIntersector {
+    /// A datapath intersector; [`Intersector::load`] converts the shapes.
+    pub fn new(datapath: Datapath) -> Self {
+        DatapathIntersector {
+            datapath,
+            shapes: Vec::new(),
+            counters: Counters::default(),
+            rays_with_exceptions: 0,
+            last: Vec::new(),
+        }
+    }
+
+    /// Rays whose conversion or tests counted an exception.
+    pub fn rays_with_exceptions(&self) -> u64 {
+        self.rays_with_exceptions
+    }
+}
+
+impl Intersector for DatapathIntersector {
+    fn load(&mut self, shapes: &[Shape]) -> Result<(), String> {
+        let mut c = Counters::default();
+        self.shapes = shapes
+            .iter()
+            .map(|s| self.datapath.load_shape(s, &mut c))
+            .collect();
+        self.counters += c;
+        Ok(())
+    }
+
+    fn find_intersections(&mut self, rays: &[Ray]) -> Vec<Option<BestHit>> {
+        self.last.clear();
+        rays.iter()
+            .map(|ray| {
+                let mut c = Counters::default();
+                let r = self.datapath.load_ray(ray, &mut c);
+                let dp = &self.datapath;
+                let best = nearest(
+                    self.shapes
+                        .iter()
+                        .enumerate()
+                        .map(|(i, s)| (i, dp.intersect(&r, s, &mut c))),
+                );
+                if c.any() {
+                    self.rays_with_exceptions += 1;
+                }
+                self.counters += c;
+                self.last.push(c);
+                best
+            })
+            .collect()
+    }
+
+    fn counters(&self) -> Option<Counters> {
+        Some(self.counters)
+    }
+
+    fn take_ray_exceptions(&mut self) -> Option<Vec<Counters>> {
+        Some(std::mem::take(&mut self.last))
+    }
+}
