@@ -41,19 +41,59 @@
 //! A FIFO named as a module (`top.accel.idfifo`) gets its own scope with an `occupancy`
 //! variable; a port FIFO (`.in`, `.out`, `.rx`, `.tx`) is a variable of its module.
 
-use std::collections::BTreeMap;
 use std::io;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use modules::accel::{AccelConfig, Accelerator, Elaboration, Fidelity};
-use serde_json::{json, Value as Json};
-use tlm::trace::{Kind, RecordKind, Recorder, Value};
+use serde_json::Value as Json;
+use tlm::trace::{PerfettoLayout, Recorder};
 
 use crate::output::write_atomic;
+use crate::render::Render;
 
-/// The rays traced when `--trace-rays` is not given: the first four.
+/// The rays a [`WaveOptions`] traces by default: the first four the accelerator answers.
+/// (`rtaccel render` defaults to [`centre_row_rays`] instead: the first rays of an image are
+/// its top row, which in most scenes sees only the sky.)
 pub const DEFAULT_TRACE_RAYS: Range<u64> = 0..4;
+
+/// How many rays `rtaccel render` traces when `--trace-rays` is not given.
+pub const DEFAULT_TRACE_RAY_COUNT: u64 = 4;
+
+/// `count` rays at the middle of the image's centre row (row `height / 2`, columns from
+/// `(width - count) / 2`, fewer if the row is narrower), numbered as the renderer sends them to
+/// the accelerator: after every primary ray of the rows above and their shadow rays, as
+/// `reference` (the f64 pass) counted them. The accelerator sends the same rays where its
+/// answers agree with the f64 pass's above that row.
+///
+/// ```
+/// use testbenches::render::{render, RenderOptions, SoftwareIntersector};
+/// use testbenches::scene::parse_str;
+/// use testbenches::waves::centre_row_rays;
+///
+/// let scene = parse_str("s.pov", "camera { location <0,0,-4> look_at 0 }
+///     light_source { <3,5,-4> color rgb 1 } sphere { 0, 1 }").unwrap();
+/// let opts = RenderOptions { width: 8, height: 6 };
+/// let r = render(&scene, &mut SoftwareIntersector::new(), &opts, &mut |_, _| {}).unwrap();
+/// let rays = centre_row_rays(&r, 4);
+/// assert_eq!(rays.end - rays.start, 4);
+/// // Row 3, columns 2..6: after 3 rows of 8 primary rays and their shadow rays.
+/// assert_eq!(rays.start, r.row_first_ray[3] + 2);
+/// assert!(r.row_first_ray[3] > 3 * 8, "the sphere's hits above sent shadow rays");
+/// ```
+pub fn centre_row_rays(reference: &Render, count: u64) -> Range<u64> {
+    let width = u64::from(reference.width);
+    let row = (reference.height / 2) as usize;
+    let first = reference.row_first_ray.get(row).copied().unwrap_or(0);
+    let count = count.min(width).max(1);
+    let start = first + width.saturating_sub(count) / 2;
+    start..start + count
+}
+
+/// The track on which the accelerator opens one slice per ray (id = global ray index).
+pub const RAY_TRACK: &str = "top.accel.rays";
+/// The track on which it opens one slice per ray-object test.
+pub const TEST_TRACK: &str = "top.accel.tests";
 
 /// Last name segments of FIFOs that are ports of a module (kept as variables of it).
 const PORT_NAMES: [&str; 4] = ["in", "out", "rx", "tx"];
@@ -199,7 +239,8 @@ impl WaveOptions {
             move |source| WaveError::Io { path, source }
         };
         if let Some(p) = &self.vcd {
-            write_atomic(p, |w| view.write_vcd(w)).map_err(io(p))?;
+            let text = with_reset_values(&view.to_vcd());
+            write_atomic(p, |w| w.write_all(text.as_bytes())).map_err(io(p))?;
             written.push(p.clone());
         }
         if let (Some(g), Some(v)) = (&self.gtkw, &self.vcd) {
@@ -287,9 +328,39 @@ pub fn module_view(rec: &Recorder, elab: &Elaboration) -> Recorder {
     view
 }
 
-/// The trace as VCD, scoped by module (see the module docs).
+/// The trace as VCD, scoped by module (see the module docs), every probe with a defined
+/// value from time 0 ([`with_reset_values`]).
 pub fn vcd(rec: &Recorder, elab: &Elaboration) -> String {
-    module_view(rec, elab).to_vcd()
+    with_reset_values(&module_view(rec, elab).to_vcd())
+}
+
+/// `vcd` (as [`Recorder::to_vcd`] writes it) with every integer and bit variable at 0 in its
+/// `$dumpvars` instead of unknown (`x`), so a waveform viewer shows a defined reset value from
+/// time 0 until a probe's first write (text probes start as `-`, reals at 0.0 already).
+pub fn with_reset_values(vcd: &str) -> String {
+    const DUMPVARS: &str = "$dumpvars\n";
+    let Some(body) = vcd.find(DUMPVARS).map(|i| i + DUMPVARS.len()) else {
+        return vcd.to_string();
+    };
+    let Some(len) = vcd[body..].find("$end\n") else {
+        return vcd.to_string();
+    };
+    let mut out = String::with_capacity(vcd.len());
+    out.push_str(&vcd[..body]);
+    for line in vcd[body..body + len].lines() {
+        if let Some(id) = line.strip_prefix("bx ") {
+            out.push_str("b0 ");
+            out.push_str(id);
+        } else if let Some(id) = line.strip_prefix('x') {
+            out.push('0');
+            out.push_str(id);
+        } else {
+            out.push_str(line);
+        }
+        out.push('\n');
+    }
+    out.push_str(&vcd[body + len..]);
+    out
 }
 
 /// A GTKWave save file for [`vcd`] written at `vcd_path`: one group per module, integers in
@@ -307,17 +378,8 @@ pub fn perfetto(rec: &Recorder, elab: &Elaboration) -> String {
     s
 }
 
-/// Microseconds (the trace-event unit) from picoseconds.
-fn us(ps: u64) -> f64 {
-    ps as f64 / 1.0e6
-}
-
-/// The module a probe belongs to: its name without the last segment.
-fn module_of(name: &str) -> &str {
-    name.rsplit_once('.').map_or(name, |(m, _)| m)
-}
-
-/// Chrome trace-event JSON in simulated time (opens in ui.perfetto.dev):
+/// Chrome trace-event JSON in simulated time (opens in ui.perfetto.dev), tlm's
+/// [`Recorder::perfetto_json`] in this layout:
 /// - one process (`rtaccel <preset> <format>`), one thread track per module that has a
 ///   state, named by the module's hierarchical name: pipeline stages (`<stage>.state`:
 ///   slices `busy`, `stalled`, `stuck`) then units (`<unit>.busy`: slices `busy`);
@@ -331,141 +393,30 @@ pub fn perfetto_json(view: &Recorder, elab: &Elaboration) -> Json {
             .iter()
             .any(|(n, _)| n == name || format!("{n}.occupancy") == name)
     };
-    // Thread tracks: modules with a `.state` (pipeline stages, first, outer before inner)
-    // or a `.busy` probe (units, after), by name within each.
-    let mut order: Vec<(bool, usize, &str)> = Vec::new();
-    for p in &view.probes {
-        if is_state_probe(&p.name, p.kind) {
-            let m = module_of(&p.name);
-            if !order.iter().any(|&(_, _, n)| n == m) {
-                order.push((p.kind == Kind::Bool, m.matches('.').count(), m));
-            }
-        }
-    }
-    order.sort_unstable();
-    let order: Vec<&str> = order.into_iter().map(|(_, _, m)| m).collect();
-    let tids: BTreeMap<&str, u64> = order
-        .iter()
-        .enumerate()
-        .map(|(i, m)| (*m, i as u64 + 1))
-        .collect();
-    let mut events: Vec<Json> = vec![json!({
-        "ph": "M", "pid": 1, "name": "process_name",
-        "args": {"name": format!("rtaccel {} {}", elab.preset.name(), elab.format)}
-    })];
-    for (i, m) in order.iter().enumerate() {
-        let tid = i as u64 + 1;
-        events.push(
-            json!({"ph": "M", "pid": 1, "tid": tid, "name": "thread_name",
-                           "args": {"name": m}}),
-        );
-        events.push(
-            json!({"ph": "M", "pid": 1, "tid": tid, "name": "thread_sort_index",
-                           "args": {"sort_index": tid}}),
-        );
-    }
-    let end_ps = view.records.last().map_or(0, |r| r.time.as_ps());
-    // Open state slice per module thread: (name, begin ps).
-    let mut open_state: BTreeMap<u64, (String, u64)> = BTreeMap::new();
-    let mut slices: Vec<Json> = Vec::new();
-    let close = |slices: &mut Vec<Json>, tid: u64, name: &str, begin: u64, end: u64| {
-        if end > begin {
-            slices.push(json!({"ph": "X", "pid": 1, "tid": tid, "name": name,
-                               "ts": us(begin), "dur": us(end - begin)}));
-        }
-    };
-    // Async slices: (track, model id) -> unique id.
-    let mut async_ids: BTreeMap<(u32, u64), u64> = BTreeMap::new();
-    let mut next_id = 1u64;
-    for r in &view.records {
-        let t = r.time.as_ps();
-        match &r.kind {
-            RecordKind::SliceBegin { track, name, id } => {
-                let uid = next_id;
-                next_id += 1;
-                async_ids.insert((*track, *id), uid);
-                let cat = track_category(&view.tracks[*track as usize]);
-                events.push(
-                    json!({"ph": "b", "pid": 1, "cat": cat, "name": name, "id": uid,
-                                   "ts": us(t), "args": {"id": id}}),
-                );
-            }
-            RecordKind::SliceEnd { track, id } => {
-                if let Some(uid) = async_ids.remove(&(*track, *id)) {
-                    let cat = track_category(&view.tracks[*track as usize]);
-                    events.push(json!({"ph": "e", "pid": 1, "cat": cat, "id": uid,
-                                       "ts": us(t)}));
-                }
-            }
-            RecordKind::Value { probe, value } => {
-                let p = &view.probes[*probe as usize];
-                let state = is_state_probe(&p.name, p.kind);
-                let (next, counter) = match value {
-                    Value::Str(s) if state => {
-                        (Some((s != "idle" && s != "-").then(|| s.clone())), None)
-                    }
-                    Value::Bool(b) if state => (Some(b.then(|| "busy".to_string())), None),
-                    Value::Str(_) => (None, None),
-                    Value::Bool(b) => (None, Some(json!(u8::from(*b)))),
-                    Value::Int(n) => (None, Some(json!(n))),
-                    Value::Real(x) => (None, Some(json!(x))),
-                };
-                if let Some(v) = counter {
-                    let (name, key) = match p.name.strip_suffix(".occupancy") {
-                        Some(fifo) if fifo_probe(&p.name) => (fifo, "occupancy"),
-                        _ if fifo_probe(&p.name) => (p.name.as_str(), "occupancy"),
-                        _ => (p.name.as_str(), "value"),
-                    };
-                    events.push(json!({"ph": "C", "pid": 1, "name": name, "ts": us(t),
-                                       "args": {key: v}}));
-                }
-                let (Some(next), Some(&tid)) = (next, tids.get(module_of(&p.name))) else {
-                    continue;
-                };
-                if let Some((name, begin)) = open_state.remove(&tid) {
-                    if next.as_deref() == Some(name.as_str()) {
-                        open_state.insert(tid, (name, begin));
-                        continue;
-                    }
-                    close(&mut slices, tid, &name, begin, t);
-                }
-                if let Some(n) = next {
-                    open_state.insert(tid, (n, t));
-                }
-            }
-        }
-    }
-    for (tid, (name, begin)) in open_state {
-        close(&mut slices, tid, &name, begin, end_ps);
-    }
-    // Async slices still open at the end close there, marked unfinished.
-    let mut still_open: Vec<((u32, u64), u64)> = async_ids.into_iter().collect();
-    still_open.sort_by_key(|&(_, uid)| uid);
-    for ((track, _), uid) in still_open {
-        let cat = track_category(&view.tracks[track as usize]);
-        events.push(
-            json!({"ph": "e", "pid": 1, "cat": cat, "id": uid, "ts": us(end_ps),
-                           "args": {"unfinished": true}}),
-        );
-    }
-    events.extend(slices);
-    json!({"displayTimeUnit": "ns", "traceEvents": events})
+    let counter = counter_naming(|name| match name.strip_suffix(".occupancy") {
+        Some(fifo) if fifo_probe(name) => (fifo, "occupancy"),
+        _ if fifo_probe(name) => (name, "occupancy"),
+        _ => (name, "value"),
+    });
+    view.perfetto_json(&PerfettoLayout {
+        process_name: format!("rtaccel {} {}", elab.preset.name(), elab.format),
+        async_category: Some(&track_category),
+        module_states: true,
+        text_instants: false,
+        counter: &counter,
+    })
 }
 
-/// A stage's `<module>.state` (text) or a unit's `<module>.busy` (bit): shown as slices on
-/// the module's thread track.
-fn is_state_probe(name: &str, kind: Kind) -> bool {
-    matches!(
-        (name.rsplit('.').next(), kind),
-        (Some("state"), Kind::Str) | (Some("busy"), Kind::Bool)
-    )
+/// `f` as a counter naming of [`PerfettoLayout`] (the closure's signature, for any name).
+fn counter_naming<F: Fn(&str) -> (&str, &'static str)>(f: F) -> F {
+    f
 }
 
 /// `ray` for the ray track, `test` for the ray-object tests, else the track's name.
 fn track_category(track: &str) -> &str {
     match track {
-        crate::testbench::RAY_TRACK => "ray",
-        crate::testbench::TEST_TRACK => "test",
+        RAY_TRACK => "ray",
+        TEST_TRACK => "test",
         other => other,
     }
 }
