@@ -1,0 +1,198 @@
+#!/usr/bin/env bash
+# Benchmarks of BENCHMARKS.md: the tlm kernel against its SystemC 2.3 peers (benches/systemc/),
+# run alternately side by side; instruction counts under cachegrind (when valgrind is
+# installed); the accelerator model's simulation wall time at each fidelity through
+# `rtaccel render`. Prints BENCHMARKS.md's tables on stdout; with --write, also replaces them
+# in BENCHMARKS.md (between the "benches/run.sh" marker comments).
+#
+#   benches/run.sh [--write] [ROUNDS]      (ROUNDS: alternations per command, default 3)
+#
+# Needs g++ and SystemC 2.3 (Debian: apt-get install -y libsystemc-dev; installed here when
+# missing and apt-get is usable). Builds everything in release; the peers go to a temporary
+# directory removed on exit.
+set -euo pipefail
+
+write=0
+if [ "${1:-}" = "--write" ]; then
+  write=1
+  shift
+fi
+rounds=${1:-3}
+case $rounds in '' | *[!0-9]* | 0) echo "usage: benches/run.sh [--write] [ROUNDS]" >&2; exit 2 ;; esac
+
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+# --- build ---------------------------------------------------------------------------------
+if [ ! -e /usr/include/systemc ] && [ ! -e /usr/local/include/systemc ]; then
+  if command -v apt-get >/dev/null && [ "$(id -u)" = 0 ]; then
+    echo "installing libsystemc-dev" >&2
+    apt-get update -qq >&2 && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libsystemc-dev >&2
+  else
+    echo "SystemC 2.3 headers not found: install libsystemc-dev (Debian/Ubuntu)" >&2
+    exit 1
+  fi
+fi
+cxxflags="-O2 -std=c++17"
+for p in pipeline clocks; do
+  g++ $cxxflags -o "$work/systemc_$p" "benches/systemc/$p.cpp" -lsystemc
+done
+export SC_COPYRIGHT_MESSAGE=DISABLE
+cargo build -q --release -p tlm --example pipeline --example clocks
+cargo build -q --release -p testbenches --bin rtaccel
+tlm_bin=target/release/examples
+rtaccel=target/release/rtaccel
+
+# --- helpers -------------------------------------------------------------------------------
+commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
+git diff --quiet HEAD -- tlm modules testbenches benches 2>/dev/null || commit="$commit (with uncommitted changes)"
+cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
+cores=$(nproc)
+rustc_v=$(rustc --version | cut -d' ' -f2)
+gxx_v=$(g++ -dumpfullversion)
+load() { cut -d' ' -f1 /proc/loadavg; }
+stamp() { date -u '+%Y-%m-%d %H:%M UTC'; }
+wall_of() { sed -n 's/^wall_s=\([0-9.]*\).*/\1/p' "$1"; }
+median() { sort -g | awk '{a[NR]=$1} END {print (NR ? a[int((NR+1)/2)] : "")}'; }
+least() { sort -g | head -1; }
+header() { # subject line: command, commit, CPU, date, load
+  echo "Measured $(stamp), commit \`$commit\`, CPU \`$cpu\` ($cores cores), load average $(load) at the start; command: \`$1\`."
+  echo
+}
+
+# One tlm run and one SystemC run of "$@": appends to the per-command lists.
+declare -A tlm_walls sc_walls tlm_out sc_out
+run_pair() {
+  local skip_sc=$1
+  shift
+  local key="$*"
+  if "$tlm_bin/$1" "${@:2}" >"$work/o" 2>"$work/e"; then
+    tlm_walls[$key]+="$(wall_of "$work/e") "
+    tlm_out[$key]=$(cat "$work/o")
+  else
+    tlm_out[$key]="failed: $(tail -1 "$work/e")"
+  fi
+  [ "$skip_sc" = 1 ] && return 0
+  if timeout 300 "$work/systemc_$1" "${@:2}" >"$work/o" 2>"$work/e"; then
+    sc_walls[$key]+="$(wall_of "$work/e") "
+    sc_out[$key]=$(cat "$work/o")
+  else
+    local why
+    why=$(grep -m1 -o 'Error: .*' "$work/e" || true)
+    sc_out[$key]="failed${why:+: $why}"
+  fi
+}
+
+# --- kernel against SystemC ----------------------------------------------------------------
+commands=("pipeline 1000000" "clocks 10000 100" "clocks 100000 10" "clocks 100 10000")
+kernel_head=$(header "benches/run.sh $rounds")
+for r in $(seq "$rounds"); do
+  for c in "${commands[@]}"; do
+    # SystemC's 100,000 threads take minutes when it gets their stacks at all: one round.
+    skip=0
+    [ "$c" = "clocks 100000 10" ] && [ "$r" -gt 1 ] && skip=1
+    # shellcheck disable=SC2086
+    run_pair $skip $c
+  done
+done
+
+kernel_table() {
+  echo "| command | stdout (tlm) | stdout (SystemC) | tlm wall_s median (each) | SystemC wall_s median (each) | SystemC / tlm |"
+  echo "|---|---|---|---:|---:|---:|"
+  for c in "${commands[@]}"; do
+    local t s ratio same
+    t=$(echo "${tlm_walls[$c]:-}" | tr ' ' '\n' | grep . | median || true)
+    s=$(echo "${sc_walls[$c]:-}" | tr ' ' '\n' | grep . | median || true)
+    ratio=""
+    if [ -n "$t" ] && [ -n "$s" ]; then
+      ratio=$(awk -v a="$s" -v b="$t" 'BEGIN {printf "%.1fx", a / b}')
+    fi
+    same="\`${sc_out[$c]:-}\`"
+    [ "${sc_out[$c]:-}" = "${tlm_out[$c]:-}" ] && same="same"
+    echo "| \`$c\` | \`${tlm_out[$c]:-}\` | $same | ${t:-} (${tlm_walls[$c]% }) | ${s:-failed} (${sc_walls[$c]:-}) | $ratio |" | sed 's/ )/)/g; s/()//g'
+  done
+}
+
+# --- instruction counts --------------------------------------------------------------------
+instr_table() {
+  local n=100000
+  echo "| program | instructions | per token |"
+  echo "|---|---:|---:|"
+  local name prog irefs
+  for name in tlm SystemC; do
+    prog="$tlm_bin/pipeline"
+    [ $name = SystemC ] && prog="$work/systemc_pipeline"
+    irefs=$(valgrind --tool=cachegrind --cache-sim=no --cachegrind-out-file="$work/cg.out" \
+      "$prog" $n 2>&1 >/dev/null | sed -n 's/.*I *refs: *\([0-9,]*\).*/\1/p' | tr -d ,)
+    echo "| $name \`pipeline $n\` | $(printf "%'d" "$irefs") | $(awk -v i="$irefs" -v n=$n 'BEGIN {printf "%\047.0f", i / n}') |"
+  done
+}
+
+# --- the model through rtaccel render -----------------------------------------------------
+model_table() {
+  local f k j best
+  declare -A walls ns
+  for k in 1 2 3; do
+    for f in at lt untimed; do
+      j="$work/$f.json"
+      "$rtaccel" render scenes/seed.pov --size 320x240 --fidelity $f --out "$work/$f.png" \
+        --error-map "$work/$f-err.png" --stats "$j" >/dev/null
+      walls[$f]+="$(sed -n 's/^ *"sim_wall_s": *\([0-9.e-]*\),*$/\1/p' "$j") "
+      ns[$f]=$(sed -n 's/^ *"ns_per_test": *\([0-9.a-z]*\),*$/\1/p' "$j")
+    done
+  done
+  local base
+  base=$(echo "${walls[untimed]}" | tr ' ' '\n' | grep . | least)
+  echo "| fidelity | sim_wall_s, least of 3 (each) | / untimed | simulated ns per test |"
+  echo "|---|---:|---:|---:|"
+  for f in at lt untimed; do
+    best=$(echo "${walls[$f]}" | tr ' ' '\n' | grep . | least)
+    echo "| $f | $(printf '%.4f' "$best") (${walls[$f]% }) | $(awk -v a="$best" -v b="$base" 'BEGIN {printf "%.1f", a / b}') | ${ns[$f]} |"
+  done
+}
+
+# --- output ---------------------------------------------------------------------------------
+{
+  echo "## Kernel against SystemC 2.3"
+  echo
+  echo "$kernel_head"
+  echo "$rounds rounds, each running every command once on each side (tlm, then SystemC); SystemC runs \`clocks 100000 10\` in the first round only. Wall time of the simulation run alone, from each program's \`wall_s=\`. tlm: Rust $rustc_v, release profile; SystemC: Debian's libsystemc-dev, g++ $gxx_v \`$cxxflags\`."
+  echo
+  kernel_table
+  echo
+  echo "## Kernel instructions (cachegrind)"
+  echo
+  if command -v valgrind >/dev/null; then
+    header "valgrind --tool=cachegrind --cache-sim=no PROGRAM 100000"
+    echo "Whole program, elaboration included; independent of the machine's load."
+    echo
+    instr_table
+  else
+    echo "Not measured: valgrind is not installed."
+  fi
+  echo
+  echo "## Model: the seed scene through \`rtaccel render\`"
+  echo
+  header "rtaccel render scenes/seed.pov --size 320x240 --fidelity F --stats FILE"
+  echo "Defaults otherwise (seed-parallel, q16.16, textbook, Sce-Mi link, one ray in flight). \`sim_wall_s\` from the stats JSON: wall time inside the accelerator model; rounds alternate the fidelities."
+  echo
+  model_table
+} >"$work/tables.md"
+
+cat "$work/tables.md"
+if [ "$write" = 1 ]; then
+  begin='<!-- benches/run.sh output -->'
+  end='<!-- end benches/run.sh output -->'
+  grep -qF "$begin" BENCHMARKS.md && grep -qF "$end" BENCHMARKS.md || {
+    echo "BENCHMARKS.md has no $begin ... $end block" >&2
+    exit 1
+  }
+  awk -v b="$begin" -v e="$end" -v f="$work/tables.md" '
+    $0 == b { print; while ((getline l < f) > 0) print l; skip = 1; next }
+    $0 == e { skip = 0 }
+    !skip { print }' BENCHMARKS.md >"$work/B.md"
+  cp "$work/B.md" BENCHMARKS.md
+  echo "wrote BENCHMARKS.md" >&2
+fi

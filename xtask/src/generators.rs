@@ -1,0 +1,530 @@
+//! The registry of generators: NAME -> the text of a section, or the files of a directory.
+//! Every figure comes from running `rtaccel` (and the `psnr` example) on the committed scenes;
+//! nothing is typed in. Wall-clock figures are masked or left out, so every generated text is
+//! the same on every run of the same code.
+
+use crate::tools::{Error, Render, Tools};
+
+/// What a generator makes.
+pub enum Make {
+    /// The body of every section named after the generator (Markdown, without the prefix).
+    Section(fn(&Tools) -> Result<String, Error>),
+    /// Files of a directory of the repository.
+    Files {
+        /// The directory, relative to the repository root.
+        dir: &'static str,
+        /// The files.
+        make: fn(&Tools) -> Result<Vec<GenFile>, Error>,
+    },
+}
+
+/// A generated file.
+pub struct GenFile {
+    /// File name inside the generator's directory.
+    pub name: &'static str,
+    /// Contents.
+    pub bytes: Vec<u8>,
+    /// Whether `--check` compares it (false for wall-clock figures and for plots, whose text
+    /// depends on the machine's fonts).
+    pub checked: bool,
+}
+
+/// One entry of the registry.
+pub struct Generator {
+    /// Name used in the markers.
+    pub name: &'static str,
+    /// What it generates (for `cargo xtask docs --list`).
+    pub what: &'static str,
+    /// How.
+    pub make: Make,
+}
+
+/// Every generator, in the order they run.
+pub const REGISTRY: &[Generator] = &[
+    Generator {
+        name: "sample-run",
+        what: "stdout of `rtaccel` with no arguments (the default job), wall-clock values masked",
+        make: Make::Section(sample_run),
+    },
+    Generator {
+        name: "default-choice",
+        what: "q16.16 and auto formats, textbook and robust, on five scenes (the defaults' table)",
+        make: Make::Section(default_choice),
+    },
+    Generator {
+        name: "povray",
+        what: "the f64 path against the committed POV-Ray 3.7 renders at 320x240",
+        make: Make::Section(povray),
+    },
+    Generator {
+        name: "scenes",
+        what: "each scene: objects, intersection tests at 320x240, PSNR against POV-Ray 3.7",
+        make: Make::Section(scenes),
+    },
+    Generator {
+        name: "report-seed",
+        what: "docs/report-seed/: `rtaccel report scenes/seed.pov --size 320x240`",
+        make: Make::Files {
+            dir: "docs/report-seed",
+            make: report_seed_files,
+        },
+    },
+    Generator {
+        name: "report-seed-at",
+        what: "the at rows and the seed rows of docs/report-seed/report.md's table",
+        make: Make::Section(report_seed_at),
+    },
+    Generator {
+        name: "report-seed-pareto",
+        what: "the Pareto front of docs/report-seed/report.md",
+        make: Make::Section(report_seed_pareto),
+    },
+    Generator {
+        name: "stats-json",
+        what: "the --stats JSON of the default job, wall-clock values masked",
+        make: Make::Section(stats_json),
+    },
+    Generator {
+        name: "intersect-example",
+        what: "`rtaccel intersect` on a sphere and a plane, in f64 and q16.16",
+        make: Make::Section(intersect_example),
+    },
+    Generator {
+        name: "check-seed",
+        what: "`rtaccel check scenes/seed.pov`",
+        make: Make::Section(check_seed),
+    },
+    Generator {
+        name: "presets",
+        what: "`rtaccel presets`",
+        make: Make::Section(presets),
+    },
+    Generator {
+        name: "help",
+        what: "`rtaccel --help`",
+        make: Make::Section(|t| help(t, &[])),
+    },
+    Generator {
+        name: "help-render",
+        what: "`rtaccel render --help`",
+        make: Make::Section(|t| help(t, &["render"])),
+    },
+    Generator {
+        name: "help-check",
+        what: "`rtaccel check --help`",
+        make: Make::Section(|t| help(t, &["check"])),
+    },
+    Generator {
+        name: "help-presets",
+        what: "`rtaccel presets --help`",
+        make: Make::Section(|t| help(t, &["presets"])),
+    },
+    Generator {
+        name: "help-intersect",
+        what: "`rtaccel intersect --help`",
+        make: Make::Section(|t| help(t, &["intersect"])),
+    },
+    Generator {
+        name: "help-report",
+        what: "`rtaccel report --help`",
+        make: Make::Section(|t| help(t, &["report"])),
+    },
+];
+
+/// The generator named `name`.
+pub fn find(name: &str) -> Option<&'static Generator> {
+    REGISTRY.iter().find(|g| g.name == name)
+}
+
+/// The scenes of the tables, in order.
+pub const SCENES: &[&str] = &["seed", "spheres", "far", "grazing", "many", "features"];
+
+fn fenced(lang: &str, body: &str) -> String {
+    format!("```{lang}\n{}\n```\n", body.trim_end())
+}
+
+/// Thousands separators, as rtaccel prints them.
+fn digits(n: u64) -> String {
+    let s = n.to_string();
+    let mut out = String::new();
+    for (i, c) in s.chars().enumerate() {
+        if i > 0 && (s.len() - i) % 3 == 0 {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
+fn num(stats: &serde_json::Value, key: &str) -> Result<f64, Error> {
+    stats[key]
+        .as_f64()
+        .ok_or_else(|| format!("the stats JSON has no number `{key}`"))
+}
+
+fn int(stats: &serde_json::Value, key: &str) -> Result<u64, Error> {
+    stats[key]
+        .as_u64()
+        .ok_or_else(|| format!("the stats JSON has no integer `{key}`"))
+}
+
+fn ok(r: Result<Render, String>, what: &str) -> Result<Render, Error> {
+    r.map_err(|e| format!("rtaccel render {what} failed: {e}"))
+}
+
+/// Wall-clock lines of the render summary: their label, and the column where the value starts.
+const WALL_LINES: &[&str] = &["software ns per test (f64)", "simulation wall time"];
+/// Width of the label and seed columns of the summary (`{what:<32}{seed:>14}`).
+const VALUE_COLUMN: usize = 46;
+
+/// The summary with the wall-clock values replaced by `(wall clock)`, aligned as printed.
+fn mask_wall(stdout: &str) -> String {
+    let mut out = String::new();
+    for line in stdout.lines() {
+        if WALL_LINES.iter().any(|l| line.starts_with(l)) && line.len() > VALUE_COLUMN {
+            out.push_str(&format!("{}{:>16}", &line[..VALUE_COLUMN], "(wall clock)"));
+        } else {
+            out.push_str(line);
+        }
+        out.push('\n');
+    }
+    out
+}
+
+fn sample_run(t: &Tools) -> Result<String, Error> {
+    // The default job, run where a user runs it: a checkout with scenes/seed.pov and no out/.
+    let dir = t.fresh_dir("sample-run")?;
+    std::fs::create_dir_all(dir.join("scenes")).map_err(|e| e.to_string())?;
+    std::fs::copy(t.root.join("scenes/seed.pov"), dir.join("scenes/seed.pov"))
+        .map_err(|e| format!("scenes/seed.pov: {e}"))?;
+    let out = std::process::Command::new(&t.rtaccel)
+        .current_dir(&dir)
+        .output()
+        .map_err(|e| format!("cannot run rtaccel: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "rtaccel (no arguments) failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    Ok(fenced(
+        "",
+        &format!("$ cargo run --release\n{}", mask_wall(&stdout)),
+    ))
+}
+
+fn stats_json(t: &Tools) -> Result<String, Error> {
+    let r = ok(t.render("scenes/seed.pov", &[])?, "scenes/seed.pov")?;
+    let mut out = String::new();
+    let mut in_wall = false;
+    // The JSON as written (keys in the file's order), wall-clock values masked.
+    for line in r.stats_text.lines() {
+        let key = line.trim_start().split('"').nth(1).unwrap_or("");
+        let masked = if line.trim_start().starts_with("\"sim_wall_s\"") {
+            Some(line.split(':').next().unwrap_or(line).to_string() + ": \"(wall clock)\",")
+        } else if in_wall && line.contains(':') {
+            let comma = if line.trim_end().ends_with(',') {
+                ","
+            } else {
+                ""
+            };
+            Some(format!(
+                "{}: \"(wall clock)\"{comma}",
+                line.split(':').next().unwrap_or(line)
+            ))
+        } else {
+            None
+        };
+        if key == "wall" && line.trim_end().ends_with('{') {
+            in_wall = true;
+            out.push_str(line);
+        } else if in_wall && line.trim_start().starts_with('}') {
+            in_wall = false;
+            out.push_str(line);
+        } else {
+            out.push_str(masked.as_deref().unwrap_or(line));
+        }
+        out.push('\n');
+    }
+    Ok(fenced("json", &out))
+}
+
+fn default_choice(t: &Tools) -> Result<String, Error> {
+    let mut out = String::from(
+        "| scene | algorithm | format | PSNR dB | pixels differing | misclassified | overflow pixels | ns / test |\n\
+         |---|---|---|---:|---:|---:|---:|---:|\n",
+    );
+    for scene in ["seed", "spheres", "far", "grazing", "features"] {
+        let path = format!("scenes/{scene}.pov");
+        for alg in ["textbook", "robust"] {
+            let check = t.rtaccel_ok(&["check", &path, "--algorithm", alg])?;
+            let prefix = format!("format auto ({alg}) for the measured ray origins: ");
+            let auto = check
+                .lines()
+                .find_map(|l| l.strip_prefix(&prefix))
+                .ok_or_else(|| format!("rtaccel check {path} printed no `{prefix}`"))?
+                .to_string();
+            let row = |format: &str, r: &Render| -> Result<String, Error> {
+                let s = &r.stats;
+                let psnr = match s["psnr_db_vs_f64"].as_f64() {
+                    Some(db) => format!("{db:.1}"),
+                    None => "identical".to_string(),
+                };
+                Ok(format!(
+                    "| {scene} | {alg} | {format} | {psnr} | {} | {} | {} | {:.1} |\n",
+                    int(s, "pixels_differing_vs_f64")?,
+                    int(s, "misclassified_primary_hits")?,
+                    int(s, "pixels_touched_by_overflow")?,
+                    num(s, "ns_per_test")?
+                ))
+            };
+            let q = ok(
+                t.render(&path, &["--format", "q16.16", "--algorithm", alg])?,
+                &path,
+            )?;
+            if auto == "q16.16" {
+                out.push_str(&row("q16.16 (= auto)", &q)?);
+                continue;
+            }
+            out.push_str(&row("q16.16", &q)?);
+            match t.render(&path, &["--format", "auto", "--algorithm", alg])? {
+                Ok(r) => out.push_str(&row(&format!("auto: {auto}"), &r)?),
+                Err(msg) => {
+                    let dsp = msg
+                        .split("need ")
+                        .nth(1)
+                        .and_then(|s| s.split(' ').next())
+                        .filter(|_| msg.contains("does not fit"))
+                        .ok_or_else(|| format!("rtaccel render {path} --format auto: {msg}"))?;
+                    out.push_str(&format!(
+                        "| {scene} | {alg} | auto: {auto}, {dsp} DSP48E, does not fit | | | | | |\n"
+                    ));
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The f64 render of a scene at 320x240 against POV-Ray's: (stats, PSNR dB or identical,
+/// pixels differing).
+fn against_povray(t: &Tools, scene: &str) -> Result<(Render, Option<f64>, u64), Error> {
+    let path = format!("scenes/{scene}.pov");
+    let r = ok(
+        t.render(
+            &path,
+            &["--format", "f64", "--fidelity", "untimed", "--allow-unfit"],
+        )?,
+        &path,
+    )?;
+    // The model in f64 draws the f64 path's picture; say so rather than assume it.
+    if int(&r.stats, "pixels_differing_vs_f64")? != 0 {
+        return Err(format!(
+            "{path}: the f64 model render differs from the f64 path; compare the path itself"
+        ));
+    }
+    let pov = t.root.join(format!("scenes/povray/{scene}-320x240.png"));
+    let (db, px) = t.psnr(&r.png, &pov)?;
+    Ok((r, db, px))
+}
+
+fn psnr_cell(db: Option<f64>) -> String {
+    db.map_or("identical".to_string(), |d| format!("{d:.2} dB"))
+}
+
+fn povray(t: &Tools) -> Result<String, Error> {
+    let mut out =
+        String::from("| scene | PSNR vs POV-Ray 3.7 | pixels differing |\n|---|---:|---:|\n");
+    for s in SCENES {
+        let (_, db, px) = against_povray(t, s)?;
+        out.push_str(&format!("| `{s}.pov` | {} | {px} |\n", psnr_cell(db)));
+    }
+    Ok(out)
+}
+
+fn scenes(t: &Tools) -> Result<String, Error> {
+    let mut out = String::from(
+        "| file | objects | intersection tests at 320x240 (f64) | PSNR vs POV-Ray 3.7 | pixels differing |\n\
+         |---|---:|---:|---:|---:|\n",
+    );
+    for s in SCENES {
+        let (r, db, px) = against_povray(t, s)?;
+        let tests = int(&r.stats, "intersection_tests")?;
+        let mut cell = digits(tests);
+        if *s == "seed" {
+            let seed = r.stats["seed"]["intersection_tests"]
+                .as_u64()
+                .ok_or("the stats JSON has no seed.intersection_tests")?;
+            let rel = (tests as f64 - seed as f64) / seed as f64 * 100.0;
+            cell.push_str(&format!(" (the seed: {}, {rel:+.2}%)", digits(seed)));
+        }
+        out.push_str(&format!(
+            "| `{s}.pov` | {} | {cell} | {} | {px} |\n",
+            int(&r.stats, "objects")?,
+            psnr_cell(db)
+        ));
+    }
+    Ok(out)
+}
+
+/// Files of the seed report: the deterministic ones are checked.
+fn report_seed_files(t: &Tools) -> Result<Vec<GenFile>, Error> {
+    let dir = t.report_seed()?;
+    let files = [
+        ("report.md", true),
+        ("report.csv", true),
+        ("error-vs-speed.png", false),
+        ("rows.json", false),
+        ("wall.md", false),
+        ("wall.csv", false),
+        ("speed-vs-timing-error.png", false),
+    ];
+    files
+        .iter()
+        .map(|&(name, checked)| {
+            let p = dir.join(name);
+            let bytes = std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+            Ok(GenFile {
+                name,
+                bytes,
+                checked,
+            })
+        })
+        .collect()
+}
+
+fn report_seed_md(t: &Tools) -> Result<String, Error> {
+    let p = t.report_seed()?.join("report.md");
+    std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))
+}
+
+fn report_seed_at(t: &Tools) -> Result<String, Error> {
+    let md = report_seed_md(t)?;
+    let table: Vec<&str> = md.lines().filter(|l| l.starts_with('|')).collect();
+    if table.len() < 3 {
+        return Err("report.md has no table".to_string());
+    }
+    let mut out = format!("{}\n{}\n", table[0], table[1]);
+    for row in &table[2..] {
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        if cells.get(5) == Some(&"at") || cells.get(1).is_some_and(|c| c.starts_with("seed:")) {
+            out.push_str(row);
+            out.push('\n');
+        }
+    }
+    Ok(out)
+}
+
+fn report_seed_pareto(t: &Tools) -> Result<String, Error> {
+    let md = report_seed_md(t)?;
+    let start = md
+        .find("Pareto front")
+        .ok_or("report.md has no Pareto front")?;
+    let mut out = String::new();
+    let mut seen_item = false;
+    for line in md[start..].lines() {
+        if line.starts_with("- ") {
+            seen_item = true;
+        } else if seen_item {
+            break;
+        }
+        out.push_str(line);
+        out.push('\n');
+    }
+    Ok(out)
+}
+
+fn intersect_example(t: &Tools) -> Result<String, Error> {
+    let runs: [&[&str]; 3] = [
+        &["intersect", "--ray", "0,0,0,0,0,1", "--sphere", "0,0,10,2"],
+        &[
+            "intersect",
+            "--ray",
+            "0,0,0,0,0,1",
+            "--sphere",
+            "0,0,10,2",
+            "--format",
+            "q16.16",
+            "--algorithm",
+            "textbook",
+        ],
+        &["intersect", "--ray", "0,1,0,0,-1,1", "--plane", "0,1,0,0"],
+    ];
+    let mut out = String::new();
+    for args in runs {
+        let stdout = t.rtaccel_ok(args)?;
+        out.push_str(&format!("$ rtaccel {}\n{stdout}", args.join(" ")));
+    }
+    Ok(fenced("", &out))
+}
+
+fn check_seed(t: &Tools) -> Result<String, Error> {
+    let stdout = t.rtaccel_ok(&["check", "scenes/seed.pov"])?;
+    Ok(fenced(
+        "",
+        &format!("$ rtaccel check scenes/seed.pov\n{stdout}"),
+    ))
+}
+
+fn presets(t: &Tools) -> Result<String, Error> {
+    let stdout = t.rtaccel_ok(&["presets"])?;
+    Ok(fenced("", &format!("$ rtaccel presets\n{stdout}")))
+}
+
+fn help(t: &Tools, command: &[&str]) -> Result<String, Error> {
+    let mut args = command.to_vec();
+    args.push("--help");
+    let stdout = t.rtaccel_ok(&args)?;
+    Ok(fenced(
+        "",
+        &format!("$ rtaccel {}\n{stdout}", args.join(" ")),
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique_and_valid_marker_names() {
+        for (i, g) in REGISTRY.iter().enumerate() {
+            assert!(
+                g.name
+                    .bytes()
+                    .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'-'),
+                "{}",
+                g.name
+            );
+            assert!(
+                REGISTRY[..i].iter().all(|h| h.name != g.name),
+                "{} twice",
+                g.name
+            );
+        }
+    }
+
+    #[test]
+    fn wall_clock_values_are_masked_in_place() {
+        let line = |what: &str, seed: &str, this: &str| format!("{what:<32}{seed:>14}{this:>16}");
+        let text = format!(
+            "{}\n{}\n{}\n",
+            line("software ns per test (f64)", "525.0 ns", "10.6 ns"),
+            line("accelerator ns per test", "363.0 ns", "347.3 ns"),
+            line("simulation wall time", "-", "0.151 s")
+        );
+        let masked = mask_wall(&text);
+        assert_eq!(
+            masked,
+            format!(
+                "{}\n{}\n{}\n",
+                line("software ns per test (f64)", "525.0 ns", "(wall clock)"),
+                line("accelerator ns per test", "363.0 ns", "347.3 ns"),
+                line("simulation wall time", "-", "(wall clock)")
+            )
+        );
+        assert_eq!(digits(280112), "280,112");
+        assert_eq!(digits(12), "12");
+        assert_eq!(digits(1000), "1,000");
+    }
+}
