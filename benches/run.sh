@@ -57,6 +57,7 @@ stamp() { date -u '+%Y-%m-%d %H:%M UTC'; }
 wall_of() { sed -n 's/^wall_s=\([0-9.]*\).*/\1/p' "$1"; }
 median() { sort -g | awk '{a[NR]=$1} END {print (NR ? a[int((NR+1)/2)] : "")}'; }
 least() { sort -g | head -1; }
+group() { sed ':a;s/\B[0-9]\{3\}\>/,&/;ta'; } # 1234567 -> 1,234,567
 header() { # subject line: command, commit, CPU, date, load
   echo "Measured $(stamp), commit \`$commit\`, CPU \`$cpu\` ($cores cores), load average $(load) at the start; command: \`$1\`."
   echo
@@ -80,7 +81,7 @@ run_pair() {
     sc_out[$key]=$(cat "$work/o")
   else
     local why
-    why=$(grep -m1 -o 'Error: .*' "$work/e" || true)
+    why=$(cat "$work/o" "$work/e" | grep -m1 -o 'Error: .*' | sed 's/^Error: //' || true)
     sc_out[$key]="failed${why:+: $why}"
   fi
 }
@@ -109,9 +110,15 @@ kernel_table() {
     if [ -n "$t" ] && [ -n "$s" ]; then
       ratio=$(awk -v a="$s" -v b="$t" 'BEGIN {printf "%.1fx", a / b}')
     fi
-    same="\`${sc_out[$c]:-}\`"
-    [ "${sc_out[$c]:-}" = "${tlm_out[$c]:-}" ] && same="same"
-    echo "| \`$c\` | \`${tlm_out[$c]:-}\` | $same | ${t:-} (${tlm_walls[$c]% }) | ${s:-failed} (${sc_walls[$c]:-}) | $ratio |" | sed 's/ )/)/g; s/()//g'
+    same="${sc_out[$c]:-}"
+    case $same in
+      "${tlm_out[$c]:-}") same="same" ;;
+      failed*) ;;
+      *) same="\`$same\` (differs)" ;;
+    esac
+    local sc_cell="-"
+    [ -n "$s" ] && sc_cell="$s (${sc_walls[$c]% })"
+    echo "| \`$c\` | \`${tlm_out[$c]:-}\` | $same | ${t:-} (${tlm_walls[$c]% }) | $sc_cell | ${ratio:--} |"
   done
 }
 
@@ -126,7 +133,7 @@ instr_table() {
     [ $name = SystemC ] && prog="$work/systemc_pipeline"
     irefs=$(valgrind --tool=cachegrind --cache-sim=no --cachegrind-out-file="$work/cg.out" \
       "$prog" $n 2>&1 >/dev/null | sed -n 's/.*I *refs: *\([0-9,]*\).*/\1/p' | tr -d ,)
-    echo "| $name \`pipeline $n\` | $(printf "%'d" "$irefs") | $(awk -v i="$irefs" -v n=$n 'BEGIN {printf "%\047.0f", i / n}') |"
+    echo "| $name \`pipeline $n\` | $(echo "$irefs" | group) | $(awk -v i="$irefs" -v n=$n 'BEGIN {printf "%.0f", i / n}' | group) |"
   done
 }
 
@@ -139,8 +146,9 @@ model_table() {
       j="$work/$f.json"
       "$rtaccel" render scenes/seed.pov --size 320x240 --fidelity $f --out "$work/$f.png" \
         --error-map "$work/$f-err.png" --stats "$j" >/dev/null
-      walls[$f]+="$(sed -n 's/^ *"sim_wall_s": *\([0-9.e-]*\),*$/\1/p' "$j") "
-      ns[$f]=$(sed -n 's/^ *"ns_per_test": *\([0-9.a-z]*\),*$/\1/p' "$j")
+      # The first "sim_wall_s" is the contract key (the "wall" object repeats it).
+      walls[$f]+="$(sed -n 's/^ *"sim_wall_s": *\([0-9.e-]*\),*$/\1/p' "$j" | head -1) "
+      ns[$f]=$(sed -n 's/^ *"ns_per_test": *\([0-9.a-z]*\),*$/\1/p' "$j" | head -1)
     done
   done
   local base
@@ -149,7 +157,11 @@ model_table() {
   echo "|---|---:|---:|---:|"
   for f in at lt untimed; do
     best=$(echo "${walls[$f]}" | tr ' ' '\n' | grep . | least)
-    echo "| $f | $(printf '%.4f' "$best") (${walls[$f]% }) | $(awk -v a="$best" -v b="$base" 'BEGIN {printf "%.1f", a / b}') | ${ns[$f]} |"
+    local each="" w
+    for w in ${walls[$f]}; do each+="$(printf '%.4f' "$w") "; done
+    local sim="-"
+    [ "${ns[$f]}" != null ] && sim=$(printf '%.1f' "${ns[$f]}")
+    echo "| $f | $(printf '%.4f' "$best") (${each% }) | $(awk -v a="$best" -v b="$base" 'BEGIN {printf "%.1f", a / b}') | $sim |"
   done
 }
 
