@@ -125,15 +125,16 @@ kernel_table() {
 # --- instruction counts --------------------------------------------------------------------
 instr_table() {
   local n=100000
-  echo "| program | instructions | per token |"
-  echo "|---|---:|---:|"
-  local name prog irefs
+  echo "| program | instructions | per token | / tlm |"
+  echo "|---|---:|---:|---:|"
+  local name prog irefs base=""
   for name in tlm SystemC; do
     prog="$tlm_bin/pipeline"
     [ $name = SystemC ] && prog="$work/systemc_pipeline"
     irefs=$(valgrind --tool=cachegrind --cache-sim=no --cachegrind-out-file="$work/cg.out" \
       "$prog" $n 2>&1 >/dev/null | sed -n 's/.*I *refs: *\([0-9,]*\).*/\1/p' | tr -d ,)
-    echo "| $name \`pipeline $n\` | $(echo "$irefs" | group) | $(awk -v i="$irefs" -v n=$n 'BEGIN {printf "%.0f", i / n}' | group) |"
+    [ -z "$base" ] && base=$irefs
+    echo "| $name \`pipeline $n\` | $(echo "$irefs" | group) | $(awk -v i="$irefs" -v n=$n 'BEGIN {printf "%.0f", i / n}' | group) | $(awk -v i="$irefs" -v b="$base" 'BEGIN {printf "%.2f", i / b}') |"
   done
 }
 
@@ -170,6 +171,7 @@ model_table() {
   echo "## Kernel against SystemC 2.3"
   echo
   echo "$kernel_head"
+  echo
   echo "$rounds rounds, each running every command once on each side (tlm, then SystemC); SystemC runs \`clocks 100000 10\` in the first round only. Wall time of the simulation run alone, from each program's \`wall_s=\`. tlm: Rust $rustc_v, release profile; SystemC: Debian's libsystemc-dev, g++ $gxx_v \`$cxxflags\`."
   echo
   kernel_table

@@ -90,6 +90,11 @@ pub const REGISTRY: &[Generator] = &[
         make: Make::Section(intersect_example),
     },
     Generator {
+        name: "exit-status",
+        what: "what rtaccel prints and returns for a bad scene, a bad option, a preset that does not fit and a deadlock",
+        make: Make::Section(exit_status),
+    },
+    Generator {
         name: "check-seed",
         what: "`rtaccel check scenes/seed.pov`",
         make: Make::Section(check_seed),
@@ -197,20 +202,13 @@ fn sample_run(t: &Tools) -> Result<String, Error> {
     std::fs::create_dir_all(dir.join("scenes")).map_err(|e| e.to_string())?;
     std::fs::copy(t.root.join("scenes/seed.pov"), dir.join("scenes/seed.pov"))
         .map_err(|e| format!("scenes/seed.pov: {e}"))?;
-    let out = std::process::Command::new(&t.rtaccel)
-        .current_dir(&dir)
-        .output()
-        .map_err(|e| format!("cannot run rtaccel: {e}"))?;
-    if !out.status.success() {
-        return Err(format!(
-            "rtaccel (no arguments) failed: {}",
-            String::from_utf8_lossy(&out.stderr)
-        ));
+    let r = t.exec(&t.rtaccel, &[], &dir)?;
+    if r.status != Some(0) {
+        return Err(format!("rtaccel (no arguments) failed: {}", r.stderr));
     }
-    let stdout = String::from_utf8_lossy(&out.stdout);
     Ok(fenced(
         "",
-        &format!("$ cargo run --release\n{}", mask_wall(&stdout)),
+        &format!("$ cargo run --release\n{}", mask_wall(&r.stdout)),
     ))
 }
 
@@ -455,6 +453,44 @@ fn intersect_example(t: &Tools) -> Result<String, Error> {
     for args in runs {
         let stdout = t.rtaccel_ok(args)?;
         out.push_str(&format!("$ rtaccel {}\n{stdout}", args.join(" ")));
+    }
+    Ok(fenced("", &out))
+}
+
+/// A scene with an error on line 3, for the `exit-status` examples.
+const BAD_SCENE: &str = "#version 3.7;\ncamera { location <0, 1, -5> look_at <0, 0, 0> }\nsphere { <0, 1, 0>, -1 pigment { rgb 1 } }\n";
+
+fn exit_status(t: &Tools) -> Result<String, Error> {
+    // Run where the scene is, so messages name it by a relative path.
+    let dir = t.fresh_dir("exit-status")?;
+    std::fs::write(dir.join("bad.pov"), BAD_SCENE).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(dir.join("scenes")).map_err(|e| e.to_string())?;
+    std::fs::copy(t.root.join("scenes/seed.pov"), dir.join("scenes/seed.pov"))
+        .map_err(|e| format!("scenes/seed.pov: {e}"))?;
+    let runs: [&[&str]; 4] = [
+        &["check", "bad.pov"],
+        &["render", "--size", "320x0"],
+        &["render", "--preset", "seed-naive"],
+        &[
+            "render",
+            "--size",
+            "8x8",
+            "--stall-fifo",
+            "top.accel.idfifo",
+        ],
+    ];
+    let mut out = format!("$ cat bad.pov\n{BAD_SCENE}");
+    for args in runs {
+        let r = t.exec(&t.rtaccel, args, &dir)?;
+        let status = r
+            .status
+            .map_or("killed by a signal".to_string(), |s| s.to_string());
+        out.push_str(&format!(
+            "$ rtaccel {}\n{}{}$ echo $?\n{status}\n",
+            args.join(" "),
+            r.stdout,
+            r.stderr
+        ));
     }
     Ok(fenced("", &out))
 }

@@ -148,10 +148,16 @@ impl Tools {
         })
     }
 
-    fn exec(&self, program: &Path, args: &[&str], cwd: &Path) -> Result<Run, Error> {
+    /// `program ARGS` in `cwd` (not remembered).
+    pub fn exec(&self, program: &Path, args: &[&str], cwd: &Path) -> Result<Run, Error> {
+        // Plain text whatever the caller's environment: no colour (rtaccel's messages use
+        // none when piped unless forced).
         let out = Command::new(program)
             .args(args)
             .current_dir(cwd)
+            .env("NO_COLOR", "1")
+            .env_remove("FORCE_COLOR")
+            .env_remove("CLICOLOR_FORCE")
             .output()
             .map_err(|e| format!("cannot run {}: {e}", program.display()))?;
         Ok(Run {
