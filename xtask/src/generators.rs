@@ -398,7 +398,11 @@ fn report_seed_md(t: &Tools) -> Result<String, Error> {
 }
 
 fn report_seed_at(t: &Tools) -> Result<String, Error> {
-    let md = report_seed_md(t)?;
+    at_rows(&report_seed_md(t)?)
+}
+
+/// The header, the at rows and the seed rows of a report.md's table.
+fn at_rows(md: &str) -> Result<String, Error> {
     let table: Vec<&str> = md.lines().filter(|l| l.starts_with('|')).collect();
     if table.len() < 3 {
         return Err("report.md has no table".to_string());
@@ -415,20 +419,29 @@ fn report_seed_at(t: &Tools) -> Result<String, Error> {
 }
 
 fn report_seed_pareto(t: &Tools) -> Result<String, Error> {
-    let md = report_seed_md(t)?;
-    let start = md
-        .find("Pareto front")
-        .ok_or("report.md has no Pareto front")?;
-    let mut out = String::new();
-    let mut seen_item = false;
-    for line in md[start..].lines() {
+    pareto_list(&report_seed_md(t)?)
+}
+
+/// The Pareto front list of a report.md.
+fn pareto_list(md: &str) -> Result<String, Error> {
+    // The list: a line "Pareto front ...:" followed by "- " items.
+    let mut lines = md
+        .lines()
+        .skip_while(|l| !(l.starts_with("Pareto front") && l.ends_with(':')));
+    let title = lines.next().ok_or("report.md has no Pareto front list")?;
+    let mut out = format!("{title}\n");
+    let mut items = 0;
+    for line in lines {
         if line.starts_with("- ") {
-            seen_item = true;
-        } else if seen_item {
+            items += 1;
+        } else if items > 0 {
             break;
         }
         out.push_str(line);
         out.push('\n');
+    }
+    if items == 0 {
+        return Err("report.md's Pareto front list is empty".to_string());
     }
     Ok(out)
 }
@@ -562,5 +575,23 @@ mod tests {
         assert_eq!(digits(280112), "280,112");
         assert_eq!(digits(12), "12");
         assert_eq!(digits(1000), "1,000");
+    }
+
+    #[test]
+    fn report_extracts_keep_at_rows_seed_rows_and_the_front_list() {
+        let md =
+            "# Report\n\n\u{2605}: on the Pareto front of ns/test against pixels (at rows).\n\n\
+                  | | preset | format | algorithm | fid. | x |\n|---|---|---|---|---|---|\n\
+                  |  | p | f64 | textbook | at | 1 |\n|  | p | f64 | textbook | lt | 1 |\n\
+                  | seed: accelerator | p | | | | 2 |\n\n\
+                  Pareto front (at, fastest first):\n\n- a: 1 ns\n- b: 2 ns\n\nMore.\n";
+        let rows = at_rows(md).unwrap();
+        assert_eq!(rows.lines().count(), 4, "{rows}");
+        assert!(rows.contains("| at |") && !rows.contains("| lt |") && rows.contains("seed:"));
+        assert_eq!(
+            pareto_list(md).unwrap(),
+            "Pareto front (at, fastest first):\n\n- a: 1 ns\n- b: 2 ns\n"
+        );
+        assert!(pareto_list("no list\n").is_err());
     }
 }
