@@ -144,6 +144,8 @@ pub fn find(name: &str) -> Option<&'static Generator> {
 /// The scenes of the tables, in order.
 pub const SCENES: &[&str] = &["seed", "spheres", "far", "grazing", "many", "features"];
 
+/// A fenced block. Always with a language: in a Rust doc comment an untagged block would be
+/// compiled as a doctest.
 fn fenced(lang: &str, body: &str) -> String {
     format!("```{lang}\n{}\n```\n", body.trim_end())
 }
@@ -207,7 +209,7 @@ fn sample_run(t: &Tools) -> Result<String, Error> {
         return Err(format!("rtaccel (no arguments) failed: {}", r.stderr));
     }
     Ok(fenced(
-        "",
+        "text",
         &format!("$ cargo run --release\n{}", mask_wall(&r.stdout)),
     ))
 }
@@ -467,7 +469,7 @@ fn intersect_example(t: &Tools) -> Result<String, Error> {
         let stdout = t.rtaccel_ok(args)?;
         out.push_str(&format!("$ rtaccel {}\n{stdout}", args.join(" ")));
     }
-    Ok(fenced("", &out))
+    Ok(fenced("text", &out))
 }
 
 /// A scene with an error on line 3, for the `exit-status` examples.
@@ -505,20 +507,20 @@ fn exit_status(t: &Tools) -> Result<String, Error> {
             r.stderr
         ));
     }
-    Ok(fenced("", &out))
+    Ok(fenced("text", &out))
 }
 
 fn check_seed(t: &Tools) -> Result<String, Error> {
     let stdout = t.rtaccel_ok(&["check", "scenes/seed.pov"])?;
     Ok(fenced(
-        "",
+        "text",
         &format!("$ rtaccel check scenes/seed.pov\n{stdout}"),
     ))
 }
 
 fn presets(t: &Tools) -> Result<String, Error> {
     let stdout = t.rtaccel_ok(&["presets"])?;
-    Ok(fenced("", &format!("$ rtaccel presets\n{stdout}")))
+    Ok(fenced("text", &format!("$ rtaccel presets\n{stdout}")))
 }
 
 fn help(t: &Tools, command: &[&str]) -> Result<String, Error> {
@@ -526,7 +528,7 @@ fn help(t: &Tools, command: &[&str]) -> Result<String, Error> {
     args.push("--help");
     let stdout = t.rtaccel_ok(&args)?;
     Ok(fenced(
-        "",
+        "text",
         &format!("$ rtaccel {}\n{stdout}", args.join(" ")),
     ))
 }
