@@ -179,23 +179,39 @@ fn ok(r: Result<Render, String>, what: &str) -> Result<Render, Error> {
     r.map_err(|e| format!("rtaccel render {what} failed: {e}"))
 }
 
-/// Wall-clock lines of the render summary: their label, and the column where the value starts.
+/// Labels of the render summary's wall-clock lines.
 const WALL_LINES: &[&str] = &["software ns per test (f64)", "simulation wall time"];
-/// Width of the label and seed columns of the summary (`{what:<32}{seed:>14}`).
-const VALUE_COLUMN: usize = 46;
 
-/// The summary with the wall-clock values replaced by `(wall clock)`, aligned as printed.
-fn mask_wall(stdout: &str) -> String {
+/// The summary with the wall-clock values (the last column of the [`WALL_LINES`]) replaced by
+/// `(wall clock)`, right-aligned with the other rows of the table; and how many lines it
+/// masked.
+fn mask_wall(stdout: &str) -> (String, usize) {
+    let is_wall = |l: &str| WALL_LINES.iter().any(|w| l.starts_with(w));
+    // The right edge of the table: its other rows (columns are separated by 2+ spaces).
+    let edge = stdout
+        .lines()
+        .filter(|l| !is_wall(l) && l.trim().contains("  "))
+        .map(|l| l.trim_end().len())
+        .max()
+        .unwrap_or(0);
     let mut out = String::new();
+    let mut masked = 0;
     for line in stdout.lines() {
-        if WALL_LINES.iter().any(|l| line.starts_with(l)) && line.len() > VALUE_COLUMN {
-            out.push_str(&format!("{}{:>16}", &line[..VALUE_COLUMN], "(wall clock)"));
-        } else {
-            out.push_str(line);
+        match line.trim_end().rfind("  ") {
+            Some(gap) if is_wall(line) => {
+                // Keep the label and seed columns; the value starts after the last gap.
+                let keep = line[..gap].trim_end();
+                let width = edge
+                    .saturating_sub(keep.len())
+                    .max(2 + "(wall clock)".len());
+                out.push_str(&format!("{keep}{:>width$}", "(wall clock)"));
+                masked += 1;
+            }
+            _ => out.push_str(line),
         }
         out.push('\n');
     }
-    out
+    (out, masked)
 }
 
 fn sample_run(t: &Tools) -> Result<String, Error> {
@@ -208,10 +224,15 @@ fn sample_run(t: &Tools) -> Result<String, Error> {
     if r.status != Some(0) {
         return Err(format!("rtaccel (no arguments) failed: {}", r.stderr));
     }
-    Ok(fenced(
-        "text",
-        &format!("$ cargo run --release\n{}", mask_wall(&r.stdout)),
-    ))
+    let (text, masked) = mask_wall(&r.stdout);
+    if masked != WALL_LINES.len() {
+        return Err(format!(
+            "masked {masked} wall-clock lines of the summary, expected {}: update WALL_LINES\n{}",
+            WALL_LINES.len(),
+            r.stdout
+        ));
+    }
+    Ok(fenced("text", &format!("$ cargo run --release\n{text}")))
 }
 
 fn stats_json(t: &Tools) -> Result<String, Error> {
@@ -564,7 +585,8 @@ mod tests {
             line("accelerator ns per test", "363.0 ns", "347.3 ns"),
             line("simulation wall time", "-", "0.151 s")
         );
-        let masked = mask_wall(&text);
+        let (masked, n) = mask_wall(&text);
+        assert_eq!(n, 2);
         assert_eq!(
             masked,
             format!(
