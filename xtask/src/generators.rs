@@ -1,0 +1,621 @@
+//! The registry of generators: NAME -> the text of a section, or the files of a directory.
+//! Every figure comes from running `rtaccel` (and the `psnr` example) on the committed scenes;
+//! nothing is typed in. Wall-clock figures are masked or left out, so every generated text is
+//! the same on every run of the same code.
+
+use crate::tools::{Error, Render, Tools};
+
+/// What a generator makes.
+pub enum Make {
+    /// The body of every section named after the generator (Markdown, without the prefix).
+    Section(fn(&Tools) -> Result<String, Error>),
+    /// Files of a directory of the repository.
+    Files {
+        /// The directory, relative to the repository root.
+        dir: &'static str,
+        /// The files.
+        make: fn(&Tools) -> Result<Vec<GenFile>, Error>,
+    },
+}
+
+/// A generated file.
+pub struct GenFile {
+    /// File name inside the generator's directory.
+    pub name: &'static str,
+    /// Contents.
+    pub bytes: Vec<u8>,
+    /// Whether `--check` compares it (false for wall-clock figures and for plots, whose text
+    /// depends on the machine's fonts).
+    pub checked: bool,
+}
+
+/// One entry of the registry.
+pub struct Generator {
+    /// Name used in the markers.
+    pub name: &'static str,
+    /// What it generates (for `cargo xtask docs --list`).
+    pub what: &'static str,
+    /// How.
+    pub make: Make,
+}
+
+/// Every generator, in the order they run.
+pub const REGISTRY: &[Generator] = &[
+    Generator {
+        name: "sample-run",
+        what: "stdout of `rtaccel` with no arguments (the default job), wall-clock values masked",
+        make: Make::Section(sample_run),
+    },
+    Generator {
+        name: "default-choice",
+        what: "q16.16 and auto formats, textbook and robust, on five scenes (the defaults' table)",
+        make: Make::Section(default_choice),
+    },
+    Generator {
+        name: "povray",
+        what: "the f64 path against the committed POV-Ray 3.7 renders at 320x240",
+        make: Make::Section(povray),
+    },
+    Generator {
+        name: "scenes",
+        what: "each scene: objects, intersection tests at 320x240, PSNR against POV-Ray 3.7",
+        make: Make::Section(scenes),
+    },
+    Generator {
+        name: "report-seed",
+        what: "docs/report-seed/: `rtaccel report scenes/seed.pov --size 320x240`",
+        make: Make::Files {
+            dir: "docs/report-seed",
+            make: report_seed_files,
+        },
+    },
+    Generator {
+        name: "report-seed-at",
+        what: "the at rows and the seed rows of docs/report-seed/report.md's table",
+        make: Make::Section(report_seed_at),
+    },
+    Generator {
+        name: "report-seed-pareto",
+        what: "the Pareto front of docs/report-seed/report.md",
+        make: Make::Section(report_seed_pareto),
+    },
+    Generator {
+        name: "stats-json",
+        what: "the --stats JSON of the default job, wall-clock values masked",
+        make: Make::Section(stats_json),
+    },
+    Generator {
+        name: "intersect-example",
+        what: "`rtaccel intersect` on a sphere and a plane, in f64 and q16.16",
+        make: Make::Section(intersect_example),
+    },
+    Generator {
+        name: "exit-status",
+        what: "what rtaccel prints and returns for a bad scene, a bad option, a preset that does not fit and a deadlock",
+        make: Make::Section(exit_status),
+    },
+    Generator {
+        name: "check-seed",
+        what: "`rtaccel check scenes/seed.pov`",
+        make: Make::Section(check_seed),
+    },
+    Generator {
+        name: "presets",
+        what: "`rtaccel presets`",
+        make: Make::Section(presets),
+    },
+    Generator {
+        name: "help",
+        what: "`rtaccel --help`",
+        make: Make::Section(|t| help(t, &[])),
+    },
+    Generator {
+        name: "help-render",
+        what: "`rtaccel render --help`",
+        make: Make::Section(|t| help(t, &["render"])),
+    },
+    Generator {
+        name: "help-check",
+        what: "`rtaccel check --help`",
+        make: Make::Section(|t| help(t, &["check"])),
+    },
+    Generator {
+        name: "help-presets",
+        what: "`rtaccel presets --help`",
+        make: Make::Section(|t| help(t, &["presets"])),
+    },
+    Generator {
+        name: "help-intersect",
+        what: "`rtaccel intersect --help`",
+        make: Make::Section(|t| help(t, &["intersect"])),
+    },
+    Generator {
+        name: "help-report",
+        what: "`rtaccel report --help`",
+        make: Make::Section(|t| help(t, &["report"])),
+    },
+];
+
+/// The generator named `name`.
+pub fn find(name: &str) -> Option<&'static Generator> {
+    REGISTRY.iter().find(|g| g.name == name)
+}
+
+/// The scenes of the tables, in order.
+pub const SCENES: &[&str] = &["seed", "spheres", "far", "grazing", "many", "features"];
+
+/// A fenced block. Always with a language: in a Rust doc comment an untagged block would be
+/// compiled as a doctest.
+fn fenced(lang: &str, body: &str) -> String {
+    format!("```{lang}\n{}\n```\n", body.trim_end())
+}
+
+/// Thousands separators, as rtaccel prints them.
+fn digits(n: u64) -> String {
+    let s = n.to_string();
+    let mut out = String::new();
+    for (i, c) in s.chars().enumerate() {
+        if i > 0 && (s.len() - i) % 3 == 0 {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
+fn num(stats: &serde_json::Value, key: &str) -> Result<f64, Error> {
+    stats[key]
+        .as_f64()
+        .ok_or_else(|| format!("the stats JSON has no number `{key}`"))
+}
+
+fn int(stats: &serde_json::Value, key: &str) -> Result<u64, Error> {
+    stats[key]
+        .as_u64()
+        .ok_or_else(|| format!("the stats JSON has no integer `{key}`"))
+}
+
+fn ok(r: Result<Render, String>, what: &str) -> Result<Render, Error> {
+    r.map_err(|e| format!("rtaccel render {what} failed: {e}"))
+}
+
+/// Labels of the render summary's wall-clock lines.
+const WALL_LINES: &[&str] = &["software ns per test (f64)", "simulation wall time"];
+
+/// The summary with the wall-clock values (the last column of the [`WALL_LINES`]) replaced by
+/// `(wall clock)`, right-aligned with the other rows of the table; and how many lines it
+/// masked.
+fn mask_wall(stdout: &str) -> (String, usize) {
+    let is_wall = |l: &str| WALL_LINES.iter().any(|w| l.starts_with(w));
+    // The right edge of the table: its other rows (columns are separated by 2+ spaces).
+    let edge = stdout
+        .lines()
+        .filter(|l| !is_wall(l) && l.trim().contains("  "))
+        .map(|l| l.trim_end().len())
+        .max()
+        .unwrap_or(0);
+    let mut out = String::new();
+    let mut masked = 0;
+    for line in stdout.lines() {
+        match line.trim_end().rfind("  ") {
+            Some(gap) if is_wall(line) => {
+                // Keep the label and seed columns; the value starts after the last gap.
+                let keep = line[..gap].trim_end();
+                let width = edge
+                    .saturating_sub(keep.len())
+                    .max(2 + "(wall clock)".len());
+                out.push_str(&format!("{keep}{:>width$}", "(wall clock)"));
+                masked += 1;
+            }
+            _ => out.push_str(line),
+        }
+        out.push('\n');
+    }
+    (out, masked)
+}
+
+fn sample_run(t: &Tools) -> Result<String, Error> {
+    // The default job, run where a user runs it: a checkout with scenes/seed.pov and no out/.
+    let dir = t.fresh_dir("sample-run")?;
+    std::fs::create_dir_all(dir.join("scenes")).map_err(|e| e.to_string())?;
+    std::fs::copy(t.root.join("scenes/seed.pov"), dir.join("scenes/seed.pov"))
+        .map_err(|e| format!("scenes/seed.pov: {e}"))?;
+    let r = t.exec(&t.rtaccel, &[], &dir)?;
+    if r.status != Some(0) {
+        return Err(format!("rtaccel (no arguments) failed: {}", r.stderr));
+    }
+    let (text, masked) = mask_wall(&r.stdout);
+    if masked != WALL_LINES.len() {
+        return Err(format!(
+            "masked {masked} wall-clock lines of the summary, expected {}: update WALL_LINES\n{}",
+            WALL_LINES.len(),
+            r.stdout
+        ));
+    }
+    Ok(fenced("text", &format!("$ cargo run --release\n{text}")))
+}
+
+fn stats_json(t: &Tools) -> Result<String, Error> {
+    let r = ok(t.render("scenes/seed.pov", &[])?, "scenes/seed.pov")?;
+    let mut out = String::new();
+    let mut in_wall = false;
+    // The JSON as written (keys in the file's order), wall-clock values masked.
+    for line in r.stats_text.lines() {
+        let key = line.trim_start().split('"').nth(1).unwrap_or("");
+        let masked = if line.trim_start().starts_with("\"sim_wall_s\"") {
+            Some(line.split(':').next().unwrap_or(line).to_string() + ": \"(wall clock)\",")
+        } else if in_wall && line.contains(':') {
+            let comma = if line.trim_end().ends_with(',') {
+                ","
+            } else {
+                ""
+            };
+            Some(format!(
+                "{}: \"(wall clock)\"{comma}",
+                line.split(':').next().unwrap_or(line)
+            ))
+        } else {
+            None
+        };
+        if key == "wall" && line.trim_end().ends_with('{') {
+            in_wall = true;
+            out.push_str(line);
+        } else if in_wall && line.trim_start().starts_with('}') {
+            in_wall = false;
+            out.push_str(line);
+        } else {
+            out.push_str(masked.as_deref().unwrap_or(line));
+        }
+        out.push('\n');
+    }
+    Ok(fenced("json", &out))
+}
+
+fn default_choice(t: &Tools) -> Result<String, Error> {
+    let mut out = String::from(
+        "| scene | algorithm | format | PSNR dB | pixels differing | misclassified | overflow pixels | ns / test |\n\
+         |---|---|---|---:|---:|---:|---:|---:|\n",
+    );
+    for scene in ["seed", "spheres", "far", "grazing", "features"] {
+        let path = format!("scenes/{scene}.pov");
+        for alg in ["textbook", "robust"] {
+            let check = t.rtaccel_ok(&["check", &path, "--algorithm", alg])?;
+            let prefix = format!("format auto ({alg}) for the measured ray origins: ");
+            let auto = check
+                .lines()
+                .find_map(|l| l.strip_prefix(&prefix))
+                .ok_or_else(|| format!("rtaccel check {path} printed no `{prefix}`"))?
+                .to_string();
+            let row = |format: &str, r: &Render| -> Result<String, Error> {
+                let s = &r.stats;
+                let psnr = match s["psnr_db_vs_f64"].as_f64() {
+                    Some(db) => format!("{db:.1}"),
+                    None => "identical".to_string(),
+                };
+                Ok(format!(
+                    "| {scene} | {alg} | {format} | {psnr} | {} | {} | {} | {:.1} |\n",
+                    int(s, "pixels_differing_vs_f64")?,
+                    int(s, "misclassified_primary_hits")?,
+                    int(s, "pixels_touched_by_overflow")?,
+                    num(s, "ns_per_test")?
+                ))
+            };
+            let q = ok(
+                t.render(&path, &["--format", "q16.16", "--algorithm", alg])?,
+                &path,
+            )?;
+            if auto == "q16.16" {
+                out.push_str(&row("q16.16 (= auto)", &q)?);
+                continue;
+            }
+            out.push_str(&row("q16.16", &q)?);
+            match t.render(&path, &["--format", "auto", "--algorithm", alg])? {
+                Ok(r) => out.push_str(&row(&format!("auto: {auto}"), &r)?),
+                Err(msg) => {
+                    let dsp = msg
+                        .split("need ")
+                        .nth(1)
+                        .and_then(|s| s.split(' ').next())
+                        .filter(|_| msg.contains("does not fit"))
+                        .ok_or_else(|| format!("rtaccel render {path} --format auto: {msg}"))?;
+                    out.push_str(&format!(
+                        "| {scene} | {alg} | auto: {auto}, {dsp} DSP48E, does not fit | | | | | |\n"
+                    ));
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The f64 render of a scene at 320x240 against POV-Ray's: (stats, PSNR dB or identical,
+/// pixels differing).
+fn against_povray(t: &Tools, scene: &str) -> Result<(Render, Option<f64>, u64), Error> {
+    let path = format!("scenes/{scene}.pov");
+    let r = ok(
+        t.render(
+            &path,
+            &["--format", "f64", "--fidelity", "untimed", "--allow-unfit"],
+        )?,
+        &path,
+    )?;
+    // The model in f64 draws the f64 path's picture; say so rather than assume it.
+    if int(&r.stats, "pixels_differing_vs_f64")? != 0 {
+        return Err(format!(
+            "{path}: the f64 model render differs from the f64 path; compare the path itself"
+        ));
+    }
+    let pov = t.root.join(format!("scenes/povray/{scene}-320x240.png"));
+    let (db, px) = t.psnr(&r.png, &pov)?;
+    Ok((r, db, px))
+}
+
+fn psnr_cell(db: Option<f64>) -> String {
+    db.map_or("identical".to_string(), |d| format!("{d:.2} dB"))
+}
+
+fn povray(t: &Tools) -> Result<String, Error> {
+    let mut out =
+        String::from("| scene | PSNR vs POV-Ray 3.7 | pixels differing |\n|---|---:|---:|\n");
+    for s in SCENES {
+        let (_, db, px) = against_povray(t, s)?;
+        out.push_str(&format!("| `{s}.pov` | {} | {px} |\n", psnr_cell(db)));
+    }
+    Ok(out)
+}
+
+fn scenes(t: &Tools) -> Result<String, Error> {
+    let mut out = String::from(
+        "| file | objects | intersection tests at 320x240 (f64) | PSNR vs POV-Ray 3.7 | pixels differing |\n\
+         |---|---:|---:|---:|---:|\n",
+    );
+    for s in SCENES {
+        let (r, db, px) = against_povray(t, s)?;
+        let tests = int(&r.stats, "intersection_tests")?;
+        let mut cell = digits(tests);
+        if *s == "seed" {
+            let seed = r.stats["seed"]["intersection_tests"]
+                .as_u64()
+                .ok_or("the stats JSON has no seed.intersection_tests")?;
+            let rel = (tests as f64 - seed as f64) / seed as f64 * 100.0;
+            cell.push_str(&format!(" (the seed: {}, {rel:+.2}%)", digits(seed)));
+        }
+        out.push_str(&format!(
+            "| `{s}.pov` | {} | {cell} | {} | {px} |\n",
+            int(&r.stats, "objects")?,
+            psnr_cell(db)
+        ));
+    }
+    Ok(out)
+}
+
+/// Files of the seed report: the deterministic ones are checked.
+fn report_seed_files(t: &Tools) -> Result<Vec<GenFile>, Error> {
+    let dir = t.report_seed()?;
+    let files = [
+        ("report.md", true),
+        ("report.csv", true),
+        ("error-vs-speed.png", false),
+        ("rows.json", false),
+        ("wall.md", false),
+        ("wall.csv", false),
+        ("speed-vs-timing-error.png", false),
+    ];
+    files
+        .iter()
+        .map(|&(name, checked)| {
+            let p = dir.join(name);
+            let bytes = std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+            Ok(GenFile {
+                name,
+                bytes,
+                checked,
+            })
+        })
+        .collect()
+}
+
+fn report_seed_md(t: &Tools) -> Result<String, Error> {
+    let p = t.report_seed()?.join("report.md");
+    std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))
+}
+
+fn report_seed_at(t: &Tools) -> Result<String, Error> {
+    at_rows(&report_seed_md(t)?)
+}
+
+/// The header, the at rows and the seed rows of a report.md's table.
+fn at_rows(md: &str) -> Result<String, Error> {
+    let table: Vec<&str> = md.lines().filter(|l| l.starts_with('|')).collect();
+    if table.len() < 3 {
+        return Err("report.md has no table".to_string());
+    }
+    let mut out = format!("{}\n{}\n", table[0], table[1]);
+    for row in &table[2..] {
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        if cells.get(5) == Some(&"at") || cells.get(1).is_some_and(|c| c.starts_with("seed:")) {
+            out.push_str(row);
+            out.push('\n');
+        }
+    }
+    Ok(out)
+}
+
+fn report_seed_pareto(t: &Tools) -> Result<String, Error> {
+    pareto_list(&report_seed_md(t)?)
+}
+
+/// The Pareto front list of a report.md.
+fn pareto_list(md: &str) -> Result<String, Error> {
+    // The list: a line "Pareto front ...:" followed by "- " items.
+    let mut lines = md
+        .lines()
+        .skip_while(|l| !(l.starts_with("Pareto front") && l.ends_with(':')));
+    let title = lines.next().ok_or("report.md has no Pareto front list")?;
+    let mut out = format!("{title}\n");
+    let mut items = 0;
+    for line in lines {
+        if line.starts_with("- ") {
+            items += 1;
+        } else if items > 0 {
+            break;
+        }
+        out.push_str(line);
+        out.push('\n');
+    }
+    if items == 0 {
+        return Err("report.md's Pareto front list is empty".to_string());
+    }
+    Ok(out)
+}
+
+fn intersect_example(t: &Tools) -> Result<String, Error> {
+    let runs: [&[&str]; 3] = [
+        &["intersect", "--ray", "0,0,0,0,0,1", "--sphere", "0,0,10,2"],
+        &[
+            "intersect",
+            "--ray",
+            "0,0,0,0,0,1",
+            "--sphere",
+            "0,0,10,2",
+            "--format",
+            "q16.16",
+            "--algorithm",
+            "textbook",
+        ],
+        &["intersect", "--ray", "0,1,0,0,-1,1", "--plane", "0,1,0,0"],
+    ];
+    let mut out = String::new();
+    for args in runs {
+        let stdout = t.rtaccel_ok(args)?;
+        out.push_str(&format!("$ rtaccel {}\n{stdout}", args.join(" ")));
+    }
+    Ok(fenced("text", &out))
+}
+
+/// A scene with an error on line 3, for the `exit-status` examples.
+const BAD_SCENE: &str = "#version 3.7;\ncamera { location <0, 1, -5> look_at <0, 0, 0> }\nsphere { <0, 1, 0>, -1 pigment { rgb 1 } }\n";
+
+fn exit_status(t: &Tools) -> Result<String, Error> {
+    // Run where the scene is, so messages name it by a relative path.
+    let dir = t.fresh_dir("exit-status")?;
+    std::fs::write(dir.join("bad.pov"), BAD_SCENE).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(dir.join("scenes")).map_err(|e| e.to_string())?;
+    std::fs::copy(t.root.join("scenes/seed.pov"), dir.join("scenes/seed.pov"))
+        .map_err(|e| format!("scenes/seed.pov: {e}"))?;
+    let runs: [&[&str]; 4] = [
+        &["check", "bad.pov"],
+        &["render", "--size", "320x0"],
+        &["render", "--preset", "seed-naive"],
+        &[
+            "render",
+            "--size",
+            "8x8",
+            "--stall-fifo",
+            "top.accel.idfifo",
+        ],
+    ];
+    let mut out = format!("$ cat bad.pov\n{BAD_SCENE}");
+    for args in runs {
+        let r = t.exec(&t.rtaccel, args, &dir)?;
+        let status = r
+            .status
+            .map_or("killed by a signal".to_string(), |s| s.to_string());
+        out.push_str(&format!(
+            "$ rtaccel {}\n{}{}$ echo $?\n{status}\n",
+            args.join(" "),
+            r.stdout,
+            r.stderr
+        ));
+    }
+    Ok(fenced("text", &out))
+}
+
+fn check_seed(t: &Tools) -> Result<String, Error> {
+    let stdout = t.rtaccel_ok(&["check", "scenes/seed.pov"])?;
+    Ok(fenced(
+        "text",
+        &format!("$ rtaccel check scenes/seed.pov\n{stdout}"),
+    ))
+}
+
+fn presets(t: &Tools) -> Result<String, Error> {
+    let stdout = t.rtaccel_ok(&["presets"])?;
+    Ok(fenced("text", &format!("$ rtaccel presets\n{stdout}")))
+}
+
+fn help(t: &Tools, command: &[&str]) -> Result<String, Error> {
+    let mut args = command.to_vec();
+    args.push("--help");
+    let stdout = t.rtaccel_ok(&args)?;
+    Ok(fenced(
+        "text",
+        &format!("$ rtaccel {}\n{stdout}", args.join(" ")),
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique_and_valid_marker_names() {
+        for (i, g) in REGISTRY.iter().enumerate() {
+            assert!(
+                g.name
+                    .bytes()
+                    .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'-'),
+                "{}",
+                g.name
+            );
+            assert!(
+                REGISTRY[..i].iter().all(|h| h.name != g.name),
+                "{} twice",
+                g.name
+            );
+        }
+    }
+
+    #[test]
+    fn wall_clock_values_are_masked_in_place() {
+        let line = |what: &str, seed: &str, this: &str| format!("{what:<32}{seed:>14}{this:>16}");
+        let text = format!(
+            "{}\n{}\n{}\n",
+            line("software ns per test (f64)", "525.0 ns", "10.6 ns"),
+            line("accelerator ns per test", "363.0 ns", "347.3 ns"),
+            line("simulation wall time", "-", "0.151 s")
+        );
+        let (masked, n) = mask_wall(&text);
+        assert_eq!(n, 2);
+        assert_eq!(
+            masked,
+            format!(
+                "{}\n{}\n{}\n",
+                line("software ns per test (f64)", "525.0 ns", "(wall clock)"),
+                line("accelerator ns per test", "363.0 ns", "347.3 ns"),
+                line("simulation wall time", "-", "(wall clock)")
+            )
+        );
+        assert_eq!(digits(280112), "280,112");
+        assert_eq!(digits(12), "12");
+        assert_eq!(digits(1000), "1,000");
+    }
+
+    #[test]
+    fn report_extracts_keep_at_rows_seed_rows_and_the_front_list() {
+        let md =
+            "# Report\n\n\u{2605}: on the Pareto front of ns/test against pixels (at rows).\n\n\
+                  | | preset | format | algorithm | fid. | x |\n|---|---|---|---|---|---|\n\
+                  |  | p | f64 | textbook | at | 1 |\n|  | p | f64 | textbook | lt | 1 |\n\
+                  | seed: accelerator | p | | | | 2 |\n\n\
+                  Pareto front (at, fastest first):\n\n- a: 1 ns\n- b: 2 ns\n\nMore.\n";
+        let rows = at_rows(md).unwrap();
+        assert_eq!(rows.lines().count(), 4, "{rows}");
+        assert!(rows.contains("| at |") && !rows.contains("| lt |") && rows.contains("seed:"));
+        assert_eq!(
+            pareto_list(md).unwrap(),
+            "Pareto front (at, fastest first):\n\n- a: 1 ns\n- b: 2 ns\n"
+        );
+        assert!(pareto_list("no list\n").is_err());
+    }
+}
