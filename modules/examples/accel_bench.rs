@@ -7,7 +7,8 @@
 
 use std::time::Instant;
 
-use modules::accel::{workload, AccelConfig, Accelerator, BestHit, Fidelity, Preset};
+use clap::Parser;
+use modules::accel::{workload, AccelConfig, Accelerator, BestHit, Fidelity, LinkPreset, Preset};
 
 /// Answers of every batch.
 type Answers = Vec<Vec<Option<BestHit>>>;
@@ -31,33 +32,37 @@ fn run(
     Ok((out, acc.stats(), wall))
 }
 
+/// The seed workload through every preset (or one) at every fidelity.
+#[derive(Parser, Debug)]
+#[command(about)]
+struct Args {
+    /// Image width.
+    #[arg(default_value_t = 320)]
+    width: u32,
+    /// Image height.
+    #[arg(default_value_t = 240)]
+    height: u32,
+    /// Only this preset.
+    #[arg(long)]
+    preset: Option<Preset>,
+    /// Rays the host may have unanswered.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    rays_in_flight: u64,
+    /// Host link.
+    #[arg(long, default_value = "scemi")]
+    link: LinkPreset,
+}
+
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let positional: Vec<&String> = args
-        .iter()
-        .enumerate()
-        .filter(|(i, a)| !a.starts_with("--") && (*i == 0 || !args[i - 1].starts_with("--")))
-        .map(|(_, a)| a)
-        .collect();
-    let mut nums = positional.iter().filter_map(|a| a.parse::<u32>().ok());
-    let (width, height) = (nums.next().unwrap_or(320), nums.next().unwrap_or(240));
-    let in_flight = args
-        .iter()
-        .position(|a| a == "--rays-in-flight")
-        .and_then(|i| args.get(i + 1))
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(1usize);
-    let only: Option<Preset> = args
-        .iter()
-        .position(|a| a == "--preset")
-        .and_then(|i| args.get(i + 1))
-        .and_then(|v| v.parse().ok());
-    let link: modules::accel::LinkPreset = args
-        .iter()
-        .position(|a| a == "--link")
-        .and_then(|i| args.get(i + 1))
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(modules::accel::LinkPreset::Scemi);
+    // Bad values exit with status 2 and clap's message.
+    let Args {
+        width,
+        height,
+        preset: only,
+        rays_in_flight,
+        link,
+    } = Args::parse();
+    let in_flight = usize::try_from(rays_in_flight).unwrap_or(usize::MAX);
     let w = workload::seed(width, height);
     println!(
         "workload {width}x{height}: primary_rays={} shadow_rays={} intersection_tests={} (seed: 280916)",

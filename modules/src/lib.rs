@@ -1,12 +1,11 @@
 //! `modules`: the ray-tracing intersection accelerator of the seed report as TLM modules.
 //!
-//! Arithmetic and intersection:
-//! - [`format`]: the number formats (`f64`, `f32`, `qI.F`, `auto`) and the `auto` rule.
-//! - [`scalar`]: the [`scalar::Scalar`] trait, one checked implementation per format.
+//! Layers, each using only those below it:
+//! - [`geom`], [`algorithm`]: host-side rays, shapes and hits; the ray-sphere algorithms.
+//! - [`arith`]: the number formats ([`format`]: `f64`, `f32`, `qI.F`, `auto` and its rule),
+//!   the [`scalar::Scalar`] trait with one checked implementation per format, the exception
+//!   [`counters`], and the bit-true [`units`] (dot product, divider, square root) with timing.
 //! - [`datapath`]: the intersect test ([`datapath::Datapath`]) and its `f64` reference.
-//! - [`units`]: dot product, divider and square root as bit-true functions, with timing.
-//!
-//! The accelerator:
 //! - [`accel`]: the seed's modules on the `tlm` kernel, its presets and fidelities.
 //!
 //! ```
@@ -75,10 +74,10 @@
 #![forbid(unsafe_code)]
 
 pub mod accel;
+pub mod algorithm;
+pub mod arith;
 pub mod datapath;
-pub mod format;
 pub mod geom;
-pub mod scalar;
-pub mod units;
 
-pub use datapath::Algorithm;
+pub use algorithm::Algorithm;
+pub use arith::{counters, format, scalar, units};

@@ -19,7 +19,7 @@ use tlm::tlm::{BlockingTransport, InitiatorSocket, TargetSocket, Transaction, Tr
 use tlm::trace::{Kind, Probe, Value};
 use tlm::{SimHandle, SimTime};
 
-use crate::format::Format;
+use crate::arith::format::Format;
 
 /// Which host link to model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]

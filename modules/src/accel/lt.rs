@@ -13,12 +13,14 @@ use std::rc::Rc;
 use tlm::tlm::QuantumKeeper;
 use tlm::{SimHandle, SimTime};
 
-use super::at::{Counts, Results};
+use super::counts::Counts;
 use super::link::Link;
+use super::messages::Results;
+use super::nearest::{keep_nearest, BestHit};
 use super::pipe::{miss_stage, Reservations};
 use super::preset::{path_index, Micro, OpT, StageT};
-use super::BestHit;
-use crate::datapath::{Counters, Datapath, DpShape};
+use crate::arith::counters::Counters;
+use crate::datapath::{Datapath, DpShape};
 use crate::geom::{Ray, Shape};
 
 /// The schedule state of the accelerator.
@@ -277,9 +279,7 @@ pub(crate) fn spawn_host(h: &SimHandle, ctx: &Rc<LtCtx>, b: LtBatch) {
                     ),
                 ));
                 if let Some(hit) = hit {
-                    if !matches!(best, Some(b) if b.hit.t <= hit.t) {
-                        best = Some(BestHit { object: id, hit });
-                    }
+                    keep_nearest(&mut best, id, hit);
                 }
             }
             ctx.counts.add(c);

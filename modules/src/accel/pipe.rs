@@ -9,8 +9,8 @@ use tlm::trace::{Kind, Probe, Value};
 use tlm::SimHandle;
 
 use super::preset::{OpT, StageT};
+use crate::algorithm::Algorithm;
 use crate::geom::{Ray, Shape};
-use crate::Algorithm;
 
 /// State of one unit module (`DotProduct`, `Divider`, `Sqrt`, multiplier): it accepts an
 /// operation at `next_free` at the earliest (its initiation interval after the last one).

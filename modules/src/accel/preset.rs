@@ -28,9 +28,9 @@ use std::str::FromStr;
 use serde::Serialize;
 
 use super::timing::{self, Implementation, MultiplierStyle, UnitTiming};
-use crate::format::Format;
+use crate::algorithm::Algorithm;
+use crate::arith::format::Format;
 use crate::geom::ShapeTag;
-use crate::Algorithm;
 
 /// A preset microarchitecture (contract names).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -130,20 +130,9 @@ impl fmt::Display for Preset {
 }
 
 /// A preset name that is not one of [`Preset::ALL`].
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown preset `{0}` (expected seed-naive, seed-shared, seed-parallel or pipelined)")]
 pub struct PresetError(pub String);
-
-impl fmt::Display for PresetError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "unknown preset `{}` (expected seed-naive, seed-shared, seed-parallel or pipelined)",
-            self.0
-        )
-    }
-}
-
-impl std::error::Error for PresetError {}
 
 impl FromStr for Preset {
     type Err = PresetError;

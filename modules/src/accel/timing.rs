@@ -16,9 +16,9 @@
 
 use serde::Serialize;
 
-use crate::format::Format;
-use crate::units;
-pub use crate::units::{dsp48e_slices, Implementation, UnitTiming};
+use crate::arith::format::Format;
+use crate::arith::units;
+pub use crate::arith::units::{dsp48e_slices, Implementation, UnitTiming};
 
 /// How multipliers and their adders are clocked.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]

@@ -5,10 +5,10 @@
 
 use glam::DVec3;
 
+use crate::algorithm::Algorithm;
+use crate::arith::format::Format;
 use crate::datapath::{reference_with, Bounds};
-use crate::format::Format;
 use crate::geom::{Ray, Shape};
-use crate::Algorithm;
 
 /// Rays in the batches the host would send.
 #[derive(Clone, Debug, PartialEq)]

@@ -64,9 +64,9 @@
 use std::fmt;
 use std::str::FromStr;
 
-use crate::datapath::Counters;
-use crate::format::Format;
-use crate::scalar::Scalar;
+use crate::arith::counters::Counters;
+use crate::arith::format::Format;
+use crate::arith::scalar::Scalar;
 
 /// Quotient and remainder of an unsigned division.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -405,60 +405,44 @@ impl DotProduct {
     }
 }
 
-/// The divider unit (radix-2 digit recurrence).
+/// A radix-2 digit-recurrence unit: the divider ([`Divider`]) or the square root ([`Sqrt`]).
+/// One result bit per step: `W` for fixed (the quotient of a `2W`-bit dividend, the root of a
+/// `2W`-bit radicand), the significand for floats. No multipliers: subtractors and
+/// multiplexers in the fabric.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct Divider {
+pub struct Recurrence<K> {
     /// The format.
     pub format: Format,
     /// Iterative or pipelined.
     pub implementation: Implementation,
+    kind: std::marker::PhantomData<K>,
 }
 
-impl Divider {
-    /// A divider.
-    pub fn new(format: Format, implementation: Implementation) -> Divider {
-        Divider {
-            format,
-            implementation,
-        }
-    }
+/// The divider's recurrence (radix-2 non-restoring, DS530).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Quotient;
 
-    /// Quotient bits produced, one per step: `W` for fixed, the significand for floats.
-    pub fn steps(&self) -> u32 {
-        significand_bits(self.format).unwrap_or(self.format.total_bits())
-    }
+/// The square root's recurrence (digit by digit, DS249).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Root;
 
-    /// No multipliers: a radix-2 divider is subtractors and multiplexers in the fabric.
-    pub fn multipliers(&self) -> u32 {
-        0
-    }
-
-    /// See the module docs.
-    pub fn timing(&self) -> UnitTiming {
-        recurrence_timing(self.steps(), self.implementation)
-    }
-}
+/// The divider unit (radix-2 digit recurrence).
+pub type Divider = Recurrence<Quotient>;
 
 /// The square-root unit (digit-by-digit recurrence).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct Sqrt {
-    /// The format.
-    pub format: Format,
-    /// Iterative or pipelined.
-    pub implementation: Implementation,
-}
+pub type Sqrt = Recurrence<Root>;
 
-impl Sqrt {
-    /// A square-root unit.
-    pub fn new(format: Format, implementation: Implementation) -> Sqrt {
-        Sqrt {
+impl<K> Recurrence<K> {
+    /// A unit of `format` built as `implementation`.
+    pub fn new(format: Format, implementation: Implementation) -> Recurrence<K> {
+        Recurrence {
             format,
             implementation,
+            kind: std::marker::PhantomData,
         }
     }
 
-    /// Root bits produced, one per step: `W` for fixed (a `2W`-bit radicand), the significand
-    /// for floats.
+    /// Result bits produced, one per step.
     pub fn steps(&self) -> u32 {
         significand_bits(self.format).unwrap_or(self.format.total_bits())
     }
@@ -510,12 +494,15 @@ impl UnitTimings {
 /// | sphere, textbook | `m·D` 3, `m·m` 3, `r²` 1, `b²` 1, point 3: 11 |
 /// | sphere, robust | `m·D` 3, `b·D` 3, `v·v` 3, `r²` 1, `m·m` 3, point 3: 16 |
 /// | plane | `N·D` 3, `N·O` 3, point 3: 9 |
-pub fn intersect_products(tag: crate::geom::ShapeTag, algorithm: crate::Algorithm) -> u32 {
+pub fn intersect_products(
+    tag: crate::geom::ShapeTag,
+    algorithm: crate::algorithm::Algorithm,
+) -> u32 {
     use crate::geom::ShapeTag;
     match (tag, algorithm) {
         (ShapeTag::Plane, _) => 9,
-        (ShapeTag::Sphere, crate::Algorithm::Textbook) => 11,
-        (ShapeTag::Sphere, crate::Algorithm::Robust) => 16,
+        (ShapeTag::Sphere, crate::algorithm::Algorithm::Textbook) => 11,
+        (ShapeTag::Sphere, crate::algorithm::Algorithm::Robust) => 16,
     }
 }
 

@@ -44,8 +44,8 @@
 use std::fmt;
 use std::str::FromStr;
 
+use crate::algorithm::Algorithm;
 use crate::geom::Shape;
-use crate::Algorithm;
 
 /// A datapath number format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -245,11 +245,13 @@ impl fmt::Display for Format {
 }
 
 /// A format name that did not parse, or an `auto` choice that found no format.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum FormatError {
     /// Not `f64`, `f32`, `qI.F` or `auto`.
+    #[error("unknown format `{0}` (expected one of: {list})", list = supported_list())]
     Unknown(String),
     /// A `qI.F` this crate does not instantiate.
+    #[error("unsupported fixed format q{int_bits}.{frac_bits} (supported: {list})", list = supported_list())]
     UnsupportedFixed {
         /// Requested integer bits.
         int_bits: u32,
@@ -257,6 +259,9 @@ pub enum FormatError {
         frac_bits: u32,
     },
     /// `auto` needs more integer bits than the widest format has.
+    #[error(
+        "auto: coordinate range {range} needs {int_bits_needed} integer bits, more than q48.16 has"
+    )]
     NoFormatFits {
         /// Integer bits the rule asked for.
         int_bits_needed: u32,
@@ -264,6 +269,7 @@ pub enum FormatError {
         range: f64,
     },
     /// The scene or ray bound holds a NaN or infinity.
+    #[error("auto: scene holds a NaN or infinite coordinate")]
     NonFinite,
 }
 
@@ -276,28 +282,6 @@ fn supported_list() -> String {
     s.push_str(", auto");
     s
 }
-
-impl fmt::Display for FormatError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            FormatError::Unknown(s) => {
-                write!(f, "unknown format `{s}` (expected one of: {})", supported_list())
-            }
-            FormatError::UnsupportedFixed { int_bits, frac_bits } => write!(
-                f,
-                "unsupported fixed format q{int_bits}.{frac_bits} (supported: {})",
-                supported_list()
-            ),
-            FormatError::NoFormatFits { int_bits_needed, range } => write!(
-                f,
-                "auto: coordinate range {range} needs {int_bits_needed} integer bits, more than q48.16 has"
-            ),
-            FormatError::NonFinite => f.write_str("auto: scene holds a NaN or infinite coordinate"),
-        }
-    }
-}
-
-impl std::error::Error for FormatError {}
 
 impl FromStr for Format {
     type Err = FormatError;

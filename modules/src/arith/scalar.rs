@@ -41,8 +41,8 @@
 use fixed::types::extra::{U12, U16, U20, U24, U28, U32, U36, U40, U44, U48, U8};
 use fixed::{FixedI32, FixedI64};
 
-use crate::datapath::Counters;
-use crate::format::{FixedFormat, FixedKind, Format};
+use crate::arith::counters::Counters;
+use crate::arith::format::{FixedFormat, FixedKind, Format};
 
 /// A datapath number format. All operations count their exceptions in `c`.
 pub trait Scalar: Copy + PartialOrd + std::fmt::Debug + Send + Sync + 'static {
@@ -415,7 +415,7 @@ fixed_scalar!(FixedI64<U48>, i64, Q16_48);
 macro_rules! with_scalar {
     ($format:expr, $S:ident => $body:expr) => {{
         use fixed::types::extra as e;
-        use $crate::format::{FixedKind as K, Format as F};
+        use $crate::arith::format::{FixedKind as K, Format as F};
         match $format {
             F::F64 => {
                 type $S = f64;

@@ -1,0 +1,511 @@
+//! [`Accelerator`]: elaboration for a scene (presets, fidelities, only the shape paths the
+//! scene uses), scene loads, batches of rays and the figures of the runs so far.
+
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use tlm::{Clock, SimTime, Simulation};
+
+use crate::arith::counters::Counters;
+use crate::arith::format::FormatChoice;
+use crate::datapath::{Datapath, DpShape};
+use crate::geom::{Ray, Shape, ShapeTag};
+
+use super::at::host::HostBatch;
+use super::at::netlist::{self, AtTop, NetlistParams};
+use super::config::{AccelConfig, Fault, Fidelity};
+use super::counts::Counts;
+use super::elaboration::Elaboration;
+use super::error::{ElabError, RunError};
+use super::link::{self, MessageSizes};
+use super::lt;
+use super::messages::Results;
+use super::nearest::{keep_nearest, BestHit};
+use super::preset::{self, Micro};
+use super::stats::{AccelStats, UnitStats};
+
+enum Engine {
+    Untimed {
+        shapes: Vec<(u32, DpShape)>,
+        counts: Counts,
+    },
+    At {
+        sim: Simulation,
+        top: AtTop,
+    },
+    Lt {
+        sim: Simulation,
+        ctx: Rc<lt::LtCtx>,
+    },
+}
+
+/// The accelerator: one simulation, its modules, and its figures.
+pub struct Accelerator {
+    config: AccelConfig,
+    dp: Datapath,
+    micro: Micro,
+    elab: Elaboration,
+    engine: Engine,
+    clock: Clock,
+    next_seq: u64,
+    e2e: SimTime,
+    load: SimTime,
+    activations: u64,
+}
+
+fn paths_of(shapes: &[Shape]) -> [bool; 2] {
+    [
+        shapes.iter().any(|s| s.tag() == ShapeTag::Sphere),
+        shapes.iter().any(|s| s.tag() == ShapeTag::Plane),
+    ]
+}
+
+impl Accelerator {
+    /// Build the accelerator for `shapes` and load them through the ShapeLoader.
+    pub fn elaborate(config: AccelConfig, shapes: &[Shape]) -> Result<Accelerator, ElabError> {
+        if config.rays_in_flight == 0 {
+            return Err(ElabError::Config(
+                "rays_in_flight must be at least 1".into(),
+            ));
+        }
+        if config.cache_capacity == 0 {
+            return Err(ElabError::Config(
+                "cache_capacity must be at least 1".into(),
+            ));
+        }
+        if let Some(d) = config.id_fifo_capacity {
+            if d == 0 || d > 1 << 20 {
+                return Err(ElabError::Config(format!(
+                    "id_fifo_capacity must be between 1 and {} (got {d})",
+                    1 << 20
+                )));
+            }
+        }
+        if shapes.len() > config.cache_capacity {
+            return Err(ElabError::TooManyObjects {
+                objects: shapes.len(),
+                capacity: config.cache_capacity,
+            });
+        }
+        if config.fault.is_some() && config.fidelity != Fidelity::At {
+            return Err(ElabError::Config(
+                "fault injection needs the `at` fidelity".into(),
+            ));
+        }
+        let format = config
+            .format
+            .resolve(shapes, config.rays_bound, config.algorithm)?;
+        let dp = Datapath::new(format, config.algorithm).with_t_range(config.t_min, f64::INFINITY);
+        let paths = paths_of(shapes);
+        let micro = Micro::new(config.preset, format, config.algorithm, paths);
+        let device = config.preset.device();
+        let fits = micro.dsp48e() <= device.dsp48e;
+        if !fits && config.check_device {
+            return Err(ElabError::DoesNotFit {
+                preset: config.preset,
+                multipliers: micro.multipliers(),
+                dsp48e: micro.dsp48e(),
+                device,
+            });
+        }
+        let clock = Clock::from_mhz(config.preset.nominal_clock_mhz());
+        let id_bits = (usize::BITS - (config.cache_capacity - 1).leading_zeros()).max(1);
+        let sizes = MessageSizes::new(format, id_bits);
+        let id_fifo_capacity = config
+            .id_fifo_capacity
+            .unwrap_or(micro.spec.id_fifo_capacity);
+        let stuck = match &config.fault {
+            Some(Fault::StuckUnit { unit, after_ops }) => {
+                match micro.units.iter().position(|u| &u.name == unit) {
+                    Some(i) => Some((i as u8, *after_ops)),
+                    None => {
+                        return Err(ElabError::UnknownFaultTarget {
+                            name: unit.clone(),
+                            available: micro.units.iter().map(|u| u.name.clone()).collect(),
+                        })
+                    }
+                }
+            }
+            _ => None,
+        };
+        let period_ps = clock.period().as_ps();
+        let link = link::Link::new(config.link, sizes);
+        let mut load = SimTime::ZERO;
+        let (engine, fifos, processes) = match config.fidelity {
+            Fidelity::Untimed => {
+                let mut counts = Counts::default();
+                let shapes = load_untimed(&dp, shapes, &mut counts);
+                (Engine::Untimed { shapes, counts }, Vec::new(), Vec::new())
+            }
+            Fidelity::At => {
+                let mut sim = Simulation::new();
+                sim.set_limits(config.limits);
+                let h = sim.handle();
+                let stalled_fifo = match &config.fault {
+                    Some(Fault::StalledFifo { fifo }) => Some(fifo.clone()),
+                    _ => None,
+                };
+                let top = netlist::build(
+                    &h,
+                    NetlistParams {
+                        period_ps,
+                        dp,
+                        micro: micro.clone(),
+                        cache_capacity: config.cache_capacity,
+                        id_fifo_capacity,
+                        link,
+                        stuck,
+                        stalled_fifo,
+                    },
+                );
+                if let Some(Fault::StalledFifo { fifo }) = &config.fault {
+                    if !top.fifos.iter().any(|(n, _)| n == fifo) {
+                        return Err(ElabError::UnknownFaultTarget {
+                            name: fifo.clone(),
+                            available: top.fifos.iter().map(|(n, _)| n.clone()).collect(),
+                        });
+                    }
+                }
+                top.host.spawn_load(&top.env, shapes);
+                sim.run().map_err(|e| ElabError::Load(e.to_string()))?;
+                if top.cache.len() != shapes.len() || top.env.counts.load_errors.get() > 0 {
+                    return Err(ElabError::Load(format!(
+                        "{} of {} objects reached the cache",
+                        top.cache.len(),
+                        shapes.len()
+                    )));
+                }
+                load = sim.now();
+                let (f, p) = (top.fifos.clone(), top.processes.clone());
+                (Engine::At { sim, top }, f, p)
+            }
+            Fidelity::Lt => {
+                let mut sim = Simulation::new();
+                sim.set_limits(config.limits);
+                let mut counts = Counts::default();
+                let loaded = load_untimed(&dp, shapes, &mut counts);
+                // Shapes over the link, one cycle each in the loader.
+                let mut t = SimTime::ZERO;
+                for _ in shapes {
+                    let (_, at) = link.down.send(SimTime::ZERO, sizes.shape_bits);
+                    let a = at.as_ps().div_ceil(period_ps);
+                    t = t.max(SimTime::from_ps((a + 1) * period_ps));
+                }
+                let h = sim.handle();
+                if t > SimTime::ZERO {
+                    let h2 = h.clone();
+                    h.spawn("top.host.load", async move { h2.wait(t).await });
+                    sim.run().map_err(|e| ElabError::Load(e.to_string()))?;
+                }
+                load = sim.now();
+                let ctx = Rc::new(lt::LtCtx {
+                    period_ps,
+                    dp,
+                    tolerance: dp.bounds().parallel_tolerance,
+                    shapes: RefCell::new(with_host(loaded)),
+                    model: RefCell::new(lt::LtModel::new(micro.clone())),
+                    link,
+                    counts,
+                });
+                (Engine::Lt { sim, ctx }, Vec::new(), Vec::new())
+            }
+        };
+        let elab = Elaboration {
+            preset: config.preset,
+            clock_mhz: config.preset.clock_mhz(),
+            device,
+            format: format.to_string(),
+            format_auto: matches!(config.format, FormatChoice::Auto),
+            algorithm: config.algorithm.name(),
+            fidelity: config.fidelity,
+            link: config.link.params(),
+            messages: sizes,
+            objects: shapes.len(),
+            spheres: shapes
+                .iter()
+                .filter(|s| s.tag() == ShapeTag::Sphere)
+                .count(),
+            planes: shapes.iter().filter(|s| s.tag() == ShapeTag::Plane).count(),
+            cache_capacity: config.cache_capacity,
+            id_fifo_capacity,
+            paths: [ShapeTag::Sphere, ShapeTag::Plane]
+                .into_iter()
+                .filter(|t| paths[preset::path_index(*t)])
+                .map(ShapeTag::name)
+                .collect(),
+            units: micro.units.clone(),
+            multipliers: micro.multipliers(),
+            dsp48e: micro.dsp48e(),
+            fits,
+            fifos,
+            processes,
+        };
+        Ok(Accelerator {
+            config,
+            dp,
+            micro,
+            elab,
+            engine,
+            clock,
+            next_seq: 0,
+            e2e: SimTime::ZERO,
+            load,
+            activations: 0,
+        })
+    }
+
+    /// What was instantiated.
+    pub fn elaboration(&self) -> &Elaboration {
+        &self.elab
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &AccelConfig {
+        &self.config
+    }
+
+    /// The clock cycles are converted with.
+    pub fn clock(&self) -> Clock {
+        self.clock
+    }
+
+    /// Replace the scene (the cache is cleared and reloaded through the ShapeLoader; simulated
+    /// time goes on). The new scene must fit the cache and use only instantiated paths.
+    pub fn load_scene(&mut self, shapes: &[Shape]) -> Result<(), ElabError> {
+        if shapes.len() > self.config.cache_capacity {
+            return Err(ElabError::TooManyObjects {
+                objects: shapes.len(),
+                capacity: self.config.cache_capacity,
+            });
+        }
+        let p = paths_of(shapes);
+        for tag in [ShapeTag::Sphere, ShapeTag::Plane] {
+            let i = preset::path_index(tag);
+            if p[i] && !self.micro.paths[i] {
+                return Err(ElabError::MissingPath(tag));
+            }
+        }
+        match &mut self.engine {
+            Engine::Untimed { shapes: s, counts } => {
+                *s = load_untimed(&self.dp, shapes, counts);
+            }
+            Engine::At { sim, top } => {
+                top.cache.clear();
+                let t0 = sim.now();
+                top.host.spawn_load(&top.env, shapes);
+                sim.run().map_err(|e| ElabError::Load(e.to_string()))?;
+                if top.cache.len() != shapes.len() {
+                    return Err(ElabError::Load(format!(
+                        "{} of {} objects reached the cache",
+                        top.cache.len(),
+                        shapes.len()
+                    )));
+                }
+                self.load += sim.now() - t0;
+            }
+            Engine::Lt { ctx, .. } => {
+                let mut counts = Counts::default();
+                *ctx.shapes.borrow_mut() = with_host(load_untimed(&self.dp, shapes, &mut counts));
+                ctx.counts.add(counts.counters.get());
+            }
+        }
+        self.elab.objects = shapes.len();
+        self.elab.spheres = shapes
+            .iter()
+            .filter(|s| s.tag() == ShapeTag::Sphere)
+            .count();
+        self.elab.planes = shapes.len() - self.elab.spheres;
+        Ok(())
+    }
+
+    /// The nearest hit of each ray (`None`: no hit), in order. Simulated time advances.
+    pub fn find_intersections(&mut self, rays: &[Ray]) -> Result<Vec<Option<BestHit>>, RunError> {
+        if u32::try_from(rays.len()).is_err() {
+            return Err(RunError::TooManyRays(rays.len()));
+        }
+        let base = self.next_seq;
+        self.next_seq += rays.len() as u64;
+        match &mut self.engine {
+            Engine::Untimed { shapes, counts } => {
+                let mut c = Counters::default();
+                let mut out = Vec::with_capacity(rays.len());
+                for r in rays {
+                    let ray = self.dp.load_ray(r, &mut c);
+                    let mut best: Option<BestHit> = None;
+                    for &(id, ref s) in shapes.iter() {
+                        if let Some(hit) = self.dp.intersect(&ray, s, &mut c) {
+                            keep_nearest(&mut best, id, hit);
+                        }
+                    }
+                    out.push(best);
+                }
+                counts.add(c);
+                counts.rays.set(counts.rays.get() + rays.len() as u64);
+                counts
+                    .tests
+                    .set(counts.tests.get() + (rays.len() * shapes.len()) as u64);
+                Ok(out)
+            }
+            Engine::At { sim, top } => {
+                let results: Results = Rc::new(RefCell::new(vec![None; rays.len()]));
+                let t0 = sim.now();
+                top.host.spawn_batch(
+                    &top.env,
+                    HostBatch {
+                        rays: rays.to_vec(),
+                        base_seq: base,
+                        window: self.config.rays_in_flight,
+                        host_per_ray: self.config.link.params().host_per_ray(),
+                        trace: self.config.trace_rays.clone(),
+                        results: results.clone(),
+                    },
+                );
+                self.activations += sim.run()?.activations;
+                self.e2e += sim.now() - t0;
+                if top.env.counts.mismatches.get() > 0 {
+                    return Err(RunError::Model(format!(
+                        "{} results did not match their IdFifo entries or link transports failed",
+                        top.env.counts.mismatches.get()
+                    )));
+                }
+                Ok(results.take())
+            }
+            Engine::Lt { sim, ctx } => {
+                let results: Results = Rc::new(RefCell::new(vec![None; rays.len()]));
+                let t0 = sim.now();
+                lt::spawn_host(
+                    &sim.handle(),
+                    ctx,
+                    lt::LtBatch {
+                        rays: rays.to_vec(),
+                        window: self.config.rays_in_flight,
+                        host_per_ray: self.config.link.params().host_per_ray(),
+                        quantum: self.config.lt_quantum,
+                        results: results.clone(),
+                    },
+                );
+                self.activations += sim.run()?.activations;
+                self.e2e += sim.now() - t0;
+                if ctx.counts.mismatches.get() > 0 {
+                    return Err(RunError::Model("a link transport failed".into()));
+                }
+                Ok(results.take())
+            }
+        }
+    }
+
+    /// Figures so far.
+    pub fn stats(&self) -> AccelStats {
+        let period_ns = self.clock.period().as_ps() as f64 / 1000.0;
+        let (counts, link, now) = match &self.engine {
+            Engine::Untimed { counts, .. } => (counts, None, SimTime::ZERO),
+            Engine::At { sim, top } => (&top.env.counts, Some(&top.link), sim.now()),
+            Engine::Lt { sim, ctx } => (&ctx.counts, Some(&ctx.link), sim.now()),
+        };
+        let tests = counts.tests.get();
+        let cycles = counts.busy_cycles.get();
+        let timed = link.is_some();
+        let per_test = |x: f64| (timed && tests > 0).then(|| x / tests as f64);
+        let e2e_ns = self.e2e.as_ns_f64();
+        let (down, up, msgs, bytes) = link.map_or((0.0, 0.0, 0, 0), |l| {
+            (
+                l.down.busy().as_ns_f64(),
+                l.up.busy().as_ns_f64(),
+                l.down.messages() + l.up.messages(),
+                l.down.bytes() + l.up.bytes(),
+            )
+        });
+        let now_ns = now.as_ns_f64();
+        let units = self
+            .micro
+            .units
+            .iter()
+            .enumerate()
+            .map(|(i, u)| {
+                let (ops, contention_cycles) = match &self.engine {
+                    Engine::At { top, .. } => {
+                        let c = top.units.counts(i);
+                        (c.ops, c.wait_cycles)
+                    }
+                    Engine::Lt { ctx, .. } => {
+                        let m = ctx.model.borrow();
+                        (m.unit_ops[i], m.unit_wait[i])
+                    }
+                    Engine::Untimed { .. } => (0, 0),
+                };
+                UnitStats {
+                    name: u.name.clone(),
+                    ops,
+                    contention_cycles,
+                }
+            })
+            .collect();
+        AccelStats {
+            units,
+            kernel_activations: self.activations,
+            preset: self.config.preset.name(),
+            fidelity: self.config.fidelity.name(),
+            format: self.elab.format.clone(),
+            algorithm: self.config.algorithm.name(),
+            link: self.config.link.name(),
+            clock_mhz: self.config.preset.clock_mhz(),
+            nominal_clock_mhz: self.config.preset.nominal_clock_mhz(),
+            rays: counts.rays.get(),
+            intersection_tests: tests,
+            cycles,
+            cycles_per_test: per_test(cycles as f64),
+            accel_busy_ns: cycles as f64 * period_ns,
+            ns_per_test: per_test(cycles as f64 * period_ns),
+            end_to_end_ns: e2e_ns,
+            end_to_end_ns_per_test: per_test(e2e_ns),
+            load_ns: self.load.as_ns_f64(),
+            link_down_busy_ns: down,
+            link_up_busy_ns: up,
+            link_utilisation: if now_ns > 0.0 {
+                down.max(up) / now_ns
+            } else {
+                0.0
+            },
+            link_messages: msgs,
+            link_bytes: bytes,
+            counters: counts.counters.get(),
+            multipliers: self.elab.multipliers,
+            dsp48e: self.elab.dsp48e,
+            seed_multipliers: self.config.preset.seed_multipliers(),
+            device: self.elab.device,
+            fits: self.elab.fits,
+            sim_time_ns: now_ns,
+        }
+    }
+
+    /// The kernel's trace recorder (probes, FIFO occupancies, slices), `At` and `Lt`.
+    pub fn take_recorder(&self) -> Option<tlm::trace::Recorder> {
+        match &self.engine {
+            Engine::At { sim, .. } | Engine::Lt { sim, .. } => Some(sim.handle().take_recorder()),
+            Engine::Untimed { .. } => None,
+        }
+    }
+
+    /// The kernel handle (to switch recording, read probes), `At` and `Lt`.
+    pub fn sim_handle(&self) -> Option<tlm::SimHandle> {
+        match &self.engine {
+            Engine::At { sim, .. } | Engine::Lt { sim, .. } => Some(sim.handle()),
+            Engine::Untimed { .. } => None,
+        }
+    }
+}
+
+fn load_untimed(dp: &Datapath, shapes: &[Shape], counts: &mut Counts) -> Vec<(u32, DpShape)> {
+    let mut c = Counters::default();
+    let v = shapes
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (i as u32, dp.load_shape(s, &mut c)))
+        .collect();
+    counts.add(c);
+    v
+}
+
+fn with_host(v: Vec<(u32, DpShape)>) -> Vec<(u32, DpShape, Shape)> {
+    v.into_iter().map(|(i, s)| (i, s, s.to_host())).collect()
+}

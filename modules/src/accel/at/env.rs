@@ -1,0 +1,92 @@
+//! What every module of the `At` netlist shares: the kernel handle and the clock (cycle
+//! arithmetic), the run-time counts, fault injection, and the `.state` probes of stages.
+
+use tlm::trace::{Kind, Probe, Value};
+use tlm::{Event, SimHandle, SimTime};
+
+use crate::accel::counts::Counts;
+
+/// The clock, the counts and the injected faults of one elaboration.
+pub(crate) struct Env {
+    pub h: SimHandle,
+    pub period_ps: u64,
+    pub counts: Counts,
+    /// Fault injection: the FIFO whose reader never reads it.
+    stalled_fifo: Option<String>,
+    /// Never notified: what a stalled reader waits on (`top.fault.stall`).
+    stall: Event,
+    /// Per unit, `<unit>.done`: what a stage waits on when its unit hangs (never notified).
+    hung: Vec<Event>,
+}
+
+impl Env {
+    pub fn new(
+        h: &SimHandle,
+        period_ps: u64,
+        stalled_fifo: Option<String>,
+        stall: Event,
+        hung: Vec<Event>,
+    ) -> Env {
+        Env {
+            h: h.clone(),
+            period_ps,
+            counts: Counts::default(),
+            stalled_fifo,
+            stall,
+            hung,
+        }
+    }
+    /// The current cycle.
+    #[inline]
+    pub fn cycle(&self) -> u64 {
+        self.h.now().as_ps() / self.period_ps
+    }
+    /// One clock period.
+    #[inline]
+    pub fn one_cycle(&self) -> SimTime {
+        SimTime::from_ps(self.period_ps)
+    }
+    /// Suspend until cycle `c` (no event if it is now).
+    #[inline]
+    pub async fn until(&self, c: u64) {
+        let t = c * self.period_ps;
+        let now = self.h.now().as_ps();
+        if t > now {
+            self.h.wait(SimTime::from_ps(t - now)).await;
+        }
+    }
+    /// The first cycle boundary at or after `t`.
+    #[inline]
+    pub fn cycle_at_or_after(&self, t: SimTime) -> u64 {
+        t.as_ps().div_ceil(self.period_ps)
+    }
+    /// Fault injection: the reader of `fifo` never reads it.
+    pub async fn stall_if(&self, fifo: &str) {
+        if self.stalled_fifo.as_deref() == Some(fifo) {
+            loop {
+                self.stall.wait().await;
+            }
+        }
+    }
+    /// A unit hung by fault injection: wait for ever on its `done` event.
+    pub async fn hang(&self, state: &Probe, unit: u8) -> u64 {
+        if state.is_recording() {
+            state.set(Value::Str("stuck".into()));
+        }
+        loop {
+            self.hung[usize::from(unit)].wait().await;
+        }
+    }
+}
+
+/// A stage's `<name>.state` probe (`idle`, `busy`, `stalled`, `stuck`).
+pub(crate) fn state_probe(h: &SimHandle, name: &str) -> Probe {
+    h.probe(&format!("{name}.state"), Kind::Str)
+}
+
+#[inline]
+pub(crate) fn set_state(p: &Probe, s: &'static str) {
+    if p.is_recording() {
+        p.set(Value::Str(s.to_string()));
+    }
+}

@@ -1,0 +1,160 @@
+//! `IntersectTest`'s stages as modules: stage 1 (`top.accel.pipe.s1`, common to both paths:
+//! reads the ray and the cache entry, computes the bit-true datapath result once and carries
+//! the test to the lane of its shape path) and stages 2-5 (`top.accel.pipe[.<lane>].s2` ..
+//! `s5`: each reserves its units by the stage timing rule; a test leaves from s5, or from the
+//! stage that decided its miss, into the completion registers).
+
+use std::rc::Rc;
+
+use tlm::Fifo;
+
+use crate::accel::cache::ObjectCache;
+use crate::accel::pipe::{miss_stage, stage_times, Units};
+use crate::accel::preset::{path_index, Micro};
+use crate::arith::counters::Counters;
+use crate::datapath::Datapath;
+
+use super::env::{set_state, state_probe, Env};
+use super::registers::{RayRegisters, TestRegisters};
+use super::tokens::{TestIn, Tok};
+
+/// Stage 1's ports.
+pub(crate) struct Stage1 {
+    /// Tests from the issue logic (`top.accel.pipe.in`).
+    pub input: Fifo<TestIn>,
+    /// The lanes' stage-2 input FIFOs.
+    pub lanes: Vec<Fifo<Tok>>,
+    /// Per path, its lane's index in `lanes`.
+    pub lane_of: [usize; 2],
+    pub rays: Rc<RayRegisters>,
+    pub cache: Rc<ObjectCache>,
+    /// The result registers it writes.
+    pub tests: Rc<TestRegisters>,
+    pub units: Rc<Units>,
+    pub micro: Rc<Micro>,
+    pub dp: Datapath,
+}
+
+impl Stage1 {
+    /// Spawn its process, `name`.
+    pub fn spawn(self, env: &Rc<Env>, name: &'static str) {
+        let env = env.clone();
+        env.h.clone().spawn_daemon(name, async move {
+            env.stall_if(&self.input.name()).await;
+            let state = state_probe(&env.h, name);
+            let pipelined = self.micro.spec.pipelined_stages;
+            let lane_per_path = self.micro.spec.lane_per_path();
+            let algorithm = self.dp.algorithm();
+            let tolerance = self.dp.bounds().parallel_tolerance;
+            let mut free = 0u64;
+            loop {
+                set_state(&state, "idle");
+                let t = self.input.read().await;
+                let now = env.cycle();
+                let entry = now.max(free);
+                env.until(entry).await;
+                set_state(&state, "busy");
+                let mut c = Counters::default();
+                let (ray, host_ray) = self.rays.read(t.ray_slot);
+                let Some(e) = self.cache.entry(t.cache_slot as usize) else {
+                    env.counts.mismatch();
+                    continue;
+                };
+                let hit = self.dp.intersect(&ray, &e.shape, &mut c);
+                env.counts.add(c);
+                let path = path_index(e.shape.tag());
+                let miss_at = miss_stage(&host_ray, &e.host, algorithm, hit.is_some(), tolerance);
+                self.tests.set_result(t.test, hit);
+                let st = &self.micro.stages[path][0];
+                let mut used = 0;
+                let end = match stage_times(&self.units, st, 0, miss_at, entry, &mut used) {
+                    Ok(e) => e,
+                    Err(u) => env.hang(&state, u).await,
+                };
+                let mut tok = Tok {
+                    test: t.test,
+                    ready: end,
+                    used,
+                    path: path as u8,
+                    miss_at,
+                };
+                if pipelined {
+                    free = entry + 1;
+                } else {
+                    env.until(end).await;
+                    self.units.release(tok.used);
+                    tok.used = 0;
+                    free = end;
+                }
+                let out = &self.lanes[if lane_per_path { self.lane_of[path] } else { 0 }];
+                if out.is_full() {
+                    set_state(&state, "stalled");
+                }
+                out.write(tok).await;
+            }
+        });
+    }
+}
+
+/// The ports of stage `s + 1` (`s` = 1..4) of a lane.
+pub(crate) struct Stage {
+    /// 0-based stage index.
+    pub s: usize,
+    /// Its input FIFO (`<lane>.s<s+1>.in`).
+    pub input: Fifo<Tok>,
+    /// The next stage's input; `None` for s5 (tests leave into the completion registers).
+    pub output: Option<Fifo<Tok>>,
+    /// The completion registers it writes when a test leaves.
+    pub tests: Rc<TestRegisters>,
+    pub units: Rc<Units>,
+    pub micro: Rc<Micro>,
+}
+
+impl Stage {
+    /// Spawn its process, `name` (the `.state` probe is declared now).
+    pub fn spawn(self, env: &Rc<Env>, name: &str) {
+        let env = env.clone();
+        let in_name = self.input.name();
+        let state = state_probe(&env.h, name);
+        env.h.clone().spawn_daemon(name, async move {
+            env.stall_if(&in_name).await;
+            let pipelined = self.micro.spec.pipelined_stages;
+            let s = self.s;
+            let mut free = 0u64;
+            loop {
+                set_state(&state, "idle");
+                let mut tok = self.input.read().await;
+                let now = env.cycle();
+                let entry = now.max(tok.ready).max(free);
+                env.until(entry).await;
+                set_state(&state, "busy");
+                self.units.release(tok.used);
+                tok.used = 0;
+                let st = &self.micro.stages[usize::from(tok.path)][s];
+                let end = match stage_times(&self.units, st, s, tok.miss_at, entry, &mut tok.used) {
+                    Ok(e) => e,
+                    Err(u) => env.hang(&state, u).await,
+                };
+                tok.ready = end;
+                if pipelined {
+                    free = entry + 1;
+                } else {
+                    env.until(end).await;
+                    self.units.release(tok.used);
+                    tok.used = 0;
+                    free = end;
+                }
+                let decided = tok.miss_at != 0 && s + 1 == usize::from(tok.miss_at);
+                match &self.output {
+                    Some(out) if !decided => {
+                        if out.is_full() {
+                            set_state(&state, "stalled");
+                        }
+                        out.write(tok).await;
+                    }
+                    _ => self.tests.complete(tok.test, tok.ready, tok.used),
+                }
+            }
+        });
+    }
+}

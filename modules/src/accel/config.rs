@@ -1,0 +1,139 @@
+//! How to build the accelerator: [`AccelConfig`], its [`Fidelity`] and [`Fault`] injection.
+
+use std::fmt;
+use std::ops::Range;
+use std::str::FromStr;
+
+use serde::Serialize;
+use tlm::{Limits, SimTime};
+
+use crate::algorithm::Algorithm;
+use crate::arith::format::{FixedFormat, Format, FormatChoice};
+
+use super::link::LinkPreset;
+use super::preset::Preset;
+
+/// Timing fidelity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Fidelity {
+    /// Approximately timed: every stage transfer and unit operation a timed transaction.
+    At,
+    /// Loosely timed: a ray's latency from the timing parameters, a quantum keeper.
+    Lt,
+    /// The datapath alone, no kernel, no time.
+    Untimed,
+}
+
+impl Fidelity {
+    /// `"at"`, `"lt"` or `"untimed"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Fidelity::At => "at",
+            Fidelity::Lt => "lt",
+            Fidelity::Untimed => "untimed",
+        }
+    }
+}
+
+impl fmt::Display for Fidelity {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Fidelity {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim() {
+            "at" => Ok(Fidelity::At),
+            "lt" => Ok(Fidelity::Lt),
+            "untimed" => Ok(Fidelity::Untimed),
+            _ => Err(format!(
+                "unknown fidelity `{s}` (expected `at`, `lt` or `untimed`)"
+            )),
+        }
+    }
+}
+
+/// Fault injection (`At` only), to see how a hung model is reported.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Fault {
+    /// The unit (hierarchical name, e.g. `top.accel.pipe.sphere.sqrt`) completes `after_ops`
+    /// operations, then hangs: the stage using it waits for ever on `<unit>.done`.
+    StuckUnit {
+        /// Unit name.
+        unit: String,
+        /// Operations completed before it hangs.
+        after_ops: u64,
+    },
+    /// The process reading this FIFO (e.g. `top.accel.idfifo`) never reads it.
+    StalledFifo {
+        /// FIFO name.
+        fifo: String,
+    },
+}
+
+/// How to build the accelerator.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AccelConfig {
+    /// Microarchitecture.
+    pub preset: Preset,
+    /// Datapath format (`auto` resolves from the scene and `rays_bound`).
+    pub format: FormatChoice,
+    /// Ray-sphere algorithm.
+    pub algorithm: Algorithm,
+    /// Timing fidelity.
+    pub fidelity: Fidelity,
+    /// Host link.
+    pub link: LinkPreset,
+    /// Rays the host may have unanswered (1: the seed's host, blocking on each).
+    pub rays_in_flight: usize,
+    /// ObjectCache slots (the seed: 256).
+    pub cache_capacity: usize,
+    /// IdFifo depth (`None`: the preset's, 8 for the seed's designs, 64 for `pipelined`).
+    pub id_fifo_capacity: Option<usize>,
+    /// Kernel limits for each run.
+    pub limits: Limits,
+    /// Least accepted depth (the host's tolerance).
+    pub t_min: f64,
+    /// Bound on `|ray origin coordinate|`, for `auto`.
+    pub rays_bound: f64,
+    /// Refuse a preset whose DSP48E slices exceed its device.
+    pub check_device: bool,
+    /// `Lt` quantum: how far the host may run ahead of the kernel.
+    pub lt_quantum: SimTime,
+    /// Record traces only while rays `A..B` (global ray indices) are in flight (`At`).
+    pub trace_rays: Option<Range<u64>>,
+    /// Fault injection (`At`).
+    pub fault: Option<Fault>,
+}
+
+impl AccelConfig {
+    /// The defaults with `preset`: q16.16, textbook, `At`, Sce-Mi, 1 ray in flight, 256 slots.
+    pub fn new(preset: Preset) -> AccelConfig {
+        AccelConfig {
+            preset,
+            format: FormatChoice::Exact(Format::Fixed(FixedFormat::Q16_16)),
+            algorithm: Algorithm::Textbook,
+            fidelity: Fidelity::At,
+            link: LinkPreset::Scemi,
+            rays_in_flight: 1,
+            cache_capacity: 256,
+            id_fifo_capacity: None,
+            limits: Limits::default(),
+            t_min: 0.0,
+            rays_bound: 0.0,
+            check_device: true,
+            lt_quantum: SimTime::from_us(100),
+            trace_rays: None,
+            fault: None,
+        }
+    }
+}
+
+impl Default for AccelConfig {
+    fn default() -> Self {
+        AccelConfig::new(Preset::SeedParallel)
+    }
+}

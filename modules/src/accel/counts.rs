@@ -1,0 +1,58 @@
+//! Run-time counts every fidelity keeps ([`Counts`]): rays, tests, busy cycles, datapath
+//! exceptions, model errors.
+
+use std::cell::Cell;
+
+use crate::arith::counters::Counters;
+
+/// Run-time counts shared by the modules.
+#[derive(Debug, Default)]
+pub(crate) struct Counts {
+    pub tests: Cell<u64>,
+    pub rays: Cell<u64>,
+    pub busy_cycles: Cell<u64>,
+    inside: Cell<u32>,
+    busy_from: Cell<u64>,
+    pub counters: Cell<Counters>,
+    pub mismatches: Cell<u64>,
+    pub load_errors: Cell<u64>,
+}
+
+impl Counts {
+    /// A ray entered the accelerator at cycle `c`.
+    pub fn enter(&self, c: u64) {
+        if self.inside.get() == 0 {
+            self.busy_from.set(c);
+        }
+        self.inside.set(self.inside.get() + 1);
+    }
+    /// A ray's answer left at cycle `c`.
+    pub fn leave(&self, c: u64) {
+        let n = self.inside.get().saturating_sub(1);
+        self.inside.set(n);
+        if n == 0 {
+            self.busy_cycles
+                .set(self.busy_cycles.get() + (c - self.busy_from.get()));
+        }
+        self.rays.set(self.rays.get() + 1);
+    }
+    /// A ray busy from `a` to `done` (the `Lt` schedule), counting only new busy cycles.
+    pub fn interval(&self, a: u64, done: u64) {
+        let from = a.max(self.busy_from.get());
+        if done > from {
+            self.busy_cycles.set(self.busy_cycles.get() + (done - from));
+        }
+        self.busy_from.set(self.busy_from.get().max(done));
+        self.rays.set(self.rays.get() + 1);
+    }
+    /// Datapath exceptions of a test or a conversion.
+    pub fn add(&self, c: Counters) {
+        if c.any() {
+            self.counters.set(self.counters.get() + c);
+        }
+    }
+    /// A link transport failed or a result did not match its IdFifo entry.
+    pub fn mismatch(&self) {
+        self.mismatches.set(self.mismatches.get() + 1);
+    }
+}

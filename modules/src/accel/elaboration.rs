@@ -1,0 +1,122 @@
+//! What an elaboration instantiated ([`Elaboration`], `rtaccel check`).
+
+use std::fmt;
+
+use serde::Serialize;
+
+use super::config::Fidelity;
+use super::link::{LinkParams, MessageSizes};
+use super::preset::{Device, Preset, UnitInfo};
+
+/// What an elaboration instantiated (`rtaccel check`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Elaboration {
+    /// Preset.
+    pub preset: Preset,
+    /// The preset's clock.
+    pub clock_mhz: Option<f64>,
+    /// Device.
+    pub device: Device,
+    /// Format (resolved).
+    pub format: String,
+    /// Whether the format came from `auto`.
+    pub format_auto: bool,
+    /// Algorithm.
+    pub algorithm: &'static str,
+    /// Fidelity.
+    pub fidelity: Fidelity,
+    /// Link.
+    pub link: LinkParams,
+    /// Message sizes.
+    pub messages: MessageSizes,
+    /// Objects loaded.
+    pub objects: usize,
+    /// Spheres and planes among them.
+    pub spheres: usize,
+    /// Planes.
+    pub planes: usize,
+    /// ObjectCache slots.
+    pub cache_capacity: usize,
+    /// IdFifo depth.
+    pub id_fifo_capacity: usize,
+    /// Shape paths instantiated.
+    pub paths: Vec<&'static str>,
+    /// Units.
+    pub units: Vec<UnitInfo>,
+    /// Multipliers (sum over units).
+    pub multipliers: u32,
+    /// DSP48E slices.
+    pub dsp48e: u32,
+    /// Whether they fit the device.
+    pub fits: bool,
+    /// FIFOs (name, depth), `At` only.
+    pub fifos: Vec<(String, usize)>,
+    /// Processes, `At` only.
+    pub processes: Vec<String>,
+}
+
+impl fmt::Display for Elaboration {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let clock = self
+            .clock_mhz
+            .map_or("no timing closure".into(), |c| format!("{c} MHz"));
+        writeln!(
+            f,
+            "preset {} ({clock}) on {}: {} multipliers = {} of {} DSP48E, {}",
+            self.preset,
+            self.device.name,
+            self.multipliers,
+            self.dsp48e,
+            self.device.dsp48e,
+            if self.fits { "fits" } else { "does not fit" }
+        )?;
+        writeln!(
+            f,
+            "format {}{}, algorithm {}, fidelity {}",
+            self.format,
+            if self.format_auto { " (auto)" } else { "" },
+            self.algorithm,
+            self.fidelity
+        )?;
+        writeln!(
+            f,
+            "link {}: {} B/s per direction, {} per message, host {} per ray; messages: shape {} bits, ray {} bits, result {} bits",
+            self.link.name,
+            self.link.bytes_per_s,
+            self.link.latency(),
+            self.link.host_per_ray(),
+            self.messages.shape_bits,
+            self.messages.ray_bits,
+            self.messages.result_bits
+        )?;
+        writeln!(
+            f,
+            "objects {} ({} spheres, {} planes) in top.accel.cache ({} slots); top.accel.idfifo depth {}",
+            self.objects, self.spheres, self.planes, self.cache_capacity, self.id_fifo_capacity
+        )?;
+        writeln!(f, "paths: {}", self.paths.join(", "))?;
+        writeln!(f, "units:")?;
+        for u in &self.units {
+            writeln!(
+                f,
+                "  {} {:?} ({}): latency {} cycles, II {}, {} multipliers ({} DSP48E): {}",
+                u.name,
+                u.kind,
+                u.build,
+                u.latency_cycles,
+                u.initiation_interval_cycles,
+                u.multipliers,
+                u.dsp48e,
+                u.ops.join(", ")
+            )?;
+        }
+        if !self.fifos.is_empty() {
+            writeln!(f, "fifos:")?;
+            for (n, c) in &self.fifos {
+                writeln!(f, "  {n} depth {c}")?;
+            }
+            writeln!(f, "processes: {}", self.processes.join(", "))?;
+        }
+        Ok(())
+    }
+}

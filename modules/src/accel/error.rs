@@ -1,0 +1,84 @@
+//! Why elaboration ([`ElabError`]) or a batch ([`RunError`]) failed.
+
+use tlm::SimError;
+
+use crate::arith::format::FormatError;
+use crate::geom::ShapeTag;
+
+use super::preset::{Device, Preset};
+
+/// Why elaboration failed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ElabError {
+    /// More objects than ObjectCache slots.
+    #[error(
+        "the scene has {objects} objects but the ObjectCache has {capacity} slots; \
+         raise the limit with AccelConfig::cache_capacity (--cache-capacity {objects})"
+    )]
+    TooManyObjects {
+        /// Objects in the scene.
+        objects: usize,
+        /// Slots.
+        capacity: usize,
+    },
+    /// The preset's DSP48E slices exceed its device.
+    #[error(
+        "preset {preset} does not fit the {}: its {multipliers} multipliers need \
+         {dsp48e} DSP48E slices, the device has {} (set AccelConfig::check_device = \
+         false to simulate it anyway)",
+        device.name,
+        device.dsp48e
+    )]
+    DoesNotFit {
+        /// Preset.
+        preset: Preset,
+        /// Multipliers instantiated.
+        multipliers: u32,
+        /// DSP48E slices needed.
+        dsp48e: u32,
+        /// The device.
+        device: Device,
+    },
+    /// `auto` could not pick a format.
+    #[error(transparent)]
+    Format(#[from] FormatError),
+    /// A new scene needs a shape path the elaboration did not instantiate.
+    #[error(
+        "the new scene has a {} but this accelerator was elaborated without a {} path; \
+         elaborate again for this scene",
+        .0.name(),
+        .0.name()
+    )]
+    MissingPath(ShapeTag),
+    /// A fault names no unit or FIFO of the elaboration.
+    #[error(
+        "fault injection names `{name}`, which is not in this elaboration (one of: {})",
+        available.join(", ")
+    )]
+    UnknownFaultTarget {
+        /// The name given.
+        name: String,
+        /// The names available.
+        available: Vec<String>,
+    },
+    /// A configuration value out of range.
+    #[error("{0}")]
+    Config(String),
+    /// Loading the scene did not finish.
+    #[error("loading the scene failed: {0}")]
+    Load(String),
+}
+
+/// Why a batch failed.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum RunError {
+    /// The kernel's error (a deadlock names every blocked process and what it waits on).
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// The model broke an invariant (a result matched to the wrong IdFifo entry).
+    #[error("model error: {0}")]
+    Model(String),
+    /// Too many rays in one batch (ids are 32-bit in the link messages).
+    #[error("a batch of {0} rays is too large")]
+    TooManyRays(usize),
+}

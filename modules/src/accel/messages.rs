@@ -1,0 +1,26 @@
+//! What crosses the link: a message with its delivery time ([`Timed`]), a ray's answer
+//! ([`Resp`]), and the answers of a batch as the host collects them ([`Results`]).
+
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use tlm::SimTime;
+
+use super::nearest::BestHit;
+
+/// A message with its delivery time.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Timed<T> {
+    pub msg: T,
+    pub at: SimTime,
+}
+
+/// The answer for one ray.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Resp {
+    pub seq: u64,
+    pub best: Option<BestHit>,
+}
+
+/// Results of a batch, filled by the host process.
+pub(crate) type Results = Rc<RefCell<Vec<Option<BestHit>>>>;

@@ -1,0 +1,83 @@
+//! The figures of an accelerator ([`AccelStats`], [`UnitStats`]).
+
+use serde::Serialize;
+
+use crate::arith::counters::Counters;
+
+use super::preset::Device;
+
+/// Figures of an accelerator so far (all batches).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AccelStats {
+    /// Preset name.
+    pub preset: &'static str,
+    /// Fidelity.
+    pub fidelity: &'static str,
+    /// Format (resolved).
+    pub format: String,
+    /// Algorithm.
+    pub algorithm: &'static str,
+    /// Link preset.
+    pub link: &'static str,
+    /// The preset's clock (`None`: no timing closure).
+    pub clock_mhz: Option<f64>,
+    /// The clock cycles are converted with.
+    pub nominal_clock_mhz: f64,
+    /// Rays answered.
+    pub rays: u64,
+    /// Ray-object tests.
+    pub intersection_tests: u64,
+    /// Accelerator cycles with a ray inside (see the module docs).
+    pub cycles: u64,
+    /// `cycles / intersection_tests`.
+    pub cycles_per_test: Option<f64>,
+    /// `cycles x period`, ns.
+    pub accel_busy_ns: f64,
+    /// The seed's measure: `cycles x period / tests`, ns.
+    pub ns_per_test: Option<f64>,
+    /// Simulated time of all batches (host, link and accelerator), ns.
+    pub end_to_end_ns: f64,
+    /// `end_to_end_ns / tests`.
+    pub end_to_end_ns_per_test: Option<f64>,
+    /// Simulated time of loading the scene, ns.
+    pub load_ns: f64,
+    /// Link busy (serialising) time, host to accelerator, ns.
+    pub link_down_busy_ns: f64,
+    /// Link busy time, accelerator to host, ns.
+    pub link_up_busy_ns: f64,
+    /// The busier direction's busy time over the simulated time.
+    pub link_utilisation: f64,
+    /// Messages over the link (both directions).
+    pub link_messages: u64,
+    /// Bytes over the link (both directions).
+    pub link_bytes: u64,
+    /// Datapath exceptions (loading included).
+    pub counters: Counters,
+    /// Multipliers of the instantiated units.
+    pub multipliers: u32,
+    /// Their DSP48E slices.
+    pub dsp48e: u32,
+    /// The seed's figure for the preset.
+    pub seed_multipliers: Option<u32>,
+    /// Target device.
+    pub device: Device,
+    /// Whether the slices fit the device.
+    pub fits: bool,
+    /// Simulated time now, ns.
+    pub sim_time_ns: f64,
+    /// Per unit: operations and cycles lost waiting for it (contention).
+    pub units: Vec<UnitStats>,
+    /// Kernel process activations in the batches (simulation cost).
+    pub kernel_activations: u64,
+}
+
+/// Use of one unit module.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct UnitStats {
+    /// Hierarchical name.
+    pub name: String,
+    /// Operations performed.
+    pub ops: u64,
+    /// Cycles operations waited for the unit to be free (contention, initiation interval).
+    pub contention_cycles: u64,
+}

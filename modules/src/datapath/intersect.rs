@@ -1,0 +1,253 @@
+//! [`Datapath`]: the intersect test in one format with one algorithm: converts host shapes and
+//! rays once and runs the test monomorphised for the format's [`Scalar`].
+
+use glam::DVec3;
+
+use crate::algorithm::Algorithm;
+use crate::arith::counters::Counters;
+use crate::arith::format::Format;
+use crate::arith::scalar::{with_scalar, Scalar};
+use crate::geom::{Hit, Ray, Shape, ShapeTag};
+
+use super::bounds::Bounds;
+use super::plane::plane_t;
+use super::point::point_at;
+use super::registers::{vec_of, words, DpRay, DpShape, DpShapeKind};
+use super::sphere::sphere_t;
+
+/// The intersect-test datapath in one format with one ray-sphere algorithm.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Datapath {
+    format: Format,
+    algorithm: Algorithm,
+    bounds: Bounds,
+    t_min: u64,
+    t_max: u64,
+    tolerance: u64,
+}
+
+impl Datapath {
+    /// A datapath with [`Bounds::for_format`].
+    pub fn new(format: Format, algorithm: Algorithm) -> Datapath {
+        Datapath::with_bounds(format, algorithm, Bounds::for_format(format))
+    }
+
+    /// A datapath with explicit bounds. Bounds are converted to the format rounding to nearest
+    /// and saturating (so `t_max = +inf` is the format's maximum); they are configuration, so
+    /// this saturation is not counted.
+    pub fn with_bounds(format: Format, algorithm: Algorithm, bounds: Bounds) -> Datapath {
+        let mut scratch = Counters::default();
+        let (t_min, t_max, tolerance) = with_scalar!(format, S => (
+            S::from_host(bounds.t_min, &mut scratch).to_word(),
+            S::from_host(bounds.t_max, &mut scratch).to_word(),
+            S::from_host(bounds.parallel_tolerance, &mut scratch).to_word(),
+        ));
+        Datapath {
+            format,
+            algorithm,
+            bounds,
+            t_min,
+            t_max,
+            tolerance,
+        }
+    }
+
+    /// The same datapath accepting `t` in `[t_min, t_max]`.
+    pub fn with_t_range(self, t_min: f64, t_max: f64) -> Datapath {
+        Datapath::with_bounds(
+            self.format,
+            self.algorithm,
+            Bounds {
+                t_min,
+                t_max,
+                ..self.bounds
+            },
+        )
+    }
+
+    /// The same datapath with another parallel tolerance for planes.
+    pub fn with_parallel_tolerance(self, parallel_tolerance: f64) -> Datapath {
+        Datapath::with_bounds(
+            self.format,
+            self.algorithm,
+            Bounds {
+                parallel_tolerance,
+                ..self.bounds
+            },
+        )
+    }
+
+    /// The format.
+    pub fn format(&self) -> Format {
+        self.format
+    }
+
+    /// The ray-sphere algorithm.
+    pub fn algorithm(&self) -> Algorithm {
+        self.algorithm
+    }
+
+    /// The bounds as given (host units).
+    pub fn bounds(&self) -> Bounds {
+        self.bounds
+    }
+
+    /// Convert a host shape (ShapeLoader): each value rounded to nearest, out-of-range values
+    /// counted and saturated, NaN counted as invalid.
+    pub fn load_shape(&self, shape: &Shape, c: &mut Counters) -> DpShape {
+        let kind = with_scalar!(self.format, S => match *shape {
+            Shape::Sphere { center, radius } => DpShapeKind::Sphere {
+                center: words::<S>(center, c),
+                radius: S::from_host(radius, c).to_word(),
+            },
+            Shape::Plane { normal, distance } => DpShapeKind::Plane {
+                normal: words::<S>(normal, c),
+                distance: S::from_host(distance, c).to_word(),
+            },
+        });
+        DpShape {
+            format: self.format,
+            kind,
+        }
+    }
+
+    /// Convert a host ray, rounding as [`Datapath::load_shape`] does.
+    pub fn load_ray(&self, ray: &Ray, c: &mut Counters) -> DpRay {
+        with_scalar!(self.format, S => DpRay {
+            format: self.format,
+            origin: words::<S>(ray.origin, c),
+            dir: words::<S>(ray.dir, c),
+        })
+    }
+
+    /// The intersect test, bit-true in the datapath's format; the result is converted back to
+    /// `f64` exactly. A ray or shape loaded in another format counts `invalid` and misses.
+    pub fn intersect(&self, ray: &DpRay, shape: &DpShape, c: &mut Counters) -> Option<Hit> {
+        if ray.format != self.format || shape.format != self.format {
+            c.invalid += 1;
+            return None;
+        }
+        with_scalar!(self.format, S => self.intersect_as::<S>(ray, shape, c))
+    }
+
+    /// Load `ray` and `shape` and test them (convenience for single tests).
+    pub fn test(&self, ray: &Ray, shape: &Shape, c: &mut Counters) -> Option<Hit> {
+        let r = self.load_ray(ray, c);
+        let s = self.load_shape(shape, c);
+        self.intersect(&r, &s, c)
+    }
+
+    #[inline]
+    fn intersect_as<S: Scalar>(
+        &self,
+        ray: &DpRay,
+        shape: &DpShape,
+        c: &mut Counters,
+    ) -> Option<Hit> {
+        let o = vec_of::<S>(ray.origin);
+        let d = vec_of::<S>(ray.dir);
+        let t_min = S::from_word(self.t_min);
+        let t_max = S::from_word(self.t_max);
+        let (t, tag) = match shape.kind {
+            DpShapeKind::Sphere { center, radius } => {
+                let t = sphere_t(
+                    self.algorithm,
+                    o,
+                    d,
+                    vec_of::<S>(center),
+                    S::from_word(radius),
+                    t_min,
+                    t_max,
+                    c,
+                )?;
+                (t, ShapeTag::Sphere)
+            }
+            DpShapeKind::Plane { normal, distance } => {
+                let t = plane_t(
+                    o,
+                    d,
+                    vec_of::<S>(normal),
+                    S::from_word(distance),
+                    S::from_word(self.tolerance),
+                    t_min,
+                    t_max,
+                    c,
+                )?;
+                (t, ShapeTag::Plane)
+            }
+        };
+        let p = point_at(o, d, t, c);
+        Some(Hit {
+            t: t.to_host(),
+            point: DVec3::new(p[0].to_host(), p[1].to_host(), p[2].to_host()),
+            shape: tag,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sphere(z: f64, r: f64) -> Shape {
+        Shape::Sphere {
+            center: DVec3::new(0.0, 0.0, z),
+            radius: r,
+        }
+    }
+
+    #[test]
+    fn every_format_hits_the_simple_cases() {
+        let ray = Ray::new(DVec3::ZERO, DVec3::Z);
+        for f in Format::all() {
+            for a in Algorithm::ALL {
+                let dp = Datapath::new(f, a);
+                let mut c = Counters::default();
+                let h = dp.test(&ray, &sphere(10.0, 2.0), &mut c).unwrap();
+                assert_eq!(
+                    (h.t, h.point, h.shape),
+                    (8.0, DVec3::new(0.0, 0.0, 8.0), ShapeTag::Sphere),
+                    "{f} {a}"
+                );
+                // Inside: the far side.
+                let h = dp.test(&ray, &sphere(1.0, 3.0), &mut c).unwrap();
+                assert_eq!(h.t, 4.0, "{f} {a}");
+                // Behind: miss.
+                assert_eq!(dp.test(&ray, &sphere(-10.0, 2.0), &mut c), None, "{f} {a}");
+                let plane = Shape::Plane {
+                    normal: DVec3::Z,
+                    distance: 4.0,
+                };
+                assert_eq!(dp.test(&ray, &plane, &mut c).unwrap().t, 4.0);
+                let parallel = Shape::Plane {
+                    normal: DVec3::X,
+                    distance: 4.0,
+                };
+                assert_eq!(dp.test(&ray, &parallel, &mut c), None);
+                assert!(!c.any(), "{f} {a}: {c:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn t_range_is_applied() {
+        let ray = Ray::new(DVec3::ZERO, DVec3::Z);
+        let dp = Datapath::new(Format::F32, Algorithm::Robust).with_t_range(9.0, 11.0);
+        let mut c = Counters::default();
+        // Near root 8 is below t_min: the far root 12 is above t_max -> miss.
+        assert_eq!(dp.test(&ray, &sphere(10.0, 2.0), &mut c), None);
+        let dp = dp.with_t_range(9.0, 13.0);
+        assert_eq!(dp.test(&ray, &sphere(10.0, 2.0), &mut c).unwrap().t, 12.0);
+    }
+
+    #[test]
+    fn mismatched_formats_are_invalid() {
+        let a = Datapath::new(Format::F32, Algorithm::Robust);
+        let b = Datapath::new(Format::F64, Algorithm::Robust);
+        let mut c = Counters::default();
+        let r = a.load_ray(&Ray::new(DVec3::ZERO, DVec3::Z), &mut c);
+        let s = b.load_shape(&sphere(5.0, 1.0), &mut c);
+        assert_eq!(b.intersect(&r, &s, &mut c), None);
+        assert_eq!(c.invalid, 1);
+    }
+}

@@ -1,0 +1,93 @@
+//! The datapath's registers: a ray ([`DpRay`]) and a shape ([`DpShape`], an ObjectCache entry)
+//! as raw words of the format, and the conversions between words, scalars and host values.
+
+use glam::DVec3;
+
+use crate::arith::counters::Counters;
+use crate::arith::format::Format;
+use crate::arith::scalar::{with_scalar, Scalar};
+use crate::geom::{Ray, Shape, ShapeTag};
+
+/// A ray in the datapath's format (raw register words).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct DpRay {
+    pub(crate) format: Format,
+    pub(crate) origin: [u64; 3],
+    pub(crate) dir: [u64; 3],
+}
+
+impl DpRay {
+    /// The format the ray was loaded in.
+    pub fn format(&self) -> Format {
+        self.format
+    }
+
+    /// The ray as the datapath holds it, back in host `f64` (exact).
+    pub fn to_host(&self) -> Ray {
+        with_scalar!(self.format, S => Ray {
+            origin: host3::<S>(self.origin),
+            dir: host3::<S>(self.dir),
+        })
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) enum DpShapeKind {
+    Sphere { center: [u64; 3], radius: u64 },
+    Plane { normal: [u64; 3], distance: u64 },
+}
+
+/// A shape in the datapath's format (an ObjectCache entry).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct DpShape {
+    pub(crate) format: Format,
+    pub(crate) kind: DpShapeKind,
+}
+
+impl DpShape {
+    /// Which shape path tests it.
+    pub fn tag(&self) -> ShapeTag {
+        match self.kind {
+            DpShapeKind::Sphere { .. } => ShapeTag::Sphere,
+            DpShapeKind::Plane { .. } => ShapeTag::Plane,
+        }
+    }
+
+    /// The format the shape was loaded in.
+    pub fn format(&self) -> Format {
+        self.format
+    }
+
+    /// The shape as the datapath holds it, back in host `f64` (exact).
+    pub fn to_host(&self) -> Shape {
+        with_scalar!(self.format, S => match self.kind {
+            DpShapeKind::Sphere { center, radius } => Shape::Sphere {
+                center: host3::<S>(center),
+                radius: S::from_word(radius).to_host(),
+            },
+            DpShapeKind::Plane { normal, distance } => Shape::Plane {
+                normal: host3::<S>(normal),
+                distance: S::from_word(distance).to_host(),
+            },
+        })
+    }
+}
+
+#[inline]
+pub(crate) fn words<S: Scalar>(v: DVec3, c: &mut Counters) -> [u64; 3] {
+    [
+        S::from_host(v.x, c).to_word(),
+        S::from_host(v.y, c).to_word(),
+        S::from_host(v.z, c).to_word(),
+    ]
+}
+
+#[inline]
+pub(crate) fn vec_of<S: Scalar>(w: [u64; 3]) -> [S; 3] {
+    [S::from_word(w[0]), S::from_word(w[1]), S::from_word(w[2])]
+}
+
+pub(crate) fn host3<S: Scalar>(w: [u64; 3]) -> DVec3 {
+    let v = vec_of::<S>(w);
+    DVec3::new(v[0].to_host(), v[1].to_host(), v[2].to_host())
+}
