@@ -12,6 +12,10 @@ use modules::accel::{AccelConfig, Accelerator, ElabError, Fault, Fidelity, Prese
 use modules::geom::{Ray, Shape, ShapeTag};
 use tlm::SimError;
 
+#[path = "support/rng.rs"]
+mod rng;
+use rng::Rng;
+
 fn sphere(z: f64, r: f64) -> Shape {
     Shape::Sphere {
         center: DVec3::new(0.0, 0.0, z),
@@ -327,23 +331,6 @@ fn stalled_fifo_is_reported_as_a_deadlock() {
     assert!(e.to_string().contains("top.accel.idfifo"), "{e}");
 }
 
-/// A deterministic generator (xorshift64*), seed printed on failure.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-    fn vec(&mut self, r: f64) -> DVec3 {
-        DVec3::new(self.range(-r, r), self.range(-r, r), self.range(-r, r))
-    }
-}
-
 /// Random scenes and rays: the three fidelities give the same answers, for every preset and
 /// both algorithms. Cycles: with units private to a stage (`seed-naive`, `pipelined`) `Lt`
 /// is within 1% of `At`; where stages share a unit (`seed-shared`, `seed-parallel`), `At`
@@ -354,11 +341,11 @@ impl Rng {
 #[test]
 fn fidelities_agree_on_random_scenes() {
     for seed in [1u64, 2, 3, 0x5eed] {
-        let mut rng = Rng(seed);
-        let n = 1 + (rng.next() * 6.0) as usize;
+        let mut rng = Rng::new(seed);
+        let n = 1 + (rng.unit() * 6.0) as usize;
         let scene: Vec<Shape> = (0..n)
             .map(|_| {
-                if rng.next() < 0.7 {
+                if rng.unit() < 0.7 {
                     Shape::Sphere {
                         center: rng.vec(8.0),
                         radius: rng.range(0.5, 3.0),

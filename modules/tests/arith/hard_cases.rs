@@ -41,7 +41,7 @@ fn sphere(c: DVec3, r: f64) -> Shape {
 
 pub fn suite() -> Vec<Case> {
     let mut v = Vec::new();
-    let mut rng = Rng(0x5EED_0003);
+    let mut rng = Rng::new(0x5EED_0003);
     // Tangent and grazing rays (exactly tangent: perpendicular distance = r in rationals).
     for &r in &[1.0, 0.5, 3.0] {
         let s = sphere(DVec3::new(0.0, 0.0, 10.0), r);

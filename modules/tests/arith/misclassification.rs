@@ -25,7 +25,7 @@ struct Scene {
 }
 
 fn scenes() -> Vec<Scene> {
-    let mut rng = Rng(SEED);
+    let mut rng = Rng::new(SEED);
     let axis = DVec3::new(0.3, 0.2, 1.0).normalize();
     let u = axis.cross(DVec3::X).normalize();
     let w = axis.cross(u);

@@ -78,14 +78,7 @@ impl Stage1 {
                     path: path as u8,
                     miss_at,
                 };
-                if pipelined {
-                    free = entry + 1;
-                } else {
-                    env.until(end).await;
-                    self.units.release(tok.used);
-                    tok.used = 0;
-                    free = end;
-                }
+                free = hold(&env, &self.units, pipelined, entry, end, &mut tok.used).await;
                 let out = &self.lanes[if lane_per_path { self.lane_of[path] } else { 0 }];
                 if out.is_full() {
                     set_state(&state, "stalled");
@@ -136,14 +129,7 @@ impl Stage {
                     Err(u) => env.hang(&state, u).await,
                 };
                 tok.ready = end;
-                if pipelined {
-                    free = entry + 1;
-                } else {
-                    env.until(end).await;
-                    self.units.release(tok.used);
-                    tok.used = 0;
-                    free = end;
-                }
+                free = hold(&env, &self.units, pipelined, entry, end, &mut tok.used).await;
                 let decided = tok.miss_at != 0 && s + 1 == usize::from(tok.miss_at);
                 match &self.output {
                     Some(out) if !decided => {
@@ -156,5 +142,26 @@ impl Stage {
                 }
             }
         });
+    }
+}
+
+/// The cycle a stage can take its next test: a pipelined stage the cycle after `entry`;
+/// otherwise it holds the test until its units finish at `end`, and their results are taken
+/// then (released from `used`).
+async fn hold(
+    env: &Env,
+    units: &Units,
+    pipelined: bool,
+    entry: u64,
+    end: u64,
+    used: &mut u32,
+) -> u64 {
+    if pipelined {
+        entry + 1
+    } else {
+        env.until(end).await;
+        units.release(*used);
+        *used = 0;
+        end
     }
 }
