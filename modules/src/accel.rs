@@ -107,6 +107,7 @@ mod messages;
 mod nearest;
 mod pipe;
 pub mod preset;
+pub mod provenance;
 mod stats;
 pub mod timing;
 pub mod workload;

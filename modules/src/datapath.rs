@@ -46,6 +46,7 @@
 //! ```
 
 pub mod bounds;
+pub mod decision;
 pub mod intersect;
 pub mod plane;
 pub mod point;
@@ -56,7 +57,8 @@ pub mod sphere;
 
 pub use crate::algorithm::{Algorithm, AlgorithmError};
 pub use crate::arith::counters::Counters;
-pub use bounds::Bounds;
+pub use bounds::{Bounds, DEPTH_TOLERANCE};
+pub use decision::{Miss, Outcome};
 pub use intersect::Datapath;
 pub use plane::plane_t;
 pub use point::point_at;

@@ -623,3 +623,74 @@ fn empty_scene_and_bad_config() {
         ));
     }
 }
+
+/// Cycles of one ray against one shape (seed-parallel, q16.16 textbook), at `At` (and `Lt`,
+/// which `run` checks gives the same).
+fn cycles_of(shape: Shape, ray: Ray) -> u64 {
+    run(Preset::SeedParallel, &[shape], &[ray]).1
+}
+
+/// The datapath's own branch times a test. A q16.16 textbook test whose discriminant the
+/// format misclassifies as negative (exact and f64 arithmetic hit) is timed as an s3 miss;
+/// a test whose `c = m·m − r²` overflows is timed by the branch the saturated values took
+/// (here the hit branch, where f64 misses at s3).
+#[test]
+fn tests_are_timed_by_the_datapaths_branch() {
+    use modules::datapath::{reference, Counters, Datapath, Miss};
+    use modules::Algorithm;
+    let dp = Datapath::new("q16.16".parse().unwrap(), Algorithm::Textbook);
+    // References: a hit (s5), a miss at s3 (negative discriminant), a miss at s4 (leaving
+    // the sphere from its surface: both roots at or before t_min).
+    let hit = cycles_of(sphere(10.0, 2.0), ray_z());
+    let s3 = cycles_of(sphere(10.0, 2.0), Ray::new(DVec3::ZERO, DVec3::X));
+    let s4 = cycles_of(sphere(0.0, 1.0), Ray::new(DVec3::Z, DVec3::Z));
+    assert_eq!((hit, s3, s4), (43, 6, 42));
+    let stage_cycles = |m: Option<Miss>| match m.map(Miss::stage) {
+        None => hit,
+        Some(3) => s3,
+        _ => s4,
+    };
+    // Misclassified: a ray near the edge of a unit sphere 100 away off the axes (seeded
+    // search; the rounded direction shortens b, and b² − c cancels below zero).
+    let axis = DVec3::new(0.3, 0.2, 1.0).normalize();
+    let (u, w) = (
+        axis.cross(DVec3::X).normalize(),
+        axis.cross(axis.cross(DVec3::X).normalize()),
+    );
+    let far = Shape::Sphere {
+        center: axis * 100.0,
+        radius: 1.0,
+    };
+    let mut rng = Rng::new(0x05ee_d0b1);
+    let seed = rng.seed();
+    let ray = (0..100_000)
+        .map(|_| {
+            let rho = rng.range(0.5, 1.0);
+            let phi = rng.range(0.0, std::f64::consts::TAU);
+            Ray::new(
+                DVec3::ZERO,
+                axis * 100.0 + u * (rho * phi.cos()) + w * (rho * phi.sin()),
+            )
+        })
+        .find(|r| {
+            let out = dp.test_outcome(r, &far, &mut Counters::default());
+            reference(r, &far, Algorithm::Textbook).is_some()
+                && out.miss == Some(Miss::NegativeDiscriminant)
+        })
+        .unwrap_or_else(|| panic!("seed {seed:#x}: no misclassified ray found"));
+    assert_eq!(cycles_of(far, ray), s3, "seed {seed:#x}: {ray:?}");
+    // Overflowing: c and b² saturate in q16.16 (a sphere 200 away); f64 misses at s3.
+    let (shape, ray) = (
+        sphere(200.0, 1.0),
+        Ray::new(DVec3::ZERO, DVec3::new(0.02, 0.0, 1.0)),
+    );
+    let mut c = Counters::default();
+    let out = dp.test_outcome(&ray, &shape, &mut c);
+    assert!(c.overflows > 0, "{c:?}");
+    assert!(reference(&ray, &shape, Algorithm::Textbook).is_none());
+    assert_eq!(cycles_of(shape, ray), stage_cycles(out.miss), "{out:?}");
+    assert_eq!(
+        out.miss, None,
+        "the saturated values take the hit branch: {out:?}"
+    );
+}

@@ -2,6 +2,7 @@
 //! scene uses), scene loads, batches of rays and the figures of the runs so far.
 
 use std::cell::RefCell;
+use std::collections::VecDeque;
 use std::rc::Rc;
 
 use tlm::{Clock, SimTime, Simulation};
@@ -201,11 +202,14 @@ impl Accelerator {
                 let ctx = Rc::new(lt::LtCtx {
                     period_ps,
                     dp,
-                    tolerance: dp.bounds().parallel_tolerance,
-                    shapes: RefCell::new(with_host(loaded)),
-                    model: RefCell::new(lt::LtModel::new(micro.clone())),
+                    shapes: RefCell::new(loaded),
+                    model: RefCell::new(lt::Schedule::new(
+                        Rc::new(micro.clone()),
+                        id_fifo_capacity,
+                    )),
                     link,
                     counts,
+                    rx_reads: RefCell::new(VecDeque::new()),
                 });
                 (Engine::Lt { sim, ctx }, Vec::new(), Vec::new())
             }
@@ -305,7 +309,7 @@ impl Accelerator {
             }
             Engine::Lt { ctx, .. } => {
                 let mut counts = Counts::default();
-                *ctx.shapes.borrow_mut() = with_host(load_untimed(&self.dp, shapes, &mut counts));
+                *ctx.shapes.borrow_mut() = load_untimed(&self.dp, shapes, &mut counts);
                 ctx.counts.add(counts.counters.get());
             }
         }
@@ -333,7 +337,9 @@ impl Accelerator {
                     let ray = self.dp.load_ray(r, &mut c);
                     let mut best: Option<BestHit> = None;
                     for &(id, ref s) in shapes.iter() {
-                        if let Some(hit) = self.dp.intersect(&ray, s, &mut c) {
+                        let o = self.dp.intersect_outcome(&ray, s, &mut c);
+                        counts.discarded(o.overflows_discarded);
+                        if let Some(hit) = o.hit {
                             keep_nearest(&mut best, id, hit);
                         }
                     }
@@ -428,8 +434,8 @@ impl Accelerator {
                         (c.ops, c.wait_cycles)
                     }
                     Engine::Lt { ctx, .. } => {
-                        let m = ctx.model.borrow();
-                        (m.unit_ops[i], m.unit_wait[i])
+                        let c = ctx.model.borrow().units.counts(i);
+                        (c.ops, c.wait_cycles)
                     }
                     Engine::Untimed { .. } => (0, 0),
                 };
@@ -469,6 +475,7 @@ impl Accelerator {
             link_messages: msgs,
             link_bytes: bytes,
             counters: counts.counters.get(),
+            overflows_discarded: counts.overflows_discarded.get(),
             multipliers: self.elab.multipliers,
             dsp48e: self.elab.dsp48e,
             seed_multipliers: self.config.preset.seed_multipliers(),
@@ -504,8 +511,4 @@ fn load_untimed(dp: &Datapath, shapes: &[Shape], counts: &mut Counts) -> Vec<(u3
         .collect();
     counts.add(c);
     v
-}
-
-fn with_host(v: Vec<(u32, DpShape)>) -> Vec<(u32, DpShape, Shape)> {
-    v.into_iter().map(|(i, s)| (i, s, s.to_host())).collect()
 }

@@ -7,7 +7,6 @@ use tlm::trace::{Kind, Probe, Value};
 use tlm::{Event, SimHandle};
 
 use crate::datapath::DpShape;
-use crate::geom::Shape;
 
 /// One cache slot: the object id (load order) and the shape in the datapath's format.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -16,8 +15,6 @@ pub struct CacheEntry {
     pub id: u32,
     /// The converted shape.
     pub shape: DpShape,
-    /// The converted shape back in `f64` (exact), for the timing's miss classification.
-    pub host: Shape,
 }
 
 /// The seed's object cache: a register file of `capacity` slots, an index that
@@ -88,11 +85,7 @@ impl ObjectCache {
                 capacity: self.capacity,
             });
         }
-        s.push(CacheEntry {
-            id,
-            shape,
-            host: shape.to_host(),
-        });
+        s.push(CacheEntry { id, shape });
         Ok(())
     }
     /// Forget every object (a new scene) and rewind.

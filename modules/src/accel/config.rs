@@ -9,6 +9,7 @@ use tlm::{Limits, SimTime};
 
 use crate::algorithm::Algorithm;
 use crate::arith::format::{FixedFormat, Format, FormatChoice};
+use crate::datapath::DEPTH_TOLERANCE;
 
 use super::link::LinkPreset;
 use super::preset::Preset;
@@ -95,7 +96,8 @@ pub struct AccelConfig {
     pub id_fifo_capacity: Option<usize>,
     /// Kernel limits for each run.
     pub limits: Limits,
-    /// Least accepted depth (the host's tolerance).
+    /// Least depth (the host's tolerance): a sphere root counts beyond it, a plane depth from
+    /// it on ([`DEPTH_TOLERANCE`], POV-Ray 3.7's, by default; see [`crate::datapath::bounds`]).
     pub t_min: f64,
     /// Bound on `|ray origin coordinate|`, for `auto`.
     pub rays_bound: f64,
@@ -122,7 +124,7 @@ impl AccelConfig {
             cache_capacity: 256,
             id_fifo_capacity: None,
             limits: Limits::default(),
-            t_min: 0.0,
+            t_min: DEPTH_TOLERANCE,
             rays_bound: 0.0,
             check_device: true,
             lt_quantum: SimTime::from_us(100),

@@ -4,6 +4,7 @@
 use std::cell::Cell;
 
 use crate::arith::counters::Counters;
+use crate::datapath::Outcome;
 
 /// Run-time counts shared by the modules.
 #[derive(Debug, Default)]
@@ -14,6 +15,8 @@ pub(crate) struct Counts {
     inside: Cell<u32>,
     busy_from: Cell<u64>,
     pub counters: Cell<Counters>,
+    /// Overflows on values a test then discarded (see [`Outcome::overflows_discarded`]).
+    pub overflows_discarded: Cell<u64>,
     pub mismatches: Cell<u64>,
     pub load_errors: Cell<u64>,
 }
@@ -49,6 +52,20 @@ impl Counts {
     pub fn add(&self, c: Counters) {
         if c.any() {
             self.counters.set(self.counters.get() + c);
+        }
+    }
+    /// A test's exceptions and its discarded overflows.
+    #[inline]
+    pub fn add_outcome(&self, c: Counters, out: &Outcome) {
+        self.add(c);
+        self.discarded(out.overflows_discarded);
+    }
+    /// Overflows on values tests then discarded.
+    #[inline]
+    pub fn discarded(&self, n: u32) {
+        if n > 0 {
+            self.overflows_discarded
+                .set(self.overflows_discarded.get() + u64::from(n));
         }
     }
     /// A link transport failed or a result did not match its IdFifo entry.

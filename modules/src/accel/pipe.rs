@@ -1,16 +1,38 @@
-//! `IntersectTest`'s shared machinery: the unit modules' state (next-free cycle, busy flag,
-//! operation counts) and the timing rule of a stage, used by the `At` stage processes and by
-//! the `Lt` schedule alike.
+//! The one timing rule of `IntersectTest`, used by the `At` processes and the `Lt` schedule
+//! alike: the unit modules' reservation tables (issue slots, busy flag, operation counts),
+//! the time a stage takes ([`stage_times`]), when a stage takes its next test
+//! ([`next_free`]), from which stage a test leaves ([`leaves_after`]), and the issue and
+//! collect constants.
+//!
+//! # Arbitration
+//! A unit grants issue slots in the order requests reach its reservation table; a request
+//! takes the first free slots at or after the cycle it asks for (so a request reserved ahead
+//! never blocks an earlier one that fits before it). `At` makes requests in simulated-time
+//! order (same-cycle requests in the kernel's evaluation order); `Lt` makes them test by test,
+//! oldest test first. Where a younger test's earlier request and an older test's later one
+//! overlap on a shared unit, `At` serves the younger, `Lt` the older: the one difference of
+//! semantics between them (measured in the crate docs, pinned by a property test).
 
 use std::cell::{Cell, RefCell};
 
-use glam::DVec3;
 use tlm::trace::{Kind, Probe, Value};
 use tlm::SimHandle;
 
 use super::preset::{OpT, StageT};
-use crate::algorithm::Algorithm;
-use crate::geom::{Ray, Shape};
+
+/// Depth of the link's receive FIFOs into the accelerator (`top.accel.rx`, `.loader.rx`).
+pub(crate) const RX_DEPTH: usize = 4;
+/// Depth of the host's receive FIFO (`top.host.rx`).
+pub(crate) const HOST_RX_DEPTH: usize = 64;
+/// Depth of the pipeline's input FIFO (`top.accel.pipe.in`).
+pub(crate) const PIPE_IN_DEPTH: usize = 2;
+
+/// The ray register: a ray delivered at cycle `a` issues its first test at `a + 1`.
+pub(crate) const RAY_REGISTER_CYCLES: u64 = 1;
+/// The collector takes one result per cycle.
+pub(crate) const COLLECT_CYCLES: u64 = 1;
+/// The compare register: a ray's answer leaves one cycle after its last result is taken.
+pub(crate) const ANSWER_CYCLES: u64 = 1;
 
 /// State of one unit module (`DotProduct`, `Divider`, `Sqrt`, multiplier): it accepts an
 /// operation at `next_free` at the earliest (its initiation interval after the last one).
@@ -27,6 +49,9 @@ pub(crate) struct Units {
     u: Vec<UnitState>,
     /// Fault injection: (unit, operations it completes before it hangs).
     stuck: Option<(u8, u64)>,
+    /// Requests come in time order (`At`): each forgets the slots before it. Otherwise
+    /// (`Lt`) the caller prunes with [`Units::prune`] where no later request can reach.
+    prune_on_request: bool,
 }
 
 /// Per-unit figures after a run.
@@ -37,7 +62,8 @@ pub(crate) struct UnitCounts {
 }
 
 impl Units {
-    /// `names` of the units; probes `<name>.busy` when `h` is given.
+    /// `names` of the units; probes `<name>.busy` when `h` is given (`At`: requests in time
+    /// order); without `h` (`Lt`) the caller prunes.
     pub fn new(names: &[String], h: Option<&SimHandle>, stuck: Option<(u8, u64)>) -> Units {
         Units {
             u: names
@@ -51,6 +77,48 @@ impl Units {
                 })
                 .collect(),
             stuck,
+            prune_on_request: h.is_some(),
+        }
+    }
+
+    /// Forget every slot that ends at or before `before`.
+    pub fn prune(&self, before: u64) {
+        for u in &self.u {
+            u.slots.borrow_mut().prune(before);
+        }
+    }
+
+    /// Every unit's slots and counts, times relative to `a` (slots are all after `a`).
+    pub fn snapshot(&self, a: u64) -> Vec<(Vec<(u64, u64)>, UnitCounts)> {
+        self.u
+            .iter()
+            .map(|u| {
+                let slots = u
+                    .slots
+                    .borrow()
+                    .0
+                    .iter()
+                    .map(|&(s, e)| (s - a, e - a))
+                    .collect();
+                let c = UnitCounts {
+                    ops: u.ops.get(),
+                    wait_cycles: u.wait_cycles.get(),
+                };
+                (slots, c)
+            })
+            .collect()
+    }
+
+    /// Replace the slots by `snap`'s shifted to `a`, and add the counts `snap` has over `base`
+    /// (two snapshots around one schedule).
+    pub fn restore(&self, a: u64, snap: &[(Vec<(u64, u64)>, UnitCounts)], base: &[UnitCounts]) {
+        for ((u, (slots, c)), b) in self.u.iter().zip(snap).zip(base) {
+            let mut r = u.slots.borrow_mut();
+            r.0.clear();
+            r.0.extend(slots.iter().map(|&(s, e)| (a + s, a + e)));
+            u.ops.set(u.ops.get() + c.ops - b.ops);
+            u.wait_cycles
+                .set(u.wait_cycles.get() + c.wait_cycles - b.wait_cycles);
         }
     }
 
@@ -83,7 +151,9 @@ impl Units {
                 let ii = u64::from(op.ii_cycles);
                 let start = {
                     let mut r = u.slots.borrow_mut();
-                    r.prune(entry);
+                    if self.prune_on_request {
+                        r.prune(entry);
+                    }
                     r.reserve(t, ii)
                 };
                 u.ops.set(u.ops.get() + 1);
@@ -126,8 +196,10 @@ impl Units {
     }
 }
 
-/// Cycle a test leaves a stage and the stage's next-free cycle, for a test entering at
-/// `entry` (stage index `s`, 0-based, `miss_at` the stage whose decision made it a miss).
+/// The cycle a test's results leave a stage it entered at `entry` (stage index `s`, 0-based;
+/// `miss_at` the stage that decided its miss, 0 for a hit): the stage's units run its steps
+/// unless the test was decided at an earlier stage; at least the stage's base cycles. `Err`
+/// names a unit hung by fault injection.
 #[inline]
 pub(crate) fn stage_times(
     units: &Units,
@@ -146,47 +218,23 @@ pub(crate) fn stage_times(
     Ok(ops_end.max(entry + u64::from(st.base_cycles)))
 }
 
-/// The stage at which a missing test's fate was decided (3 or 4; 0 for a hit): misses at
-/// stage 3 skip the square root / divider and the point, misses at 4 skip the point. The
-/// decision is replayed in `f64` on the host's ray and the loaded (rounded) shape: it only
-/// times the test (a ray within rounding of the boundary may be timed as the other kind of
-/// miss), the result is always the bit-true datapath's.
-pub(crate) fn miss_stage(
-    r: &Ray,
-    shape: &Shape,
-    algorithm: Algorithm,
-    hit: bool,
-    tolerance: f64,
-) -> u8 {
-    if hit {
-        return 0;
+/// When a stage that took a test at `entry`, done at `end`, can take the next one, and when
+/// it goes on (hands the test on): a pipelined stage takes one per cycle and goes on at once;
+/// otherwise it holds the test until its units finish.
+#[inline]
+pub(crate) fn next_free(pipelined: bool, entry: u64, end: u64) -> (u64, u64) {
+    if pipelined {
+        (entry + 1, entry)
+    } else {
+        (end, end)
     }
-    match *shape {
-        Shape::Sphere { center, radius } => {
-            let m: DVec3 = r.origin - center;
-            let b = m.dot(r.dir);
-            let c = m.dot(m) - radius * radius;
-            let disc = match algorithm {
-                Algorithm::Textbook => b * b - c,
-                Algorithm::Robust => {
-                    let v = m - b * r.dir;
-                    radius * radius - v.dot(v)
-                }
-            };
-            if (c > 0.0 && b > 0.0) || disc < 0.0 {
-                3
-            } else {
-                4
-            }
-        }
-        Shape::Plane { normal, .. } => {
-            if normal.dot(r.dir).abs() < tolerance {
-                3
-            } else {
-                4
-            }
-        }
-    }
+}
+
+/// Whether a test decided at stage `miss_at` (0: a hit) leaves the pipeline after stage `s`
+/// (0-based): from the stage that decided its miss, else after s5.
+#[inline]
+pub(crate) fn leaves_after(miss_at: u8, s: usize) -> bool {
+    (miss_at != 0 && s + 1 == usize::from(miss_at)) || s == 4
 }
 
 /// A unit's reserved issue slots `[start, end)`, sorted and disjoint.
@@ -205,24 +253,24 @@ impl Reservations {
             self.0.push((t, t + ii));
             return t;
         }
+        // Slots are sorted and disjoint, so their ends are sorted: skip those ending by `t`.
+        let first = self.0.partition_point(|&(_, b)| b <= t);
         let mut s = t;
-        for &(a, b) in &self.0 {
-            if b <= s {
-                continue;
-            }
+        let mut at = first;
+        for &(a, b) in &self.0[first..] {
             if a >= s + ii {
                 break;
             }
             s = b;
+            at += 1;
         }
-        let at = self.0.partition_point(|&(a, _)| a < s);
         self.0.insert(at, (s, s + ii));
         s
     }
     /// Forget slots that end at or before `before` (no request can reach them).
     #[inline]
     pub fn prune(&mut self, before: u64) {
-        let n = self.0.iter().take_while(|&&(_, b)| b <= before).count();
+        let n = self.0.partition_point(|&(_, b)| b <= before);
         if n > 0 {
             self.0.drain(..n);
         }

@@ -27,6 +27,7 @@ use std::str::FromStr;
 
 use serde::Serialize;
 
+use super::provenance::{preset_figures, Figure};
 use super::timing::{self, Implementation, MultiplierStyle, UnitTiming};
 use crate::algorithm::Algorithm;
 use crate::arith::format::Format;
@@ -494,6 +495,45 @@ impl Micro {
         }
     }
 
+    /// The lanes of stages 2-5: one per shape path in use, or one for both (the paths it
+    /// serves and its hierarchical name).
+    pub fn lanes(&self) -> Vec<(Vec<usize>, String)> {
+        if self.spec.lane_per_path() {
+            (0..2)
+                .filter(|&p| self.paths[p])
+                .map(|p| {
+                    let tag = if p == 0 { "sphere" } else { "plane" };
+                    (vec![p], format!("top.accel.pipe.{tag}"))
+                })
+                .collect()
+        } else {
+            vec![(
+                (0..2).filter(|&p| self.paths[p]).collect(),
+                "top.accel.pipe".to_string(),
+            )]
+        }
+    }
+
+    /// Depth of the FIFO after stage `s` (0-based) of a lane serving `paths`: 2, plus for
+    /// pipelined stages the tests inside that stage's units.
+    pub fn stage_fifo_depth(&self, paths: &[usize], s: usize) -> usize {
+        if !self.spec.pipelined_stages {
+            return 2;
+        }
+        let depth = paths
+            .iter()
+            .map(|&p| {
+                self.stages[p][s]
+                    .steps
+                    .iter()
+                    .map(|st| st.iter().map(|o| o.latency_cycles).max().unwrap_or(0))
+                    .sum::<u32>()
+            })
+            .max()
+            .unwrap_or(0);
+        2 + depth as usize
+    }
+
     /// Multipliers instantiated (sum over units).
     pub fn multipliers(&self) -> u32 {
         self.units.iter().map(|u| u.multipliers).sum()
@@ -528,6 +568,8 @@ pub struct PresetInfo {
     pub fits: bool,
     /// Each unit with its latency and initiation interval.
     pub units: Vec<UnitInfo>,
+    /// Its figures, each calibrated or predicted, with their inputs.
+    pub figures: Vec<Figure>,
 }
 
 impl fmt::Display for PresetInfo {
@@ -560,6 +602,16 @@ impl fmt::Display for PresetInfo {
                 u.multipliers
             )?;
         }
+        for fig in &self.figures {
+            writeln!(
+                f,
+                "  {} {} = {} ({})",
+                fig.provenance.name(),
+                fig.name,
+                fig.value,
+                fig.inputs
+            )?;
+        }
         Ok(())
     }
 }
@@ -590,6 +642,7 @@ pub fn presets(format: Format, algorithm: Algorithm) -> Vec<PresetInfo> {
                 dsp48e: m.dsp48e(),
                 seed_multipliers: p.seed_multipliers(),
                 fits: m.dsp48e() <= p.device().dsp48e,
+                figures: preset_figures(p, m.dsp48e()),
                 units: m.units,
             }
         })

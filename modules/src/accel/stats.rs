@@ -51,8 +51,11 @@ pub struct AccelStats {
     pub link_messages: u64,
     /// Bytes over the link (both directions).
     pub link_bytes: u64,
-    /// Datapath exceptions (loading included).
+    /// Datapath exceptions (loading included) that can have changed a result.
     pub counters: Counters,
+    /// Overflows on values a test then discarded (a plane depth or robust's `c/q` beyond the
+    /// format's range), which change no result; not in `counters`.
+    pub overflows_discarded: u64,
     /// Multipliers of the instantiated units.
     pub multipliers: u32,
     /// Their DSP48E slices.

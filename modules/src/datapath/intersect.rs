@@ -9,7 +9,8 @@ use crate::arith::format::Format;
 use crate::arith::scalar::{with_scalar, Scalar};
 use crate::geom::{Hit, Ray, Shape, ShapeTag};
 
-use super::bounds::Bounds;
+use super::bounds::{round_to_format, Bounds};
+use super::decision::Outcome;
 use super::plane::plane_t;
 use super::point::point_at;
 use super::registers::{vec_of, words, DpRay, DpShape, DpShapeKind};
@@ -21,7 +22,9 @@ pub struct Datapath {
     format: Format,
     algorithm: Algorithm,
     bounds: Bounds,
-    t_min: u64,
+    /// `t_min` rounded down (the sphere's exclusive bound) and up (the plane's inclusive one).
+    t_min_sphere: u64,
+    t_min_plane: u64,
     t_max: u64,
     tolerance: u64,
 }
@@ -32,27 +35,33 @@ impl Datapath {
         Datapath::with_bounds(format, algorithm, Bounds::for_format(format))
     }
 
-    /// A datapath with explicit bounds. Bounds are converted to the format rounding to nearest
-    /// and saturating (so `t_max = +inf` is the format's maximum); they are configuration, so
-    /// this saturation is not counted.
+    /// A datapath with explicit bounds. Depth bounds are rounded to the format so that its
+    /// comparisons accept exactly what the host's would (see [`crate::datapath::bounds`]),
+    /// the parallel tolerance to nearest; beyond the format they saturate (so `t_max = +inf`
+    /// is the format's maximum). They are configuration, so this saturation is not counted.
     pub fn with_bounds(format: Format, algorithm: Algorithm, bounds: Bounds) -> Datapath {
         let mut scratch = Counters::default();
-        let (t_min, t_max, tolerance) = with_scalar!(format, S => (
-            S::from_host(bounds.t_min, &mut scratch).to_word(),
-            S::from_host(bounds.t_max, &mut scratch).to_word(),
+        let down = |x: f64| round_to_format(format, x, false);
+        let up = |x: f64| round_to_format(format, x, true);
+        let (t_min_sphere, t_min_plane, t_max, tolerance) = with_scalar!(format, S => (
+            S::from_host(down(bounds.t_min), &mut scratch).to_word(),
+            S::from_host(up(bounds.t_min), &mut scratch).to_word(),
+            S::from_host(down(bounds.t_max), &mut scratch).to_word(),
             S::from_host(bounds.parallel_tolerance, &mut scratch).to_word(),
         ));
         Datapath {
             format,
             algorithm,
             bounds,
-            t_min,
+            t_min_sphere,
+            t_min_plane,
             t_max,
             tolerance,
         }
     }
 
-    /// The same datapath accepting `t` in `[t_min, t_max]`.
+    /// The same datapath accepting sphere roots in `(t_min, t_max]` and plane depths in
+    /// `[t_min, t_max]`.
     pub fn with_t_range(self, t_min: f64, t_max: f64) -> Datapath {
         Datapath::with_bounds(
             self.format,
@@ -122,66 +131,89 @@ impl Datapath {
 
     /// The intersect test, bit-true in the datapath's format; the result is converted back to
     /// `f64` exactly. A ray or shape loaded in another format counts `invalid` and misses.
+    /// [`Datapath::intersect_outcome`] also says where the test was decided.
+    #[inline]
     pub fn intersect(&self, ray: &DpRay, shape: &DpShape, c: &mut Counters) -> Option<Hit> {
+        self.intersect_outcome(ray, shape, c).hit
+    }
+
+    /// The intersect test with the stage that decided it ([`Outcome`]): the branch the
+    /// format's own values took, which is what times the test.
+    pub fn intersect_outcome(&self, ray: &DpRay, shape: &DpShape, c: &mut Counters) -> Outcome {
         if ray.format != self.format || shape.format != self.format {
             c.invalid += 1;
-            return None;
+            return Outcome {
+                hit: None,
+                miss: Some(super::decision::Miss::DepthOutOfRange),
+                overflows_discarded: 0,
+            };
         }
         with_scalar!(self.format, S => self.intersect_as::<S>(ray, shape, c))
     }
 
     /// Load `ray` and `shape` and test them (convenience for single tests).
     pub fn test(&self, ray: &Ray, shape: &Shape, c: &mut Counters) -> Option<Hit> {
+        self.test_outcome(ray, shape, c).hit
+    }
+
+    /// [`Datapath::test`] with the stage that decided it.
+    pub fn test_outcome(&self, ray: &Ray, shape: &Shape, c: &mut Counters) -> Outcome {
         let r = self.load_ray(ray, c);
         let s = self.load_shape(shape, c);
-        self.intersect(&r, &s, c)
+        self.intersect_outcome(&r, &s, c)
     }
 
     #[inline]
-    fn intersect_as<S: Scalar>(
-        &self,
-        ray: &DpRay,
-        shape: &DpShape,
-        c: &mut Counters,
-    ) -> Option<Hit> {
+    fn intersect_as<S: Scalar>(&self, ray: &DpRay, shape: &DpShape, c: &mut Counters) -> Outcome {
         let o = vec_of::<S>(ray.origin);
         let d = vec_of::<S>(ray.dir);
-        let t_min = S::from_word(self.t_min);
         let t_max = S::from_word(self.t_max);
-        let (t, tag) = match shape.kind {
-            DpShapeKind::Sphere { center, radius } => {
-                let t = sphere_t(
-                    self.algorithm,
-                    o,
-                    d,
-                    vec_of::<S>(center),
-                    S::from_word(radius),
-                    t_min,
-                    t_max,
-                    c,
-                )?;
-                (t, ShapeTag::Sphere)
-            }
-            DpShapeKind::Plane { normal, distance } => {
-                let t = plane_t(
-                    o,
-                    d,
-                    vec_of::<S>(normal),
-                    S::from_word(distance),
-                    S::from_word(self.tolerance),
-                    t_min,
-                    t_max,
-                    c,
-                )?;
-                (t, ShapeTag::Plane)
-            }
+        let mut discarded = 0;
+        let decided = match shape.kind {
+            DpShapeKind::Sphere { center, radius } => sphere_t(
+                self.algorithm,
+                o,
+                d,
+                vec_of::<S>(center),
+                S::from_word(radius),
+                S::from_word(self.t_min_sphere),
+                t_max,
+                c,
+                &mut discarded,
+            )
+            .map(|t| (t, ShapeTag::Sphere)),
+            DpShapeKind::Plane { normal, distance } => plane_t(
+                o,
+                d,
+                vec_of::<S>(normal),
+                S::from_word(distance),
+                S::from_word(self.tolerance),
+                S::from_word(self.t_min_plane),
+                t_max,
+                c,
+                &mut discarded,
+            )
+            .map(|t| (t, ShapeTag::Plane)),
         };
-        let p = point_at(o, d, t, c);
-        Some(Hit {
-            t: t.to_host(),
-            point: DVec3::new(p[0].to_host(), p[1].to_host(), p[2].to_host()),
-            shape: tag,
-        })
+        match decided {
+            Ok((t, tag)) => {
+                let p = point_at(o, d, t, c);
+                Outcome {
+                    hit: Some(Hit {
+                        t: t.to_host(),
+                        point: DVec3::new(p[0].to_host(), p[1].to_host(), p[2].to_host()),
+                        shape: tag,
+                    }),
+                    miss: None,
+                    overflows_discarded: discarded,
+                }
+            }
+            Err(miss) => Outcome {
+                hit: None,
+                miss: Some(miss),
+                overflows_discarded: discarded,
+            },
+        }
     }
 }
 

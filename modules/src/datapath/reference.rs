@@ -13,14 +13,15 @@ pub fn reference(ray: &Ray, shape: &Shape, algorithm: Algorithm) -> Option<Hit> 
     reference_with(ray, shape, algorithm, &Bounds::for_format(Format::F64))
 }
 
-/// [`reference`] with explicit bounds.
+/// [`reference`] with explicit bounds (a sphere root counts in `(t_min, t_max]`, a plane
+/// depth in `[t_min, t_max]`, as in the datapath).
 pub fn reference_with(
     ray: &Ray,
     shape: &Shape,
     algorithm: Algorithm,
     bounds: &Bounds,
 ) -> Option<Hit> {
-    let pick = |t0: f64, t1: f64| pick(t0, t1, bounds.t_min, bounds.t_max);
+    let pick = |t0: f64, t1: f64| pick(t0, t1, bounds.t_min, bounds.t_max).ok();
     let t = match *shape {
         Shape::Sphere { center, radius } => {
             let m = ray.origin - center;

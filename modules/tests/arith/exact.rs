@@ -53,8 +53,11 @@ pub struct Exact {
 pub fn exact(ray: &Ray, shape: &Shape, b: &Bounds) -> Exact {
     let o = vec(ray.origin);
     let d = vec(ray.dir);
-    let in_range =
-        |t: &BigRational| *t >= rat(b.t_min) && (b.t_max.is_infinite() || *t <= rat(b.t_max));
+    // POV-Ray 3.7's rules: a sphere root counts beyond t_min, a plane depth from it on.
+    let t_min = rat(b.t_min);
+    let below_max = |t: &BigRational| b.t_max.is_infinite() || *t <= rat(b.t_max);
+    let in_range = |t: &BigRational| *t > t_min && below_max(t);
+    let in_plane_range = |t: &BigRational| *t >= t_min && below_max(t);
     match *shape {
         Shape::Sphere { center, radius } => {
             let m = sub(&o, &vec(center));
@@ -105,7 +108,7 @@ pub fn exact(ray: &Ray, shape: &Shape, b: &Bounds) -> Exact {
                     margin,
                 };
             }
-            let hit = in_range(&t).then(|| f(&t));
+            let hit = in_plane_range(&t).then(|| f(&t));
             Exact {
                 hit,
                 roots: vec![f(&t)],
@@ -187,6 +190,8 @@ pub enum Verdict {
 
 pub struct Checked {
     pub counters: Counters,
+    /// Overflows the datapath counted apart (a value it then discarded).
+    pub discarded: u32,
     pub exact: Exact,
 }
 
@@ -200,7 +205,8 @@ pub fn check(
 ) -> (Checked, Result<Verdict, String>) {
     let dp = Datapath::with_bounds(format, alg, *b);
     let mut counters = Counters::default();
-    let got = dp.test(ray, shape, &mut counters);
+    let out = dp.test_outcome(ray, shape, &mut counters);
+    let got = out.hit;
     let ex = exact(ray, shape, b);
     let st = stated(format, alg, ray, shape, &ex);
     let near_end = ex
@@ -219,6 +225,7 @@ pub fn check(
     (
         Checked {
             counters,
+            discarded: out.overflows_discarded,
             exact: ex,
         },
         verdict,

@@ -12,7 +12,7 @@ use modules::format::{coordinate_range, int_bits_needed, FixedFormat, Format};
 use modules::geom::{Ray, Shape};
 use modules::Algorithm;
 
-use crate::exact::{check, Verdict};
+use crate::exact::{check, exact, Verdict};
 use crate::Rng;
 
 pub struct Case {
@@ -261,7 +261,7 @@ fn hard_cases_within_stated_bounds() {
     let mut table = format!(
         "{} cases per format and algorithm. correct: decided as exact arithmetic decides, t within bound; \
          ambiguous: within the stated bounds of a boundary (either answer allowed, t within bound of a root); \
-         flagged: outside the format's range, wrong, overflow counted.\n\n\
+         flagged: outside the format's range, wrong, overflow counted (or counted apart: a depth beyond the format, discarded).\n\n\
          | format | algorithm | correct | ambiguous | flagged |\n|---|---|---:|---:|---:|\n",
         cases.len()
     );
@@ -284,7 +284,9 @@ fn hard_cases_within_stated_bounds() {
                         "{}: {f} {alg}: in range but counted {:?}",
                         c.name, chk.counters
                     )),
-                    Err(_) if !ok_range && chk.counters.overflows > 0 => flagged += 1,
+                    Err(_) if !ok_range && (chk.counters.overflows > 0 || chk.discarded > 0) => {
+                        flagged += 1
+                    }
                     Err(e) => failures.push(format!("{}: {e}", c.name)),
                 }
             }
@@ -363,6 +365,77 @@ fn edge_of_range_robust_holds_textbook_flags() {
                 chk.counters.overflows > 0,
                 "{name}: textbook should count an overflow"
             );
+        }
+    }
+}
+
+/// POV-Ray 3.7's depth tolerance (`spheres.cpp`: a root counts beyond `DEPTH_TOLERANCE`;
+/// `planes.cpp`: a depth from it on), in every format and algorithm, against exact
+/// arithmetic: a ray leaving a sphere from its surface misses (decided at s4), one entering
+/// from the surface hits the far side, a ray from a plane's surface misses it. Axis-aligned
+/// cases are exact in every format, so the answer must be exact; an oblique 3-4-5 case must
+/// be as exact arithmetic decides within the stated bounds (robust exactly: `c = 0` there).
+#[test]
+fn surface_origins_follow_the_depth_tolerance() {
+    use modules::datapath::{Miss, DEPTH_TOLERANCE};
+    let exact_cases = [
+        // (shape, origin, direction, far-side depth or None)
+        (sphere(DVec3::ZERO, 1.0), DVec3::Z, DVec3::Z, None),
+        (sphere(DVec3::ZERO, 1.0), -DVec3::Z, DVec3::Z, Some(2.0)),
+        (
+            sphere(DVec3::new(1.0, 2.0, 3.0), 2.0),
+            DVec3::new(1.0, 2.0, 5.0),
+            -DVec3::Z,
+            Some(4.0),
+        ),
+        (
+            sphere(DVec3::new(1.0, 2.0, 3.0), 2.0),
+            DVec3::new(3.0, 2.0, 3.0),
+            DVec3::X,
+            None,
+        ),
+        (
+            Shape::Plane {
+                normal: DVec3::Y,
+                distance: 1.0,
+            },
+            DVec3::Y,
+            DVec3::new(0.0, 1.0, 0.0),
+            None,
+        ),
+    ];
+    for f in Format::all() {
+        let b = Bounds::for_format(f);
+        assert_eq!(b.t_min, DEPTH_TOLERANCE);
+        for alg in Algorithm::ALL {
+            let dp = modules::datapath::Datapath::new(f, alg);
+            for &(shape, o, d, far) in &exact_cases {
+                let ray = Ray::new(o, d);
+                let mut c = Counters::default();
+                let out = dp.test_outcome(&ray, &shape, &mut c);
+                assert_eq!(out.hit.map(|h| h.t), far, "{f} {alg} {ray:?} {shape:?}");
+                if far.is_none() {
+                    assert_eq!(out.miss, Some(Miss::DepthOutOfRange), "{f} {alg} {ray:?}");
+                }
+                assert!(!c.any(), "{f} {alg}: {c:?}");
+                assert_eq!(exact(&ray, &shape, &b).hit, far, "exact {ray:?} {shape:?}");
+            }
+            // Oblique: (3, 4, 0) on a sphere of radius 5 at the origin, leaving and entering.
+            let s = sphere(DVec3::ZERO, 5.0);
+            let o = DVec3::new(3.0, 4.0, 0.0);
+            for (dir, far) in [(o / 5.0, None), (-o / 5.0, Some(10.0))] {
+                let ray = Ray::new(o, dir);
+                let (chk, verdict) = check(f, alg, &b, &ray, &s);
+                assert!(verdict.is_ok(), "{f} {alg}: {verdict:?}");
+                assert_eq!(
+                    chk.exact.hit.map(|t| (t - 10.0).abs() < 1e-9),
+                    far.map(|_| true)
+                );
+                if alg == Algorithm::Robust {
+                    let got = dp.test(&ray, &s, &mut Counters::default()).map(|h| h.t);
+                    assert_eq!(got.is_some(), far.is_some(), "{f} robust {ray:?}: {got:?}");
+                }
+            }
         }
     }
 }

@@ -62,7 +62,7 @@ impl Issue {
                 let ray = self.dp.load_ray(&host_ray, &mut c);
                 env.counts.add(c);
                 let ray_slot = (seq % RAY_SLOTS as u64) as u32;
-                self.rays.write(ray_slot, ray, host_ray);
+                self.rays.write(ray_slot, ray);
                 self.cache.reset();
                 let n = self.cache.len();
                 if n == 0 {

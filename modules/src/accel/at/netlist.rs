@@ -11,7 +11,7 @@ use tlm::{Event, Fifo, SimHandle};
 use crate::accel::cache::{IdFifo, ObjectCache};
 use crate::accel::link::Link;
 use crate::accel::messages::{Resp, Timed};
-use crate::accel::pipe::Units;
+use crate::accel::pipe::{Units, HOST_RX_DEPTH, PIPE_IN_DEPTH, RX_DEPTH};
 use crate::accel::preset::Micro;
 use crate::datapath::Datapath;
 use crate::geom::{Ray, Shape};
@@ -90,49 +90,35 @@ pub(crate) fn build(h: &SimHandle, p: NetlistParams) -> AtTop {
     };
 
     // Receive FIFOs of the link's two ports (the Sce-Mi input pipes) and the host's.
-    let (n, c) = fifo("top.accel.rx", 4);
+    let (n, c) = fifo("top.accel.rx", RX_DEPTH);
     let rays_rx: Fifo<Timed<(u64, Ray)>> = Fifo::new(h, &n, c);
-    let (n, c) = fifo("top.accel.loader.rx", 4);
+    let (n, c) = fifo("top.accel.loader.rx", RX_DEPTH);
     let shapes_rx: Fifo<Timed<(u32, Shape)>> = Fifo::new(h, &n, c);
-    let (n, c) = fifo("top.host.rx", 64);
+    let (n, c) = fifo("top.host.rx", HOST_RX_DEPTH);
     let host_rx: Fifo<Timed<Resp>> = Fifo::new(h, &n, c);
     let (n, c) = fifo(IDFIFO, id_fifo_capacity);
     let idfifo = Rc::new(IdFifo::new(h, &n, c));
-    let (n, c) = fifo("top.accel.pipe.in", 2);
+    let (n, c) = fifo("top.accel.pipe.in", PIPE_IN_DEPTH);
     let pipe_in: Fifo<TestIn> = Fifo::new(h, &n, c);
 
     // Lanes: one for both paths, or one per path in use; lane_of[path] = index into lanes.
-    let lanes: Vec<(Option<usize>, String)> = if micro.spec.lane_per_path() {
-        (0..2)
-            .filter(|&p| micro.paths[p])
-            .map(|p| {
-                let tag = if p == 0 { "sphere" } else { "plane" };
-                (Some(p), format!("top.accel.pipe.{tag}"))
-            })
-            .collect()
-    } else {
-        vec![(None, "top.accel.pipe".to_string())]
-    };
+    let lanes = micro.lanes();
     let mut lane_of = [0usize; 2];
-    for (li, (p, _)) in lanes.iter().enumerate() {
-        if let Some(p) = p {
-            lane_of[*p] = li;
+    for (li, (paths, _)) in lanes.iter().enumerate() {
+        for &p in paths {
+            lane_of[p] = li;
         }
     }
     // Per lane: FIFOs into s2..s5, then the stages; a test leaves from s5, or from the stage
     // that decided it misses (the seed's figure 10: the paths branch on hit or miss), into
     // the completion registers.
     let mut lane_inputs: Vec<Fifo<Tok>> = Vec::new();
-    for (lp, lname) in &lanes {
-        let paths: Vec<usize> = match lp {
-            None => (0..2).filter(|&p| micro.paths[p]).collect(),
-            Some(p) => vec![*p],
-        };
+    for (paths, lname) in &lanes {
         let mut stage_fifos: Vec<Fifo<Tok>> = Vec::new();
         for s in 1..5 {
             let (n, c) = fifo(
                 &format!("{lname}.s{}.in", s + 1),
-                stage_fifo_depth(&micro, &paths, s - 1),
+                micro.stage_fifo_depth(paths, s - 1),
             );
             stage_fifos.push(Fifo::new(h, &n, c));
         }
@@ -218,23 +204,3 @@ pub(crate) fn build(h: &SimHandle, p: NetlistParams) -> AtTop {
 
 /// The IdFifo's name.
 const IDFIFO: &str = "top.accel.idfifo";
-
-/// Depth of the FIFO after stage `s` (0-based) of a lane serving `paths`: 2, plus for
-/// pipelined stages the tests inside that stage's units.
-fn stage_fifo_depth(micro: &Micro, paths: &[usize], s: usize) -> usize {
-    if !micro.spec.pipelined_stages {
-        return 2;
-    }
-    let depth = paths
-        .iter()
-        .map(|&p| {
-            micro.stages[p][s]
-                .steps
-                .iter()
-                .map(|st| st.iter().map(|o| o.latency_cycles).max().unwrap_or(0))
-                .sum::<u32>()
-        })
-        .max()
-        .unwrap_or(0);
-    2 + depth as usize
-}

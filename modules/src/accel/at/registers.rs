@@ -9,28 +9,28 @@ use tlm::trace::{Kind, Probe, Track};
 use tlm::{Event, SimHandle};
 
 use crate::datapath::DpRay;
-use crate::geom::{Hit, Ray};
+use crate::geom::Hit;
 
 /// Ray registers: a ray is read by stage 1 at most a few rays after it was issued (the
 /// pipeline input FIFO holds two tests), so eight slots are never overwritten early.
 pub(crate) const RAY_SLOTS: usize = 8;
 
-/// The ray registers (datapath format, and the host's `f64` ray for the miss classification).
+/// The ray registers (datapath format).
 #[derive(Default)]
-pub(crate) struct RayRegisters(RefCell<Vec<(DpRay, Ray)>>);
+pub(crate) struct RayRegisters(RefCell<Vec<DpRay>>);
 
 impl RayRegisters {
     /// Write slot `slot`.
-    pub fn write(&self, slot: u32, ray: DpRay, host: Ray) {
+    pub fn write(&self, slot: u32, ray: DpRay) {
         let mut regs = self.0.borrow_mut();
         if regs.len() < RAY_SLOTS {
-            regs.resize(RAY_SLOTS, (ray, host));
+            regs.resize(RAY_SLOTS, ray);
         }
-        regs[slot as usize] = (ray, host);
+        regs[slot as usize] = ray;
     }
     /// Read slot `slot`.
     #[inline]
-    pub fn read(&self, slot: u32) -> (DpRay, Ray) {
+    pub fn read(&self, slot: u32) -> DpRay {
         self.0.borrow()[slot as usize]
     }
 }

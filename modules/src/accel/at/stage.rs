@@ -9,7 +9,7 @@ use std::rc::Rc;
 use tlm::Fifo;
 
 use crate::accel::cache::ObjectCache;
-use crate::accel::pipe::{miss_stage, stage_times, Units};
+use crate::accel::pipe::{leaves_after, next_free, stage_times, Units};
 use crate::accel::preset::{path_index, Micro};
 use crate::arith::counters::Counters;
 use crate::datapath::Datapath;
@@ -44,8 +44,6 @@ impl Stage1 {
             let state = state_probe(&env.h, name);
             let pipelined = self.micro.spec.pipelined_stages;
             let lane_per_path = self.micro.spec.lane_per_path();
-            let algorithm = self.dp.algorithm();
-            let tolerance = self.dp.bounds().parallel_tolerance;
             let mut free = 0u64;
             loop {
                 set_state(&state, "idle");
@@ -55,16 +53,16 @@ impl Stage1 {
                 env.until(entry).await;
                 set_state(&state, "busy");
                 let mut c = Counters::default();
-                let (ray, host_ray) = self.rays.read(t.ray_slot);
+                let ray = self.rays.read(t.ray_slot);
                 let Some(e) = self.cache.entry(t.cache_slot as usize) else {
                     env.counts.mismatch();
                     continue;
                 };
-                let hit = self.dp.intersect(&ray, &e.shape, &mut c);
-                env.counts.add(c);
+                let out = self.dp.intersect_outcome(&ray, &e.shape, &mut c);
+                env.counts.add_outcome(c, &out);
                 let path = path_index(e.shape.tag());
-                let miss_at = miss_stage(&host_ray, &e.host, algorithm, hit.is_some(), tolerance);
-                self.tests.set_result(t.test, hit);
+                let miss_at = out.miss_stage();
+                self.tests.set_result(t.test, out.hit);
                 let st = &self.micro.stages[path][0];
                 let mut used = 0;
                 let end = match stage_times(&self.units, st, 0, miss_at, entry, &mut used) {
@@ -130,9 +128,8 @@ impl Stage {
                 };
                 tok.ready = end;
                 free = hold(&env, &self.units, pipelined, entry, end, &mut tok.used).await;
-                let decided = tok.miss_at != 0 && s + 1 == usize::from(tok.miss_at);
                 match &self.output {
-                    Some(out) if !decided => {
+                    Some(out) if !leaves_after(tok.miss_at, s) => {
                         if out.is_full() {
                             set_state(&state, "stalled");
                         }
@@ -145,9 +142,8 @@ impl Stage {
     }
 }
 
-/// The cycle a stage can take its next test: a pipelined stage the cycle after `entry`;
-/// otherwise it holds the test until its units finish at `end`, and their results are taken
-/// then (released from `used`).
+/// The cycle a stage can take its next test ([`next_free`]); a stage that holds its test
+/// until its units finish waits for that and hands their results on (released from `used`).
 async fn hold(
     env: &Env,
     units: &Units,
@@ -156,12 +152,11 @@ async fn hold(
     end: u64,
     used: &mut u32,
 ) -> u64 {
-    if pipelined {
-        entry + 1
-    } else {
-        env.until(end).await;
+    let (free, go_on) = next_free(pipelined, entry, end);
+    if !pipelined {
+        env.until(go_on).await;
         units.release(*used);
         *used = 0;
-        end
     }
+    free
 }
