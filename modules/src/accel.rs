@@ -52,37 +52,56 @@
 //! Each multiplier of a 32-bit format takes 4 DSP48E slices (25 x 18): `seed-naive` has 20
 //! multipliers (80 slices: more than the XC5VLX110T's 64, so it does not fit; the seed saw all
 //! 64 instantiated and no timing closure), `seed-shared` 8 (32 slices, the seed's 32),
-//! `seed-parallel` 11 (44, the seed's 44). The seed's counts are DSP48E slices.
+//! `seed-parallel` 11 (44, the seed's 44). The seed's counts are DSP48E slices. The 32 and 44
+//! are *calibrated*: the unit sharing was chosen to reproduce them; the 80 is *predicted*.
+//! [`provenance`] labels every figure of a preset and of the links, with its inputs
+//! ([`PresetInfo::figures`], printed by `rtaccel presets`); the tests that pin the 32 and 44
+//! say so.
 //!
-//! # Figures (the seed workload, `examples/accel_bench.rs`, BENCHMARKS.md, "Model")
+//! # Figures (the seed workload, `examples/accel_bench.rs`)
 //! `scenes/seed.pov` at 320x240 ([`workload::seed`]): 280,112 tests (the seed: 280,916), q16.16
-//! textbook, host blocking on each ray, Sce-Mi link:
+//! textbook, host blocking on each ray, Sce-Mi link. Every figure of this table is
+//! *predicted* (computed from the calibrated inputs of [`provenance`]):
 //!
 //! | preset | cycles / test | ns / test | end-to-end ns / test |
 //! |---|---:|---:|---:|
-//! | `seed-shared` (60 MHz) | 22.790 | 379.8 | 5079.9 |
-//! | `seed-parallel` (64 MHz) | 22.225 | **347.3** (the seed: 363, −4.3%) | 5050.4 |
+//! | `seed-shared` (60 MHz) | 22.794 | 379.9 | 5080.0 |
+//! | `seed-parallel` (64 MHz) | 22.225 | **347.3** (the seed: 363, -4.3%) | 5050.4 |
 //! | `pipelined` (200 MHz) | 26.397 | 132.0 | 4832.0 |
 //!
-//! `Lt` gives the same cycles as `At` on this workload (0.000%); simulation wall time
-//! `At` / `Untimed` 11.4x, `Lt` / `Untimed` 2.0x (least of 5 rounds on a shared 2-core
-//! machine; 8-19x and 1.5-2.9x seen under load). Every calibrated parameter and its
-//! source: BENCHMARKS.md, "Calibrated parameters and their sources".
+//! `Lt` gives the same cycles as `At` on this workload (0.000%); simulation wall time (least
+//! of 5 rounds on a shared 2-core machine) `At` / `Untimed` 9.2-12.8x, `Lt` / `Untimed`
+//! 1.9-2.8x.
 //!
 //! # Fidelities
 //! - [`Fidelity::At`]: the modules as processes (see `at.rs`): every stage transfer a FIFO
 //!   write, every unit operation a reservation of the unit's issue slots and a timed wait;
-//!   shared units contend (first come, in the kernel's evaluation order), full FIFOs stall
-//!   their writers, a full IdFifo stops the issue.
-//! - [`Fidelity::Lt`]: the same stage programs and unit timings evaluated per test with
-//!   reservation tables (older tests first), FIFO capacities ignored; the link is a blocking
-//!   transport with delay annotation; the host runs ahead by up to [`AccelConfig::lt_quantum`]
-//!   (`tlm::tlm::QuantumKeeper`). Where stages share a unit and a scene has many objects the
-//!   arbitration order can make `At` a cycle slower per conflict.
+//!   shared units contend, full FIFOs stall their writers, a full IdFifo stops the issue.
+//! - [`Fidelity::Lt`]: the same rules (`pipe.rs`: stage programs, unit reservation tables,
+//!   stage hand-on, issue and collect) evaluated test by test in closed form, with every
+//!   bounded FIFO of the `At` netlist as back-pressure (`lt/schedule.rs`); the link is a
+//!   blocking transport with delay annotation; the host runs ahead by up to
+//!   [`AccelConfig::lt_quantum`] (`tlm::tlm::QuantumKeeper`).
 //! - [`Fidelity::Untimed`]: the datapath alone: same answers, no time.
 //!
-//! The datapath result of a test is computed once (stage 1, or the untimed loop) by
-//! [`Datapath::intersect`]; the timing only decides when it leaves.
+//! The datapath decides each test once (stage 1, the `Lt` engine, or the untimed loop) with
+//! [`Datapath::intersect_outcome`](crate::datapath::Datapath::intersect_outcome): the result and the stage whose branch decided it, from
+//! the format's own values; the timing of both fidelities uses that stage. Every fidelity
+//! keeps the nearest hit with [`keep_nearest`].
+//!
+//! *Arbitration.* A unit grants issue slots in the order requests reach its reservation
+//! table, each the first free slots at or after the cycle it asks for. `At` requests in
+//! simulated-time order, same-cycle requests in the kernel's evaluation order; `Lt` test by
+//! test, the older test first. With every other rule and every FIFO shared, they can differ
+//! only where a younger and an older test ask for a unit that two stages share (the dot
+//! product units of `seed-shared` and `seed-parallel`: II 1, so only in the same cycle; a
+//! divider or square root serves one stage, in test order either way).
+//! Measured (*predicted* figures), `Lt` cycles against `At`'s: 0.000% on `scenes/many.pov`
+//! at 64x48 (251 objects) for `seed-shared` and `seed-parallel`, 1, 8 and 64 rays in flight,
+//! Sce-Mi and PCIe (12 workloads); on 24 random contention workloads (2-40 objects, every
+//! preset, both algorithms and links, 1-64 rays in flight; the test
+//! `lt_cycles_follow_at_on_random_contention_workloads` pins 5%) 0.000% on 18, worst
+//! -2.84% (8 objects, `seed-parallel`, robust).
 //!
 //! # Tracing and faults (`At`)
 //! Probes (recorded when the kernel records; [`AccelConfig::trace_rays`] limits recording to

@@ -16,17 +16,25 @@
 //! | 4 | `Δ = b·b − c` (multiply-subtract); miss if `Δ < 0` | `c = m·m − r²` (*wide*); miss if `c > 0 && b > 0` |
 //! | 5 | `s = √Δ`; roots `−b − s`, `−b + s` | `s = √Δ` (wide radicand); `q = −b − sign(b)·s`; roots `t0 = c/q` (divider, wide dividend), `t1 = q` |
 //!
-//! The hit is the least root in `[t_min, t_max]`: a ray starting inside the sphere hits its
-//! far side. `textbook` keeps `c` and `b²` (up to `12·R²` for a scene of range `R`) in `W`
+//! The hit is the least root in `(t_min, t_max]` (POV-Ray 3.7's rule, `spheres.cpp`; `t_min`
+//! defaults to its `DEPTH_TOLERANCE`, see [`bounds`]): a ray starting inside the sphere hits
+//! its far side, one leaving the sphere from its surface misses. `textbook` keeps `c` and `b²` (up to `12·R²` for a scene of range `R`) in `W`
 //! bits and loses the small `Δ` to cancellation between them; `robust` never forms `b²`, keeps
 //! `Δ` and `c` (squares, up to `r²` and `12·R²`) only in the accumulator, and every `W`-bit
 //! register at the scale of a length.
 //!
 //! # Ray-plane (`N·p = dist`)
 //! `den = N·D`; miss if `|den| < tolerance` (parallel); `t = (dist − N·O) / den` with the
-//! numerator kept wide as the divider's dividend; hit if `t` is in `[t_min, t_max]`. A
-//! quotient that overflows the format (counted) is beyond any `t_max` the format can hold, so
-//! it is a miss (robust's `t0 = c/q` likewise drops out, leaving `t1`).
+//! numerator kept wide as the divider's dividend; hit if `t` is in `[t_min, t_max]`
+//! (`planes.cpp`). A quotient that overflows the format is beyond any `t_max` the format can
+//! hold, so it is a miss (robust's `t0 = c/q` likewise drops out, leaving `t1`); such an
+//! overflow changes no result and is counted apart ([`Outcome::overflows_discarded`]).
+//!
+//! # Where a test is decided
+//! [`Datapath::intersect_outcome`] gives, with the result, the branch the format's values
+//! took ([`Miss`]): stage 3 for a negative discriminant, an origin outside pointing away or a
+//! ray parallel to the plane; stage 4 for a depth out of range. The accelerator times each
+//! test by it.
 //! The point is `O + t·D` (multiply-add per component, truncated once).
 //!
 //! ```

@@ -333,11 +333,10 @@ fn stalled_fifo_is_reported_as_a_deadlock() {
 
 /// Random scenes and rays: the three fidelities give the same answers, for every preset and
 /// both algorithms. Cycles: with units private to a stage (`seed-naive`, `pipelined`) `Lt`
-/// is within 1% of `At`; where stages share a unit (`seed-shared`, `seed-parallel`), `At`
-/// arbitrates a same-cycle conflict first come (kernel evaluation order: a stage that has
-/// just handed a test on requests before the stage that receives it), `Lt` gives the older
-/// test priority, which costs `At` up to a cycle per conflict on many-object scenes (bound
-/// here 10%; the seed workload, two objects, agrees exactly: `lt_within_one_percent_on_the_seed_workload`).
+/// gives `At`'s; where stages share a unit (`seed-shared`, `seed-parallel`), `At` serves a
+/// same-cycle conflict in the kernel's evaluation order (a stage that has just handed a test
+/// on requests before the stage that receives it), `Lt` the older test, which can cost a
+/// cycle per conflict (bound 5%, as `lt_cycles_follow_at_on_random_contention_workloads`).
 #[test]
 fn fidelities_agree_on_random_scenes() {
     for seed in [1u64, 2, 3, 0x5eed] {
@@ -388,8 +387,8 @@ fn fidelities_agree_on_random_scenes() {
                 assert_eq!(out[0].1, out[2].1, "{ctx}");
                 let (at, lt) = (out[0].2.cycles as f64, out[1].2.cycles as f64);
                 let bound = match preset {
-                    Preset::SeedNaive | Preset::Pipelined => 0.01,
-                    _ => 0.10,
+                    Preset::SeedNaive | Preset::Pipelined => 0.0,
+                    _ => 0.05,
                 };
                 assert!((lt / at - 1.0).abs() <= bound, "{ctx}: at {at} lt {lt}");
                 assert_eq!(out[0].2.intersection_tests, (n * 40) as u64, "{ctx}");
@@ -692,5 +691,80 @@ fn tests_are_timed_by_the_datapaths_branch() {
     assert_eq!(
         out.miss, None,
         "the saturated values take the hit branch: {out:?}"
+    );
+}
+
+/// `Lt`'s cycles against `At`'s on random contention workloads: up to 40 objects, several
+/// rays in flight, every preset, both algorithms and links (seeded; the seed is in every
+/// message). `Lt` follows `At`'s rules and FIFO back-pressure; the one difference left is
+/// arbitration on a shared unit when a younger test's earlier request overlaps an older
+/// test's later one (`At` serves the younger, `Lt` the older; see `modules::accel`).
+#[test]
+fn lt_cycles_follow_at_on_random_contention_workloads() {
+    use modules::accel::LinkPreset;
+    let mut worst = (0.0f64, String::new());
+    for seed in 0..24u64 {
+        let mut rng = Rng::new(seed);
+        let n = 2 + rng.below(39) as usize;
+        let scene: Vec<Shape> = (0..n)
+            .map(|_| {
+                if rng.unit() < 0.85 {
+                    Shape::Sphere {
+                        center: rng.vec(10.0) + DVec3::new(0.0, 0.0, 15.0),
+                        radius: rng.range(0.3, 2.5),
+                    }
+                } else {
+                    Shape::Plane {
+                        normal: rng.dir(),
+                        distance: rng.range(-20.0, 20.0),
+                    }
+                }
+            })
+            .collect();
+        let rays: Vec<Ray> = (0..64)
+            .map(|_| Ray::new(rng.vec(2.0), rng.vec(0.4) + DVec3::Z))
+            .collect();
+        let config = AccelConfig {
+            algorithm: modules::Algorithm::ALL[rng.below(2) as usize],
+            link: [LinkPreset::Scemi, LinkPreset::Pcie][rng.below(2) as usize],
+            rays_in_flight: [1, 8, 64][rng.below(3) as usize],
+            check_device: false,
+            ..AccelConfig::new(Preset::ALL[rng.below(4) as usize])
+        };
+        let ctx = format!(
+            "seed {seed}: {} objects, {} {} {} rays in flight {}",
+            n, config.preset, config.algorithm, config.link, config.rays_in_flight
+        );
+        let mut out = Vec::new();
+        for fidelity in [Fidelity::At, Fidelity::Lt] {
+            let mut acc = Accelerator::elaborate(
+                AccelConfig {
+                    fidelity,
+                    ..config.clone()
+                },
+                &scene,
+            )
+            .unwrap();
+            let hits = acc.find_intersections(&rays).unwrap();
+            out.push((hits, acc.stats().cycles));
+        }
+        assert_eq!(out[0].0, out[1].0, "{ctx}");
+        let err = out[1].1 as f64 / out[0].1 as f64 - 1.0;
+        println!(
+            "{ctx}: at {} lt {} ({:+.3}%)",
+            out[0].1,
+            out[1].1,
+            err * 100.0
+        );
+        if err.abs() > worst.0.abs() {
+            worst = (err, ctx);
+        }
+    }
+    println!("worst: {:+.3}% ({})", worst.0 * 100.0, worst.1);
+    assert!(
+        worst.0.abs() <= 0.05,
+        "{:+.3}% at {}",
+        worst.0 * 100.0,
+        worst.1
     );
 }
