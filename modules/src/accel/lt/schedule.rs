@@ -8,8 +8,9 @@
 //! A ray that finds the accelerator idle reuses the schedule of an earlier ray with the same
 //! tests' signature (from an idle state the schedule depends only on the signature).
 
-use std::collections::HashMap;
 use std::rc::Rc;
+
+use rustc_hash::FxHashMap;
 
 use crate::accel::pipe::{
     leaves_after, next_free, stage_times, UnitCounts, Units, ANSWER_CYCLES, COLLECT_CYCLES,
@@ -41,7 +42,7 @@ fn lane_fifo(lane: usize, s: usize) -> usize {
 }
 
 /// Everything the schedule carries from test to test (cycles).
-#[derive(Clone, Debug, Default)]
+#[derive(Debug, Default)]
 struct State {
     /// The issue logic goes on (reads the next ray, pushes the next test) at this cycle.
     issue_ready: u64,
@@ -53,6 +54,26 @@ struct State {
     reads: Vec<u64>,
     /// Per ring: the slot of its next token.
     next: Vec<usize>,
+}
+
+impl Clone for State {
+    fn clone(&self) -> State {
+        State {
+            lanes: self.lanes.clone(),
+            reads: self.reads.clone(),
+            next: self.next.clone(),
+            ..*self
+        }
+    }
+    /// In place, reusing the vectors (a memoised schedule is restored once per ray).
+    fn clone_from(&mut self, o: &State) {
+        self.issue_ready = o.issue_ready;
+        self.collect_free = o.collect_free;
+        self.s1 = o.s1;
+        self.lanes.clone_from(&o.lanes);
+        self.reads.clone_from(&o.reads);
+        self.next.clone_from(&o.next);
+    }
 }
 
 impl State {
@@ -118,7 +139,7 @@ pub(crate) struct Schedule {
     idle: State,
     /// No time of the state is later than this.
     busy_until: u64,
-    memo: HashMap<Vec<u8>, Memo>,
+    memo: FxHashMap<Vec<u8>, Memo>,
     key: Vec<u8>,
 }
 
@@ -166,7 +187,7 @@ impl Schedule {
             state: idle.clone(),
             idle,
             busy_until: 0,
-            memo: HashMap::new(),
+            memo: FxHashMap::default(),
             key: Vec::new(),
         }
     }
