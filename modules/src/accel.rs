@@ -93,15 +93,17 @@
 //! table, each the first free slots at or after the cycle it asks for. `At` requests in
 //! simulated-time order, same-cycle requests in the kernel's evaluation order; `Lt` test by
 //! test, the older test first. With every other rule and every FIFO shared, they can differ
-//! only where a younger and an older test ask for a unit that two stages share (the dot
-//! product units of `seed-shared` and `seed-parallel`: II 1, so only in the same cycle; a
-//! divider or square root serves one stage, in test order either way).
+//! only on a unit two stages share (the dot product units of `seed-shared` and
+//! `seed-parallel`; a divider or square root serves one stage, in test order either way),
+//! and in practice only for `robust`: its stage 3 reserves `v·v` a cycle ahead, at its entry,
+//! so in `At` a younger test can take the slot an older test's stage 5 asks for in that
+//! cycle, which `Lt` gives the older test. Every `textbook` workload measured agrees exactly.
 //! Measured (*predicted* figures), `Lt` cycles against `At`'s: 0.000% on `scenes/many.pov`
 //! at 64x48 (251 objects) for `seed-shared` and `seed-parallel`, 1, 8 and 64 rays in flight,
 //! Sce-Mi and PCIe (12 workloads); on 24 random contention workloads (2-40 objects, every
 //! preset, both algorithms and links, 1-64 rays in flight; the test
-//! `lt_cycles_follow_at_on_random_contention_workloads` pins 5%) 0.000% on 18, worst
-//! -2.84% (8 objects, `seed-parallel`, robust).
+//! `lt_cycles_follow_at_on_random_contention_workloads` pins 5%) 0.000% on 18 (every
+//! textbook one), worst -2.84% (8 objects, `seed-parallel`, robust).
 //!
 //! # Tracing and faults (`At`)
 //! Probes (recorded when the kernel records; [`AccelConfig::trace_rays`] limits recording to

@@ -10,8 +10,9 @@
 //! never blocks an earlier one that fits before it). `At` makes requests in simulated-time
 //! order (same-cycle requests in the kernel's evaluation order); `Lt` makes them test by test,
 //! oldest test first. Where a younger test's earlier request and an older test's later one
-//! overlap on a shared unit, `At` serves the younger, `Lt` the older: the one difference of
-//! semantics between them (measured in the crate docs, pinned by a property test).
+//! overlap on a shared unit (robust's stage 3 reserves its second step ahead), `At` serves
+//! the younger, `Lt` the older: the one difference of semantics between them (measured in
+//! the crate docs, pinned by a property test).
 
 use std::cell::{Cell, RefCell};
 
