@@ -243,16 +243,25 @@ pub(crate) fn leaves_after(miss_at: u8, s: usize) -> bool {
 pub(crate) struct Reservations(pub Vec<(u64, u64)>);
 
 impl Reservations {
-    /// The first cycle at or after `t` with `ii` free cycles; reserves them.
+    /// The first cycle at or after `t` with `ii` free cycles; reserves them. Touching
+    /// reservations are kept as one interval (the free gaps, all a request can see, are the
+    /// same), so a busy run is one entry however many operations filled it.
     #[inline]
     pub fn reserve(&mut self, t: u64, ii: u64) -> u64 {
-        let after_all = match self.0.last() {
-            None => true,
-            Some(&(_, b)) => b <= t,
-        };
-        if after_all {
-            self.0.push((t, t + ii));
-            return t;
+        match self.0.last_mut() {
+            None => {
+                self.0.push((t, t + ii));
+                return t;
+            }
+            Some(last) if last.1 <= t => {
+                if last.1 == t {
+                    last.1 = t + ii;
+                } else {
+                    self.0.push((t, t + ii));
+                }
+                return t;
+            }
+            Some(_) => {}
         }
         // Slots are sorted and disjoint, so their ends are sorted: skip those ending by `t`.
         let first = self.0.partition_point(|&(_, b)| b <= t);
@@ -265,7 +274,18 @@ impl Reservations {
             s = b;
             at += 1;
         }
-        self.0.insert(at, (s, s + ii));
+        let end = s + ii;
+        let joins_prev = at > 0 && self.0[at - 1].1 == s;
+        let joins_next = at < self.0.len() && self.0[at].0 == end;
+        match (joins_prev, joins_next) {
+            (true, true) => {
+                self.0[at - 1].1 = self.0[at].1;
+                self.0.remove(at);
+            }
+            (true, false) => self.0[at - 1].1 = end,
+            (false, true) => self.0[at].0 = s,
+            (false, false) => self.0.insert(at, (s, end)),
+        }
         s
     }
     /// Forget slots that end at or before `before` (no request can reach them).
