@@ -487,7 +487,9 @@ fn trace_rays_window() {
     });
 }
 
-/// What `rtaccel check` prints for the seed scene, and `rtaccel presets`.
+/// What `rtaccel check` prints for the seed scene, and `rtaccel presets`. The snapshot pins
+/// calibrated figures (the 32 and 44 DSP48E the unit sharing was chosen to give, the clocks,
+/// the stage-3 split) next to predicted ones; each line says which it is.
 #[test]
 fn elaboration_and_presets_listing() {
     let w = modules::accel::workload::seed(4, 3);

@@ -297,3 +297,38 @@ impl Reservations {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use rand::{RngExt, SeedableRng};
+    use rand_pcg::Pcg64;
+
+    use super::Reservations;
+
+    /// The reservation table against a cycle-by-cycle occupancy map: the same first fit for
+    /// random requests (seeded), whatever the order they come in.
+    #[test]
+    fn reservations_match_an_occupancy_map() {
+        for seed in 0..20u64 {
+            let mut rng = Pcg64::seed_from_u64(seed);
+            let mut table = Reservations::default();
+            let mut busy = vec![false; 16_384];
+            for i in 0..300 {
+                let t = rng.random_range(0..1500u64);
+                let ii = rng.random_range(1..40u64);
+                let want = (t..)
+                    .find(|&s| (s..s + ii).all(|c| !busy[c as usize]))
+                    .unwrap();
+                for c in want..want + ii {
+                    busy[c as usize] = true;
+                }
+                assert_eq!(table.reserve(t, ii), want, "seed {seed}, request {i}");
+                assert!(
+                    table.0.windows(2).all(|w| w[0].1 < w[1].0),
+                    "seed {seed}: sorted, disjoint, touching ones joined: {:?}",
+                    table.0
+                );
+            }
+        }
+    }
+}

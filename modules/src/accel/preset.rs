@@ -624,7 +624,9 @@ impl fmt::Display for PresetInfo {
 /// use modules::Algorithm;
 /// let list = presets("q16.16".parse().unwrap(), Algorithm::Textbook);
 /// let dsp: Vec<u32> = list.iter().map(|p| p.dsp48e).collect();
-/// assert_eq!(dsp, [80, 32, 44, 80]); // the seed: 64 (all, did not fit), 32, 44
+/// // 32 and 44 are calibrated (the unit sharing was chosen to give the seed's counts); 80 is
+/// // predicted (the seed: 64, all of the device, did not fit).
+/// assert_eq!(dsp, [80, 32, 44, 80]);
 /// assert!(!list[0].fits && list[1].fits);
 /// ```
 pub fn presets(format: Format, algorithm: Algorithm) -> Vec<PresetInfo> {
