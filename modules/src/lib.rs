@@ -1,12 +1,12 @@
-//! `modules`: the ray-tracing intersection accelerator of the seed report as TLM modules.
+//! `modules`: the ray-tracing intersection accelerator of the seed report, "Ray Tracing
+//! Accelerator" (MIT 6.375, 2010), as TLM modules.
 //!
-//! Arithmetic and intersection:
-//! - [`format`]: the number formats (`f64`, `f32`, `qI.F`, `auto`) and the `auto` rule.
-//! - [`scalar`]: the [`scalar::Scalar`] trait, one checked implementation per format.
+//! Layers, each using only those below it:
+//! - [`geom`], [`algorithm`]: host-side rays, shapes and hits; the ray-sphere algorithms.
+//! - [`arith`]: the number formats ([`format`]: `f64`, `f32`, `qI.F`, `auto` and its rule),
+//!   the [`scalar::Scalar`] trait with one checked implementation per format, the exception
+//!   [`counters`], and the bit-true [`units`] (dot product, divider, square root) with timing.
 //! - [`datapath`]: the intersect test ([`datapath::Datapath`]) and its `f64` reference.
-//! - [`units`]: dot product, divider and square root as bit-true functions, with timing.
-//!
-//! The accelerator:
 //! - [`accel`]: the seed's modules on the `tlm` kernel, its presets and fidelities.
 //!
 //! ```
@@ -40,45 +40,45 @@
 //! |---|---|---:|---:|---:|---:|---:|---:|
 //! | f64 | textbook | 0.0 | 0.0 | 0.0 | 0.0 | 0.0 | 0.0 |
 //! | f64 | robust | 0.0 | 0.0 | 0.0 | 0.0 | 0.0 | 0.0 |
-//! | f32 | textbook | 0.0 | 0.0 | 2.4 | 27.9 | 69.2 | 72.0 |
+//! | f32 | textbook | 0.0 | 0.0 | 1.1 | 28.6 | 69.4 | 72.9 |
 //! | f32 | robust | 0.0 | 0.0 | 0.0 | 0.0 | 0.1 | 0.5 |
-//! | q8.24 | textbook | 0.0 | 76.4* | 73.1* | 76.8* | 75.4* | 74.0* |
-//! | q8.24 | robust | 0.0 | 0.0 | 26.9* | 23.2* | 24.6* | 26.0* |
-//! | q12.20 | textbook | 0.0 | 76.4* | 73.1* | 76.8* | 75.4* | 74.0* |
-//! | q12.20 | robust | 0.0 | 0.0 | 0.0 | 23.2* | 24.6* | 26.0* |
-//! | q16.16 | textbook | 0.0 | 2.1 | 73.1* | 76.8* | 75.4* | 74.0* |
-//! | q16.16 | robust | 0.0 | 0.1 | 0.0 | 1.9 | 24.6* | 26.0* |
-//! | q20.12 | textbook | 0.2 | 25.5 | 73.1* | 76.8* | 75.4* | 74.0* |
-//! | q20.12 | robust | 0.0 | 0.1 | 2.9 | 23.2 | 24.6 | 26.0* |
-//! | q24.8 | textbook | 5.8 | 50.2 | 73.1 | 76.8* | 75.4* | 74.0* |
-//! | q24.8 | robust | 0.4 | 3.4 | 26.9 | 23.2 | 24.6 | 26.0 |
-//! | q16.48 | textbook | 0.0 | 0.0 | 73.1* | 76.8* | 75.4* | 74.0* |
-//! | q16.48 | robust | 0.0 | 0.0 | 0.0 | 0.0 | 24.6* | 26.0* |
-//! | q20.44 | textbook | 0.0 | 0.0 | 73.1* | 76.8* | 75.4* | 74.0* |
-//! | q20.44 | robust | 0.0 | 0.0 | 0.0 | 0.0 | 0.0 | 26.0* |
-//! | q24.40 | textbook | 0.0 | 0.0 | 0.0 | 76.8* | 75.4* | 74.0* |
+//! | q8.24 | textbook | 0.0 | 76.1* | 73.6* | 75.4* | 74.0* | 76.6* |
+//! | q8.24 | robust | 0.0 | 0.0 | 26.4* | 24.6* | 26.0* | 23.4* |
+//! | q12.20 | textbook | 0.0 | 76.1* | 73.6* | 75.4* | 74.0* | 76.6* |
+//! | q12.20 | robust | 0.0 | 0.0 | 0.0 | 24.6* | 26.0* | 23.4* |
+//! | q16.16 | textbook | 0.0 | 2.9 | 73.6* | 75.4* | 74.0* | 76.6* |
+//! | q16.16 | robust | 0.0 | 0.0 | 0.0 | 1.4 | 26.0* | 23.4* |
+//! | q20.12 | textbook | 0.2 | 26.2 | 73.6* | 75.4* | 74.0* | 76.6* |
+//! | q20.12 | robust | 0.1 | 0.1 | 2.6 | 24.6 | 26.0 | 23.4* |
+//! | q24.8 | textbook | 5.6 | 49.4 | 73.6 | 75.4* | 74.0* | 76.6* |
+//! | q24.8 | robust | 0.4 | 4.5 | 26.4 | 24.6 | 26.0 | 23.4 |
+//! | q16.48 | textbook | 0.0 | 0.0 | 73.6* | 75.4* | 74.0* | 76.6* |
+//! | q16.48 | robust | 0.0 | 0.0 | 0.0 | 0.0 | 26.0* | 23.4* |
+//! | q20.44 | textbook | 0.0 | 0.0 | 73.6* | 75.4* | 74.0* | 76.6* |
+//! | q20.44 | robust | 0.0 | 0.0 | 0.0 | 0.0 | 0.0 | 23.4* |
+//! | q24.40 | textbook | 0.0 | 0.0 | 0.0 | 75.4* | 74.0* | 76.6* |
 //! | q24.40 | robust | 0.0 | 0.0 | 0.0 | 0.0 | 0.0 | 0.0 |
-//! | q28.36 | textbook | 0.0 | 0.0 | 0.0 | 0.1 | 75.4* | 74.0* |
+//! | q28.36 | textbook | 0.0 | 0.0 | 0.0 | 0.0 | 74.0* | 76.6* |
 //! | q28.36 | robust | 0.0 | 0.0 | 0.0 | 0.0 | 0.0 | 0.0 |
-//! | q32.32 | textbook | 0.0 | 0.0 | 0.0 | 0.4 | 75.4* | 74.0* |
+//! | q32.32 | textbook | 0.0 | 0.0 | 0.0 | 0.4 | 74.0* | 76.6* |
 //! | q32.32 | robust | 0.0 | 0.0 | 0.0 | 0.0 | 0.0 | 0.0 |
-//! | q36.28 | textbook | 0.0 | 0.0 | 0.0 | 5.2 | 47.1 | 74.0* |
-//! | q36.28 | robust | 0.0 | 0.0 | 0.0 | 0.0 | 0.0 | 0.1 |
-//! | q40.24 | textbook | 0.0 | 0.1 | 0.1 | 39.9 | 47.9 | 74.0* |
-//! | q40.24 | robust | 0.0 | 0.0 | 0.0 | 0.0 | 0.1 | 0.5 |
-//! | q44.20 | textbook | 0.0 | 0.1 | 10.6 | 49.6 | 52.2 | 66.0 |
-//! | q44.20 | robust | 0.0 | 0.0 | 0.0 | 0.1 | 1.5 | 13.0 |
-//! | q48.16 | textbook | 0.0 | 2.1 | 45.8 | 47.6 | 46.5 | 26.0 |
-//! | q48.16 | robust | 0.0 | 0.1 | 0.0 | 1.9 | 19.0 | 26.0 |
+//! | q36.28 | textbook | 0.0 | 0.0 | 0.0 | 4.9 | 46.1 | 76.6* |
+//! | q36.28 | robust | 0.0 | 0.0 | 0.0 | 0.0 | 0.0 | 0.0 |
+//! | q40.24 | textbook | 0.0 | 0.0 | 0.6 | 40.0 | 48.2 | 76.6* |
+//! | q40.24 | robust | 0.0 | 0.0 | 0.0 | 0.0 | 0.1 | 0.8 |
+//! | q44.20 | textbook | 0.0 | 0.0 | 11.6 | 48.4 | 50.6 | 63.8 |
+//! | q44.20 | robust | 0.0 | 0.0 | 0.0 | 0.0 | 1.6 | 12.6 |
+//! | q48.16 | textbook | 0.0 | 2.9 | 47.0 | 50.2 | 46.0 | 23.4 |
+//! | q48.16 | robust | 0.0 | 0.0 | 0.0 | 1.4 | 20.4 | 23.4 |
 //!
-//! 800 rays per distance (seed 0x7ab1e), 25.1% of them hit; cells: % misclassified, * = exceptions counted.
+//! 800 rays per distance (seed 0x7ab1e), 25.2% of them hit; cells: % misclassified, * = exceptions counted.
 #![forbid(unsafe_code)]
 
 pub mod accel;
+pub mod algorithm;
+pub mod arith;
 pub mod datapath;
-pub mod format;
 pub mod geom;
-pub mod scalar;
-pub mod units;
 
-pub use datapath::Algorithm;
+pub use algorithm::Algorithm;
+pub use arith::{counters, format, scalar, units};

@@ -12,6 +12,10 @@ use modules::accel::{AccelConfig, Accelerator, ElabError, Fault, Fidelity, Prese
 use modules::geom::{Ray, Shape, ShapeTag};
 use tlm::SimError;
 
+#[path = "support/rng.rs"]
+mod rng;
+use rng::Rng;
+
 fn sphere(z: f64, r: f64) -> Shape {
     Shape::Sphere {
         center: DVec3::new(0.0, 0.0, z),
@@ -327,38 +331,20 @@ fn stalled_fifo_is_reported_as_a_deadlock() {
     assert!(e.to_string().contains("top.accel.idfifo"), "{e}");
 }
 
-/// A deterministic generator (xorshift64*), seed printed on failure.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-    fn vec(&mut self, r: f64) -> DVec3 {
-        DVec3::new(self.range(-r, r), self.range(-r, r), self.range(-r, r))
-    }
-}
-
 /// Random scenes and rays: the three fidelities give the same answers, for every preset and
 /// both algorithms. Cycles: with units private to a stage (`seed-naive`, `pipelined`) `Lt`
-/// is within 1% of `At`; where stages share a unit (`seed-shared`, `seed-parallel`), `At`
-/// arbitrates a same-cycle conflict first come (kernel evaluation order: a stage that has
-/// just handed a test on requests before the stage that receives it), `Lt` gives the older
-/// test priority, which costs `At` up to a cycle per conflict on many-object scenes (bound
-/// here 10%; the seed workload, two objects, agrees exactly: `lt_within_one_percent_on_the_seed_workload`).
+/// gives `At`'s; where stages share a unit (`seed-shared`, `seed-parallel`), `At` serves a
+/// same-cycle conflict in the kernel's evaluation order (a stage that has just handed a test
+/// on requests before the stage that receives it), `Lt` the older test, which can cost a
+/// cycle per conflict (bound 5%, as `lt_cycles_follow_at_on_random_contention_workloads`).
 #[test]
 fn fidelities_agree_on_random_scenes() {
     for seed in [1u64, 2, 3, 0x5eed] {
-        let mut rng = Rng(seed);
-        let n = 1 + (rng.next() * 6.0) as usize;
+        let mut rng = Rng::new(seed);
+        let n = 1 + (rng.unit() * 6.0) as usize;
         let scene: Vec<Shape> = (0..n)
             .map(|_| {
-                if rng.next() < 0.7 {
+                if rng.unit() < 0.7 {
                     Shape::Sphere {
                         center: rng.vec(8.0),
                         radius: rng.range(0.5, 3.0),
@@ -401,8 +387,8 @@ fn fidelities_agree_on_random_scenes() {
                 assert_eq!(out[0].1, out[2].1, "{ctx}");
                 let (at, lt) = (out[0].2.cycles as f64, out[1].2.cycles as f64);
                 let bound = match preset {
-                    Preset::SeedNaive | Preset::Pipelined => 0.01,
-                    _ => 0.10,
+                    Preset::SeedNaive | Preset::Pipelined => 0.0,
+                    _ => 0.05,
                 };
                 assert!((lt / at - 1.0).abs() <= bound, "{ctx}: at {at} lt {lt}");
                 assert_eq!(out[0].2.intersection_tests, (n * 40) as u64, "{ctx}");
@@ -501,7 +487,9 @@ fn trace_rays_window() {
     });
 }
 
-/// What `rtaccel check` prints for the seed scene, and `rtaccel presets`.
+/// What `rtaccel check` prints for the seed scene, and `rtaccel presets`. The snapshot pins
+/// calibrated figures (the 32 and 44 DSP48E the unit sharing was chosen to give, the clocks,
+/// the stage-3 split) next to predicted ones; each line says which it is.
 #[test]
 fn elaboration_and_presets_listing() {
     let w = modules::accel::workload::seed(4, 3);
@@ -635,4 +623,150 @@ fn empty_scene_and_bad_config() {
             Err(ElabError::Config(_))
         ));
     }
+}
+
+/// Cycles of one ray against one shape (seed-parallel, q16.16 textbook), at `At` (and `Lt`,
+/// which `run` checks gives the same).
+fn cycles_of(shape: Shape, ray: Ray) -> u64 {
+    run(Preset::SeedParallel, &[shape], &[ray]).1
+}
+
+/// The datapath's own branch times a test. A q16.16 textbook test whose discriminant the
+/// format misclassifies as negative (exact and f64 arithmetic hit) is timed as an s3 miss;
+/// a test whose `c = m·m − r²` overflows is timed by the branch the saturated values took
+/// (here the hit branch, where f64 misses at s3).
+#[test]
+fn tests_are_timed_by_the_datapaths_branch() {
+    use modules::datapath::{reference, Counters, Datapath, Miss};
+    use modules::Algorithm;
+    let dp = Datapath::new("q16.16".parse().unwrap(), Algorithm::Textbook);
+    // References: a hit (s5), a miss at s3 (negative discriminant), a miss at s4 (leaving
+    // the sphere from its surface: both roots at or before t_min).
+    let hit = cycles_of(sphere(10.0, 2.0), ray_z());
+    let s3 = cycles_of(sphere(10.0, 2.0), Ray::new(DVec3::ZERO, DVec3::X));
+    let s4 = cycles_of(sphere(0.0, 1.0), Ray::new(DVec3::Z, DVec3::Z));
+    assert_eq!((hit, s3, s4), (43, 6, 42));
+    let stage_cycles = |m: Option<Miss>| match m.map(Miss::stage) {
+        None => hit,
+        Some(3) => s3,
+        _ => s4,
+    };
+    // Misclassified: a ray near the edge of a unit sphere 100 away off the axes (seeded
+    // search; the rounded direction shortens b, and b² − c cancels below zero).
+    let axis = DVec3::new(0.3, 0.2, 1.0).normalize();
+    let (u, w) = (
+        axis.cross(DVec3::X).normalize(),
+        axis.cross(axis.cross(DVec3::X).normalize()),
+    );
+    let far = Shape::Sphere {
+        center: axis * 100.0,
+        radius: 1.0,
+    };
+    let mut rng = Rng::new(0x05ee_d0b1);
+    let seed = rng.seed();
+    let ray = (0..100_000)
+        .map(|_| {
+            let rho = rng.range(0.5, 1.0);
+            let phi = rng.range(0.0, std::f64::consts::TAU);
+            Ray::new(
+                DVec3::ZERO,
+                axis * 100.0 + u * (rho * phi.cos()) + w * (rho * phi.sin()),
+            )
+        })
+        .find(|r| {
+            let out = dp.test_outcome(r, &far, &mut Counters::default());
+            reference(r, &far, Algorithm::Textbook).is_some()
+                && out.miss == Some(Miss::NegativeDiscriminant)
+        })
+        .unwrap_or_else(|| panic!("seed {seed:#x}: no misclassified ray found"));
+    assert_eq!(cycles_of(far, ray), s3, "seed {seed:#x}: {ray:?}");
+    // Overflowing: c and b² saturate in q16.16 (a sphere 200 away); f64 misses at s3.
+    let (shape, ray) = (
+        sphere(200.0, 1.0),
+        Ray::new(DVec3::ZERO, DVec3::new(0.02, 0.0, 1.0)),
+    );
+    let mut c = Counters::default();
+    let out = dp.test_outcome(&ray, &shape, &mut c);
+    assert!(c.overflows > 0, "{c:?}");
+    assert!(reference(&ray, &shape, Algorithm::Textbook).is_none());
+    assert_eq!(cycles_of(shape, ray), stage_cycles(out.miss), "{out:?}");
+    assert_eq!(
+        out.miss, None,
+        "the saturated values take the hit branch: {out:?}"
+    );
+}
+
+/// `Lt`'s cycles against `At`'s on random contention workloads: up to 40 objects, several
+/// rays in flight, every preset, both algorithms and links (seeded; the seed is in every
+/// message). `Lt` follows `At`'s rules and FIFO back-pressure; the one difference left is
+/// arbitration on a shared unit when a younger test's earlier request overlaps an older
+/// test's later one (`At` serves the younger, `Lt` the older; see `modules::accel`).
+#[test]
+fn lt_cycles_follow_at_on_random_contention_workloads() {
+    use modules::accel::LinkPreset;
+    let mut worst = (0.0f64, String::new());
+    for seed in 0..24u64 {
+        let mut rng = Rng::new(seed);
+        let n = 2 + rng.below(39) as usize;
+        let scene: Vec<Shape> = (0..n)
+            .map(|_| {
+                if rng.unit() < 0.85 {
+                    Shape::Sphere {
+                        center: rng.vec(10.0) + DVec3::new(0.0, 0.0, 15.0),
+                        radius: rng.range(0.3, 2.5),
+                    }
+                } else {
+                    Shape::Plane {
+                        normal: rng.dir(),
+                        distance: rng.range(-20.0, 20.0),
+                    }
+                }
+            })
+            .collect();
+        let rays: Vec<Ray> = (0..64)
+            .map(|_| Ray::new(rng.vec(2.0), rng.vec(0.4) + DVec3::Z))
+            .collect();
+        let config = AccelConfig {
+            algorithm: modules::Algorithm::ALL[rng.below(2) as usize],
+            link: [LinkPreset::Scemi, LinkPreset::Pcie][rng.below(2) as usize],
+            rays_in_flight: [1, 8, 64][rng.below(3) as usize],
+            check_device: false,
+            ..AccelConfig::new(Preset::ALL[rng.below(4) as usize])
+        };
+        let ctx = format!(
+            "seed {seed}: {} objects, {} {} {} rays in flight {}",
+            n, config.preset, config.algorithm, config.link, config.rays_in_flight
+        );
+        let mut out = Vec::new();
+        for fidelity in [Fidelity::At, Fidelity::Lt] {
+            let mut acc = Accelerator::elaborate(
+                AccelConfig {
+                    fidelity,
+                    ..config.clone()
+                },
+                &scene,
+            )
+            .unwrap();
+            let hits = acc.find_intersections(&rays).unwrap();
+            out.push((hits, acc.stats().cycles));
+        }
+        assert_eq!(out[0].0, out[1].0, "{ctx}");
+        let err = out[1].1 as f64 / out[0].1 as f64 - 1.0;
+        println!(
+            "{ctx}: at {} lt {} ({:+.3}%)",
+            out[0].1,
+            out[1].1,
+            err * 100.0
+        );
+        if err.abs() > worst.0.abs() {
+            worst = (err, ctx);
+        }
+    }
+    println!("worst: {:+.3}% ({})", worst.0 * 100.0, worst.1);
+    assert!(
+        worst.0.abs() <= 0.05,
+        "{:+.3}% at {}",
+        worst.0 * 100.0,
+        worst.1
+    );
 }

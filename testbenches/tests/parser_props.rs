@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{for_cases, Pcg64, Rng};
+use common::{for_cases, Pcg64, RngExt};
 use testbenches::render::{render, RenderOptions, SoftwareIntersector};
 use testbenches::scene::parse_str;
 

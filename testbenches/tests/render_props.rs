@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{for_cases, Pcg64, Rng};
+use common::{for_cases, Pcg64, RngExt};
 use modules::datapath::Datapath;
 use modules::format::Format;
 use modules::Algorithm;

@@ -5,7 +5,7 @@
 
 use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
 
-pub use rand::Rng;
+pub use rand::RngExt;
 use rand::SeedableRng;
 pub use rand_pcg::Pcg64;
 
