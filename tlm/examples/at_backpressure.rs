@@ -32,55 +32,52 @@ fn log(l: &Log, h: &SimHandle, who: &str, txn: &SharedTxn<u64>, what: &str) {
     ));
 }
 
-/// The target: one transaction in service at a time.
-struct Target {
+/// One side of the link (the target, or the initiator's backward path): logs each phase it
+/// receives and queues it for that side's processes (the target serves one transaction at a
+/// time).
+struct Endpoint {
+    who: &'static str,
     h: SimHandle,
     peq: PayloadEventQueue<(SharedTxn<u64>, Phase)>,
     log: Log,
 }
 
-impl ForwardTransport<u64> for Target {
+impl Endpoint {
+    fn new(h: &SimHandle, who: &'static str, peq_name: &str, log: &Log) -> Rc<Endpoint> {
+        Rc::new(Endpoint {
+            who,
+            h: h.clone(),
+            peq: PayloadEventQueue::new(h, peq_name),
+            log: log.clone(),
+        })
+    }
+
+    fn receive(&self, txn: &SharedTxn<u64>, phase: Phase, delay: SimTime) -> SyncStatus {
+        log(&self.log, &self.h, self.who, txn, &format!("got {phase:?}"));
+        self.peq.notify((txn.clone(), phase), delay);
+        SyncStatus::Accepted
+    }
+}
+
+impl ForwardTransport<u64> for Endpoint {
     fn nb_transport_fw(
         &self,
         txn: &SharedTxn<u64>,
         phase: &mut Phase,
         delay: &mut SimTime,
     ) -> SyncStatus {
-        log(
-            &self.log,
-            &self.h,
-            "target ",
-            txn,
-            &format!("got {phase:?}"),
-        );
-        self.peq.notify((txn.clone(), *phase), *delay);
-        SyncStatus::Accepted
+        self.receive(txn, *phase, *delay)
     }
 }
 
-/// The initiator's backward path: queue the phase for the initiator's processes.
-struct Initiator {
-    h: SimHandle,
-    peq: PayloadEventQueue<(SharedTxn<u64>, Phase)>,
-    log: Log,
-}
-
-impl BackwardTransport<u64> for Initiator {
+impl BackwardTransport<u64> for Endpoint {
     fn nb_transport_bw(
         &self,
         txn: &SharedTxn<u64>,
         phase: &mut Phase,
         delay: &mut SimTime,
     ) -> SyncStatus {
-        log(
-            &self.log,
-            &self.h,
-            "initiator",
-            txn,
-            &format!("got {phase:?}"),
-        );
-        self.peq.notify((txn.clone(), *phase), *delay);
-        SyncStatus::Accepted
+        self.receive(txn, *phase, *delay)
     }
 }
 
@@ -89,16 +86,8 @@ fn run() -> (Vec<String>, SimTime) {
     let mut sim = Simulation::new();
     let h = sim.handle();
     let l: Log = Rc::default();
-    let target = Rc::new(Target {
-        h: h.clone(),
-        peq: PayloadEventQueue::new(&h, "top.target.peq"),
-        log: l.clone(),
-    });
-    let initiator = Rc::new(Initiator {
-        h: h.clone(),
-        peq: PayloadEventQueue::new(&h, "top.initiator.peq"),
-        log: l.clone(),
-    });
+    let target = Endpoint::new(&h, "target ", "top.target.peq", &l);
+    let initiator = Endpoint::new(&h, "initiator", "top.initiator.peq", &l);
     let tsock = TargetSocket::new_nb("top.target.socket", target.clone());
     let isock = InitiatorSocket::new_nb("top.initiator.socket", initiator.clone());
     isock.bind(&tsock);

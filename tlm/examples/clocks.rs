@@ -1,6 +1,9 @@
-//! Kernel benchmark `clocks P K` (DESIGN.md, "Kernel benchmarks"): P processes; process p
-//! waits (p mod 7) + 1 ns, K times, adding p to a shared sum after each wait.
-//! Prints `end_ns=... activations=... sum=...` on stdout and `wall_s=...` on stderr.
+//! Kernel benchmark `clocks P K` (defaults 10000 and 100).
+//!
+//! The contract, the same for every kernel it is compared with: P processes; process p waits
+//! (p mod 7) + 1 ns, K times, counting one activation and adding p to a shared sum after each
+//! wait. Prints `end_ns=... activations=... sum=...` on stdout (for 10000 100:
+//! `end_ns=700 activations=1000000 sum=4999500000`) and `wall_s=...` on stderr.
 
 use std::cell::Cell;
 use std::rc::Rc;

@@ -1,7 +1,11 @@
-//! Kernel benchmark `pipeline TOKENS` (DESIGN.md, "Kernel benchmarks"): a source writes tokens
-//! 0..TOKENS, one per ns, into a chain of five depth-2 FIFOs; stage k reads, holds the token
-//! LAT[k] ns (LAT = 1, 3, 5, 2, 1) and writes token + 1 on; a sink reads them all and stops.
-//! Prints `end_ns=... checksum=...` on stdout and `wall_s=...` on stderr.
+//! Kernel benchmark `pipeline TOKENS` (default 1,000,000).
+//!
+//! The contract, the same for every kernel it is compared with: a source writes tokens
+//! 0..TOKENS into a chain of five bounded FIFOs of depth 2, one token per ns; stage k reads a
+//! token, holds it LAT[k] ns (LAT = 1, 3, 5, 2, 1) and writes token + 1 into the next FIFO; a
+//! sink reads all TOKENS tokens, sums them and stops the simulation. Prints
+//! `end_ns=... checksum=...` on stdout (for 1,000,000 tokens:
+//! `end_ns=5000007 checksum=500004500000`) and `wall_s=...` on stderr.
 
 use std::time::Instant;
 use tlm::{Fifo, SimTime, Simulation};

@@ -7,24 +7,30 @@ use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use std::rc::Rc;
 
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
 use tlm::{Event, SimTime, Simulation};
 
 const SEED: u64 = 0x5eed_7113;
 
-/// The delay of `step` of process `p`, in ps: half of the processes draw from a few
-/// thousand values (many ties), the others from a billion (nearly all distinct).
-fn delay_ps(p: u64, step: u64) -> u64 {
-    let mut x = SEED ^ (p << 20) ^ step;
-    // splitmix64
-    x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    x ^= x >> 31;
-    if p.is_multiple_of(2) {
-        (x % 2_000 + 1) * 1_000
-    } else {
-        x % 1_000_000_000 + 1
-    }
+/// The delays of each step of each process, in ps, drawn from one generator seeded with
+/// [`SEED`]: half of the processes draw from a few thousand values (many ties), the others
+/// from a billion (nearly all distinct).
+fn delays_ps(procs: u64, steps: u64) -> Vec<Vec<u64>> {
+    let mut rng = Pcg64Mcg::seed_from_u64(SEED);
+    (0..procs)
+        .map(|p| {
+            (0..steps)
+                .map(|_| {
+                    if p.is_multiple_of(2) {
+                        rng.random_range(1..=2_000u64) * 1_000
+                    } else {
+                        rng.random_range(1..=1_000_000_000u64)
+                    }
+                })
+                .collect()
+        })
+        .collect()
 }
 
 #[test]
@@ -34,11 +40,13 @@ fn many_distinct_times_wake_in_time_then_notification_order() {
     let mut sim = Simulation::new();
     let h = sim.handle();
     let log = Rc::new(RefCell::new(Vec::new()));
+    let delays = Rc::new(delays_ps(PROCS, STEPS));
     for p in 0..PROCS {
-        let (h2, log) = (h.clone(), log.clone());
+        let (h2, log, delays) = (h.clone(), log.clone(), delays.clone());
         sim.spawn(&format!("top.p{p}"), async move {
             for step in 0..STEPS {
-                h2.wait(SimTime::from_ps(delay_ps(p, step))).await;
+                h2.wait(SimTime::from_ps(delays[p as usize][step as usize]))
+                    .await;
                 log.borrow_mut().push((h2.now().as_ps(), p));
             }
         });
@@ -50,14 +58,19 @@ fn many_distinct_times_wake_in_time_then_notification_order() {
     let mut heap = BinaryHeap::new();
     let mut seq = 0u64;
     for p in 0..PROCS {
-        heap.push(Reverse((delay_ps(p, 0), seq, p, 0u64)));
+        heap.push(Reverse((delays[p as usize][0], seq, p, 0u64)));
         seq += 1;
     }
     let mut expected = Vec::new();
     while let Some(Reverse((t, _, p, step))) = heap.pop() {
         expected.push((t, p));
         if step + 1 < STEPS {
-            heap.push(Reverse((t + delay_ps(p, step + 1), seq, p, step + 1)));
+            heap.push(Reverse((
+                t + delays[p as usize][step as usize + 1],
+                seq,
+                p,
+                step + 1,
+            )));
             seq += 1;
         }
     }
@@ -79,10 +92,13 @@ fn timed_events_among_many_distinct_times() {
     let h = sim.handle();
     let log = Rc::new(RefCell::new(Vec::new()));
     let (e1, e2) = (Event::new(&h, "top.e1"), Event::new(&h, "top.e2"));
+    // Odd processes of `delays_ps` draw from a billion values.
+    let delays = delays_ps(2_000, 1);
     for p in 0..1_000u64 {
         let (h2, log) = (h.clone(), log.clone());
+        let dt = SimTime::from_ps(delays[2 * p as usize + 1][0]);
         sim.spawn(&format!("top.p{p}"), async move {
-            h2.wait(SimTime::from_ps(delay_ps(2 * p + 1, 0))).await;
+            h2.wait(dt).await;
             log.borrow_mut().push(format!("{} p{p}", h2.now().as_ps()));
         });
     }

@@ -1,0 +1,116 @@
+//! [`SimHandle`] (the handle processes and channels hold), [`ProcessId`] and the [`Wait`]
+//! future.
+
+use std::future::Future;
+use std::pin::Pin;
+use std::rc::Rc;
+use std::task::{Context, Poll};
+
+use super::process::ProcId;
+use super::state::Kernel;
+use crate::event::Event;
+use crate::time::SimTime;
+
+/// Identifies a process of a [`Simulation`].
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+pub struct ProcessId(pub(crate) ProcId);
+
+/// A cheap, clonable handle to the kernel, for use inside processes and channel constructors.
+#[derive(Clone)]
+pub struct SimHandle {
+    pub(crate) k: Rc<Kernel>,
+}
+
+impl SimHandle {
+    /// Current simulated time.
+    #[inline]
+    pub fn now(&self) -> SimTime {
+        self.k.now()
+    }
+    /// Number of delta cycles (evaluate phases after the first) since the simulation began.
+    #[inline]
+    pub fn delta(&self) -> u64 {
+        self.k.delta()
+    }
+    /// Ask the kernel to stop: the current evaluation phase and its update phase complete,
+    /// then `run` returns; pending notifications stay queued for the next `run`.
+    pub fn stop(&self) {
+        self.k.stop.set(true);
+        self.k.attention.set(true);
+    }
+    /// Suspend the calling process for `dt`; `wait(SimTime::ZERO)` resumes in the next delta
+    /// cycle (SystemC `wait(SC_ZERO_TIME)`).
+    #[inline]
+    pub fn wait(&self, dt: SimTime) -> Wait<'_> {
+        Wait {
+            k: &self.k,
+            dt,
+            armed: false,
+        }
+    }
+    /// Spawn a thread-like process (SC_THREAD); it runs first in the current or next
+    /// evaluation phase. Returns its id.
+    pub fn spawn<F: Future<Output = ()> + 'static>(&self, name: &str, fut: F) -> ProcessId {
+        ProcessId(self.k.add_process(name, Box::pin(fut), false, false))
+    }
+    /// Spawn a server process: blocked on a read or an event when a run ends, it is idle,
+    /// not deadlocked.
+    pub fn spawn_daemon<F: Future<Output = ()> + 'static>(&self, name: &str, fut: F) -> ProcessId {
+        ProcessId(self.k.add_process(name, Box::pin(fut), true, false))
+    }
+    /// A method-like process (SC_METHOD): `f` runs once in the first evaluation phase, then
+    /// each time one of the `sensitivity` events triggers (at most once per evaluation phase).
+    pub fn method<'a, F: FnMut() + 'static>(
+        &self,
+        name: &str,
+        sensitivity: impl IntoIterator<Item = &'a Event>,
+        mut f: F,
+    ) -> ProcessId {
+        // A method is a future that never completes and calls `f` on each activation.
+        let k = self.k.clone();
+        let body = std::future::poll_fn(move |_| {
+            k.method_started(k.current());
+            f();
+            Poll::Pending
+        });
+        let id = self.k.add_process(name, Box::pin(body), true, true);
+        let mut evs = self.k.events.borrow_mut();
+        for ev in sensitivity {
+            evs[ev.id as usize].methods.push(id);
+        }
+        ProcessId(id)
+    }
+    /// The hierarchical name of a process.
+    pub fn process_name(&self, p: ProcessId) -> String {
+        self.k.proc_names.borrow().get(p.0).to_string()
+    }
+    /// The name of the running process, or `None` outside processes.
+    pub fn current_process(&self) -> Option<String> {
+        self.k.current_name()
+    }
+    /// Whether process `p` has finished.
+    pub fn is_done(&self, p: ProcessId) -> bool {
+        self.k.sched.borrow().meta[p.0 as usize].done
+    }
+}
+
+/// Future returned by [`SimHandle::wait`].
+#[must_use = "futures do nothing unless awaited"]
+pub struct Wait<'a> {
+    k: &'a Kernel,
+    dt: SimTime,
+    armed: bool,
+}
+
+impl Future for Wait<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn poll(mut self: Pin<&mut Self>, _cx: &mut Context<'_>) -> Poll<()> {
+        if self.armed {
+            return Poll::Ready(());
+        }
+        self.k.wake_after(self.k.current(), self.dt);
+        self.armed = true;
+        Poll::Pending
+    }
+}

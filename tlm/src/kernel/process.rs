@@ -1,0 +1,58 @@
+//! Process identities and bookkeeping: ids, what a process waits on, its flags and the name
+//! arena.
+
+use std::future::Future;
+use std::pin::Pin;
+
+pub(crate) type ProcId = u32;
+pub(crate) type EventId = u32;
+pub(crate) type ChanId = u32;
+pub(crate) const NO_PROC: ProcId = ProcId::MAX;
+
+/// What a suspended process waits on (for deadlock reports).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(crate) enum WaitOn {
+    Nothing,
+    Event(EventId),
+    Read(ChanId),
+    Write(ChanId),
+}
+
+pub(crate) type Task = Pin<Box<dyn Future<Output = ()>>>;
+
+/// The stand-in for a finished process's future (zero-sized: no allocation).
+pub(crate) fn finished() -> Task {
+    Box::pin(std::future::pending())
+}
+
+#[derive(Clone, Copy)]
+pub(crate) struct Meta {
+    /// Method processes only: already in the run list of the coming evaluation phase.
+    pub(crate) scheduled: bool,
+    pub(crate) method: bool,
+    pub(crate) done: bool,
+    pub(crate) daemon: bool,
+    /// Set when the process waits on an event; stale once it is woken (a woken process is
+    /// in a run list or a queue, which [`Kernel::blocked`] excludes, or blocked on a FIFO,
+    /// which the FIFO reports).
+    pub(crate) waiting: WaitOn,
+}
+
+/// Names in one string: `ends[i]` is the end of name `i`.
+#[derive(Default)]
+pub(crate) struct NameArena {
+    pub(crate) text: String,
+    pub(crate) ends: Vec<usize>,
+}
+
+impl NameArena {
+    pub(crate) fn push(&mut self, name: &str) {
+        self.text.push_str(name);
+        self.ends.push(self.text.len());
+    }
+    pub(crate) fn get(&self, i: ProcId) -> &str {
+        let i = i as usize;
+        let start = if i == 0 { 0 } else { self.ends[i - 1] };
+        &self.text[start..self.ends[i]]
+    }
+}

@@ -1,0 +1,225 @@
+//! The scheduler loop (evaluate, update, delta notification, time advance), run figures and
+//! teardown.
+
+use std::cell::Cell;
+use std::task::{Context, Waker};
+
+use super::batch::Batch;
+use super::error::{Limit, RunStats, SimError};
+use super::process::{finished, ProcId, NO_PROC};
+use super::state::Kernel;
+use super::time_queue::{TimeQueue, NO_SECOND, SINGLE};
+use crate::time::SimTime;
+
+/// Marks the kernel as outside any process when dropped.
+struct ResetCurrent<'a>(&'a Cell<ProcId>);
+
+impl Drop for ResetCurrent<'_> {
+    fn drop(&mut self) {
+        self.0.set(NO_PROC);
+    }
+}
+
+impl Kernel {
+    /// The scheduler loop. The loop owns the run list it works through (`cur`), so running
+    /// the next process needs no borrow; processes made runnable in the same evaluation
+    /// phase (immediate notifications, spawns) go to `Sched::runnable`, taken when `cur` is
+    /// done. The end of an evaluation phase, the update phase, the delta notification phase
+    /// and time advance happen inside one `Sched` borrow (released only to run channel
+    /// updates, which may notify events).
+    pub(crate) fn run(&self, until: Option<SimTime>) -> Result<RunStats, SimError> {
+        self.stop.set(false);
+        let start_delta = self.delta.get();
+        let waker = Waker::noop();
+        let mut cx = Context::from_waker(waker);
+        let max_events = self.max_events.get();
+        // Activations left before the limit (counted down: one check per activation).
+        let mut left = max_events;
+        // No notification after `horizon` is processed in this run.
+        let horizon = until
+            .unwrap_or(SimTime::MAX)
+            .min(self.max_time.get().unwrap_or(SimTime::MAX));
+        // Process futures stay borrowed for the whole run (spawns go to `spawned`).
+        let mut tasks = self.tasks.borrow_mut();
+        let mut spare = Batch::default();
+        let mut cur: Vec<ProcId> = std::mem::take(&mut self.sched.borrow_mut().runnable);
+        let _outside = ResetCurrent(&self.current);
+        let mut pos = 0usize;
+        // Whether the run ended by stop() or by reaching `until` (then it is no deadlock).
+        let mut stopped = false;
+        let outcome: Result<(), SimError> = 'run: loop {
+            let p = match cur.get(pos) {
+                Some(&p) => {
+                    pos += 1;
+                    p
+                }
+                None => {
+                    let mut s = self.sched.borrow_mut();
+                    pos = 0;
+                    if self.attention.get() && !s.runnable.is_empty() {
+                        // Made runnable during this evaluation phase (`attention` stays set:
+                        // updates or a stop may be pending as well).
+                        std::mem::swap(&mut cur, &mut s.runnable);
+                        s.runnable.clear();
+                        continue;
+                    }
+                    // Update phase.
+                    self.epoch.set(self.epoch.get() + 1);
+                    if self.attention.get() {
+                        self.attention.set(false);
+                        if self.has_updates.get() {
+                            drop(s);
+                            self.update_phase();
+                            s = self.sched.borrow_mut();
+                        }
+                        if self.stop.get() {
+                            stopped = true;
+                            cur.clear();
+                            break 'run Ok(());
+                        }
+                    }
+                    let s = &mut *s;
+                    // Delta notification phase.
+                    if !s.next.words.is_empty() {
+                        self.delta.set(self.delta.get() + 1);
+                        if s.next.has_events {
+                            std::mem::swap(&mut spare, &mut s.next);
+                            s.start_batch(&mut cur, &mut spare, &self.events);
+                        } else {
+                            std::mem::swap(&mut cur, &mut s.next.words);
+                            s.next.words.clear();
+                        }
+                        continue;
+                    }
+                    // Timed notification phase.
+                    let Some(t) = s.timed.times.next_time() else {
+                        if let Some(u) = until {
+                            if u > self.now() {
+                                self.now.set(u);
+                            }
+                        }
+                        cur.clear();
+                        break 'run Ok(());
+                    };
+                    if t > horizon {
+                        cur.clear();
+                        if let Some(u) = until.filter(|&u| t > u) {
+                            self.now.set(u);
+                            stopped = true;
+                            break 'run Ok(());
+                        }
+                        break 'run Err(SimError::LimitReached {
+                            at: self.now(),
+                            limit: Limit::MaxTime(horizon),
+                        });
+                    }
+                    // `next_time` left the earliest entry at the end of `near`.
+                    let (_, tag) = s.timed.times.near.pop().expect("a pending time");
+                    self.now.set(t);
+                    self.delta.set(self.delta.get() + 1);
+                    if tag.is_inline() {
+                        cur.clear();
+                        cur.push(tag.a & !SINGLE);
+                        if tag.b != NO_SECOND {
+                            cur.push(tag.b);
+                        }
+                        continue;
+                    }
+                    let b = tag.a as usize;
+                    let slab = &mut s.timed.slab;
+                    if slab.batches[b].has_events {
+                        let mut batch = std::mem::take(&mut slab.batches[b]);
+                        s.start_batch(&mut cur, &mut batch, &self.events);
+                        s.timed.slab.batches[b] = batch;
+                    } else {
+                        std::mem::swap(&mut cur, &mut slab.batches[b].words);
+                        slab.batches[b].words.clear();
+                    }
+                    s.timed.slab.free.push(tag.a);
+                    continue;
+                }
+            };
+            let Some(l) = left.checked_sub(1) else {
+                pos -= 1;
+                break 'run Err(SimError::LimitReached {
+                    at: self.now(),
+                    limit: Limit::MaxEvents(max_events),
+                });
+            };
+            left = l;
+            let fut = match tasks.get_mut(p as usize) {
+                Some(fut) => fut,
+                None => {
+                    tasks.extend(self.spawned.borrow_mut().drain(..));
+                    &mut tasks[p as usize]
+                }
+            };
+            // No user code runs between activations, so `current` is reset only when the
+            // loop ends (by `_outside`, also on unwinding).
+            self.current.set(p);
+            let r = fut.as_mut().poll(&mut cx);
+            if r.is_ready() {
+                // Drop the finished future outside any process (`current_process()` is `None`).
+                self.current.set(NO_PROC);
+                self.sched.borrow_mut().meta[p as usize].done = true;
+                tasks[p as usize] = finished();
+            }
+        };
+        {
+            // Give what is left of the run list back (a run ended by the activation limit).
+            let mut s = self.sched.borrow_mut();
+            if pos < cur.len() || !s.runnable.is_empty() {
+                let mut rest = cur.split_off(pos);
+                rest.append(&mut s.runnable);
+                s.runnable = rest;
+            }
+        }
+        drop(tasks);
+        self.run_activations.set(max_events - left);
+        self.stop.set(false);
+        outcome?;
+        if !stopped {
+            let blocked = self.blocked();
+            if blocked.iter().any(|b| !b.daemon) {
+                return Err(SimError::Deadlock {
+                    at: self.now(),
+                    blocked,
+                });
+            }
+        }
+        Ok(self.stats(start_delta))
+    }
+
+    pub(crate) fn stats(&self, start_delta: u64) -> RunStats {
+        RunStats {
+            end_time: self.now(),
+            activations: self.run_activations.get(),
+            delta_cycles: self.delta.get() - start_delta,
+        }
+    }
+
+    /// Break the reference cycles kernel -> process futures / pending updates -> kernel.
+    pub(crate) fn clear(&self) {
+        let tasks = std::mem::take(&mut *self.tasks.borrow_mut());
+        drop(tasks);
+        let spawned = std::mem::take(&mut *self.spawned.borrow_mut());
+        drop(spawned);
+        let updates = std::mem::take(&mut *self.updates.borrow_mut());
+        drop(updates);
+        self.blocking_channels.borrow_mut().clear();
+        {
+            let mut s = self.sched.borrow_mut();
+            for m in s.meta.iter_mut() {
+                m.done = true;
+            }
+            s.runnable.clear();
+            s.next = Batch::default();
+            s.timed = TimeQueue::default();
+        }
+        for ev in self.events.borrow_mut().iter_mut() {
+            ev.waiters.clear();
+            ev.methods.clear();
+        }
+        self.trace.clear();
+    }
+}

@@ -1,0 +1,94 @@
+//! [`Sched`]: the hot scheduler state (process flags, run lists, delta and timed
+//! notifications) and event state, with the trigger rule.
+
+use std::cell::RefCell;
+
+use super::batch::{Batch, EVENT_MARK};
+use super::process::{Meta, ProcId};
+use super::time_queue::TimeQueue;
+use crate::time::SimTime;
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Pending {
+    None,
+    Delta,
+    Timed(SimTime),
+}
+
+pub(crate) struct EventData {
+    pub(crate) waiters: Vec<ProcId>,
+    pub(crate) methods: Vec<ProcId>,
+    pub(crate) pending: Pending,
+    pub(crate) token: u32,
+}
+
+/// Hot scheduler state, behind one `RefCell` so that each kernel operation borrows once.
+#[derive(Default)]
+pub(crate) struct Sched {
+    pub(crate) meta: Vec<Meta>,
+    /// Processes made runnable for the current (or, outside a run, the first) evaluation
+    /// phase and not yet taken by the scheduler loop, in order. During a run the loop owns
+    /// the list it is working through and takes this one when it is done with it, so that
+    /// running the next process needs no borrow.
+    pub(crate) runnable: Vec<ProcId>,
+    /// Notifications for the next delta cycle.
+    pub(crate) next: Batch,
+    pub(crate) timed: TimeQueue,
+}
+
+impl Sched {
+    /// Methods statically sensitive to the event first, then dynamic waiters.
+    #[inline]
+    pub(crate) fn trigger(&mut self, ev: &mut EventData) {
+        for &m in &ev.methods {
+            let meta = &mut self.meta[m as usize];
+            if !meta.scheduled {
+                meta.scheduled = true;
+                self.runnable.push(m);
+            }
+        }
+        self.runnable.extend_from_slice(&ev.waiters);
+        ev.waiters.clear();
+    }
+
+    /// Make the processes of a batch with event notifications runnable, in notification order
+    /// (`runnable` is empty); leaves the batch empty.
+    #[inline(never)]
+    pub(crate) fn merge_batch(&mut self, batch: &mut Batch, events: &RefCell<Vec<EventData>>) {
+        debug_assert!(self.runnable.is_empty());
+        let mut evs = events.borrow_mut();
+        let mut words = batch.words.drain(..);
+        while let Some(w) = words.next() {
+            if w & EVENT_MARK == 0 {
+                self.runnable.push(w);
+                continue;
+            }
+            let token = words.next().expect("event marker is followed by its token");
+            let ev = &mut evs[(w & !EVENT_MARK) as usize];
+            if ev.token == token && ev.pending != Pending::None {
+                ev.pending = Pending::None;
+                self.trigger(ev);
+            }
+        }
+        batch.has_events = false;
+    }
+
+    /// Start the next evaluation phase from `batch` (emptied): its processes go to `cur`
+    /// (exhausted), by a swap when the batch has no event notification.
+    #[inline(always)]
+    pub(crate) fn start_batch(
+        &mut self,
+        cur: &mut Vec<ProcId>,
+        batch: &mut Batch,
+        events: &RefCell<Vec<EventData>>,
+    ) {
+        if batch.has_events {
+            self.merge_batch(batch, events);
+            std::mem::swap(cur, &mut self.runnable);
+            self.runnable.clear();
+        } else {
+            std::mem::swap(cur, &mut batch.words);
+            batch.words.clear();
+        }
+    }
+}

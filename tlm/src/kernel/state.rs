@@ -1,0 +1,288 @@
+//! [`Kernel`]: the kernel state shared by the simulation, its handles and channels, and its
+//! operations (wake-ups, notifications, names, process creation, the update phase); the
+//! channel traits the kernel calls back.
+
+use std::cell::{Cell, RefCell};
+use std::rc::{Rc, Weak};
+
+use super::batch::EVENT_MARK;
+use super::process::{ChanId, EventId, Meta, NameArena, ProcId, Task, WaitOn, NO_PROC};
+use super::scheduler::{EventData, Pending, Sched};
+use crate::time::SimTime;
+use crate::trace::TraceState;
+
+/// A channel with a request-update phase (signals).
+pub(crate) trait Update {
+    fn update(&self, k: &Kernel);
+}
+
+/// A channel that processes block on (FIFOs): it keeps its own waiters, which deadlock
+/// reports read back, so that blocking costs no kernel bookkeeping.
+pub(crate) trait Waiters {
+    /// Every process blocked on the channel now, with what it waits for.
+    fn waiters(&self, out: &mut Vec<(ProcId, WaitOn)>);
+}
+
+/// The kernel state shared by [`Simulation`], [`SimHandle`] and channels.
+pub(crate) struct Kernel {
+    pub(crate) now: Cell<SimTime>,
+    pub(crate) delta: Cell<u64>,
+    pub(crate) epoch: Cell<u64>,
+    pub(crate) current: Cell<ProcId>,
+    pub(crate) stop: Cell<bool>,
+    pub(crate) sched: RefCell<Sched>,
+    /// Process futures by id; borrowed for a whole evaluation phase.
+    /// A finished process's future is replaced by [`finished`] (never polled again: nothing
+    /// can wake a finished process).
+    pub(crate) tasks: RefCell<Vec<Task>>,
+    /// Processes spawned while `tasks` is borrowed; moved into `tasks` before they run.
+    pub(crate) spawned: RefCell<Vec<Task>>,
+    pub(crate) n_procs: Cell<u32>,
+    /// Process names, in one arena (no allocation per process, so that process futures lie
+    /// close together in memory).
+    pub(crate) proc_names: RefCell<NameArena>,
+    pub(crate) events: RefCell<Vec<EventData>>,
+    pub(crate) event_names: RefCell<Vec<Rc<str>>>,
+    pub(crate) chan_names: RefCell<Vec<Rc<str>>>,
+    pub(crate) updates: RefCell<Vec<Rc<dyn Update>>>,
+    /// Channels that keep their waiters, for deadlock reports.
+    pub(crate) blocking_channels: RefCell<Vec<Weak<dyn Waiters>>>,
+    /// Whether `updates` is non-empty (checked without a borrow at each update phase).
+    pub(crate) has_updates: Cell<bool>,
+    /// Set with `has_updates`, `stop`, or a push to `Sched::runnable` during a run
+    /// (immediate notifications, spawns): the end of an evaluation phase checks those three
+    /// only when this is set.
+    pub(crate) attention: Cell<bool>,
+    pub(crate) run_activations: Cell<u64>,
+    pub(crate) max_events: Cell<u64>,
+    pub(crate) max_time: Cell<Option<SimTime>>,
+    pub(crate) trace: TraceState,
+}
+
+impl Kernel {
+    pub(crate) fn new() -> Kernel {
+        Kernel {
+            now: Cell::new(SimTime::ZERO),
+            delta: Cell::new(0),
+            epoch: Cell::new(0),
+            current: Cell::new(NO_PROC),
+            stop: Cell::new(false),
+            sched: RefCell::default(),
+            tasks: RefCell::default(),
+            spawned: RefCell::default(),
+            n_procs: Cell::new(0),
+            proc_names: RefCell::default(),
+            events: RefCell::default(),
+            event_names: RefCell::default(),
+            chan_names: RefCell::default(),
+            updates: RefCell::default(),
+            blocking_channels: RefCell::default(),
+            has_updates: Cell::new(false),
+            attention: Cell::new(false),
+            run_activations: Cell::new(0),
+            max_events: Cell::new(u64::MAX),
+            max_time: Cell::new(None),
+            trace: TraceState::default(),
+        }
+    }
+
+    #[inline]
+    pub(crate) fn now(&self) -> SimTime {
+        self.now.get()
+    }
+    #[inline]
+    pub(crate) fn delta(&self) -> u64 {
+        self.delta.get()
+    }
+    /// Number of update phases so far: channels that update lazily compare it with the
+    /// epoch of their last access.
+    #[inline]
+    pub(crate) fn epoch(&self) -> u64 {
+        self.epoch.get()
+    }
+
+    /// The running process; panics when a kernel future is awaited outside a process.
+    #[inline]
+    pub(crate) fn current(&self) -> ProcId {
+        let p = self.current.get();
+        assert!(
+            p != NO_PROC,
+            "tlm: a kernel future (wait, Event::wait, Fifo::read/write) was polled outside a \
+             simulation process; await it inside a process spawned on the Simulation"
+        );
+        p
+    }
+
+    pub(crate) fn current_name(&self) -> Option<String> {
+        let p = self.current.get();
+        (p != NO_PROC).then(|| self.proc_names.borrow().get(p).to_string())
+    }
+
+    pub(crate) fn set_waiting(&self, p: ProcId, w: WaitOn) {
+        self.sched.borrow_mut().meta[p as usize].waiting = w;
+    }
+
+    /// Register a channel whose waiters deadlock reports must list.
+    pub(crate) fn add_blocking_channel(&self, ch: Weak<dyn Waiters>) {
+        self.blocking_channels.borrow_mut().push(ch);
+    }
+
+    /// Wake thread process `p` in the next delta cycle.
+    #[inline]
+    pub(crate) fn wake_next_delta(&self, p: ProcId) {
+        self.sched.borrow_mut().next.words.push(p);
+    }
+
+    /// Wake thread process `p` after `dt` (next delta cycle if `dt` is zero).
+    #[inline(always)]
+    pub(crate) fn wake_after(&self, p: ProcId, dt: SimTime) {
+        let mut s = self.sched.borrow_mut();
+        if dt == SimTime::ZERO {
+            s.next.words.push(p);
+        } else {
+            let t = self.now() + dt;
+            s.timed.push_proc(t, p);
+        }
+    }
+
+    #[inline]
+    pub(crate) fn request_update(&self, ch: Rc<dyn Update>) {
+        self.updates.borrow_mut().push(ch);
+        self.has_updates.set(true);
+        self.attention.set(true);
+    }
+
+    // ---- names ----
+
+    pub(crate) fn new_channel(&self, name: &str) -> ChanId {
+        let mut names = self.chan_names.borrow_mut();
+        let id = names.len() as ChanId;
+        names.push(Rc::from(name));
+        id
+    }
+
+    pub(crate) fn channel_name(&self, id: ChanId) -> Rc<str> {
+        self.chan_names.borrow()[id as usize].clone()
+    }
+
+    // ---- events ----
+
+    pub(crate) fn new_event(&self, name: &str) -> EventId {
+        let mut evs = self.events.borrow_mut();
+        let id = EventId::try_from(evs.len())
+            .ok()
+            .filter(|&id| id < EVENT_MARK)
+            .expect("tlm: too many events (limit 2^31)");
+        evs.push(EventData {
+            waiters: Vec::new(),
+            methods: Vec::new(),
+            pending: Pending::None,
+            token: 0,
+        });
+        self.event_names.borrow_mut().push(Rc::from(name));
+        id
+    }
+
+    pub(crate) fn event_name(&self, id: EventId) -> Rc<str> {
+        self.event_names.borrow()[id as usize].clone()
+    }
+
+    pub(crate) fn event_add_waiter(&self, e: EventId, p: ProcId) {
+        self.events.borrow_mut()[e as usize].waiters.push(p);
+        self.set_waiting(p, WaitOn::Event(e));
+    }
+
+    pub(crate) fn notify_immediate(&self, e: EventId) {
+        let mut evs = self.events.borrow_mut();
+        let ev = &mut evs[e as usize];
+        ev.pending = Pending::None;
+        ev.token = ev.token.wrapping_add(1);
+        self.sched.borrow_mut().trigger(ev);
+        self.attention.set(true);
+    }
+
+    pub(crate) fn notify_delta(&self, e: EventId) {
+        let mut evs = self.events.borrow_mut();
+        let ev = &mut evs[e as usize];
+        if ev.pending == Pending::Delta {
+            return;
+        }
+        ev.token = ev.token.wrapping_add(1);
+        ev.pending = Pending::Delta;
+        self.sched.borrow_mut().next.push_event(e, ev.token);
+    }
+
+    pub(crate) fn notify_after(&self, e: EventId, dt: SimTime) {
+        if dt == SimTime::ZERO {
+            return self.notify_delta(e);
+        }
+        let t = self.now() + dt;
+        let mut evs = self.events.borrow_mut();
+        let ev = &mut evs[e as usize];
+        match ev.pending {
+            Pending::Delta => return,
+            Pending::Timed(t0) if t0 <= t => return,
+            _ => {}
+        }
+        ev.token = ev.token.wrapping_add(1);
+        ev.pending = Pending::Timed(t);
+        self.sched.borrow_mut().timed.push_event(t, e, ev.token);
+    }
+
+    pub(crate) fn cancel(&self, e: EventId) {
+        let mut evs = self.events.borrow_mut();
+        let ev = &mut evs[e as usize];
+        if ev.pending != Pending::None {
+            ev.pending = Pending::None;
+            ev.token = ev.token.wrapping_add(1);
+        }
+    }
+
+    pub(crate) fn event_pending(&self, e: EventId) -> bool {
+        self.events.borrow()[e as usize].pending != Pending::None
+    }
+
+    // ---- processes ----
+
+    pub(crate) fn add_process(&self, name: &str, task: Task, daemon: bool, method: bool) -> ProcId {
+        let id = self.n_procs.get();
+        assert!(id < EVENT_MARK, "tlm: too many processes (limit 2^31)");
+        self.n_procs.set(id + 1);
+        match self.tasks.try_borrow_mut() {
+            Ok(mut tasks) => tasks.push(task),
+            // Spawned from inside a process: the evaluation loop owns `tasks`.
+            Err(_) => self.spawned.borrow_mut().push(task),
+        }
+        self.proc_names.borrow_mut().push(name);
+        let mut s = self.sched.borrow_mut();
+        s.meta.push(Meta {
+            scheduled: method,
+            method,
+            done: false,
+            daemon,
+            waiting: WaitOn::Nothing,
+        });
+        s.runnable.push(id);
+        self.attention.set(true);
+        id
+    }
+
+    /// Called by a method process at the start of each activation.
+    pub(crate) fn method_started(&self, p: ProcId) {
+        self.sched.borrow_mut().meta[p as usize].scheduled = false;
+    }
+
+    /// Apply channel updates (signals), in request order, until none is left.
+    pub(crate) fn update_phase(&self) {
+        loop {
+            let batch = std::mem::take(&mut *self.updates.borrow_mut());
+            self.has_updates.set(false);
+            if batch.is_empty() {
+                return;
+            }
+            for ch in &batch {
+                ch.update(self);
+            }
+        }
+    }
+}
