@@ -4,7 +4,7 @@ use std::future::Future;
 use std::pin::Pin;
 use std::task::{Context, Poll};
 
-use crate::kernel::{EventId, SimHandle};
+use crate::kernel::{EventId, ProcId, SimHandle};
 use crate::time::SimTime;
 
 /// An event (SystemC `sc_event`). Clones refer to the same event.
@@ -55,8 +55,13 @@ impl Event {
     pub fn wait(&self) -> EventWait<'_> {
         EventWait {
             ev: self,
-            armed: false,
+            armed: None,
         }
+    }
+    /// Whether the event triggered in the current delta cycle (SystemC
+    /// `sc_event::triggered`): after a wait on an or-list, tells which events woke it.
+    pub fn triggered(&self) -> bool {
+        self.h.k.event_triggered(self.id)
     }
 }
 
@@ -64,19 +69,24 @@ impl Event {
 #[must_use = "futures do nothing unless awaited"]
 pub struct EventWait<'a> {
     ev: &'a Event,
-    armed: bool,
+    /// The process and its wait generation once registered.
+    armed: Option<(ProcId, u32)>,
 }
 
 impl Future for EventWait<'_> {
     type Output = ();
     fn poll(mut self: Pin<&mut Self>, _cx: &mut Context<'_>) -> Poll<()> {
-        if self.armed {
-            return Poll::Ready(());
-        }
         let k = &self.ev.h.k;
-        let p = k.current();
-        k.event_add_waiter(self.ev.id, p);
-        self.armed = true;
-        Poll::Pending
+        match self.armed {
+            Some((p, gen)) => match k.wait_over(p, gen) {
+                Some(_) => Poll::Ready(()),
+                None => Poll::Pending,
+            },
+            None => {
+                let p = k.current();
+                self.armed = Some((p, k.wait_on(p, &[self.ev.id], None)));
+                Poll::Pending
+            }
+        }
     }
 }

@@ -2,7 +2,7 @@
 //!
 //! Layers, each module using only those above it: `process` (ids, flags, names), `batch`
 //! (notification batches), `time_queue` (pending times), `scheduler` (run lists, event
-//! state, the trigger rule), `state` (the shared `Kernel` and its operations), then
+//! state, the trigger rule), `state` (the shared `Kernel` and its operations), `waiting` (dynamic sensitivity), then
 //! `error`, `deadlock`, `run_loop`, `handle` and `simulation` (the public API).
 
 mod batch;
@@ -15,9 +15,11 @@ mod scheduler;
 mod simulation;
 mod state;
 mod time_queue;
+mod waiting;
 
 pub use error::{Blocked, BlockedOn, Limit, Limits, RunStats, SimError};
 pub use handle::{ProcessId, SimHandle, Wait};
 pub(crate) use process::{ChanId, EventId, ProcId, WaitOn, NO_PROC};
 pub use simulation::Simulation;
 pub(crate) use state::{Kernel, Update, Waiters};
+pub(crate) use waiting::ProcEvent;

@@ -154,19 +154,23 @@
 #![forbid(unsafe_code)]
 
 mod event;
+mod event_list;
 mod fifo;
 mod kernel;
 mod scope;
 mod signal;
+mod spawn;
 mod time;
 pub mod tlm;
 pub mod trace;
 
 pub use event::{Event, EventWait};
+pub use event_list::{EventAndList, EventOrList, ListWait, WaitTarget};
 pub use fifo::{Fifo, FifoRead, FifoWrite};
 pub use kernel::{
     Blocked, BlockedOn, Limit, Limits, ProcessId, RunStats, SimError, SimHandle, Simulation, Wait,
 };
 pub use scope::Scope;
 pub use signal::Signal;
+pub use spawn::{Join, ProcessBuilder};
 pub use time::{Clock, SimTime};

@@ -49,7 +49,8 @@ impl Kernel {
                     // Woken by a trigger but not yet run: in the run list (excluded above).
                     debug_assert!(self.events.borrow()[e as usize]
                         .waiters
-                        .contains(&(i as ProcId)));
+                        .iter()
+                        .any(|&(q, _)| q == i as ProcId));
                 }
                 Some(Blocked {
                     process: names.get(i as ProcId).to_string(),

@@ -64,6 +64,17 @@ impl SimHandle {
         &self,
         name: &str,
         sensitivity: impl IntoIterator<Item = &'a Event>,
+        f: F,
+    ) -> ProcessId {
+        let ids: Vec<u32> = sensitivity.into_iter().map(|e| e.id).collect();
+        self.add_method(name, ids, false, f)
+    }
+
+    pub(crate) fn add_method<F: FnMut() + 'static>(
+        &self,
+        name: &str,
+        sensitivity: Vec<u32>,
+        dont_initialize: bool,
         mut f: F,
     ) -> ProcessId {
         // A method is a future that never completes and calls `f` on each activation.
@@ -73,10 +84,12 @@ impl SimHandle {
             f();
             Poll::Pending
         });
-        let id = self.k.add_process(name, Box::pin(body), true, true);
+        let id = self
+            .k
+            .add_process_with(name, Box::pin(body), true, true, dont_initialize);
         let mut evs = self.k.events.borrow_mut();
-        for ev in sensitivity {
-            evs[ev.id as usize].methods.push(id);
+        for &e in &sensitivity {
+            evs[e as usize].methods.push(id);
         }
         ProcessId(id)
     }

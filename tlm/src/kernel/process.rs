@@ -36,7 +36,19 @@ pub(crate) struct Meta {
     /// in a run list or a queue, which [`Kernel::blocked`] excludes, or blocked on a FIFO,
     /// which the FIFO reports).
     pub(crate) waiting: WaitOn,
+    /// Wait generation: an event wait registers `(process, gen)` with each event it waits
+    /// on; the first trigger that finds the generation current wakes the process and moves
+    /// it on, so that the other events of an or-list (and a time-out) skip the stale entry.
+    pub(crate) gen: u32,
+    /// The event whose trigger woke the process last (`NO_EVENT` if none).
+    pub(crate) woke: EventId,
+    /// Method processes only: a `next_trigger` is pending, so static sensitivity is ignored
+    /// until it fires.
+    pub(crate) dynamic: bool,
 }
+
+/// No event (for [`Meta::woke`] and the lazily created per-process events).
+pub(crate) const NO_EVENT: EventId = EventId::MAX;
 
 /// Names in one string: `ends[i]` is the end of name `i`.
 #[derive(Default)]

@@ -84,7 +84,7 @@ impl Kernel {
                         self.delta.set(self.delta.get() + 1);
                         if s.next.has_events {
                             std::mem::swap(&mut spare, &mut s.next);
-                            s.start_batch(&mut cur, &mut spare, &self.events);
+                            s.start_batch(&mut cur, &mut spare, &self.events, self.delta.get());
                         } else {
                             std::mem::swap(&mut cur, &mut s.next.words);
                             s.next.words.clear();
@@ -129,7 +129,7 @@ impl Kernel {
                     let slab = &mut s.timed.slab;
                     if slab.batches[b].has_events {
                         let mut batch = std::mem::take(&mut slab.batches[b]);
-                        s.start_batch(&mut cur, &mut batch, &self.events);
+                        s.start_batch(&mut cur, &mut batch, &self.events, self.delta.get());
                         s.timed.slab.batches[b] = batch;
                     } else {
                         std::mem::swap(&mut cur, &mut slab.batches[b].words);
@@ -163,6 +163,9 @@ impl Kernel {
                 self.current.set(NO_PROC);
                 self.sched.borrow_mut().meta[p as usize].done = true;
                 tasks[p as usize] = finished();
+                if let Some(te) = self.terminated_event_if_any(p) {
+                    self.notify_immediate(te);
+                }
             }
         };
         {

@@ -4,7 +4,7 @@
 use std::cell::RefCell;
 
 use super::batch::{Batch, EVENT_MARK};
-use super::process::{Meta, ProcId};
+use super::process::{EventId, Meta, ProcId, NO_PROC};
 use super::time_queue::TimeQueue;
 use crate::time::SimTime;
 
@@ -16,10 +16,15 @@ pub(crate) enum Pending {
 }
 
 pub(crate) struct EventData {
-    pub(crate) waiters: Vec<ProcId>,
+    /// Processes waiting on the event (dynamic sensitivity), each with the wait generation
+    /// it registered with (see [`Meta::gen`]).
+    pub(crate) waiters: Vec<(ProcId, u32)>,
+    /// Methods statically sensitive to the event, in creation order.
     pub(crate) methods: Vec<ProcId>,
     pub(crate) pending: Pending,
     pub(crate) token: u32,
+    /// One more than the delta count at the last trigger (0: never triggered).
+    pub(crate) stamp: u64,
 }
 
 /// Hot scheduler state, behind one `RefCell` so that each kernel operation borrows once.
@@ -37,24 +42,49 @@ pub(crate) struct Sched {
 }
 
 impl Sched {
-    /// Methods statically sensitive to the event first, then dynamic waiters.
+    /// Trigger event `id` (its data `ev`) in delta cycle `delta`: methods statically
+    /// sensitive to it become runnable first (unless a `next_trigger` overrides their static
+    /// sensitivity), then its current waiters, in the order they started waiting.
+    /// The running process (`current`, [`NO_PROC`] between phases) is never made runnable
+    /// by its own immediate notification.
     #[inline]
-    pub(crate) fn trigger(&mut self, ev: &mut EventData) {
+    pub(crate) fn trigger(&mut self, id: EventId, ev: &mut EventData, delta: u64, current: ProcId) {
+        ev.stamp = delta + 1;
         for &m in &ev.methods {
             let meta = &mut self.meta[m as usize];
-            if !meta.scheduled {
+            if !meta.scheduled && !meta.dynamic && m != current {
                 meta.scheduled = true;
                 self.runnable.push(m);
             }
         }
-        self.runnable.extend_from_slice(&ev.waiters);
+        for &(p, gen) in &ev.waiters {
+            let meta = &mut self.meta[p as usize];
+            if meta.gen != gen || meta.done || p == current {
+                continue;
+            }
+            meta.gen = gen.wrapping_add(1);
+            meta.woke = id;
+            if meta.method {
+                meta.dynamic = false;
+                if meta.scheduled {
+                    continue;
+                }
+                meta.scheduled = true;
+            }
+            self.runnable.push(p);
+        }
         ev.waiters.clear();
     }
 
     /// Make the processes of a batch with event notifications runnable, in notification order
     /// (`runnable` is empty); leaves the batch empty.
     #[inline(never)]
-    pub(crate) fn merge_batch(&mut self, batch: &mut Batch, events: &RefCell<Vec<EventData>>) {
+    pub(crate) fn merge_batch(
+        &mut self,
+        batch: &mut Batch,
+        events: &RefCell<Vec<EventData>>,
+        delta: u64,
+    ) {
         debug_assert!(self.runnable.is_empty());
         let mut evs = events.borrow_mut();
         let mut words = batch.words.drain(..);
@@ -64,10 +94,11 @@ impl Sched {
                 continue;
             }
             let token = words.next().expect("event marker is followed by its token");
-            let ev = &mut evs[(w & !EVENT_MARK) as usize];
+            let id = w & !EVENT_MARK;
+            let ev = &mut evs[id as usize];
             if ev.token == token && ev.pending != Pending::None {
                 ev.pending = Pending::None;
-                self.trigger(ev);
+                self.trigger(id, ev, delta, NO_PROC);
             }
         }
         batch.has_events = false;
@@ -81,9 +112,10 @@ impl Sched {
         cur: &mut Vec<ProcId>,
         batch: &mut Batch,
         events: &RefCell<Vec<EventData>>,
+        delta: u64,
     ) {
         if batch.has_events {
-            self.merge_batch(batch, events);
+            self.merge_batch(batch, events, delta);
             std::mem::swap(cur, &mut self.runnable);
             self.runnable.clear();
         } else {

@@ -6,7 +6,7 @@ use std::cell::{Cell, RefCell};
 use std::rc::{Rc, Weak};
 
 use super::batch::EVENT_MARK;
-use super::process::{ChanId, EventId, Meta, NameArena, ProcId, Task, WaitOn, NO_PROC};
+use super::process::{ChanId, EventId, Meta, NameArena, ProcId, Task, WaitOn, NO_EVENT, NO_PROC};
 use super::scheduler::{EventData, Pending, Sched};
 use crate::time::SimTime;
 use crate::trace::TraceState;
@@ -57,6 +57,19 @@ pub(crate) struct Kernel {
     pub(crate) max_events: Cell<u64>,
     pub(crate) max_time: Cell<Option<SimTime>>,
     pub(crate) trace: TraceState,
+    /// Per-process events and static sensitivity, created on first use.
+    pub(crate) aux: RefCell<Vec<ProcAux>>,
+}
+
+/// A process's lazily created events and its static sensitivity.
+#[derive(Clone, Default)]
+pub(crate) struct ProcAux {
+    /// Notified when a time-out of the process's current wait elapses.
+    pub(crate) timeout: Option<EventId>,
+    /// Notified (immediately) when the process terminates.
+    pub(crate) terminated: Option<EventId>,
+    /// Static sensitivity of a thread (`wait_sensitive`) or a method (its `methods` lists).
+    pub(crate) statics: Vec<EventId>,
 }
 
 impl Kernel {
@@ -83,6 +96,7 @@ impl Kernel {
             max_events: Cell::new(u64::MAX),
             max_time: Cell::new(None),
             trace: TraceState::default(),
+            aux: RefCell::default(),
         }
     }
 
@@ -178,6 +192,7 @@ impl Kernel {
             methods: Vec::new(),
             pending: Pending::None,
             token: 0,
+            stamp: 0,
         });
         self.event_names.borrow_mut().push(Rc::from(name));
         id
@@ -187,18 +202,21 @@ impl Kernel {
         self.event_names.borrow()[id as usize].clone()
     }
 
-    pub(crate) fn event_add_waiter(&self, e: EventId, p: ProcId) {
-        self.events.borrow_mut()[e as usize].waiters.push(p);
-        self.set_waiting(p, WaitOn::Event(e));
-    }
-
     pub(crate) fn notify_immediate(&self, e: EventId) {
         let mut evs = self.events.borrow_mut();
         let ev = &mut evs[e as usize];
         ev.pending = Pending::None;
         ev.token = ev.token.wrapping_add(1);
-        self.sched.borrow_mut().trigger(ev);
+        self.sched
+            .borrow_mut()
+            .trigger(e, ev, self.delta.get(), self.current.get());
         self.attention.set(true);
+    }
+
+    /// Whether event `e` triggered in the current delta cycle (SystemC
+    /// `sc_event::triggered`).
+    pub(crate) fn event_triggered(&self, e: EventId) -> bool {
+        self.events.borrow()[e as usize].stamp == self.delta.get() + 1
     }
 
     pub(crate) fn notify_delta(&self, e: EventId) {
@@ -244,7 +262,19 @@ impl Kernel {
 
     // ---- processes ----
 
+    /// Add a process; it is runnable at once unless `dont_initialize`.
     pub(crate) fn add_process(&self, name: &str, task: Task, daemon: bool, method: bool) -> ProcId {
+        self.add_process_with(name, task, daemon, method, false)
+    }
+
+    pub(crate) fn add_process_with(
+        &self,
+        name: &str,
+        task: Task,
+        daemon: bool,
+        method: bool,
+        dont_initialize: bool,
+    ) -> ProcId {
         let id = self.n_procs.get();
         assert!(id < EVENT_MARK, "tlm: too many processes (limit 2^31)");
         self.n_procs.set(id + 1);
@@ -256,20 +286,31 @@ impl Kernel {
         self.proc_names.borrow_mut().push(name);
         let mut s = self.sched.borrow_mut();
         s.meta.push(Meta {
-            scheduled: method,
+            scheduled: method && !dont_initialize,
             method,
             done: false,
             daemon,
             waiting: WaitOn::Nothing,
+            gen: 0,
+            woke: NO_EVENT,
+            dynamic: false,
         });
-        s.runnable.push(id);
-        self.attention.set(true);
+        if !dont_initialize {
+            s.runnable.push(id);
+            self.attention.set(true);
+        }
         id
     }
 
     /// Called by a method process at the start of each activation.
     pub(crate) fn method_started(&self, p: ProcId) {
-        self.sched.borrow_mut().meta[p as usize].scheduled = false;
+        let mut s = self.sched.borrow_mut();
+        let m = &mut s.meta[p as usize];
+        m.scheduled = false;
+        // The trigger that ran it is consumed: a `next_trigger` of this activation starts a
+        // new dynamic sensitivity (the previous one's stale entries are skipped).
+        m.dynamic = false;
+        m.gen = m.gen.wrapping_add(1);
     }
 
     /// Apply channel updates (signals), in request order, until none is left.

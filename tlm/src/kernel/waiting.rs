@@ -1,0 +1,148 @@
+//! Dynamic sensitivity: a process waiting on one event, on any of several events, with a
+//! time-out, or on its static sensitivity; `next_trigger` for methods; the per-process
+//! time-out and termination events.
+
+use super::process::{EventId, ProcId, WaitOn, NO_EVENT};
+use super::state::{Kernel, ProcAux};
+use crate::time::SimTime;
+
+/// An event's waiter list is pruned of stale entries (or-list members that another event
+/// already woke) when it reaches a power of two at least this long, so that an event that
+/// never triggers does not accumulate entries.
+const PRUNE_FROM: usize = 16;
+
+/// Which per-process event.
+#[derive(Clone, Copy)]
+pub(crate) enum ProcEvent {
+    Timeout,
+    Terminated,
+}
+
+impl Kernel {
+    fn with_aux<R>(&self, p: ProcId, f: impl FnOnce(&mut ProcAux) -> R) -> R {
+        let mut aux = self.aux.borrow_mut();
+        let i = p as usize;
+        if aux.len() <= i {
+            aux.resize(i + 1, ProcAux::default());
+        }
+        f(&mut aux[i])
+    }
+
+    /// The time-out or termination event of process `p`, created on first use.
+    pub(crate) fn proc_event(&self, p: ProcId, which: ProcEvent) -> EventId {
+        let existing = self.with_aux(p, |a| match which {
+            ProcEvent::Timeout => a.timeout,
+            ProcEvent::Terminated => a.terminated,
+        });
+        if let Some(e) = existing {
+            return e;
+        }
+        let name = self.proc_names.borrow().get(p).to_string();
+        let e = match which {
+            ProcEvent::Timeout => self.new_event(&format!("{name}.timeout")),
+            ProcEvent::Terminated => self.new_event(&format!("{name}.terminated")),
+        };
+        self.with_aux(p, |a| match which {
+            ProcEvent::Timeout => a.timeout = Some(e),
+            ProcEvent::Terminated => a.terminated = Some(e),
+        });
+        e
+    }
+
+    /// The termination event of `p` if one was asked for.
+    pub(crate) fn terminated_event_if_any(&self, p: ProcId) -> Option<EventId> {
+        self.aux.borrow().get(p as usize).and_then(|a| a.terminated)
+    }
+
+    /// Register process `p` as waiting on every event of `events` and, with `timeout`, on
+    /// its time-out event notified after that delay. Returns the wait generation: the wait
+    /// is over once [`Kernel::wait_over`] says so.
+    pub(crate) fn wait_on(&self, p: ProcId, events: &[EventId], timeout: Option<SimTime>) -> u32 {
+        let te = timeout.map(|dt| {
+            let te = self.proc_event(p, ProcEvent::Timeout);
+            self.cancel(te);
+            self.notify_after(te, dt);
+            te
+        });
+        self.register(p, events, te)
+    }
+
+    /// Like [`Kernel::wait_on`], continuing a wait whose time-out (if `with_timeout`) is
+    /// already pending (an and-list whose events have not all triggered yet).
+    pub(crate) fn wait_on_keep_timeout(
+        &self,
+        p: ProcId,
+        events: &[EventId],
+        with_timeout: bool,
+    ) -> u32 {
+        let te = with_timeout.then(|| self.proc_event(p, ProcEvent::Timeout));
+        self.register(p, events, te)
+    }
+
+    fn register(&self, p: ProcId, events: &[EventId], te: Option<EventId>) -> u32 {
+        let gen = self.sched.borrow().meta[p as usize].gen;
+        {
+            let mut evs = self.events.borrow_mut();
+            let s = self.sched.borrow();
+            for &e in events.iter().chain(te.iter()) {
+                let w = &mut evs[e as usize].waiters;
+                if w.len() >= PRUNE_FROM && w.len().is_power_of_two() {
+                    w.retain(|&(q, g)| s.meta[q as usize].gen == g);
+                }
+                w.push((p, gen));
+            }
+        }
+        let on = events.first().or(te.as_ref()).copied();
+        self.set_waiting(p, on.map_or(WaitOn::Nothing, WaitOn::Event));
+        gen
+    }
+
+    /// Whether the wait of `p` registered with generation `gen` is over (an event of it
+    /// triggered); `Some(event)` names the event that ended it.
+    pub(crate) fn wait_over(&self, p: ProcId, gen: u32) -> Option<EventId> {
+        let s = self.sched.borrow();
+        let m = &s.meta[p as usize];
+        (m.gen != gen).then_some(m.woke)
+    }
+
+    /// End the wait of `p` that used a time-out (cancel it if still pending) and tell whether
+    /// the time-out ended it.
+    pub(crate) fn finish_timeout(&self, p: ProcId, woke: EventId) -> bool {
+        let te = self.proc_event(p, ProcEvent::Timeout);
+        if woke == te {
+            return true;
+        }
+        self.cancel(te);
+        false
+    }
+
+    /// Set the static sensitivity of thread `p` (what [`Kernel::wait_on`] uses for
+    /// `wait_sensitive`).
+    pub(crate) fn set_static(&self, p: ProcId, events: Vec<EventId>) {
+        self.with_aux(p, |a| a.statics = events);
+    }
+
+    /// The static sensitivity of `p`.
+    pub(crate) fn static_events(&self, p: ProcId) -> Vec<EventId> {
+        self.aux
+            .borrow()
+            .get(p as usize)
+            .map(|a| a.statics.clone())
+            .unwrap_or_default()
+    }
+
+    /// `next_trigger` of method `p`: its next activation comes from one of `events` (or the
+    /// time-out), not from its static sensitivity. A later call in the same activation
+    /// replaces this one.
+    pub(crate) fn next_trigger(&self, p: ProcId, events: &[EventId], timeout: Option<SimTime>) {
+        {
+            let mut s = self.sched.borrow_mut();
+            let m = &mut s.meta[p as usize];
+            assert!(m.method, "tlm: next_trigger called from a thread process");
+            m.gen = m.gen.wrapping_add(1);
+            m.dynamic = true;
+            m.woke = NO_EVENT;
+        }
+        self.wait_on(p, events, timeout);
+    }
+}
