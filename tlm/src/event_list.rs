@@ -226,24 +226,10 @@ impl Future for ListWait<'_> {
                 if self.timeout.is_some() && k.finish_timeout(p, woke) {
                     return Poll::Ready(true);
                 }
-                if !self.all {
-                    return Poll::Ready(false);
-                }
-                // An and-list: drop the events that triggered; wait on for the others (the
-                // time-out, if any, stays pending).
-                self.ids.retain(|&e| !k.event_triggered(e));
-                if self.ids.is_empty() {
-                    if self.timeout.is_some() {
-                        k.finish_timeout(p, woke);
-                    }
-                    return Poll::Ready(false);
-                }
-                let gen = k.wait_on_keep_timeout(p, &self.ids, self.timeout.is_some());
-                self.armed = Some((p, gen));
-                return Poll::Pending;
+                return Poll::Ready(false);
             }
         };
-        let gen = k.wait_on(p, &self.ids, self.timeout);
+        let gen = k.wait_on_list(p, &self.ids, self.all, self.timeout);
         self.armed = Some((p, gen));
         Poll::Pending
     }

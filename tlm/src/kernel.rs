@@ -6,6 +6,7 @@
 //! `error`, `deadlock`, `run_loop`, `handle` and `simulation` (the public API).
 
 mod batch;
+mod control;
 mod deadlock;
 mod error;
 mod handle;
@@ -17,6 +18,7 @@ mod state;
 mod time_queue;
 mod waiting;
 
+pub(crate) use control::Control;
 pub use error::{Blocked, BlockedOn, Limit, Limits, RunStats, SimError};
 pub use handle::{ProcessId, SimHandle, Wait};
 pub(crate) use process::{ChanId, EventId, ProcId, WaitOn, NO_PROC};

@@ -157,7 +157,10 @@ mod event;
 mod event_list;
 mod fifo;
 mod kernel;
+mod mutex;
+mod process_control;
 mod scope;
+mod semaphore;
 mod signal;
 mod spawn;
 mod time;
@@ -170,7 +173,10 @@ pub use fifo::{Fifo, FifoRead, FifoWrite};
 pub use kernel::{
     Blocked, BlockedOn, Limit, Limits, ProcessId, RunStats, SimError, SimHandle, Simulation, Wait,
 };
+pub use mutex::Mutex;
+pub use process_control::StopMode;
 pub use scope::Scope;
+pub use semaphore::Semaphore;
 pub use signal::Signal;
 pub use spawn::{Join, ProcessBuilder};
 pub use time::{Clock, SimTime};

@@ -47,6 +47,7 @@ use std::task::{Context, Poll};
 use crate::event::Event;
 use crate::event_list::{ListWait, WaitTarget};
 use crate::kernel::{ProcEvent, ProcessId, SimHandle};
+use crate::signal::Signal;
 use crate::time::SimTime;
 
 /// Options of a process to create ([`SimHandle::process`]).
@@ -57,9 +58,14 @@ pub struct ProcessBuilder<'a> {
     sensitivity: Vec<u32>,
     dont_initialize: bool,
     daemon: bool,
+    /// Reset signals: the signal, its active level, whether asynchronous.
+    pub(crate) resets: Vec<(Signal<bool>, bool, bool)>,
 }
 
 impl<'a> ProcessBuilder<'a> {
+    pub(crate) fn handle(&self) -> &'a SimHandle {
+        self.h
+    }
     /// Add `e` to the static sensitivity.
     pub fn sensitive(mut self, e: &Event) -> Self {
         if !self.sensitivity.contains(&e.id) {
@@ -121,6 +127,7 @@ impl SimHandle {
             sensitivity: Vec::new(),
             dont_initialize: false,
             daemon: false,
+            resets: Vec::new(),
         }
     }
     /// Suspend the calling thread until an event of its static sensitivity triggers
@@ -135,22 +142,28 @@ impl SimHandle {
             self.wait_sensitive().await;
         }
     }
-    /// From a method: its next activation comes from `target` (one event, an or-list),
+    /// From a method: its next activation comes from `target` (one event, an or-list or an
+    /// and-list),
     /// not from its static sensitivity (SystemC `next_trigger(e)`). A later call in the
     /// same activation replaces this one.
     pub fn next_trigger(&self, target: impl WaitTarget) {
-        let (ids, _) = target.events();
-        self.k.next_trigger(self.k.current(), &ids, None);
+        let (ids, all) = target.events();
+        self.k.next_trigger(self.k.current(), &ids, all, None);
     }
     /// From a method: its next activation comes after `dt` (SystemC `next_trigger(t)`).
     pub fn next_trigger_after(&self, dt: SimTime) {
-        self.k.next_trigger(self.k.current(), &[], Some(dt));
+        self.k.next_trigger(self.k.current(), &[], false, Some(dt));
     }
     /// From a method: its next activation comes from `target` or after `dt`, whichever is
     /// first (SystemC `next_trigger(t, e)`).
     pub fn next_trigger_timeout(&self, dt: SimTime, target: impl WaitTarget) {
-        let (ids, _) = target.events();
-        self.k.next_trigger(self.k.current(), &ids, Some(dt));
+        let (ids, all) = target.events();
+        self.k.next_trigger(self.k.current(), &ids, all, Some(dt));
+    }
+    /// Whether the calling process's last activation came from the time-out of its wait or
+    /// `next_trigger` (SystemC `timed_out()`).
+    pub fn timed_out(&self) -> bool {
+        self.k.timed_out(self.k.current())
     }
     /// The event notified (immediately) when process `p` terminates (SystemC
     /// `sc_process_handle::terminated_event`).

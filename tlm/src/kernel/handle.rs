@@ -32,9 +32,23 @@ impl SimHandle {
     pub fn delta(&self) -> u64 {
         self.k.delta()
     }
+    /// Number of evaluation phases in which at least one process ran, since the simulation
+    /// began (SystemC `sc_delta_count`). Unlike [`delta`](Self::delta), an evaluation phase
+    /// that only fires notifications nobody waits for does not count.
+    #[inline]
+    pub fn delta_count(&self) -> u64 {
+        self.k.delta_count.get()
+    }
     /// Ask the kernel to stop: the current evaluation phase and its update phase complete,
     /// then `run` returns; pending notifications stay queued for the next `run`.
+    ///
+    /// With [`StopMode::Immediate`](crate::StopMode::Immediate), no other process runs after
+    /// the calling one suspends, and the update phase is skipped.
     pub fn stop(&self) {
+        if self.k.stop_mode_immediate.get() && self.k.current.get() != super::NO_PROC {
+            self.k.stop_immediately();
+            return;
+        }
         self.k.stop.set(true);
         self.k.attention.set(true);
     }
@@ -100,6 +114,11 @@ impl SimHandle {
     /// The name of the running process, or `None` outside processes.
     pub fn current_process(&self) -> Option<String> {
         self.k.current_name()
+    }
+    /// The running process, or `None` outside processes.
+    pub fn current_process_id(&self) -> Option<ProcessId> {
+        let p = self.k.current.get();
+        (p != super::NO_PROC).then_some(ProcessId(p))
     }
     /// Whether process `p` has finished.
     pub fn is_done(&self, p: ProcessId) -> bool {

@@ -45,6 +45,15 @@ pub(crate) struct Meta {
     /// Method processes only: a `next_trigger` is pending, so static sensitivity is ignored
     /// until it fires.
     pub(crate) dynamic: bool,
+    /// Waiting on an and-list: the number of its events still to trigger (0: not).
+    pub(crate) and_left: u32,
+    /// The process's time-out event (`NO_EVENT` until created): it ends an and-list wait.
+    pub(crate) timeout: EventId,
+    /// The current wait has both events and a time-out (only then can it time out, in
+    /// SystemC's `timed_out()` sense).
+    pub(crate) events_and_timeout: bool,
+    /// The last wake-up ended such a wait by its time-out (SystemC `timed_out()`).
+    pub(crate) timed_out: bool,
 }
 
 /// No event (for [`Meta::woke`] and the lazily created per-process events).

@@ -12,6 +12,17 @@ use super::time_queue::{TimeQueue, NO_SECOND, SINGLE};
 use crate::time::SimTime;
 
 /// Marks the kernel as outside any process when dropped.
+/// How a run ends (besides running out of notifications, a stop or a limit).
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum RunStyle {
+    /// At `until`, after running what is due then.
+    Until,
+    /// At `until`, with what is due then triggered but not run (SystemC `sc_start(t)`).
+    Duration,
+    /// After one delta cycle (SystemC `sc_start(SC_ZERO_TIME)`).
+    OneDelta,
+}
+
 struct ResetCurrent<'a>(&'a Cell<ProcId>);
 
 impl Drop for ResetCurrent<'_> {
@@ -28,6 +39,18 @@ impl Kernel {
     /// and time advance happen inside one `Sched` borrow (released only to run channel
     /// updates, which may notify events).
     pub(crate) fn run(&self, until: Option<SimTime>) -> Result<RunStats, SimError> {
+        self.run_styled(until, RunStyle::Until)
+    }
+
+    /// [`Kernel::run`] in one of the [`RunStyle`]s.
+    pub(crate) fn run_styled(
+        &self,
+        until: Option<SimTime>,
+        style: RunStyle,
+    ) -> Result<RunStats, SimError> {
+        let one_delta = style == RunStyle::OneDelta;
+        // The notifications at `until` are triggered but their processes run next time.
+        let hold_at_until = style == RunStyle::Duration;
         self.stop.set(false);
         let start_delta = self.delta.get();
         let waker = Waker::noop();
@@ -35,6 +58,8 @@ impl Kernel {
         let max_events = self.max_events.get();
         // Activations left before the limit (counted down: one check per activation).
         let mut left = max_events;
+        // `left` at the end of the last evaluation phase.
+        let mut phase_left = left;
         // No notification after `horizon` is processed in this run.
         let horizon = until
             .unwrap_or(SimTime::MAX)
@@ -65,6 +90,11 @@ impl Kernel {
                     }
                     // Update phase.
                     self.epoch.set(self.epoch.get() + 1);
+                    if left != phase_left {
+                        // A process ran in this evaluation phase (SystemC counts those).
+                        phase_left = left;
+                        self.delta_count.set(self.delta_count.get() + 1);
+                    }
                     if self.attention.get() {
                         self.attention.set(false);
                         if self.has_updates.get() {
@@ -89,7 +119,16 @@ impl Kernel {
                             std::mem::swap(&mut cur, &mut s.next.words);
                             s.next.words.clear();
                         }
+                        if one_delta {
+                            stopped = true;
+                            break 'run Ok(());
+                        }
                         continue;
+                    }
+                    if one_delta {
+                        stopped = true;
+                        cur.clear();
+                        break 'run Ok(());
                     }
                     // Timed notification phase.
                     let Some(t) = s.timed.times.next_time() else {
@@ -123,19 +162,23 @@ impl Kernel {
                         if tag.b != NO_SECOND {
                             cur.push(tag.b);
                         }
-                        continue;
-                    }
-                    let b = tag.a as usize;
-                    let slab = &mut s.timed.slab;
-                    if slab.batches[b].has_events {
-                        let mut batch = std::mem::take(&mut slab.batches[b]);
-                        s.start_batch(&mut cur, &mut batch, &self.events, self.delta.get());
-                        s.timed.slab.batches[b] = batch;
                     } else {
-                        std::mem::swap(&mut cur, &mut slab.batches[b].words);
-                        slab.batches[b].words.clear();
+                        let b = tag.a as usize;
+                        let slab = &mut s.timed.slab;
+                        if slab.batches[b].has_events {
+                            let mut batch = std::mem::take(&mut slab.batches[b]);
+                            s.start_batch(&mut cur, &mut batch, &self.events, self.delta.get());
+                            s.timed.slab.batches[b] = batch;
+                        } else {
+                            std::mem::swap(&mut cur, &mut slab.batches[b].words);
+                            slab.batches[b].words.clear();
+                        }
+                        s.timed.slab.free.push(tag.a);
                     }
-                    s.timed.slab.free.push(tag.a);
+                    if hold_at_until && Some(t) == until {
+                        stopped = true;
+                        break 'run Ok(());
+                    }
                     continue;
                 }
             };
@@ -165,6 +208,13 @@ impl Kernel {
                 tasks[p as usize] = finished();
                 if let Some(te) = self.terminated_event_if_any(p) {
                     self.notify_immediate(te);
+                }
+            }
+            if self.urgent.get() {
+                self.current.set(NO_PROC);
+                if self.apply_controls(&mut tasks, &mut cur, pos) {
+                    stopped = true;
+                    break 'run Ok(());
                 }
             }
         };
@@ -205,6 +255,10 @@ impl Kernel {
     pub(crate) fn clear(&self) {
         let tasks = std::mem::take(&mut *self.tasks.borrow_mut());
         drop(tasks);
+        let parked = std::mem::take(&mut *self.parked.borrow_mut());
+        drop(parked);
+        let factories = std::mem::take(&mut *self.factories.borrow_mut());
+        drop(factories);
         let spawned = std::mem::take(&mut *self.spawned.borrow_mut());
         drop(spawned);
         let updates = std::mem::take(&mut *self.updates.borrow_mut());

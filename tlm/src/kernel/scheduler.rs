@@ -62,6 +62,13 @@ impl Sched {
             if meta.gen != gen || meta.done || p == current {
                 continue;
             }
+            if meta.and_left > 1 && id != meta.timeout {
+                // An and-list with other events still to trigger (this entry is consumed).
+                meta.and_left -= 1;
+                continue;
+            }
+            meta.and_left = 0;
+            meta.timed_out = id == meta.timeout && meta.events_and_timeout;
             meta.gen = gen.wrapping_add(1);
             meta.woke = id;
             if meta.method {

@@ -5,6 +5,7 @@ use std::rc::Rc;
 
 use super::error::{Blocked, Limits, RunStats, SimError};
 use super::handle::{ProcessId, SimHandle};
+use super::run_loop::RunStyle;
 use super::state::Kernel;
 use crate::event::Event;
 use crate::time::SimTime;
@@ -72,6 +73,38 @@ impl Simulation {
     /// (unless stopped earlier).
     pub fn run_until(&mut self, t: SimTime) -> Result<RunStats, SimError> {
         self.h.k.run(Some(t))
+    }
+    /// Run for `dt` as SystemC's `sc_start(dt)` does: notifications earlier than `now + dt`
+    /// run; those due at `now + dt` are triggered, and their processes run at the start of
+    /// the next run; time is then `now + dt` (unless stopped earlier). `run_for(ZERO)`
+    /// runs one delta cycle (evaluation, update, delta notification) and leaves the
+    /// processes it made runnable for the next run.
+    ///
+    /// ```
+    /// use tlm::{SimTime, Simulation};
+    /// use std::{cell::Cell, rc::Rc};
+    /// let mut sim = Simulation::new();
+    /// let h = sim.handle();
+    /// let ticks = Rc::new(Cell::new(0));
+    /// let (hh, t) = (h.clone(), ticks.clone());
+    /// sim.spawn("top.ticker", async move {
+    ///     loop {
+    ///         hh.wait(SimTime::from_ns(10)).await;
+    ///         t.set(t.get() + 1);
+    ///     }
+    /// });
+    /// sim.run_for(SimTime::from_ns(20)).unwrap();
+    /// assert_eq!((sim.now(), ticks.get()), (SimTime::from_ns(20), 1)); // the 20 ns tick waits
+    /// sim.run_for(SimTime::ZERO).unwrap();
+    /// assert_eq!((sim.now(), ticks.get()), (SimTime::from_ns(20), 2));
+    /// ```
+    pub fn run_for(&mut self, dt: SimTime) -> Result<RunStats, SimError> {
+        let until = self.now() + dt;
+        if dt == SimTime::ZERO {
+            self.h.k.run_styled(Some(until), RunStyle::OneDelta)
+        } else {
+            self.h.k.run_styled(Some(until), RunStyle::Duration)
+        }
     }
     /// Every process that is blocked now on a FIFO or an event.
     pub fn blocked(&self) -> Vec<Blocked> {

@@ -6,6 +6,7 @@ use std::cell::{Cell, RefCell};
 use std::rc::{Rc, Weak};
 
 use super::batch::EVENT_MARK;
+use super::control::{Control, Factory, ParkedTable};
 use super::process::{ChanId, EventId, Meta, NameArena, ProcId, Task, WaitOn, NO_EVENT, NO_PROC};
 use super::scheduler::{EventData, Pending, Sched};
 use crate::time::SimTime;
@@ -27,6 +28,8 @@ pub(crate) trait Waiters {
 pub(crate) struct Kernel {
     pub(crate) now: Cell<SimTime>,
     pub(crate) delta: Cell<u64>,
+    /// Evaluation phases in which a process ran (SystemC `sc_delta_count`).
+    pub(crate) delta_count: Cell<u64>,
     pub(crate) epoch: Cell<u64>,
     pub(crate) current: Cell<ProcId>,
     pub(crate) stop: Cell<bool>,
@@ -59,6 +62,19 @@ pub(crate) struct Kernel {
     pub(crate) trace: TraceState,
     /// Per-process events and static sensitivity, created on first use.
     pub(crate) aux: RefCell<Vec<ProcAux>>,
+    /// Process-control requests not applied yet.
+    pub(crate) controls: RefCell<Vec<(ProcId, Control)>>,
+    /// Set with a control request or an immediate stop made during a run: the scheduler
+    /// loop checks it after each activation.
+    pub(crate) urgent: Cell<bool>,
+    /// An immediate stop was requested.
+    pub(crate) stop_now: Cell<bool>,
+    /// Whether `stop` stops immediately (SystemC `SC_STOP_IMMEDIATE`).
+    pub(crate) stop_mode_immediate: Cell<bool>,
+    pub(crate) parked: RefCell<ParkedTable>,
+    pub(crate) factories: RefCell<Vec<Option<Factory>>>,
+    /// The idle process stale wake-ups are redirected to, once created.
+    pub(crate) idle: Cell<Option<ProcId>>,
 }
 
 /// A process's lazily created events and its static sensitivity.
@@ -77,6 +93,7 @@ impl Kernel {
         Kernel {
             now: Cell::new(SimTime::ZERO),
             delta: Cell::new(0),
+            delta_count: Cell::new(0),
             epoch: Cell::new(0),
             current: Cell::new(NO_PROC),
             stop: Cell::new(false),
@@ -97,6 +114,13 @@ impl Kernel {
             max_time: Cell::new(None),
             trace: TraceState::default(),
             aux: RefCell::default(),
+            controls: RefCell::default(),
+            urgent: Cell::new(false),
+            stop_now: Cell::new(false),
+            stop_mode_immediate: Cell::new(false),
+            parked: RefCell::default(),
+            factories: RefCell::default(),
+            idle: Cell::new(None),
         }
     }
 
@@ -294,6 +318,10 @@ impl Kernel {
             gen: 0,
             woke: NO_EVENT,
             dynamic: false,
+            and_left: 0,
+            timeout: NO_EVENT,
+            events_and_timeout: false,
+            timed_out: false,
         });
         if !dont_initialize {
             s.runnable.push(id);

@@ -190,6 +190,14 @@ impl Times {
         };
     }
 
+    /// Every entry's tag, in no particular order, to rewrite.
+    pub(crate) fn tags_mut(&mut self) -> impl Iterator<Item = &mut Tag> + '_ {
+        self.near
+            .iter_mut()
+            .map(|e| &mut e.1)
+            .chain(self.far.values_mut())
+    }
+
     /// Every entry's tag, in no particular order.
     pub(crate) fn tags(&self) -> impl Iterator<Item = Tag> + '_ {
         self.near

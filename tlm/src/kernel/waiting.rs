@@ -2,7 +2,7 @@
 //! time-out, or on its static sensitivity; `next_trigger` for methods; the per-process
 //! time-out and termination events.
 
-use super::process::{EventId, ProcId, WaitOn, NO_EVENT};
+use super::process::{EventId, ProcId, WaitOn};
 use super::state::{Kernel, ProcAux};
 use crate::time::SimTime;
 
@@ -46,6 +46,9 @@ impl Kernel {
             ProcEvent::Timeout => a.timeout = Some(e),
             ProcEvent::Terminated => a.terminated = Some(e),
         });
+        if let ProcEvent::Timeout = which {
+            self.sched.borrow_mut().meta[p as usize].timeout = e;
+        }
         e
     }
 
@@ -58,24 +61,31 @@ impl Kernel {
     /// its time-out event notified after that delay. Returns the wait generation: the wait
     /// is over once [`Kernel::wait_over`] says so.
     pub(crate) fn wait_on(&self, p: ProcId, events: &[EventId], timeout: Option<SimTime>) -> u32 {
+        self.wait_on_list(p, events, false, timeout)
+    }
+
+    /// [`Kernel::wait_on`] for an or-list (`all` false) or an and-list (`all`: the wait
+    /// ends once every event has triggered, or at the time-out).
+    pub(crate) fn wait_on_list(
+        &self,
+        p: ProcId,
+        events: &[EventId],
+        all: bool,
+        timeout: Option<SimTime>,
+    ) -> u32 {
+        let n = if all { events.len() as u32 } else { 0 };
+        {
+            let mut s = self.sched.borrow_mut();
+            let m = &mut s.meta[p as usize];
+            m.and_left = n;
+            m.events_and_timeout = timeout.is_some() && !events.is_empty();
+        }
         let te = timeout.map(|dt| {
             let te = self.proc_event(p, ProcEvent::Timeout);
             self.cancel(te);
             self.notify_after(te, dt);
             te
         });
-        self.register(p, events, te)
-    }
-
-    /// Like [`Kernel::wait_on`], continuing a wait whose time-out (if `with_timeout`) is
-    /// already pending (an and-list whose events have not all triggered yet).
-    pub(crate) fn wait_on_keep_timeout(
-        &self,
-        p: ProcId,
-        events: &[EventId],
-        with_timeout: bool,
-    ) -> u32 {
-        let te = with_timeout.then(|| self.proc_event(p, ProcEvent::Timeout));
         self.register(p, events, te)
     }
 
@@ -134,15 +144,28 @@ impl Kernel {
     /// `next_trigger` of method `p`: its next activation comes from one of `events` (or the
     /// time-out), not from its static sensitivity. A later call in the same activation
     /// replaces this one.
-    pub(crate) fn next_trigger(&self, p: ProcId, events: &[EventId], timeout: Option<SimTime>) {
+    pub(crate) fn next_trigger(
+        &self,
+        p: ProcId,
+        events: &[EventId],
+        all: bool,
+        timeout: Option<SimTime>,
+    ) {
         {
             let mut s = self.sched.borrow_mut();
             let m = &mut s.meta[p as usize];
             assert!(m.method, "tlm: next_trigger called from a thread process");
             m.gen = m.gen.wrapping_add(1);
             m.dynamic = true;
-            m.woke = NO_EVENT;
         }
-        self.wait_on(p, events, timeout);
+        self.wait_on_list(p, events, all, timeout);
+    }
+
+    /// Whether the last wake-up of `p` came from its time-out event (SystemC
+    /// `timed_out()`).
+    pub(crate) fn timed_out(&self, p: ProcId) -> bool {
+        let s = self.sched.borrow();
+        let m = &s.meta[p as usize];
+        m.timed_out
     }
 }

@@ -1,0 +1,279 @@
+//! Process control (kill, reset, suspend, resume, disable, enable) and the immediate stop:
+//! requests made by a running process are applied right after it suspends, before any other
+//! process runs; requests made outside a run are applied at once.
+
+use std::cell::Cell;
+use std::collections::BTreeMap;
+use std::rc::Rc;
+use std::task::Poll;
+
+use super::process::{finished, ProcId, Task, NO_PROC};
+use super::state::Kernel;
+use super::time_queue::{NO_SECOND, SINGLE};
+
+/// A process-control request.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(crate) enum Control {
+    Kill,
+    Reset,
+    Suspend,
+    Resume,
+    Disable,
+    Enable,
+}
+
+/// A suspended or disabled process's own future, kept aside while a stand-in takes its
+/// place in the task table.
+pub(crate) struct Parked {
+    pub(crate) task: Task,
+    /// Woken while suspended: runs when resumed.
+    pub(crate) ready: Rc<Cell<bool>>,
+    pub(crate) suspended: bool,
+    pub(crate) disabled: bool,
+}
+
+/// Parked processes by id.
+pub(crate) type ParkedTable = BTreeMap<ProcId, Parked>;
+
+/// Builds a fresh future for a resettable process.
+pub(crate) type Factory = Box<dyn Fn() -> Task>;
+
+impl Kernel {
+    /// Request control operation `op` on `p`.
+    pub(crate) fn control(&self, p: ProcId, op: Control) {
+        self.controls.borrow_mut().push((p, op));
+        match self.tasks.try_borrow_mut() {
+            // Outside a run: apply now.
+            Ok(mut tasks) => {
+                let mut none = Vec::new();
+                self.apply_controls(&mut tasks, &mut none, 0);
+            }
+            Err(_) => self.urgent.set(true),
+        }
+    }
+
+    /// Whether `p` is suspended (or disabled, with `disabled`).
+    pub(crate) fn is_parked(&self, p: ProcId, disabled: bool) -> bool {
+        self.parked
+            .borrow()
+            .get(&p)
+            .is_some_and(|x| if disabled { x.disabled } else { x.suspended })
+    }
+
+    /// Register the factory that rebuilds `p`'s future on reset.
+    pub(crate) fn set_factory(&self, p: ProcId, f: Factory) {
+        let mut fs = self.factories.borrow_mut();
+        let i = p as usize;
+        if fs.len() <= i {
+            fs.resize_with(i + 1, || None);
+        }
+        fs[i] = Some(f);
+    }
+
+    /// Apply the queued control requests (`cur[pos..]` is what is left of the current run
+    /// list). Returns whether an immediate stop was requested.
+    pub(crate) fn apply_controls(
+        &self,
+        tasks: &mut Vec<Task>,
+        cur: &mut Vec<ProcId>,
+        pos: usize,
+    ) -> bool {
+        self.urgent.set(false);
+        loop {
+            let ops = std::mem::take(&mut *self.controls.borrow_mut());
+            if ops.is_empty() {
+                break;
+            }
+            for (p, op) in ops {
+                self.apply(tasks, cur, pos, p, op);
+            }
+        }
+        self.stop_now.replace(false)
+    }
+
+    fn apply(
+        &self,
+        tasks: &mut Vec<Task>,
+        cur: &mut Vec<ProcId>,
+        pos: usize,
+        p: ProcId,
+        op: Control,
+    ) {
+        let i = p as usize;
+        if i >= tasks.len() {
+            tasks.extend(self.spawned.borrow_mut().drain(..));
+        }
+        if i >= tasks.len() || self.sched.borrow().meta[i].done {
+            return;
+        }
+        match op {
+            Control::Kill => {
+                self.parked.borrow_mut().remove(&p);
+                self.forget_waits(p, cur, pos);
+                self.sched.borrow_mut().meta[i].done = true;
+                let old = std::mem::replace(&mut tasks[i], finished());
+                drop(old);
+                if let Some(te) = self.terminated_event_if_any(p) {
+                    self.notify_immediate(te);
+                }
+            }
+            Control::Reset => {
+                let fresh = match self.factories.borrow().get(i) {
+                    Some(Some(f)) => f(),
+                    _ => panic!("tlm: process {p} was not created resettable"),
+                };
+                self.forget_waits(p, cur, pos);
+                let mut parked = self.parked.borrow_mut();
+                match parked.get_mut(&p) {
+                    // Suspended or disabled: the fresh future waits aside; a suspended one
+                    // runs from the start once resumed.
+                    Some(x) => {
+                        drop(std::mem::replace(&mut x.task, fresh));
+                        x.ready.set(x.suspended);
+                    }
+                    None => {
+                        drop(parked);
+                        drop(std::mem::replace(&mut tasks[i], fresh));
+                        self.make_runnable_now(cur, pos, p);
+                    }
+                }
+            }
+            Control::Suspend | Control::Disable => {
+                let mut parked = self.parked.borrow_mut();
+                let x = parked.entry(p).or_insert_with(|| {
+                    let ready = Rc::new(Cell::new(false));
+                    let r = ready.clone();
+                    let stand_in: Task = Box::pin(std::future::poll_fn(move |_| {
+                        r.set(true);
+                        Poll::Pending
+                    }));
+                    Parked {
+                        task: std::mem::replace(&mut tasks[i], stand_in),
+                        ready,
+                        suspended: false,
+                        disabled: false,
+                    }
+                });
+                if op == Control::Suspend {
+                    x.suspended = true;
+                } else {
+                    x.disabled = true;
+                }
+                // A method in a run list stays there (its stand-in records the activation).
+            }
+            Control::Resume | Control::Enable => {
+                let mut parked = self.parked.borrow_mut();
+                let Some(x) = parked.get_mut(&p) else { return };
+                if op == Control::Resume {
+                    x.suspended = false;
+                } else {
+                    x.disabled = false;
+                }
+                if x.suspended || x.disabled {
+                    return;
+                }
+                let x = parked.remove(&p).expect("present");
+                drop(parked);
+                tasks[i] = x.task;
+                if x.ready.get() {
+                    self.make_runnable_now(cur, pos, p);
+                }
+            }
+        }
+    }
+
+    /// Invalidate every pending wake-up of `p`: its event waits (by moving its wait
+    /// generation on) and the wake-ups queued by id (redirected to the idle process).
+    fn forget_waits(&self, p: ProcId, cur: &mut [ProcId], pos: usize) {
+        let idle = self.idle_process();
+        for w in cur.iter_mut().skip(pos) {
+            if *w == p {
+                *w = idle;
+            }
+        }
+        let mut guard = self.sched.borrow_mut();
+        let s = &mut *guard;
+        let m = &mut s.meta[p as usize];
+        m.gen = m.gen.wrapping_add(1);
+        m.dynamic = false;
+        m.scheduled = false;
+        let swap = |w: &mut u32| {
+            if *w == p {
+                *w = idle;
+            }
+        };
+        s.runnable.iter_mut().for_each(swap);
+        redirect_words(&mut s.next.words, p, idle);
+        for tag in s.timed.times.tags_mut() {
+            if tag.is_inline() {
+                if tag.a & !SINGLE == p {
+                    tag.a = idle | SINGLE;
+                }
+                if tag.b != NO_SECOND && tag.b == p {
+                    tag.b = idle;
+                }
+            } else {
+                redirect_words(&mut s.timed.slab.batches[tag.a as usize].words, p, idle);
+            }
+        }
+        drop(guard);
+        if let Some(te) = self.aux.borrow().get(p as usize).and_then(|a| a.timeout) {
+            self.cancel(te);
+        }
+    }
+
+    /// A process that does nothing when run: stale wake-ups of a killed or reset process
+    /// are redirected to it.
+    fn idle_process(&self) -> ProcId {
+        if let Some(p) = self.idle.get() {
+            return p;
+        }
+        let p = self.add_process_with("tlm.idle", finished(), true, false, true);
+        self.sched.borrow_mut().meta[p as usize].done = true;
+        self.idle.set(Some(p));
+        p
+    }
+
+    /// `p` runs next in the current evaluation phase (right after the running process).
+    fn make_runnable_now(&self, cur: &mut Vec<ProcId>, pos: usize, p: ProcId) {
+        let mut s = self.sched.borrow_mut();
+        let m = &mut s.meta[p as usize];
+        if m.method {
+            if m.scheduled {
+                return;
+            }
+            m.scheduled = true;
+        }
+        if self.current.get() == NO_PROC && cur.is_empty() {
+            s.runnable.push(p);
+            self.attention.set(true);
+        } else {
+            cur.insert(pos.min(cur.len()), p);
+        }
+    }
+
+    /// Stop the run right after the running process suspends (SystemC
+    /// `SC_STOP_IMMEDIATE`).
+    pub(crate) fn stop_immediately(&self) {
+        self.stop_now.set(true);
+        self.urgent.set(true);
+        self.stop.set(true);
+        self.attention.set(true);
+    }
+}
+
+/// Replace process id `p` by `idle` in batch words (event markers and their tokens kept).
+fn redirect_words(words: &mut [u32], p: ProcId, idle: ProcId) {
+    use super::batch::EVENT_MARK;
+    let mut i = 0;
+    while i < words.len() {
+        if words[i] & EVENT_MARK != 0 {
+            i += 2;
+            continue;
+        }
+        if words[i] == p {
+            words[i] = idle;
+        }
+        i += 1;
+    }
+}

@@ -1,0 +1,8 @@
+//! SystemC regression tests ported to this kernel: each test rebuilds an upstream test of the
+//! SystemC reference implementation (`tests/` folder) with this crate's API, prints what the
+//! C++ test prints, and compares the log with the upstream golden log ([`harness`]).
+
+mod harness;
+
+mod communication_sc_mutex;
+mod kernel_sc_event;
