@@ -293,6 +293,21 @@ impl<T: 'static> Fifo<T> {
         let (k, epoch) = self.inner.kernel();
         (self.inner.available(epoch) > 0).then(|| self.inner.take(k, epoch))
     }
+    /// The stored values, oldest first (SystemC `sc_fifo::print`).
+    pub fn contents(&self) -> Vec<T>
+    where
+        T: Clone,
+    {
+        let f = &self.inner;
+        (0..f.len.get())
+            .map(|i| {
+                let slot = &f.slots[(f.head.get() + i) % f.slots.len()];
+                let v = slot.take().expect("a stored value");
+                slot.set(Some(v.clone()));
+                v
+            })
+            .collect()
+    }
     /// Values stored now (written and not yet read).
     pub fn len(&self) -> usize {
         self.inner.len.get()

@@ -153,8 +153,10 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+mod clock;
 mod event;
 mod event_list;
+mod event_queue;
 mod fifo;
 mod kernel;
 mod mutex;
@@ -167,8 +169,10 @@ mod time;
 pub mod tlm;
 pub mod trace;
 
+pub use clock::{ClockBuilder, ClockSignal};
 pub use event::{Event, EventWait};
 pub use event_list::{EventAndList, EventOrList, ListWait, WaitTarget};
+pub use event_queue::EventQueue;
 pub use fifo::{Fifo, FifoRead, FifoWrite};
 pub use kernel::{
     Blocked, BlockedOn, Limit, Limits, ProcessId, RunStats, SimError, SimHandle, Simulation, Wait,

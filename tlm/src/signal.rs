@@ -41,10 +41,22 @@ impl<T> Clone for Signal<T> {
 
 struct SignalInner<T> {
     h: SimHandle,
+    name: String,
     cur: RefCell<T>,
     next: RefCell<Option<T>>,
     update_pending: Cell<bool>,
     changed: Event,
+    /// A buffer ([`Signal::new_buffer`]): every write notifies `changed`.
+    buffer: bool,
+    /// Bool signals: the positive and negative edge events and the level test, made on
+    /// first use.
+    edges: RefCell<Option<Edges<T>>>,
+}
+
+struct Edges<T> {
+    posedge: Event,
+    negedge: Event,
+    is_high: fn(&T) -> bool,
 }
 
 impl<T: PartialEq + 'static> Update for SignalInner<T> {
@@ -52,9 +64,18 @@ impl<T: PartialEq + 'static> Update for SignalInner<T> {
         self.update_pending.set(false);
         if let Some(v) = self.next.borrow_mut().take() {
             let mut cur = self.cur.borrow_mut();
-            if *cur != v {
+            if *cur != v || self.buffer {
+                let changed = *cur != v;
                 *cur = v;
                 k.notify_delta(self.changed.id);
+                if let (true, Some(e)) = (changed, &*self.edges.borrow()) {
+                    let edge = if (e.is_high)(&cur) {
+                        &e.posedge
+                    } else {
+                        &e.negedge
+                    };
+                    k.notify_delta(edge.id);
+                }
             }
         }
     }
@@ -63,16 +84,47 @@ impl<T: PartialEq + 'static> Update for SignalInner<T> {
 impl<T: Clone + PartialEq + 'static> Signal<T> {
     /// A signal with initial value `init`.
     pub fn new(h: &SimHandle, name: &str, init: T) -> Signal<T> {
+        Self::with_kind(h, name, init, false)
+    }
+    /// A buffer (SystemC `sc_buffer`): like a signal, but every write notifies
+    /// [`changed`](Signal::changed) in the next delta cycle, even with the same value.
+    pub fn new_buffer(h: &SimHandle, name: &str, init: T) -> Signal<T> {
+        Self::with_kind(h, name, init, true)
+    }
+    fn with_kind(h: &SimHandle, name: &str, init: T, buffer: bool) -> Signal<T> {
         h.k.new_channel(name);
         Signal {
             inner: Rc::new(SignalInner {
                 h: h.clone(),
+                name: name.to_string(),
                 cur: RefCell::new(init),
                 next: RefCell::new(None),
                 update_pending: Cell::new(false),
                 changed: Event::new(h, &format!("{name}.changed")),
+                buffer,
+                edges: RefCell::new(None),
             }),
         }
+    }
+    /// The signal's name.
+    pub fn name(&self) -> &str {
+        &self.inner.name
+    }
+    /// Whether a write is pending (applied in the coming update phase).
+    pub fn is_write_pending(&self) -> bool {
+        self.inner.update_pending.get()
+    }
+    /// The value the pending write will apply (the current value if none).
+    pub fn new_value(&self) -> T {
+        match &*self.inner.next.borrow() {
+            Some(v) => v.clone(),
+            None => self.read(),
+        }
+    }
+    /// Whether [`changed`](Signal::changed) triggered in the current delta cycle (SystemC
+    /// `event()`).
+    pub fn event(&self) -> bool {
+        self.inner.changed.triggered()
     }
     /// Schedule `v` as the new value (applied in the update phase).
     pub fn write(&self, v: T) {
@@ -89,5 +141,39 @@ impl<T: Clone + PartialEq + 'static> Signal<T> {
     /// The value-changed event (notified in the delta cycle after a changing update).
     pub fn changed(&self) -> &Event {
         &self.inner.changed
+    }
+}
+
+impl Signal<bool> {
+    fn edges(&self) -> (Event, Event) {
+        let mut e = self.inner.edges.borrow_mut();
+        let e = e.get_or_insert_with(|| {
+            let h = &self.inner.h;
+            let name = &self.inner.name;
+            Edges {
+                posedge: Event::new(h, &format!("{name}.posedge")),
+                negedge: Event::new(h, &format!("{name}.negedge")),
+                is_high: |v| *v,
+            }
+        });
+        (e.posedge.clone(), e.negedge.clone())
+    }
+    /// Notified in the delta cycle after an update from `false` to `true` (SystemC
+    /// `posedge_event`).
+    pub fn posedge_event(&self) -> Event {
+        self.edges().0
+    }
+    /// Notified in the delta cycle after an update from `true` to `false` (SystemC
+    /// `negedge_event`).
+    pub fn negedge_event(&self) -> Event {
+        self.edges().1
+    }
+    /// Whether the signal rose in the current delta cycle (SystemC `posedge()`).
+    pub fn posedge(&self) -> bool {
+        self.event() && self.read()
+    }
+    /// Whether the signal fell in the current delta cycle (SystemC `negedge()`).
+    pub fn negedge(&self) -> bool {
+        self.event() && !self.read()
     }
 }

@@ -52,6 +52,16 @@ impl Kernel {
         // The notifications at `until` are triggered but their processes run next time.
         let hold_at_until = style == RunStyle::Duration;
         self.stop.set(false);
+        if !self.elaborated.replace(true) {
+            // Delta notifications made during elaboration trigger in the initialization
+            // phase (after every process is made runnable), as in SystemC.
+            let mut s = self.sched.borrow_mut();
+            if s.next.has_events {
+                let mut batch = std::mem::take(&mut s.next);
+                s.merge_batch(&mut batch, &self.events, self.delta.get());
+                s.next = batch;
+            }
+        }
         let start_delta = self.delta.get();
         let waker = Waker::noop();
         let mut cx = Context::from_waker(waker);
@@ -67,7 +77,15 @@ impl Kernel {
         // Process futures stay borrowed for the whole run (spawns go to `spawned`).
         let mut tasks = self.tasks.borrow_mut();
         let mut spare = Batch::default();
-        let mut cur: Vec<ProcId> = std::mem::take(&mut self.sched.borrow_mut().runnable);
+        // With method processes, each evaluation phase alternates passes over the runnable
+        // methods and the runnable threads (SystemC's order); `cur` is then filled by
+        // `Sched::next_pass`. Without methods, `cur` is simply the whole run list.
+        let mut methods_next = true;
+        let mut cur: Vec<ProcId> = if self.has_methods.get() {
+            Vec::new()
+        } else {
+            std::mem::take(&mut self.sched.borrow_mut().runnable)
+        };
         let _outside = ResetCurrent(&self.current);
         let mut pos = 0usize;
         // Whether the run ended by stop() or by reaching `until` (then it is no deadlock).
@@ -81,7 +99,12 @@ impl Kernel {
                 None => {
                     let mut s = self.sched.borrow_mut();
                     pos = 0;
-                    if self.attention.get() && !s.runnable.is_empty() {
+                    let with_methods = self.has_methods.get();
+                    if with_methods {
+                        if s.next_pass(&mut cur, &mut methods_next) {
+                            continue;
+                        }
+                    } else if self.attention.get() && !s.runnable.is_empty() {
                         // Made runnable during this evaluation phase (`attention` stays set:
                         // updates or a stop may be pending as well).
                         std::mem::swap(&mut cur, &mut s.runnable);
@@ -118,6 +141,10 @@ impl Kernel {
                         } else {
                             std::mem::swap(&mut cur, &mut s.next.words);
                             s.next.words.clear();
+                        }
+                        if with_methods {
+                            s.runnable.append(&mut cur);
+                            methods_next = true;
                         }
                         if one_delta {
                             stopped = true;
@@ -174,6 +201,10 @@ impl Kernel {
                             slab.batches[b].words.clear();
                         }
                         s.timed.slab.free.push(tag.a);
+                    }
+                    if with_methods {
+                        s.runnable.append(&mut cur);
+                        methods_next = true;
                     }
                     if hold_at_until && Some(t) == until {
                         stopped = true;

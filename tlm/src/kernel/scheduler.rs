@@ -84,7 +84,7 @@ impl Sched {
     }
 
     /// Make the processes of a batch with event notifications runnable, in notification order
-    /// (`runnable` is empty); leaves the batch empty.
+    /// (after those already in `runnable`); leaves the batch empty.
     #[inline(never)]
     pub(crate) fn merge_batch(
         &mut self,
@@ -92,7 +92,6 @@ impl Sched {
         events: &RefCell<Vec<EventData>>,
         delta: u64,
     ) {
-        debug_assert!(self.runnable.is_empty());
         let mut evs = events.borrow_mut();
         let mut words = batch.words.drain(..);
         while let Some(w) = words.next() {
@@ -109,6 +108,31 @@ impl Sched {
             }
         }
         batch.has_events = false;
+    }
+
+    /// With method processes: fill `cur` with the next pass of the evaluation phase, the
+    /// runnable methods if `methods_next` (else the runnable threads), taken from
+    /// `runnable` in order; if there are none, the other kind. Returns whether `cur` got
+    /// any.
+    pub(crate) fn next_pass(&mut self, cur: &mut Vec<ProcId>, methods_next: &mut bool) -> bool {
+        for _ in 0..2 {
+            let want_method = *methods_next;
+            *methods_next = !want_method;
+            cur.clear();
+            let Sched { meta, runnable, .. } = self;
+            runnable.retain(|&p| {
+                if meta[p as usize].method == want_method {
+                    cur.push(p);
+                    false
+                } else {
+                    true
+                }
+            });
+            if !cur.is_empty() {
+                return true;
+            }
+        }
+        false
     }
 
     /// Start the next evaluation phase from `batch` (emptied): its processes go to `cur`

@@ -30,6 +30,10 @@ pub(crate) struct Kernel {
     pub(crate) delta: Cell<u64>,
     /// Evaluation phases in which a process ran (SystemC `sc_delta_count`).
     pub(crate) delta_count: Cell<u64>,
+    /// Whether any method process exists (then evaluation phases run methods first).
+    pub(crate) has_methods: Cell<bool>,
+    /// Whether a run has started (elaboration is over).
+    pub(crate) elaborated: Cell<bool>,
     pub(crate) epoch: Cell<u64>,
     pub(crate) current: Cell<ProcId>,
     pub(crate) stop: Cell<bool>,
@@ -94,6 +98,8 @@ impl Kernel {
             now: Cell::new(SimTime::ZERO),
             delta: Cell::new(0),
             delta_count: Cell::new(0),
+            elaborated: Cell::new(false),
+            has_methods: Cell::new(false),
             epoch: Cell::new(0),
             current: Cell::new(NO_PROC),
             stop: Cell::new(false),
@@ -308,6 +314,9 @@ impl Kernel {
             Err(_) => self.spawned.borrow_mut().push(task),
         }
         self.proc_names.borrow_mut().push(name);
+        if method {
+            self.has_methods.set(true);
+        }
         let mut s = self.sched.borrow_mut();
         s.meta.push(Meta {
             scheduled: method && !dont_initialize,

@@ -49,6 +49,67 @@ fn test01() {
     );
 }
 
+/// test02: threads statically sensitive to a clock's rising edge; one waits on lists made
+/// of an event and the clock's falling edge.
+#[test]
+fn test02() {
+    check(
+        "systemc/kernel/sc_event/test02/golden/test02.log",
+        |sim, sc| {
+            let h = sim.handle();
+            let clk = tlm::ClockSignal::new(&h, "clock", NS);
+            let sig = tlm::Signal::new(&h, "signal_0", 0i32);
+            let pos = clk.posedge_event();
+            let out = sig.clone();
+            let hh = h.clone();
+            h.process("src.main_action")
+                .sensitive(&pos)
+                .thread(async move {
+                    let mut a = 0;
+                    loop {
+                        hh.wait_sensitive().await;
+                        out.write(a);
+                        a += 1;
+                    }
+                });
+            let e = Event::new(&h, "snk.e");
+            let (s, inp, ev) = (sc.clone(), sig.clone(), e.clone());
+            h.process("snk.main_action")
+                .sensitive(&pos)
+                .thread(async move {
+                    loop {
+                        s.h.wait_sensitive().await;
+                        s.line(format!("{} -- {}", s.delta(), inp.read()));
+                        if inp.read() % 3 == 0 {
+                            ev.notify();
+                        }
+                    }
+                });
+            let (s, inp, neg) = (sc.clone(), sig, clk.negedge_event());
+            sim.spawn("snk.other_action", async move {
+                let p = |tag: &str| s.line(format!("{} {tag} {}", s.delta(), inp.read()));
+                loop {
+                    e.wait().await;
+                    p("AA");
+                    (&e | &e).wait().await;
+                    p("BB");
+                    (&e & &e).wait().await;
+                    p("CC");
+                    (&e | &e | &e).wait().await;
+                    p("DD");
+                    (&e & &e & &e).wait().await;
+                    p("EE");
+                    (&e & &neg).wait().await;
+                    p("FF");
+                    (&e | &neg).wait().await;
+                    p("GG");
+                }
+            });
+            sc.start_for(sim, NS * 100);
+        },
+    );
+}
+
 /// `delta:time msg`, as the sc_event tests print.
 fn write(sc: &Sc, msg: &str) {
     sc.line(format!("{}:{} {msg}", sc.delta(), sc.now()));

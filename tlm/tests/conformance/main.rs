@@ -4,5 +4,8 @@
 
 mod harness;
 
+mod communication_sc_buffer;
+mod communication_sc_clock;
+mod communication_sc_fifo;
 mod communication_sc_mutex;
 mod kernel_sc_event;

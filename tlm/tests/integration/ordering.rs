@@ -1,5 +1,7 @@
-//! The ordering contract: evaluate -> update -> delta notification -> timed; processes in a
-//! delta run in the order they became runnable; ties in time by notification order.
+//! The ordering contract: evaluate -> update -> delta notification -> timed; in an
+//! evaluation phase the runnable methods run first, then the runnable threads (each in the
+//! order they became runnable), repeated while any is runnable; ties in time by
+//! notification order.
 //! The trace pins the exact order; two runs must give byte-identical traces.
 
 use std::cell::Cell;
