@@ -192,16 +192,6 @@ pub struct ListWait<'a> {
 }
 
 impl<'a> ListWait<'a> {
-    pub(crate) fn on_ids(h: &'a SimHandle, ids: Vec<EventId>, timeout: Option<SimTime>) -> Self {
-        ListWait {
-            h,
-            ids,
-            all: false,
-            timeout,
-            armed: None,
-        }
-    }
-
     fn new(h: &'a SimHandle, ids: &[EventId], all: bool, timeout: Option<SimTime>) -> Self {
         ListWait {
             h,

@@ -182,5 +182,5 @@ pub use process_control::StopMode;
 pub use scope::Scope;
 pub use semaphore::Semaphore;
 pub use signal::Signal;
-pub use spawn::{Join, ProcessBuilder};
+pub use spawn::{Join, ProcessBuilder, StaticWait};
 pub use time::{Clock, SimTime};

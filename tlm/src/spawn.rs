@@ -45,7 +45,7 @@ use std::pin::Pin;
 use std::task::{Context, Poll};
 
 use crate::event::Event;
-use crate::event_list::{ListWait, WaitTarget};
+use crate::event_list::WaitTarget;
 use crate::kernel::{ProcEvent, ProcessId, SimHandle};
 use crate::signal::Signal;
 use crate::time::SimTime;
@@ -102,12 +102,12 @@ impl<'a> ProcessBuilder<'a> {
             false,
             self.dont_initialize,
         );
-        if self.dont_initialize || !self.sensitivity.is_empty() {
-            // A thread that has not run yet waits on its static sensitivity.
-            if self.dont_initialize {
-                k.wait_on(id, &self.sensitivity, None);
-            }
+        if !self.sensitivity.is_empty() {
             k.set_static(id, self.sensitivity);
+            if self.dont_initialize {
+                // A thread that has not run yet waits on its static sensitivity.
+                k.wait_static(id);
+            }
         }
         ProcessId(id)
     }
@@ -132,9 +132,11 @@ impl SimHandle {
     }
     /// Suspend the calling thread until an event of its static sensitivity triggers
     /// (SystemC `wait()`).
-    pub fn wait_sensitive(&self) -> ListWait<'_> {
-        let p = self.k.current();
-        ListWait::on_ids(self, self.k.static_events(p), None)
+    pub fn wait_sensitive(&self) -> StaticWait<'_> {
+        StaticWait {
+            h: self,
+            armed: None,
+        }
     }
     /// Like [`wait_sensitive`](Self::wait_sensitive), `n` times (SystemC `wait(n)`).
     pub async fn wait_sensitive_n(&self, n: u32) {
@@ -179,6 +181,31 @@ impl SimHandle {
             h: self,
             p,
             wait: None,
+        }
+    }
+}
+
+/// Future returned by [`SimHandle::wait_sensitive`].
+#[must_use = "futures do nothing unless awaited"]
+pub struct StaticWait<'a> {
+    h: &'a SimHandle,
+    armed: Option<(u32, u32)>,
+}
+
+impl Future for StaticWait<'_> {
+    type Output = ();
+    fn poll(mut self: Pin<&mut Self>, _cx: &mut Context<'_>) -> Poll<()> {
+        let k = &self.h.k;
+        match self.armed {
+            Some((p, gen)) => match k.wait_over(p, gen) {
+                Some(_) => Poll::Ready(()),
+                None => Poll::Pending,
+            },
+            None => {
+                let p = k.current();
+                self.armed = Some((p, k.wait_static(p)));
+                Poll::Pending
+            }
         }
     }
 }

@@ -197,6 +197,7 @@ impl Kernel {
         m.gen = m.gen.wrapping_add(1);
         m.dynamic = false;
         m.scheduled = false;
+        m.static_waiting = false;
         let swap = |w: &mut u32| {
             if *w == p {
                 *w = idle;

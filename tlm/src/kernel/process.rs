@@ -54,6 +54,8 @@ pub(crate) struct Meta {
     pub(crate) events_and_timeout: bool,
     /// The last wake-up ended such a wait by its time-out (SystemC `timed_out()`).
     pub(crate) timed_out: bool,
+    /// A thread waiting on its static sensitivity (`wait_sensitive`).
+    pub(crate) static_waiting: bool,
 }
 
 /// No event (for [`Meta::woke`] and the lazily created per-process events).

@@ -19,8 +19,10 @@ pub(crate) struct EventData {
     /// Processes waiting on the event (dynamic sensitivity), each with the wait generation
     /// it registered with (see [`Meta::gen`]).
     pub(crate) waiters: Vec<(ProcId, u32)>,
-    /// Methods statically sensitive to the event, in creation order.
+    /// Methods statically sensitive to the event, in registration order.
     pub(crate) methods: Vec<ProcId>,
+    /// Threads statically sensitive to the event, in registration order.
+    pub(crate) threads: Vec<ProcId>,
     pub(crate) pending: Pending,
     pub(crate) token: u32,
     /// One more than the delta count at the last trigger (0: never triggered).
@@ -39,29 +41,78 @@ pub(crate) struct Sched {
     /// Notifications for the next delta cycle.
     pub(crate) next: Batch,
     pub(crate) timed: TimeQueue,
+    /// Scratch list of [`Sched::wake_waiters`].
+    pub(crate) scratch: Vec<(ProcId, u32)>,
 }
 
 impl Sched {
-    /// Trigger event `id` (its data `ev`) in delta cycle `delta`: methods statically
-    /// sensitive to it become runnable first (unless a `next_trigger` overrides their static
-    /// sensitivity), then its current waiters, in the order they started waiting.
+    /// Trigger event `id` (its data `ev`) in delta cycle `delta`, in the reference kernel's
+    /// order: methods statically sensitive to it (latest registered first; unless a
+    /// `next_trigger` overrides their static sensitivity), methods waiting on it, threads
+    /// statically sensitive to it and waiting on their static sensitivity (latest
+    /// registered first), threads waiting on it. Waiters of one kind are taken as the
+    /// reference's swap-removal visits them: the first, then the others from the last.
     /// The running process (`current`, [`NO_PROC`] between phases) is never made runnable
-    /// by its own immediate notification.
+    /// by its own immediate notification (its entries stay).
     #[inline]
     pub(crate) fn trigger(&mut self, id: EventId, ev: &mut EventData, delta: u64, current: ProcId) {
         ev.stamp = delta + 1;
-        for &m in &ev.methods {
+        for &m in ev.methods.iter().rev() {
             let meta = &mut self.meta[m as usize];
             if !meta.scheduled && !meta.dynamic && m != current {
                 meta.scheduled = true;
                 self.runnable.push(m);
             }
         }
-        for &(p, gen) in &ev.waiters {
-            let meta = &mut self.meta[p as usize];
-            if meta.gen != gen || meta.done || p == current {
+        if ev.waiters.is_empty() && ev.threads.is_empty() {
+            return;
+        }
+        let mut waiters = std::mem::take(&mut ev.waiters);
+        self.wake_waiters(id, &waiters, true, current, &mut ev.waiters);
+        for &t in ev.threads.iter().rev() {
+            let meta = &mut self.meta[t as usize];
+            if meta.static_waiting && !meta.done && t != current {
+                meta.static_waiting = false;
+                meta.gen = meta.gen.wrapping_add(1);
+                meta.woke = id;
+                meta.timed_out = false;
+                self.runnable.push(t);
+            }
+        }
+        self.wake_waiters(id, &waiters, false, current, &mut ev.waiters);
+        waiters.clear();
+        if ev.waiters.is_empty() {
+            // Keep the allocation.
+            ev.waiters = waiters;
+        }
+    }
+
+    /// Wake the live waiters of one kind (methods or threads) from `list`, in swap-removal
+    /// order; entries of the running process go to `keep`.
+    fn wake_waiters(
+        &mut self,
+        id: EventId,
+        list: &[(ProcId, u32)],
+        methods: bool,
+        current: ProcId,
+        keep: &mut Vec<(ProcId, u32)>,
+    ) {
+        let mut live = std::mem::take(&mut self.scratch);
+        for &(p, gen) in list {
+            let meta = &self.meta[p as usize];
+            if meta.method != methods || meta.gen != gen || meta.done {
                 continue;
             }
+            if p == current {
+                keep.push((p, gen));
+                continue;
+            }
+            live.push((p, gen));
+        }
+        let n = live.len();
+        for k in 0..n {
+            let (p, gen) = live[if k == 0 { 0 } else { n - k }];
+            let meta = &mut self.meta[p as usize];
             if meta.and_left > 1 && id != meta.timeout {
                 // An and-list with other events still to trigger (this entry is consumed).
                 meta.and_left -= 1;
@@ -80,7 +131,8 @@ impl Sched {
             }
             self.runnable.push(p);
         }
-        ev.waiters.clear();
+        live.clear();
+        self.scratch = live;
     }
 
     /// Make the processes of a batch with event notifications runnable, in notification order

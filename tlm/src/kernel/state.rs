@@ -220,6 +220,7 @@ impl Kernel {
         evs.push(EventData {
             waiters: Vec::new(),
             methods: Vec::new(),
+            threads: Vec::new(),
             pending: Pending::None,
             token: 0,
             stamp: 0,
@@ -331,6 +332,7 @@ impl Kernel {
             timeout: NO_EVENT,
             events_and_timeout: false,
             timed_out: false,
+            static_waiting: false,
         });
         if !dont_initialize {
             s.runnable.push(id);

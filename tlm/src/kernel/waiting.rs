@@ -129,16 +129,33 @@ impl Kernel {
     /// Set the static sensitivity of thread `p` (what [`Kernel::wait_on`] uses for
     /// `wait_sensitive`).
     pub(crate) fn set_static(&self, p: ProcId, events: Vec<EventId>) {
+        {
+            let mut evs = self.events.borrow_mut();
+            for &e in &events {
+                evs[e as usize].threads.push(p);
+            }
+        }
         self.with_aux(p, |a| a.statics = events);
     }
 
-    /// The static sensitivity of `p`.
-    pub(crate) fn static_events(&self, p: ProcId) -> Vec<EventId> {
-        self.aux
+    /// Thread `p` waits on its static sensitivity; returns the wait generation (see
+    /// [`Kernel::wait_over`]).
+    pub(crate) fn wait_static(&self, p: ProcId) -> u32 {
+        let first = self
+            .aux
             .borrow()
             .get(p as usize)
-            .map(|a| a.statics.clone())
-            .unwrap_or_default()
+            .and_then(|a| a.statics.first().copied());
+        let mut s = self.sched.borrow_mut();
+        let m = &mut s.meta[p as usize];
+        assert!(
+            first.is_some(),
+            "tlm: wait_sensitive from a thread without static sensitivity"
+        );
+        m.static_waiting = true;
+        m.and_left = 0;
+        m.waiting = first.map_or(WaitOn::Nothing, WaitOn::Event);
+        m.gen
     }
 
     /// `next_trigger` of method `p`: its next activation comes from one of `events` (or the

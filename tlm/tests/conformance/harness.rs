@@ -48,6 +48,7 @@ pub struct Sc {
     pub h: SimHandle,
     text: Rc<RefCell<String>>,
     stopped: Rc<Cell<bool>>,
+    stop_warned: Rc<Cell<bool>>,
     deprecated: Rc<RefCell<Vec<String>>>,
 }
 
@@ -82,19 +83,36 @@ impl Sc {
     }
     /// `sc_stop()`: the kernel stops after the current delta cycle; the run reports it.
     pub fn stop(&self) {
-        self.stopped.set(true);
+        if self.stopped.replace(true) && !self.stop_warned.replace(true) {
+            // SystemC warns once about repeated stops.
+            self.report(
+                "Warning: (W545) sc_stop has already been called",
+                self.h.current_process().is_some(),
+            );
+        }
         self.h.stop();
+    }
+    /// A SystemC report: the message, the location line the regression script blanks out,
+    /// and, from a process, the process and the time.
+    pub fn report(&self, msg: &str, in_process: bool) {
+        self.line("");
+        self.line(msg);
+        self.line("In file: <removed by verify.pl>");
+        if in_process {
+            let p = self.h.current_process().expect("in a process");
+            self.line(format!("In process: {p} @ {}", self.now()));
+        }
     }
     /// `sc_start()`: run until no activity is left or `sc_stop`; prints SystemC's report
     /// of a stop by the user when the run ends by `sc_stop`.
     pub fn start(&self, sim: &mut Simulation) {
-        self.report(sim.run().map(|_| ()));
+        self.ended(sim.run().map(|_| ()));
     }
     /// `sc_start(t)`: run for `dt` more.
     pub fn start_for(&self, sim: &mut Simulation, dt: SimTime) {
-        self.report(sim.run_for(dt).map(|_| ()));
+        self.ended(sim.run_for(dt).map(|_| ()));
     }
-    fn report(&self, r: Result<(), tlm::SimError>) {
+    fn ended(&self, r: Result<(), tlm::SimError>) {
         match r {
             Ok(()) | Err(tlm::SimError::Deadlock { .. }) => {}
             Err(e) => panic!("run failed: {e}"),
@@ -161,6 +179,7 @@ pub fn check(golden: &str, body: impl FnOnce(&mut Simulation, &Sc)) {
         h: sim.handle(),
         text: Rc::default(),
         stopped: Rc::default(),
+        stop_warned: Rc::default(),
         deprecated: Rc::default(),
     };
     sc.line("SystemC Simulation");

@@ -9,3 +9,5 @@ mod communication_sc_clock;
 mod communication_sc_fifo;
 mod communication_sc_mutex;
 mod kernel_sc_event;
+mod kernel_sc_sensitive;
+mod kernel_sc_stop;

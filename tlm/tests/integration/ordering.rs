@@ -1,7 +1,8 @@
 //! The ordering contract: evaluate -> update -> delta notification -> timed; in an
 //! evaluation phase the runnable methods run first, then the runnable threads (each in the
-//! order they became runnable), repeated while any is runnable; ties in time by
-//! notification order.
+//! order they became runnable), repeated while any is runnable; an event wakes its waiters
+//! of one kind as the reference kernel does (the first, then the others from the last);
+//! ties in time by notification order.
 //! The trace pins the exact order; two runs must give byte-identical traces.
 
 use std::cell::Cell;
