@@ -35,7 +35,7 @@
 //! ```
 
 use std::future::Future;
-use std::ops::{BitAnd, BitOr};
+use std::ops::{BitAnd, BitAndAssign, BitOr, BitOrAssign};
 use std::pin::Pin;
 use std::task::{Context, Poll};
 
@@ -134,6 +134,78 @@ impl BitAnd<&Event> for EventAndList {
     fn bitand(mut self, rhs: &Event) -> EventAndList {
         push_unique(&mut self.ids, rhs.id);
         self
+    }
+}
+
+impl BitOr<&EventOrList> for EventOrList {
+    type Output = EventOrList;
+    fn bitor(mut self, rhs: &EventOrList) -> EventOrList {
+        for &id in &rhs.ids {
+            push_unique(&mut self.ids, id);
+        }
+        self
+    }
+}
+
+impl BitOr<EventOrList> for EventOrList {
+    type Output = EventOrList;
+    fn bitor(self, rhs: EventOrList) -> EventOrList {
+        self | &rhs
+    }
+}
+
+impl BitOr<EventOrList> for &Event {
+    type Output = EventOrList;
+    fn bitor(self, rhs: EventOrList) -> EventOrList {
+        EventOrList::new(self) | &rhs
+    }
+}
+
+impl BitOrAssign<&Event> for EventOrList {
+    fn bitor_assign(&mut self, rhs: &Event) {
+        push_unique(&mut self.ids, rhs.id);
+    }
+}
+
+impl BitAnd<&EventAndList> for EventAndList {
+    type Output = EventAndList;
+    fn bitand(mut self, rhs: &EventAndList) -> EventAndList {
+        for &id in &rhs.ids {
+            push_unique(&mut self.ids, id);
+        }
+        self
+    }
+}
+
+impl BitAnd<EventAndList> for EventAndList {
+    type Output = EventAndList;
+    fn bitand(self, rhs: EventAndList) -> EventAndList {
+        self & &rhs
+    }
+}
+
+impl BitAnd<EventAndList> for &Event {
+    type Output = EventAndList;
+    fn bitand(self, rhs: EventAndList) -> EventAndList {
+        EventAndList::new(self) & &rhs
+    }
+}
+
+impl BitAndAssign<&Event> for EventAndList {
+    fn bitand_assign(&mut self, rhs: &Event) {
+        push_unique(&mut self.ids, rhs.id);
+    }
+}
+
+impl From<&Event> for EventOrList {
+    fn from(e: &Event) -> EventOrList {
+        EventOrList::new(e)
+    }
+}
+
+impl From<&Event> for EventAndList {
+    fn from(e: &Event) -> EventAndList {
+        EventAndList::new(e)
     }
 }
 

@@ -98,6 +98,32 @@ impl SimHandle {
     pub fn enable(&self, p: ProcessId) {
         self.k.control(p.0, Control::Enable);
     }
+    /// From a thread: suspend itself; the future completes once another process resumes
+    /// it (SystemC's `suspend()` on the calling process).
+    pub async fn suspend_self(&self) {
+        let p = self
+            .current_process_id()
+            .expect("tlm: suspend_self outside a process");
+        self.suspend(p);
+        let mut first = true;
+        std::future::poll_fn(move |_| {
+            if std::mem::take(&mut first) {
+                Poll::Pending
+            } else {
+                Poll::Ready(())
+            }
+        })
+        .await;
+    }
+    /// Turn synchronous reset of resettable thread `p` on: each time it resumes, it starts
+    /// over (SystemC `sync_reset_on`).
+    pub fn sync_reset_on(&self, p: ProcessId) {
+        self.k.sched.borrow_mut().meta[p.0 as usize].sync_reset = true;
+    }
+    /// Turn synchronous reset of `p` off (SystemC `sync_reset_off`).
+    pub fn sync_reset_off(&self, p: ProcessId) {
+        self.k.sched.borrow_mut().meta[p.0 as usize].sync_reset = false;
+    }
     /// Whether `p` is suspended.
     pub fn is_suspended(&self, p: ProcessId) -> bool {
         self.k.is_parked(p.0, false)
@@ -119,6 +145,7 @@ struct ResetSignal {
 /// A resettable thread's future: the current incarnation, restarted from the factory when
 /// the process resumes with a synchronous reset signal active.
 struct Resettable<F: Future<Output = ()>> {
+    h: SimHandle,
     make: Rc<dyn Fn() -> F>,
     cur: Pin<Box<F>>,
     resets: Rc<RefCell<Vec<ResetSignal>>>,
@@ -129,13 +156,12 @@ impl<F: Future<Output = ()>> Future for Resettable<F> {
     type Output = ();
     fn poll(mut self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<()> {
         let this = &mut *self;
-        if this.started
-            && this
-                .resets
-                .borrow()
-                .iter()
-                .any(|r| r.signal.read() == r.active)
-        {
+        let signal_reset = this
+            .resets
+            .borrow()
+            .iter()
+            .any(|r| r.signal.read() == r.active);
+        if this.started && (signal_reset || this.h.k.sync_reset_active(this.h.k.current())) {
             this.cur = Box::pin((this.make)());
         }
         this.started = true;
@@ -176,6 +202,7 @@ impl ProcessBuilder<'_> {
             .collect();
         let resets = Rc::new(RefCell::new(resets));
         let fut = Resettable {
+            h: h.clone(),
             make: make.clone(),
             cur: Box::pin(make()),
             resets: resets.clone(),
@@ -184,10 +211,12 @@ impl ProcessBuilder<'_> {
         let p = self.thread(fut);
         let factory_make = make.clone();
         let factory_resets = resets.clone();
+        let hh = h.clone();
         h.k.set_factory(
             p.0,
             Box::new(move || {
                 Box::pin(Resettable {
+                    h: hh.clone(),
                     make: factory_make.clone(),
                     cur: Box::pin(factory_make()),
                     resets: factory_resets.clone(),

@@ -2,7 +2,7 @@
 //! requests made by a running process are applied right after it suspends, before any other
 //! process runs; requests made outside a run are applied at once.
 
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 use std::collections::BTreeMap;
 use std::rc::Rc;
 use std::task::Poll;
@@ -22,18 +22,41 @@ pub(crate) enum Control {
     Enable,
 }
 
-/// A suspended or disabled process's own future, kept aside while a stand-in takes its
-/// place in the task table.
-pub(crate) struct Parked {
-    pub(crate) task: Task,
-    /// Woken while suspended: runs when resumed.
-    pub(crate) ready: Rc<Cell<bool>>,
-    pub(crate) suspended: bool,
-    pub(crate) disabled: bool,
+/// A suspended or disabled process's state. Once a process is suspended or disabled, its
+/// future moves in here and a [`Gate`] takes its place in the task table; the gate runs it
+/// only while it is neither suspended nor disabled, and otherwise records the wake-up.
+#[derive(Default)]
+pub(crate) struct GateState {
+    pub(crate) inner: RefCell<Option<Task>>,
+    pub(crate) suspended: Cell<bool>,
+    pub(crate) disabled: Cell<bool>,
+    /// Woken (or self-suspended) while held: runs when released.
+    pub(crate) ready: Cell<bool>,
+    /// Run the next activation even though held (the first run after a reset).
+    pub(crate) run_once: Cell<bool>,
 }
 
-/// Parked processes by id.
-pub(crate) type ParkedTable = BTreeMap<ProcId, Parked>;
+/// The stand-in future of a gated process.
+struct Gate(Rc<GateState>);
+
+impl std::future::Future for Gate {
+    type Output = ();
+    fn poll(self: std::pin::Pin<&mut Self>, cx: &mut std::task::Context<'_>) -> Poll<()> {
+        let st = &self.0;
+        let held = st.suspended.get() || st.disabled.get();
+        if held && !st.run_once.replace(false) {
+            st.ready.set(true);
+            return Poll::Pending;
+        }
+        match st.inner.borrow_mut().as_mut() {
+            Some(task) => task.as_mut().poll(cx),
+            None => Poll::Pending,
+        }
+    }
+}
+
+/// Gated processes by id.
+pub(crate) type ParkedTable = BTreeMap<ProcId, Rc<GateState>>;
 
 /// Builds a fresh future for a resettable process.
 pub(crate) type Factory = Box<dyn Fn() -> Task>;
@@ -41,7 +64,7 @@ pub(crate) type Factory = Box<dyn Fn() -> Task>;
 impl Kernel {
     /// Request control operation `op` on `p`.
     pub(crate) fn control(&self, p: ProcId, op: Control) {
-        self.controls.borrow_mut().push((p, op));
+        self.controls.borrow_mut().push((p, op, self.current.get()));
         match self.tasks.try_borrow_mut() {
             // Outside a run: apply now.
             Ok(mut tasks) => {
@@ -54,10 +77,18 @@ impl Kernel {
 
     /// Whether `p` is suspended (or disabled, with `disabled`).
     pub(crate) fn is_parked(&self, p: ProcId, disabled: bool) -> bool {
-        self.parked
-            .borrow()
-            .get(&p)
-            .is_some_and(|x| if disabled { x.disabled } else { x.suspended })
+        self.parked.borrow().get(&p).is_some_and(|x| {
+            if disabled {
+                x.disabled.get()
+            } else {
+                x.suspended.get()
+            }
+        })
+    }
+
+    /// Whether synchronous reset is on for `p`.
+    pub(crate) fn sync_reset_active(&self, p: ProcId) -> bool {
+        self.sched.borrow().meta[p as usize].sync_reset
     }
 
     /// Register the factory that rebuilds `p`'s future on reset.
@@ -84,8 +115,8 @@ impl Kernel {
             if ops.is_empty() {
                 break;
             }
-            for (p, op) in ops {
-                self.apply(tasks, cur, pos, p, op);
+            for (p, op, by) in ops {
+                self.apply(tasks, cur, pos, p, op, by);
             }
         }
         self.stop_now.replace(false)
@@ -98,6 +129,7 @@ impl Kernel {
         pos: usize,
         p: ProcId,
         op: Control,
+        by: ProcId,
     ) {
         let i = p as usize;
         if i >= tasks.len() {
@@ -106,6 +138,7 @@ impl Kernel {
         if i >= tasks.len() || self.sched.borrow().meta[i].done {
             return;
         }
+        let gate = self.parked.borrow().get(&p).cloned();
         match op {
             Control::Kill => {
                 self.parked.borrow_mut().remove(&p);
@@ -113,6 +146,10 @@ impl Kernel {
                 self.sched.borrow_mut().meta[i].done = true;
                 let old = std::mem::replace(&mut tasks[i], finished());
                 drop(old);
+                if let Some(g) = gate {
+                    let inner = g.inner.borrow_mut().take();
+                    drop(inner);
+                }
                 if let Some(te) = self.terminated_event_if_any(p) {
                     self.notify_immediate(te);
                 }
@@ -123,59 +160,46 @@ impl Kernel {
                     _ => panic!("tlm: process {p} was not created resettable"),
                 };
                 self.forget_waits(p, cur, pos);
-                let mut parked = self.parked.borrow_mut();
-                match parked.get_mut(&p) {
-                    // Suspended or disabled: the fresh future waits aside; a suspended one
-                    // runs from the start once resumed.
-                    Some(x) => {
-                        drop(std::mem::replace(&mut x.task, fresh));
-                        x.ready.set(x.suspended);
+                match gate {
+                    // Held: the fresh future runs once now, then is held again.
+                    Some(g) => {
+                        let old = g.inner.borrow_mut().replace(fresh);
+                        drop(old);
+                        g.ready.set(false);
+                        g.run_once.set(true);
                     }
-                    None => {
-                        drop(parked);
-                        drop(std::mem::replace(&mut tasks[i], fresh));
-                        self.make_runnable_now(cur, pos, p);
-                    }
+                    None => drop(std::mem::replace(&mut tasks[i], fresh)),
                 }
+                self.make_runnable_now(cur, pos, p);
             }
             Control::Suspend | Control::Disable => {
-                let mut parked = self.parked.borrow_mut();
-                let x = parked.entry(p).or_insert_with(|| {
-                    let ready = Rc::new(Cell::new(false));
-                    let r = ready.clone();
-                    let stand_in: Task = Box::pin(std::future::poll_fn(move |_| {
-                        r.set(true);
-                        Poll::Pending
-                    }));
-                    Parked {
-                        task: std::mem::replace(&mut tasks[i], stand_in),
-                        ready,
-                        suspended: false,
-                        disabled: false,
-                    }
+                let g = gate.unwrap_or_else(|| {
+                    let g = Rc::new(GateState::default());
+                    let task = std::mem::replace(&mut tasks[i], Box::pin(Gate(g.clone())));
+                    *g.inner.borrow_mut() = Some(task);
+                    self.parked.borrow_mut().insert(p, g.clone());
+                    g
                 });
                 if op == Control::Suspend {
-                    x.suspended = true;
+                    g.suspended.set(true);
+                    if by == p {
+                        // A process suspending itself runs on when resumed.
+                        g.ready.set(true);
+                    }
                 } else {
-                    x.disabled = true;
+                    g.disabled.set(true);
+                    self.sched.borrow_mut().meta[i].disabled = true;
                 }
-                // A method in a run list stays there (its stand-in records the activation).
             }
             Control::Resume | Control::Enable => {
-                let mut parked = self.parked.borrow_mut();
-                let Some(x) = parked.get_mut(&p) else { return };
+                let Some(g) = gate else { return };
                 if op == Control::Resume {
-                    x.suspended = false;
+                    g.suspended.set(false);
                 } else {
-                    x.disabled = false;
+                    g.disabled.set(false);
+                    self.sched.borrow_mut().meta[i].disabled = false;
                 }
-                if x.suspended || x.disabled {
-                    return;
-                }
-                let x = parked.remove(&p).expect("present");
-                drop(parked);
-                tasks[i] = x.task;
-                if x.ready.get() {
+                if !g.suspended.get() && !g.disabled.get() && g.ready.replace(false) {
                     self.make_runnable_now(cur, pos, p);
                 }
             }

@@ -56,6 +56,10 @@ pub(crate) struct Meta {
     pub(crate) timed_out: bool,
     /// A thread waiting on its static sensitivity (`wait_sensitive`).
     pub(crate) static_waiting: bool,
+    /// Disabled: its sensitivity does not trigger it (its waits stay registered).
+    pub(crate) disabled: bool,
+    /// Synchronous reset is on: a resettable thread restarts when it resumes.
+    pub(crate) sync_reset: bool,
 }
 
 /// No event (for [`Meta::woke`] and the lazily created per-process events).

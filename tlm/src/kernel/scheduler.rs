@@ -59,7 +59,7 @@ impl Sched {
         ev.stamp = delta + 1;
         for &m in ev.methods.iter().rev() {
             let meta = &mut self.meta[m as usize];
-            if !meta.scheduled && !meta.dynamic && m != current {
+            if !meta.scheduled && !meta.dynamic && !meta.disabled && m != current {
                 meta.scheduled = true;
                 self.runnable.push(m);
             }
@@ -71,7 +71,7 @@ impl Sched {
         self.wake_waiters(id, &waiters, true, current, &mut ev.waiters);
         for &t in ev.threads.iter().rev() {
             let meta = &mut self.meta[t as usize];
-            if meta.static_waiting && !meta.done && t != current {
+            if meta.static_waiting && !meta.done && !meta.disabled && t != current {
                 meta.static_waiting = false;
                 meta.gen = meta.gen.wrapping_add(1);
                 meta.woke = id;
@@ -103,7 +103,7 @@ impl Sched {
             if meta.method != methods || meta.gen != gen || meta.done {
                 continue;
             }
-            if p == current {
+            if p == current || meta.disabled {
                 keep.push((p, gen));
                 continue;
             }

@@ -67,7 +67,7 @@ pub(crate) struct Kernel {
     /// Per-process events and static sensitivity, created on first use.
     pub(crate) aux: RefCell<Vec<ProcAux>>,
     /// Process-control requests not applied yet.
-    pub(crate) controls: RefCell<Vec<(ProcId, Control)>>,
+    pub(crate) controls: RefCell<Vec<(ProcId, Control, ProcId)>>,
     /// Set with a control request or an immediate stop made during a run: the scheduler
     /// loop checks it after each activation.
     pub(crate) urgent: Cell<bool>,
@@ -333,6 +333,8 @@ impl Kernel {
             events_and_timeout: false,
             timed_out: false,
             static_waiting: false,
+            disabled: false,
+            sync_reset: false,
         });
         if !dont_initialize {
             s.runnable.push(id);

@@ -71,6 +71,11 @@ impl Sc {
     pub fn delta(&self) -> u64 {
         self.h.delta_count()
     }
+    /// `SC_REPORT_INFO(kind, msg)`.
+    pub fn info(&self, kind: &str, msg: &str) {
+        self.line("");
+        self.line(format!("Info: {kind}: {msg}"));
+    }
     /// SystemC's report on the first use of a deprecated feature (`I804`); the run's end
     /// then adds the report handler's closing note.
     pub fn deprecated(&self, what: &str) {

@@ -482,14 +482,14 @@ impl Trig {
         let or = |ix: &[usize]| {
             let mut l = tlm::EventOrList::new(&e[ix[0]]);
             for &i in &ix[1..] {
-                l = l | &e[i];
+                l |= &e[i];
             }
             l
         };
         let and = |ix: &[usize]| {
             let mut l = tlm::EventAndList::new(&e[ix[0]]);
             for &i in &ix[1..] {
-                l = l & &e[i];
+                l &= &e[i];
             }
             l
         };

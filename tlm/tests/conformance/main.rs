@@ -8,6 +8,8 @@ mod communication_sc_buffer;
 mod communication_sc_clock;
 mod communication_sc_fifo;
 mod communication_sc_mutex;
+mod compliance_1666;
+mod kernel_process_control;
 mod kernel_sc_event;
 mod kernel_sc_sensitive;
 mod kernel_sc_stop;

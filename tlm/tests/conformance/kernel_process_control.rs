@@ -1,0 +1,173 @@
+//! Upstream `systemc/kernel/process_control`: kill, suspend, resume, disable, enable, reset
+//! and synchronous reset of threads, by other processes and by themselves.
+
+use std::cell::Cell;
+use std::rc::Rc;
+
+use tlm::{ClockSignal, Event, ProcessId, SimTime};
+
+use crate::harness::check;
+
+const NS: SimTime = SimTime::from_ns(1);
+
+/// test04: a clocked thread suspends and disables itself; a master resumes, enables,
+/// turns synchronous reset on and off, and resets it.
+#[test]
+fn test04() {
+    check(
+        "systemc/kernel/process_control/test04/golden/test04.log",
+        |sim, sc| {
+            let h = sim.handle();
+            let clock = ClockSignal::new(&h, "clock", NS);
+            let pos = clock.posedge_event();
+            let slave_id = Rc::new(Cell::new(None::<ProcessId>));
+            let (s, id) = (sc.clone(), slave_id.clone());
+            let master = move || {
+                let (s, id) = (s.clone(), id.clone());
+                async move {
+                    let h = s.h.clone();
+                    let slave = id.get().expect("slave created");
+                    let say =
+                        |m: &str| s.line(format!("{}:master -                    {m}", s.now()));
+                    loop {
+                        h.wait_sensitive_n(3).await;
+                        say("resuming slave");
+                        h.resume(slave);
+                        h.wait_sensitive_n(3).await;
+                        say("enabling slave");
+                        h.enable(slave);
+                        h.wait_sensitive().await;
+                        say("sync reset on slave");
+                        h.sync_reset_on(slave);
+                        h.wait_sensitive_n(3).await;
+                        say("sync reset off slave");
+                        h.sync_reset_off(slave);
+                        h.wait_sensitive_n(3).await;
+                        say("async reset on slave");
+                        h.reset(slave);
+                        h.wait_sensitive_n(20).await;
+                        s.stop();
+                    }
+                }
+            };
+            h.process("dut.master")
+                .sensitive(&pos)
+                .dont_initialize()
+                .resettable(master);
+            let s = sc.clone();
+            let slave = h
+                .process("dut.slave")
+                .sensitive(&pos)
+                .dont_initialize()
+                .resettable(move || {
+                    let s = s.clone();
+                    async move {
+                        let h = s.h.clone();
+                        let me = h.current_process_id().expect("in a process");
+                        let say = |m: &str| s.line(format!("{}:slave - {m}", s.now()));
+                        say("in reset");
+                        loop {
+                            h.wait_sensitive().await;
+                            say("self-suspend...");
+                            h.suspend_self().await;
+                            say("... resumed");
+                            h.wait_sensitive().await;
+                            say("self-disable ...");
+                            h.disable(me);
+                            say("... executing ...");
+                            h.wait_sensitive().await;
+                            say("... enabled");
+                            h.wait_sensitive_n(3).await;
+                        }
+                    }
+                });
+            slave_id.set(Some(slave));
+            sc.start(sim);
+            sc.line("Program completed");
+        },
+    );
+}
+
+/// test08: a thread suspended while its event fires, reset while suspended, resumed.
+#[test]
+fn test08() {
+    check(
+        "systemc/kernel/process_control/test08/golden/test08.log",
+        |sim, sc| {
+            let h = sim.handle();
+            let event1 = Event::new(&h, "event1");
+            let (s, e) = (sc.clone(), event1.clone());
+            let t = h.process("dut.thread").resettable(move || {
+                let (s, e) = (s.clone(), e.clone());
+                async move {
+                    s.line(format!("{} target: initializing", s.now()));
+                    loop {
+                        e.wait().await;
+                        s.line(format!("{} target: awoke", s.now()));
+                    }
+                }
+            });
+            let s = sc.clone();
+            sim.spawn("tb.tb_thread", async move {
+                let h = s.h.clone();
+                let say = |m: &str| s.line(format!("{} tb: {m}", s.now()));
+                h.wait(NS * 10).await;
+                say("firing event ");
+                event1.notify();
+                h.wait(NS * 10).await;
+                say("suspending target ");
+                h.suspend(t);
+                h.wait(NS * 10).await;
+                say("firing event while target suspended");
+                event1.notify();
+                h.wait(NS * 10).await;
+                say("resetting target ");
+                h.reset(t);
+                h.wait(NS * 10).await;
+                say("resuming target");
+                h.resume(t);
+                h.wait(NS * 10).await;
+                say("10ns after resume");
+                h.wait(NS * 10).await;
+                say("firing event again");
+                event1.notify();
+                h.wait(NS * 10).await;
+                say("stopping");
+                s.stop();
+            });
+            sc.start(sim);
+            sc.line("Program completed");
+        },
+    );
+}
+
+/// test09: killing a thread that waits on an event list.
+#[test]
+fn test09() {
+    check(
+        "systemc/kernel/process_control/test09/golden/sc_event_list_kill.log",
+        |sim, sc| {
+            let h = sim.handle();
+            let none = Event::new(&h, "none");
+            let t2 = Rc::new(Cell::new(None::<ProcessId>));
+            let (s, t2h) = (sc.clone(), t2.clone());
+            sim.spawn("top.thread_1", async move {
+                s.info("thread_1", "waiting");
+                s.h.wait(NS).await;
+                s.info("thread_1", "killing other thread");
+                s.h.kill(t2h.get().expect("created"));
+                s.info("thread_1", "thread finished");
+            });
+            let s = sc.clone();
+            let id = sim.spawn("top.thread_2", async move {
+                let mut list = tlm::EventOrList::new(&none);
+                list |= &none;
+                s.info("thread_2", "waiting on sc_event_list");
+                list.wait().await;
+                s.info("thread_2", "this will never be printed");
+            });
+            t2.set(Some(id));
+            sc.start(sim);
+        },
+    );
+}
