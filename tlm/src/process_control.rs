@@ -8,8 +8,10 @@
 //! event is notified. A reset drops the future, builds a new one from the process's factory
 //! ([`ProcessBuilder::resettable`]) and runs it in the current evaluation phase. A suspended
 //! process does not run; if it was made runnable meanwhile, it runs when resumed, in the
-//! evaluation phase of the resume. A disabled process behaves the same (see the crate docs
-//! for what this kernel does not model).
+//! evaluation phase of the resume. A disabled process is not made runnable by events (its
+//! static or dynamic sensitivity, time-outs of waits on events included; the waits stay
+//! registered); an activation already due still runs, a plain timed wait (`wait(dt)`) still
+//! ends, and enabling it does not make it runnable.
 //!
 //! ```
 //! use tlm::{SimTime, Simulation};
@@ -90,7 +92,7 @@ impl SimHandle {
     pub fn resume(&self, p: ProcessId) {
         self.k.control(p.0, Control::Resume);
     }
-    /// Disable process `p` (see the module docs).
+    /// Disable process `p`: events no longer trigger it (see the module docs).
     pub fn disable(&self, p: ProcessId) {
         self.k.control(p.0, Control::Disable);
     }

@@ -22,14 +22,13 @@ pub(crate) enum Control {
     Enable,
 }
 
-/// A suspended or disabled process's state. Once a process is suspended or disabled, its
-/// future moves in here and a [`Gate`] takes its place in the task table; the gate runs it
-/// only while it is neither suspended nor disabled, and otherwise records the wake-up.
+/// A suspended process's state. Once a process is suspended, its future moves in here and a
+/// [`Gate`] takes its place in the task table; the gate runs it only while it is not
+/// suspended, and otherwise records the wake-up.
 #[derive(Default)]
 pub(crate) struct GateState {
     pub(crate) inner: RefCell<Option<Task>>,
     pub(crate) suspended: Cell<bool>,
-    pub(crate) disabled: Cell<bool>,
     /// Woken (or self-suspended) while held: runs when released.
     pub(crate) ready: Cell<bool>,
     /// Run the next activation even though held (the first run after a reset).
@@ -43,8 +42,7 @@ impl std::future::Future for Gate {
     type Output = ();
     fn poll(self: std::pin::Pin<&mut Self>, cx: &mut std::task::Context<'_>) -> Poll<()> {
         let st = &self.0;
-        let held = st.suspended.get() || st.disabled.get();
-        if held && !st.run_once.replace(false) {
+        if st.suspended.get() && !st.run_once.replace(false) {
             st.ready.set(true);
             return Poll::Pending;
         }
@@ -77,13 +75,13 @@ impl Kernel {
 
     /// Whether `p` is suspended (or disabled, with `disabled`).
     pub(crate) fn is_parked(&self, p: ProcId, disabled: bool) -> bool {
-        self.parked.borrow().get(&p).is_some_and(|x| {
-            if disabled {
-                x.disabled.get()
-            } else {
-                x.suspended.get()
-            }
-        })
+        if disabled {
+            return self.sched.borrow().meta[p as usize].disabled;
+        }
+        self.parked
+            .borrow()
+            .get(&p)
+            .is_some_and(|x| x.suspended.get())
     }
 
     /// Whether synchronous reset is on for `p`.
@@ -172,7 +170,7 @@ impl Kernel {
                 }
                 self.make_runnable_now(cur, pos, p);
             }
-            Control::Suspend | Control::Disable => {
+            Control::Suspend => {
                 let g = gate.unwrap_or_else(|| {
                     let g = Rc::new(GateState::default());
                     let task = std::mem::replace(&mut tasks[i], Box::pin(Gate(g.clone())));
@@ -180,29 +178,23 @@ impl Kernel {
                     self.parked.borrow_mut().insert(p, g.clone());
                     g
                 });
-                if op == Control::Suspend {
-                    g.suspended.set(true);
-                    if by == p {
-                        // A process suspending itself runs on when resumed.
-                        g.ready.set(true);
-                    }
-                } else {
-                    g.disabled.set(true);
-                    self.sched.borrow_mut().meta[i].disabled = true;
+                g.suspended.set(true);
+                if by == p {
+                    // A process suspending itself runs on when resumed.
+                    g.ready.set(true);
                 }
             }
-            Control::Resume | Control::Enable => {
+            Control::Resume => {
                 let Some(g) = gate else { return };
-                if op == Control::Resume {
-                    g.suspended.set(false);
-                } else {
-                    g.disabled.set(false);
-                    self.sched.borrow_mut().meta[i].disabled = false;
-                }
-                if !g.suspended.get() && !g.disabled.get() && g.ready.replace(false) {
+                g.suspended.set(false);
+                if g.ready.replace(false) {
                     self.make_runnable_now(cur, pos, p);
                 }
             }
+            // A disabled process is not triggered by events; an activation already due
+            // still runs, and enabling it does not make it runnable.
+            Control::Disable => self.sched.borrow_mut().meta[i].disabled = true,
+            Control::Enable => self.sched.borrow_mut().meta[i].disabled = false,
         }
     }
 

@@ -37,7 +37,7 @@ impl SimHandle {
     /// that only fires notifications nobody waits for does not count.
     #[inline]
     pub fn delta_count(&self) -> u64 {
-        self.k.delta_count.get()
+        self.k.delta.get() - self.k.empty_phases.get()
     }
     /// Ask the kernel to stop: the current evaluation phase and its update phase complete,
     /// then `run` returns; pending notifications stay queued for the next `run`.

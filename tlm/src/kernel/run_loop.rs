@@ -23,6 +23,17 @@ pub(crate) enum RunStyle {
     OneDelta,
 }
 
+/// How [`Kernel::phases`] ended.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Ended {
+    /// Out of notifications (a deadlock if a non-daemon is blocked).
+    Done,
+    /// By a stop, or at the end time.
+    Stopped,
+    /// Hand over to the general loop.
+    Restart,
+}
+
 struct ResetCurrent<'a>(&'a Cell<ProcId>);
 
 impl Drop for ResetCurrent<'_> {
@@ -48,9 +59,6 @@ impl Kernel {
         until: Option<SimTime>,
         style: RunStyle,
     ) -> Result<RunStats, SimError> {
-        let one_delta = style == RunStyle::OneDelta;
-        // The notifications at `until` are triggered but their processes run next time.
-        let hold_at_until = style == RunStyle::Duration;
         self.stop.set(false);
         if !self.elaborated.replace(true) {
             // Delta notifications made during elaboration trigger in the initialization
@@ -63,14 +71,52 @@ impl Kernel {
             }
         }
         let start_delta = self.delta.get();
-        let waker = Waker::noop();
-        let mut cx = Context::from_waker(waker);
         let max_events = self.max_events.get();
         // Activations left before the limit (counted down: one check per activation).
         let mut left = max_events;
-        // `left` at the end of the last evaluation phase.
-        let mut phase_left = left;
-        // No notification after `horizon` is processed in this run.
+        let outcome = loop {
+            // The plain loop serves runs without methods and styles; it hands over to the
+            // general one if a method appears.
+            let general = style != RunStyle::Until || self.has_methods.get();
+            let r = if general {
+                self.phases::<true>(until, style, &mut left)
+            } else {
+                self.phases::<false>(until, style, &mut left)
+            };
+            match r {
+                Ok(Ended::Restart) => continue,
+                r => break r,
+            }
+        };
+        self.run_activations.set(max_events - left);
+        self.stop.set(false);
+        if outcome? == Ended::Done {
+            let blocked = self.blocked();
+            if blocked.iter().any(|b| !b.daemon) {
+                return Err(SimError::Deadlock {
+                    at: self.now(),
+                    blocked,
+                });
+            }
+        }
+        Ok(self.stats(start_delta))
+    }
+
+    /// The scheduler loop proper; `GENERAL` with methods (each evaluation phase alternates
+    /// passes of methods and threads) or a run style other than [`RunStyle::Until`].
+    fn phases<const GENERAL: bool>(
+        &self,
+        until: Option<SimTime>,
+        style: RunStyle,
+        left_out: &mut u64,
+    ) -> Result<Ended, SimError> {
+        let one_delta = style == RunStyle::OneDelta;
+        // The notifications at `until` are triggered but their processes run next time.
+        let hold_at_until = style == RunStyle::Duration;
+        let waker = Waker::noop();
+        let mut cx = Context::from_waker(waker);
+        let max_events = self.max_events.get();
+        let mut left = *left_out;
         let horizon = until
             .unwrap_or(SimTime::MAX)
             .min(self.max_time.get().unwrap_or(SimTime::MAX));
@@ -81,7 +127,7 @@ impl Kernel {
         // methods and the runnable threads (SystemC's order); `cur` is then filled by
         // `Sched::next_pass`. Without methods, `cur` is simply the whole run list.
         let mut methods_next = true;
-        let mut cur: Vec<ProcId> = if self.has_methods.get() {
+        let mut cur: Vec<ProcId> = if GENERAL && self.has_methods.get() {
             Vec::new()
         } else {
             std::mem::take(&mut self.sched.borrow_mut().runnable)
@@ -90,6 +136,7 @@ impl Kernel {
         let mut pos = 0usize;
         // Whether the run ended by stop() or by reaching `until` (then it is no deadlock).
         let mut stopped = false;
+        let mut restart = false;
         let outcome: Result<(), SimError> = 'run: loop {
             let p = match cur.get(pos) {
                 Some(&p) => {
@@ -99,7 +146,14 @@ impl Kernel {
                 None => {
                     let mut s = self.sched.borrow_mut();
                     pos = 0;
-                    let with_methods = self.has_methods.get();
+                    let with_methods = GENERAL && self.has_methods.get();
+                    if !GENERAL && self.has_methods.get() {
+                        // A method was created: continue in the general loop.
+                        restart = true;
+                        break 'run Ok(());
+                    }
+                    // Whether the end of this phase needs more than the plain path.
+                    let special = GENERAL;
                     if with_methods {
                         if s.next_pass(&mut cur, &mut methods_next) {
                             continue;
@@ -113,11 +167,6 @@ impl Kernel {
                     }
                     // Update phase.
                     self.epoch.set(self.epoch.get() + 1);
-                    if left != phase_left {
-                        // A process ran in this evaluation phase (SystemC counts those).
-                        phase_left = left;
-                        self.delta_count.set(self.delta_count.get() + 1);
-                    }
                     if self.attention.get() {
                         self.attention.set(false);
                         if self.has_updates.get() {
@@ -138,21 +187,24 @@ impl Kernel {
                         if s.next.has_events {
                             std::mem::swap(&mut spare, &mut s.next);
                             s.start_batch(&mut cur, &mut spare, &self.events, self.delta.get());
+                            self.count_if_empty(&cur);
                         } else {
                             std::mem::swap(&mut cur, &mut s.next.words);
                             s.next.words.clear();
                         }
-                        if with_methods {
-                            s.runnable.append(&mut cur);
-                            methods_next = true;
-                        }
-                        if one_delta {
-                            stopped = true;
-                            break 'run Ok(());
+                        if special {
+                            if with_methods {
+                                s.runnable.append(&mut cur);
+                                methods_next = true;
+                            }
+                            if one_delta {
+                                stopped = true;
+                                break 'run Ok(());
+                            }
                         }
                         continue;
                     }
-                    if one_delta {
+                    if special && one_delta {
                         stopped = true;
                         cur.clear();
                         break 'run Ok(());
@@ -189,6 +241,9 @@ impl Kernel {
                         if tag.b != NO_SECOND {
                             cur.push(tag.b);
                         }
+                        if !special {
+                            continue;
+                        }
                     } else {
                         let b = tag.a as usize;
                         let slab = &mut s.timed.slab;
@@ -196,11 +251,15 @@ impl Kernel {
                             let mut batch = std::mem::take(&mut slab.batches[b]);
                             s.start_batch(&mut cur, &mut batch, &self.events, self.delta.get());
                             s.timed.slab.batches[b] = batch;
+                            self.count_if_empty(&cur);
                         } else {
                             std::mem::swap(&mut cur, &mut slab.batches[b].words);
                             slab.batches[b].words.clear();
                         }
                         s.timed.slab.free.push(tag.a);
+                        if !special {
+                            continue;
+                        }
                     }
                     if with_methods {
                         s.runnable.append(&mut cur);
@@ -259,19 +318,24 @@ impl Kernel {
             }
         }
         drop(tasks);
-        self.run_activations.set(max_events - left);
-        self.stop.set(false);
+        *left_out = left;
         outcome?;
-        if !stopped {
-            let blocked = self.blocked();
-            if blocked.iter().any(|b| !b.daemon) {
-                return Err(SimError::Deadlock {
-                    at: self.now(),
-                    blocked,
-                });
-            }
+        Ok(if restart {
+            Ended::Restart
+        } else if stopped {
+            Ended::Stopped
+        } else {
+            Ended::Done
+        })
+    }
+
+    /// A phase that starts with no process to run (its notifications woke nobody) does
+    /// not count in SystemC's delta count.
+    #[cold]
+    fn count_if_empty(&self, cur: &[ProcId]) {
+        if cur.is_empty() {
+            self.empty_phases.set(self.empty_phases.get() + 1);
         }
-        Ok(self.stats(start_delta))
     }
 
     pub(crate) fn stats(&self, start_delta: u64) -> RunStats {

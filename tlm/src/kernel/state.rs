@@ -28,8 +28,9 @@ pub(crate) trait Waiters {
 pub(crate) struct Kernel {
     pub(crate) now: Cell<SimTime>,
     pub(crate) delta: Cell<u64>,
-    /// Evaluation phases in which a process ran (SystemC `sc_delta_count`).
-    pub(crate) delta_count: Cell<u64>,
+    /// Delta cycles that started with no process to run (SystemC's delta count leaves
+    /// them out).
+    pub(crate) empty_phases: Cell<u64>,
     /// Whether any method process exists (then evaluation phases run methods first).
     pub(crate) has_methods: Cell<bool>,
     /// Whether a run has started (elaboration is over).
@@ -97,7 +98,7 @@ impl Kernel {
         Kernel {
             now: Cell::new(SimTime::ZERO),
             delta: Cell::new(0),
-            delta_count: Cell::new(0),
+            empty_phases: Cell::new(0),
             elaborated: Cell::new(false),
             has_methods: Cell::new(false),
             epoch: Cell::new(0),
