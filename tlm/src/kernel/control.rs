@@ -62,6 +62,14 @@ pub(crate) type Factory = Box<dyn Fn() -> Task>;
 impl Kernel {
     /// Request control operation `op` on `p`.
     pub(crate) fn control(&self, p: ProcId, op: Control) {
+        if let Control::Disable | Control::Enable = op {
+            // Only flags: effective at once.
+            let mut s = self.sched.borrow_mut();
+            if let Some(m) = s.meta.get_mut(p as usize) {
+                m.disabled = op == Control::Disable;
+            }
+            return;
+        }
         self.controls.borrow_mut().push((p, op, self.current.get()));
         match self.tasks.try_borrow_mut() {
             // Outside a run: apply now.
@@ -191,10 +199,9 @@ impl Kernel {
                     self.make_runnable_now(cur, pos, p);
                 }
             }
-            // A disabled process is not triggered by events; an activation already due
-            // still runs, and enabling it does not make it runnable.
-            Control::Disable => self.sched.borrow_mut().meta[i].disabled = true,
-            Control::Enable => self.sched.borrow_mut().meta[i].disabled = false,
+            // Applied in `control`: a disabled process is not triggered by events; an
+            // activation already due still runs, and enabling it does not make it runnable.
+            Control::Disable | Control::Enable => {}
         }
     }
 

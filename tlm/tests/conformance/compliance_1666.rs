@@ -186,3 +186,263 @@ fn event_list() {
         },
     );
 }
+
+/// suspend_resume: a thread woken by a ticker while suspended runs on resume; while
+/// disabled, the ticks are lost.
+#[test]
+fn suspend_resume() {
+    check(
+        "systemc/1666-2011-compliance/suspend_resume/golden/suspend_resume.log",
+        |sim, sc| {
+            let h = sim.handle();
+            let ev = Event::new(&h, "m.ev");
+            let (e, hh) = (ev.clone(), h.clone());
+            sim.spawn_daemon("m.ticker", async move {
+                loop {
+                    hh.wait(NS * 10).await;
+                    e.notify();
+                }
+            });
+            let s = sc.clone();
+            let t = sim.spawn_daemon("m.target", async move {
+                loop {
+                    ev.wait().await;
+                    s.line(format!("Target awoke at {}", s.now()));
+                }
+            });
+            let s = sc.clone();
+            sim.spawn("m.calling", async move {
+                let h = s.h.clone();
+                h.wait(NS * 15).await;
+                h.suspend(t);
+                h.wait(NS * 10).await;
+                h.resume(t);
+                h.wait(NS * 10).await;
+                h.disable(t);
+                h.wait(NS * 10).await;
+                h.enable(t);
+                h.wait(NS * 10).await;
+                s.stop();
+            });
+            sc.start(sim);
+            sc.line("");
+            sc.line("Success");
+        },
+    );
+}
+
+/// disable_enable: an immediate notification before `disable` still runs its waiter;
+/// notifications while disabled are lost; a reset runs a disabled thread.
+#[test]
+fn disable_enable() {
+    check(
+        "systemc/1666-2011-compliance/disable_enable/golden/disable_enable.log",
+        |sim, sc| {
+            let h = sim.handle();
+            let ev = Event::new(&h, "top.ev");
+            let count = Rc::new(Cell::new(0));
+            let flags = Rc::new(std::cell::RefCell::new([false; 6]));
+            let (hh, e, c, f) = (h.clone(), ev.clone(), count.clone(), flags.clone());
+            let t = h.process("top.target").resettable(move || {
+                let (h, e, c, f) = (hh.clone(), e.clone(), c.clone(), f.clone());
+                async move {
+                    let at = |ns: u64| assert_eq!(h.now(), NS * ns, "count {}", c.get());
+                    match c.get() {
+                        0 => at(0),
+                        5 => at(20),
+                        6 => at(30),
+                        n => panic!("target started with count {n}"),
+                    }
+                    f.borrow_mut()[[0, 0, 0, 0, 0, 4, 5][c.get() as usize]] = true;
+                    loop {
+                        e.wait().await;
+                        match c.get() {
+                            1 => at(0),
+                            2 | 4 => at(10),
+                            n => panic!("target woke with count {n}"),
+                        }
+                        f.borrow_mut()[[0, 1, 2, 0, 3][c.get() as usize]] = true;
+                    }
+                }
+            });
+            let (s, c) = (sc.clone(), count.clone());
+            sim.spawn("top.control", async move {
+                let h = s.h.clone();
+                h.wait(SimTime::ZERO).await;
+                c.set(1);
+                ev.notify();
+                h.wait(NS * 10).await;
+                c.set(2);
+                ev.notify();
+                h.disable(t);
+                h.wait(SimTime::ZERO).await;
+                c.set(3);
+                ev.notify();
+                h.wait(SimTime::ZERO).await;
+                c.set(4);
+                h.enable(t);
+                ev.notify();
+                h.wait(NS * 10).await;
+                c.set(5);
+                h.disable(t);
+                h.reset(t);
+                h.wait(NS * 10).await;
+                c.set(6);
+                h.reset(t);
+                h.wait(NS * 10).await;
+                s.stop();
+            });
+            sc.start(sim);
+            assert_eq!(*flags.borrow(), [true; 6]);
+            sc.line("");
+            sc.line("Success");
+        },
+    );
+}
+
+/// Prints when dropped with its future, as the upstream test's handlers print when the
+/// kill or reset unwinds them, then runs `then` (more process control).
+struct Unwind {
+    sc: crate::harness::Sc,
+    who: &'static str,
+    then: Box<dyn Fn()>,
+}
+
+impl Drop for Unwind {
+    fn drop(&mut self) {
+        if !self.sc.finished.get() {
+            self.sc
+                .line(format!("sc_unwind_exception caught by {}", self.who));
+            (self.then)();
+        }
+    }
+}
+
+/// kill_reset: killing and resetting threads whose unwinding kills and resets others.
+#[test]
+fn kill_reset() {
+    check(
+        "systemc/1666-2011-compliance/kill_reset/golden/kill_reset.log",
+        |sim, sc| {
+            let h = sim.handle();
+            let ev = Event::new(&h, "m.ev");
+            let count = Rc::new(Cell::new(0));
+            let ids: Rc<std::cell::RefCell<Vec<tlm::ProcessId>>> = Rc::default();
+            // Indices in `ids`: ticker, target, victim, bystander, second, third.
+            let id = |i: usize| {
+                let ids = ids.clone();
+                move || ids.borrow()[i]
+            };
+            let knocked = Rc::new(Cell::new(false));
+            let unwind = |who: &'static str, then: Box<dyn Fn()>| Unwind {
+                sc: sc.clone(),
+                who,
+                then,
+            };
+            let (hh, e) = (h.clone(), ev.clone());
+            let victim = id(2);
+            let g = unwind("ticker", {
+                let hh = h.clone();
+                Box::new(move || hh.kill(victim()))
+            });
+            let ticker = sim.spawn("m.ticker", async move {
+                let _g = g;
+                loop {
+                    hh.wait(NS * 10).await;
+                    e.notify();
+                }
+            });
+            let (s, e, c, ticker_id) = (sc.clone(), ev.clone(), count.clone(), id(0));
+            let target = h.process("m.target").resettable(move || {
+                let (s, e, c, ticker_id) = (s.clone(), e.clone(), c.clone(), ticker_id.clone());
+                let hh = s.h.clone();
+                async move {
+                    s.line(format!("Target called/reset at {}", s.now()));
+                    c.set(0);
+                    let c2 = c.clone();
+                    let _g = Unwind {
+                        sc: s.clone(),
+                        who: "target",
+                        then: Box::new(move || {
+                            if c2.get() == 1 {
+                                hh.kill(ticker_id());
+                            }
+                        }),
+                    };
+                    loop {
+                        e.wait().await;
+                        s.line(format!("Target awoke at {}", s.now()));
+                        c.set(c.get() + 1);
+                    }
+                }
+            });
+            let hh = h.clone();
+            let bystander = id(3);
+            let g = unwind("victim", Box::new(move || hh.reset(bystander())));
+            let hh = h.clone();
+            let victim = sim.spawn("m.victim", async move {
+                let _g = g;
+                loop {
+                    hh.wait(NS).await;
+                }
+            });
+            let mut resettable_bystander = |name: &str, who: &'static str, then: Rc<dyn Fn()>| {
+                let (s, e) = (sc.clone(), ev.clone());
+                h.process(name).resettable(move || {
+                    let (s, e, then) = (s.clone(), e.clone(), then.clone());
+                    async move {
+                        let _g = Unwind {
+                            sc: s,
+                            who,
+                            then: Box::new(move || then()),
+                        };
+                        loop {
+                            e.wait().await;
+                        }
+                    }
+                })
+            };
+            let (hh, second) = (h.clone(), id(4));
+            let b = resettable_bystander(
+                "m.bystander",
+                "bystander",
+                Rc::new(move || hh.reset(second())),
+            );
+            let (hh, third) = (h.clone(), id(5));
+            let b2 = resettable_bystander(
+                "m.second_bystander",
+                "second_bystander",
+                Rc::new(move || hh.kill(third())),
+            );
+            let k = knocked.clone();
+            let b3 = resettable_bystander(
+                "m.third_bystander",
+                "third_bystander",
+                Rc::new(move || k.set(true)),
+            );
+            ids.borrow_mut().extend([ticker, target, victim, b, b2, b3]);
+            let (s, c) = (sc.clone(), count.clone());
+            sim.spawn("m.calling", async move {
+                let h = s.h.clone();
+                h.wait(NS * 15).await;
+                assert_eq!(c.get(), 1);
+                h.wait(NS * 10).await;
+                assert_eq!(c.get(), 2);
+                h.reset(target);
+                h.wait(NS * 10).await;
+                assert_eq!(c.get(), 1);
+                h.kill(target);
+                h.wait(SimTime::ZERO).await;
+                for p in [target, ticker, victim, b3] {
+                    assert!(h.is_done(p));
+                }
+                assert!(!h.is_done(b) && !h.is_done(b2));
+                s.stop();
+            });
+            sc.start(sim);
+            assert!(knocked.get());
+            sc.line("");
+            sc.line("Success");
+        },
+    );
+}

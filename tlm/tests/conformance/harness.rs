@@ -49,6 +49,8 @@ pub struct Sc {
     text: Rc<RefCell<String>>,
     stopped: Rc<Cell<bool>>,
     stop_warned: Rc<Cell<bool>>,
+    /// Set once the test body returned: the simulation's teardown prints nothing.
+    pub finished: Rc<Cell<bool>>,
     deprecated: Rc<RefCell<Vec<String>>>,
 }
 
@@ -185,10 +187,12 @@ pub fn check(golden: &str, body: impl FnOnce(&mut Simulation, &Sc)) {
         text: Rc::default(),
         stopped: Rc::default(),
         stop_warned: Rc::default(),
+        finished: Rc::default(),
         deprecated: Rc::default(),
     };
     sc.line("SystemC Simulation");
     body(&mut sim, &sc);
+    sc.finished.set(true);
     if !sc.deprecated.borrow().is_empty() {
         sc.print(DEPRECATION_NOTE);
     }
