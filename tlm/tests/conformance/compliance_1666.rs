@@ -386,7 +386,7 @@ fn kill_reset() {
                     hh.wait(NS).await;
                 }
             });
-            let mut resettable_bystander = |name: &str, who: &'static str, then: Rc<dyn Fn()>| {
+            let resettable_bystander = |name: &str, who: &'static str, then: Rc<dyn Fn()>| {
                 let (s, e) = (sc.clone(), ev.clone());
                 h.process(name).resettable(move || {
                     let (s, e, then) = (s.clone(), e.clone(), then.clone());
