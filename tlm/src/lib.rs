@@ -153,11 +153,13 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+mod barrier;
 mod clock;
 mod event;
 mod event_list;
 mod event_queue;
 mod fifo;
+mod join;
 mod kernel;
 mod mutex;
 mod process_control;
@@ -169,11 +171,13 @@ mod time;
 pub mod tlm;
 pub mod trace;
 
+pub use barrier::Barrier;
 pub use clock::{ClockBuilder, ClockSignal};
 pub use event::{Event, EventWait};
 pub use event_list::{EventAndList, EventOrList, ListWait, WaitTarget};
 pub use event_queue::EventQueue;
 pub use fifo::{Fifo, FifoRead, FifoWrite};
+pub use join::JoinAll;
 pub use kernel::{
     Blocked, BlockedOn, Limit, Limits, ProcessId, RunStats, SimError, SimHandle, Simulation, Wait,
 };

@@ -9,6 +9,7 @@ mod communication_sc_clock;
 mod communication_sc_fifo;
 mod communication_sc_mutex;
 mod compliance_1666;
+mod kernel_dynamic_processes;
 mod kernel_process_control;
 mod kernel_sc_event;
 mod kernel_sc_sensitive;
