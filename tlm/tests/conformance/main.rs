@@ -11,6 +11,7 @@ mod communication_sc_mutex;
 mod compliance_1666;
 mod kernel_dynamic_processes;
 mod kernel_process_control;
+mod kernel_reset_signal_is;
 mod kernel_sc_event;
 mod kernel_sc_sensitive;
 mod kernel_sc_stop;
