@@ -29,7 +29,7 @@ use std::rc::Rc;
 
 use crate::event::Event;
 use crate::kernel::SimHandle;
-use crate::signal::Signal;
+use crate::signal::{Signal, WriterPolicy};
 use crate::time::SimTime;
 
 /// A clock channel. Clones refer to the same clock.
@@ -96,7 +96,8 @@ impl ClockBuilder<'_> {
         let low = self.period - high;
         let h = self.h;
         let name = &self.name;
-        let signal = Signal::new(h, name, !self.posedge_first);
+        // Written by the two edge processes (the policy check is for user writers).
+        let signal = Signal::with_policy(h, name, !self.posedge_first, WriterPolicy::ManyWriters);
         let next_pos = Event::new(h, &format!("{name}.next_posedge"));
         let next_neg = Event::new(h, &format!("{name}.next_negedge"));
         let (sig, neg) = (signal.clone(), next_neg.clone());

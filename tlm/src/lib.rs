@@ -185,6 +185,6 @@ pub use mutex::Mutex;
 pub use process_control::StopMode;
 pub use scope::Scope;
 pub use semaphore::Semaphore;
-pub use signal::Signal;
+pub use signal::{Signal, WriterPolicy};
 pub use spawn::{Join, ProcessBuilder, StaticWait};
 pub use time::{Clock, SimTime};

@@ -4,7 +4,17 @@ use std::cell::{Cell, RefCell};
 use std::rc::Rc;
 
 use crate::event::Event;
-use crate::kernel::{Kernel, SimHandle, Update};
+use crate::kernel::{Kernel, ProcId, SimError, SimHandle, Update, NO_PROC};
+
+/// Which processes may write a [`Signal`] (SystemC `sc_writer_policy`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum WriterPolicy {
+    /// One process writes it during the whole simulation (`SC_ONE_WRITER`, the default).
+    #[default]
+    OneWriter,
+    /// Any process may write it (`SC_MANY_WRITERS`).
+    ManyWriters,
+}
 
 /// A signal with request-update semantics: [`write`](Signal::write) takes effect in the
 /// update phase, so every process reads the old value for the rest of the evaluation phase;
@@ -48,6 +58,9 @@ struct SignalInner<T> {
     changed: Event,
     /// A buffer ([`Signal::new_buffer`]): every write notifies `changed`.
     buffer: bool,
+    policy: WriterPolicy,
+    /// The process that wrote first (`NO_PROC` before), for [`WriterPolicy::OneWriter`].
+    writer: Cell<ProcId>,
     /// Bool signals: the positive and negative edge events and the level test, made on
     /// first use.
     edges: RefCell<Option<Edges<T>>>,
@@ -84,14 +97,24 @@ impl<T: PartialEq + 'static> Update for SignalInner<T> {
 impl<T: Clone + PartialEq + 'static> Signal<T> {
     /// A signal with initial value `init`.
     pub fn new(h: &SimHandle, name: &str, init: T) -> Signal<T> {
-        Self::with_kind(h, name, init, false)
+        Self::with_kind(h, name, init, false, WriterPolicy::OneWriter)
+    }
+    /// A signal with writer policy `policy`.
+    pub fn with_policy(h: &SimHandle, name: &str, init: T, policy: WriterPolicy) -> Signal<T> {
+        Self::with_kind(h, name, init, false, policy)
     }
     /// A buffer (SystemC `sc_buffer`): like a signal, but every write notifies
     /// [`changed`](Signal::changed) in the next delta cycle, even with the same value.
     pub fn new_buffer(h: &SimHandle, name: &str, init: T) -> Signal<T> {
-        Self::with_kind(h, name, init, true)
+        Self::with_kind(h, name, init, true, WriterPolicy::OneWriter)
     }
-    fn with_kind(h: &SimHandle, name: &str, init: T, buffer: bool) -> Signal<T> {
+    fn with_kind(
+        h: &SimHandle,
+        name: &str,
+        init: T,
+        buffer: bool,
+        policy: WriterPolicy,
+    ) -> Signal<T> {
         h.k.new_channel(name);
         Signal {
             inner: Rc::new(SignalInner {
@@ -102,6 +125,8 @@ impl<T: Clone + PartialEq + 'static> Signal<T> {
                 update_pending: Cell::new(false),
                 changed: Event::new(h, &format!("{name}.changed")),
                 buffer,
+                policy,
+                writer: Cell::new(NO_PROC),
                 edges: RefCell::new(None),
             }),
         }
@@ -127,12 +152,53 @@ impl<T: Clone + PartialEq + 'static> Signal<T> {
         self.inner.changed.triggered()
     }
     /// Schedule `v` as the new value (applied in the update phase).
+    ///
+    /// With [`WriterPolicy::OneWriter`] (the default), a write by a second process stops
+    /// the run, which returns [`SimError::MultipleDrivers`](crate::SimError); writes from
+    /// outside processes do not count.
     pub fn write(&self, v: T) {
+        if self.inner.policy == WriterPolicy::OneWriter && !self.check_writer() {
+            return;
+        }
         *self.inner.next.borrow_mut() = Some(v);
         if !self.inner.update_pending.get() {
             self.inner.update_pending.set(true);
             self.inner.h.k.request_update(self.inner.clone());
         }
+    }
+    /// Whether the running process may write (recording it as the writer).
+    fn check_writer(&self) -> bool {
+        let k = &self.inner.h.k;
+        let p = k.current.get();
+        let w = self.inner.writer.get();
+        if p == NO_PROC || w == p {
+            return true;
+        }
+        if w == NO_PROC {
+            self.inner.writer.set(p);
+            return true;
+        }
+        let who = |q| (k.proc_names.borrow().get(q).to_string(), k.is_method(q));
+        k.fatal(SimError::MultipleDrivers {
+            at: k.now(),
+            signal: self.inner.name.clone(),
+            signal_kind: self.kind(),
+            first: who(w),
+            second: who(p),
+        });
+        false
+    }
+    /// The channel kind, as SystemC names it (`sc_signal` or `sc_buffer`).
+    pub fn kind(&self) -> &'static str {
+        if self.inner.buffer {
+            "sc_buffer"
+        } else {
+            "sc_signal"
+        }
+    }
+    /// The writer policy.
+    pub fn writer_policy(&self) -> WriterPolicy {
+        self.inner.policy
     }
     /// The current value.
     pub fn read(&self) -> T {

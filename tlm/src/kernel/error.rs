@@ -70,6 +70,21 @@ pub enum SimError {
         /// The blocked processes and what each waits on.
         blocked: Vec<Blocked>,
     },
+    /// A second process wrote a signal whose writer policy allows one writer
+    /// ([`WriterPolicy::OneWriter`](crate::WriterPolicy::OneWriter)); the run stopped
+    /// at the write, which had no effect.
+    MultipleDrivers {
+        /// Simulated time of the second write.
+        at: SimTime,
+        /// The signal's name.
+        signal: String,
+        /// The signal's kind (`sc_signal`, `sc_buffer`).
+        signal_kind: &'static str,
+        /// The first writer, and whether it is a method process.
+        first: (String, bool),
+        /// The second writer, and whether it is a method process.
+        second: (String, bool),
+    },
     /// A [`Limits`] bound was reached; the simulation can be resumed.
     LimitReached {
         /// Simulated time when the limit hit.
@@ -92,6 +107,17 @@ impl fmt::Display for SimError {
                 }
                 Ok(())
             }
+            SimError::MultipleDrivers {
+                at,
+                signal,
+                first,
+                second,
+                ..
+            } => write!(
+                f,
+                "signal {signal} has more than one driver: {} and {} (at {at})",
+                first.0, second.0
+            ),
             SimError::LimitReached { at, limit } => match limit {
                 Limit::MaxTime(t) => write!(f, "time limit {t} reached at {at}"),
                 Limit::MaxEvents(n) => write!(f, "limit of {n} activations reached at {at}"),

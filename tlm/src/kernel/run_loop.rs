@@ -90,6 +90,9 @@ impl Kernel {
         };
         self.run_activations.set(max_events - left);
         self.stop.set(false);
+        if let Some(e) = self.fatal.borrow_mut().take() {
+            return Err(e);
+        }
         if outcome? == Ended::Done {
             let blocked = self.blocked();
             if blocked.iter().any(|b| !b.daemon) {

@@ -7,6 +7,7 @@ use std::rc::{Rc, Weak};
 
 use super::batch::EVENT_MARK;
 use super::control::{Control, Factory, ParkedTable};
+use super::error::SimError;
 use super::process::{ChanId, EventId, Meta, NameArena, ProcId, Task, WaitOn, NO_EVENT, NO_PROC};
 use super::scheduler::{EventData, Pending, Sched};
 use crate::time::SimTime;
@@ -78,6 +79,8 @@ pub(crate) struct Kernel {
     pub(crate) stop_mode_immediate: Cell<bool>,
     pub(crate) parked: RefCell<ParkedTable>,
     pub(crate) factories: RefCell<Vec<Option<Factory>>>,
+    /// An error found by a channel during the run (it stopped the run at once).
+    pub(crate) fatal: RefCell<Option<SimError>>,
     /// The idle process stale wake-ups are redirected to, once created.
     pub(crate) idle: Cell<Option<ProcId>>,
 }
@@ -128,6 +131,7 @@ impl Kernel {
             parked: RefCell::default(),
             factories: RefCell::default(),
             idle: Cell::new(None),
+            fatal: RefCell::new(None),
         }
     }
 
@@ -165,6 +169,17 @@ impl Kernel {
 
     pub(crate) fn set_waiting(&self, p: ProcId, w: WaitOn) {
         self.sched.borrow_mut().meta[p as usize].waiting = w;
+    }
+
+    /// A channel found `e`: stop the run at once and make it return `e`.
+    pub(crate) fn fatal(&self, e: SimError) {
+        self.fatal.borrow_mut().get_or_insert(e);
+        self.stop_immediately();
+    }
+
+    /// Whether process `p` is a method.
+    pub(crate) fn is_method(&self, p: ProcId) -> bool {
+        self.sched.borrow().meta[p as usize].method
     }
 
     /// Register a channel whose waiters deadlock reports must list.

@@ -49,6 +49,8 @@ pub struct Sc {
     text: Rc<RefCell<String>>,
     stopped: Rc<Cell<bool>>,
     stop_warned: Rc<Cell<bool>>,
+    /// Set by an error that ends the program: nothing is printed after it.
+    aborted: Rc<Cell<bool>>,
     /// Set once the test body returned: the simulation's teardown prints nothing.
     pub finished: Rc<Cell<bool>>,
     deprecated: Rc<RefCell<Vec<String>>>,
@@ -57,12 +59,18 @@ pub struct Sc {
 impl Sc {
     /// Append `s` and a newline (`cout << s << endl`).
     pub fn line(&self, s: impl Display) {
+        if self.aborted.get() {
+            return;
+        }
         let mut t = self.text.borrow_mut();
         t.push_str(&s.to_string());
         t.push('\n');
     }
     /// Append `s` as it is (`cout << s`).
     pub fn print(&self, s: impl Display) {
+        if self.aborted.get() {
+            return;
+        }
         self.text.borrow_mut().push_str(&s.to_string());
     }
     /// `sc_time_stamp()` as SystemC prints it.
@@ -122,6 +130,35 @@ impl Sc {
     fn ended(&self, r: Result<(), tlm::SimError>) {
         match r {
             Ok(()) | Err(tlm::SimError::Deadlock { .. }) => {}
+            Err(tlm::SimError::MultipleDrivers {
+                at,
+                signal,
+                signal_kind,
+                first,
+                second,
+            }) => {
+                // SystemC's error report; the error ends the program.
+                let kind = |m: bool| {
+                    if m {
+                        "sc_method_process"
+                    } else {
+                        "sc_thread_process"
+                    }
+                };
+                self.line("");
+                self.line("Error: (E115) sc_signal<T> cannot have more than one driver: ");
+                self.line(format!(" signal `{signal}' ({signal_kind})"));
+                self.line(format!(" first driver `{}' ({})", first.0, kind(first.1)));
+                self.line(format!(
+                    " second driver `{}' ({})",
+                    second.0,
+                    kind(second.1)
+                ));
+                self.line("In file: <removed by verify.pl>");
+                self.line(format!("In process: {} @ {}", second.0, sc_time(at)));
+                self.aborted.set(true);
+                return;
+            }
             Err(e) => panic!("run failed: {e}"),
         }
         if self.stopped.get() {
@@ -188,11 +225,13 @@ pub fn check(golden: &str, body: impl FnOnce(&mut Simulation, &Sc)) {
         stopped: Rc::default(),
         stop_warned: Rc::default(),
         finished: Rc::default(),
+        aborted: Rc::default(),
         deprecated: Rc::default(),
     };
     sc.line("SystemC Simulation");
     body(&mut sim, &sc);
     sc.finished.set(true);
+    sc.aborted.set(false);
     if !sc.deprecated.borrow().is_empty() {
         sc.print(DEPRECATION_NOTE);
     }

@@ -9,6 +9,7 @@ mod communication_sc_clock;
 mod communication_sc_fifo;
 mod communication_sc_mutex;
 mod communication_sc_prim_channel;
+mod communication_sc_signal;
 mod compliance_1666;
 mod kernel_dynamic_processes;
 mod kernel_process_control;
