@@ -118,6 +118,11 @@ impl Sc {
             self.line(format!("In process: {p} @ {}", self.now()));
         }
     }
+    /// `sc_stop()` from `sc_main` after the runs: SystemC reports the stop at once.
+    pub fn stop_outside(&self) {
+        self.line("");
+        self.line("Info: /OSCI/SystemC: Simulation stopped by user.");
+    }
     /// `sc_start()`: run until no activity is left or `sc_stop`; prints SystemC's report
     /// of a stop by the user when the run ends by `sc_stop`.
     pub fn start(&self, sim: &mut Simulation) {

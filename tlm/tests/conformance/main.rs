@@ -17,3 +17,4 @@ mod kernel_reset_signal_is;
 mod kernel_sc_event;
 mod kernel_sc_sensitive;
 mod kernel_sc_stop;
+mod tlm_p2p;
