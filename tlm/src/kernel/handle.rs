@@ -37,7 +37,9 @@ impl SimHandle {
     /// that only fires notifications nobody waits for does not count.
     #[inline]
     pub fn delta_count(&self) -> u64 {
-        self.k.delta.get() - self.k.empty_phases.get()
+        let d = self.k.delta.get();
+        let between = i64::from(self.k.between_at.get() == Some(d));
+        (d as i64 + self.k.count_adj.get() + between).max(0) as u64
     }
     /// Ask the kernel to stop: the current evaluation phase and its update phase complete,
     /// then `run` returns; pending notifications stay queued for the next `run`.

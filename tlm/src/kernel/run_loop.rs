@@ -19,6 +19,9 @@ pub(crate) enum RunStyle {
     Until,
     /// At `until`, with what is due then triggered but not run (SystemC `sc_start(t)`).
     Duration,
+    /// As `Duration`, but time stays at the last activity when nothing is due by `until`
+    /// (SystemC `SC_EXIT_ON_STARVATION`).
+    DurationStarving,
     /// After one delta cycle (SystemC `sc_start(SC_ZERO_TIME)`).
     OneDelta,
 }
@@ -70,6 +73,19 @@ impl Kernel {
                 s.next = batch;
             }
         }
+        {
+            let s = self.sched.borrow();
+            if !std::mem::replace(&mut *self.started.borrow_mut(), true) && s.runnable.is_empty() {
+                // An empty initialization phase does not count in SystemC's delta count.
+                self.count_adj.set(self.count_adj.get() - 1);
+            }
+            if self.between_at.get() == Some(self.delta.get()) && !s.runnable.is_empty() {
+                // A run resumed with runnable processes starts a new evaluation phase
+                // without a new delta index.
+                self.count_adj.set(self.count_adj.get() + 1);
+                self.between_at.set(None);
+            }
+        }
         let start_delta = self.delta.get();
         let max_events = self.max_events.get();
         // Activations left before the limit (counted down: one check per activation).
@@ -115,7 +131,9 @@ impl Kernel {
     ) -> Result<Ended, SimError> {
         let one_delta = style == RunStyle::OneDelta;
         // The notifications at `until` are triggered but their processes run next time.
-        let hold_at_until = style == RunStyle::Duration;
+        let hold_at_until = matches!(style, RunStyle::Duration | RunStyle::DurationStarving);
+        // Time does not move to `until` when nothing is due by then.
+        let starving = style == RunStyle::DurationStarving;
         let waker = Waker::noop();
         let mut cx = Context::from_waker(waker);
         let max_events = self.max_events.get();
@@ -140,6 +158,8 @@ impl Kernel {
         // Whether the run ended by stop() or by reaching `until` (then it is no deadlock).
         let mut stopped = false;
         let mut restart = false;
+        // Whether the run ended between two delta cycles (see `Kernel::delta_count`).
+        let mut between = false;
         let outcome: Result<(), SimError> = 'run: loop {
             let p = match cur.get(pos) {
                 Some(&p) => {
@@ -180,6 +200,7 @@ impl Kernel {
                         if self.stop.get() {
                             stopped = true;
                             cur.clear();
+                            between = true;
                             break 'run Ok(());
                         }
                     }
@@ -210,25 +231,31 @@ impl Kernel {
                     if special && one_delta {
                         stopped = true;
                         cur.clear();
+                        between = true;
                         break 'run Ok(());
                     }
                     // Timed notification phase.
                     let Some(t) = s.timed.times.next_time() else {
-                        if let Some(u) = until {
+                        if let Some(u) = until.filter(|_| !starving) {
                             if u > self.now() {
                                 self.now.set(u);
                             }
                         }
                         cur.clear();
+                        between = true;
                         break 'run Ok(());
                     };
                     if t > horizon {
                         cur.clear();
                         if let Some(u) = until.filter(|&u| t > u) {
-                            self.now.set(u);
+                            if !starving {
+                                self.now.set(u);
+                            }
                             stopped = true;
+                            between = true;
                             break 'run Ok(());
                         }
+                        between = true;
                         break 'run Err(SimError::LimitReached {
                             at: self.now(),
                             limit: Limit::MaxTime(horizon),
@@ -322,6 +349,9 @@ impl Kernel {
         }
         drop(tasks);
         *left_out = left;
+        if !restart {
+            self.between_at.set(between.then(|| self.delta.get()));
+        }
         outcome?;
         Ok(if restart {
             Ended::Restart
@@ -337,7 +367,7 @@ impl Kernel {
     #[cold]
     fn count_if_empty(&self, cur: &[ProcId]) {
         if cur.is_empty() {
-            self.empty_phases.set(self.empty_phases.get() + 1);
+            self.count_adj.set(self.count_adj.get() - 1);
         }
     }
 

@@ -106,6 +106,42 @@ impl Simulation {
             self.h.k.run_styled(Some(until), RunStyle::Duration)
         }
     }
+    /// Like [`run_for`](Self::run_for), but when nothing is due by `now + dt`, time stays
+    /// at the last activity instead of moving to `now + dt` (SystemC `sc_start(t,
+    /// SC_EXIT_ON_STARVATION)`).
+    pub fn run_for_exit_on_starvation(&mut self, dt: SimTime) -> Result<RunStats, SimError> {
+        let until = self.now() + dt;
+        if dt == SimTime::ZERO {
+            self.h.k.run_styled(Some(until), RunStyle::OneDelta)
+        } else {
+            self.h.k.run_styled(Some(until), RunStyle::DurationStarving)
+        }
+    }
+    /// Whether anything is due in the current delta cycle or the next one (runnable
+    /// processes, pending channel updates, delta notifications): SystemC
+    /// `sc_pending_activity_at_current_time`.
+    pub fn pending_activity_at_current_time(&self) -> bool {
+        let k = &self.h.k;
+        let s = k.sched.borrow();
+        !s.runnable.is_empty() || !s.next.words.is_empty() || k.has_updates.get()
+    }
+    /// Whether channel updates or delta notifications are pending (what the next delta
+    /// cycle has even with no runnable process).
+    pub fn pending_delta_activity(&self) -> bool {
+        let k = &self.h.k;
+        !k.sched.borrow().next.words.is_empty() || k.has_updates.get()
+    }
+    /// The time until the next activity: zero if some is due now, the time to the earliest
+    /// timed notification otherwise, `None` if nothing is pending (SystemC
+    /// `sc_time_to_pending_activity`).
+    pub fn time_to_pending_activity(&self) -> Option<SimTime> {
+        if self.pending_activity_at_current_time() {
+            return Some(SimTime::ZERO);
+        }
+        let k = &self.h.k;
+        let t = k.sched.borrow_mut().timed.times.next_time();
+        t.map(|t| t - k.now())
+    }
     /// Every process that is blocked now on a FIFO or an event.
     pub fn blocked(&self) -> Vec<Blocked> {
         self.h.k.blocked()

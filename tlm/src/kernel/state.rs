@@ -29,9 +29,15 @@ pub(crate) trait Waiters {
 pub(crate) struct Kernel {
     pub(crate) now: Cell<SimTime>,
     pub(crate) delta: Cell<u64>,
-    /// Delta cycles that started with no process to run (SystemC's delta count leaves
-    /// them out).
-    pub(crate) empty_phases: Cell<u64>,
+    /// SystemC's delta count less the delta index (see `SimHandle::delta_count`): minus
+    /// the delta cycles that started with nothing to run, plus the evaluation phases that
+    /// started at the start of a run without a new delta index.
+    pub(crate) count_adj: Cell<i64>,
+    /// Set when a run ended between two delta cycles, with the delta index then: the
+    /// completed phase counts until the next starts.
+    pub(crate) between_at: Cell<Option<u64>>,
+    /// Whether the first run has started (for an empty initialization phase).
+    pub(crate) started: RefCell<bool>,
     /// Whether any method process exists (then evaluation phases run methods first).
     pub(crate) has_methods: Cell<bool>,
     /// Whether a run has started (elaboration is over).
@@ -101,7 +107,9 @@ impl Kernel {
         Kernel {
             now: Cell::new(SimTime::ZERO),
             delta: Cell::new(0),
-            empty_phases: Cell::new(0),
+            count_adj: Cell::new(0),
+            between_at: Cell::new(None),
+            started: RefCell::new(false),
             elaborated: Cell::new(false),
             has_methods: Cell::new(false),
             epoch: Cell::new(0),

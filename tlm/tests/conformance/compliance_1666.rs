@@ -446,3 +446,90 @@ fn kill_reset() {
         },
     );
 }
+
+/// stepwise_simulation: running delta by delta and to the next activity, with the
+/// starvation policies and the pending-activity queries.
+#[test]
+fn stepwise_simulation() {
+    check(
+        "systemc/1666-2011-compliance/stepwise_simulation/golden/stepwise_simulation.log",
+        |sim, sc| {
+            let h = sim.handle();
+            assert!(sim.time_to_pending_activity().is_none());
+            let delay = NS * 10;
+            let event = Event::new(&h, "event");
+            let toggle = Signal::new(&h, "toggle", false);
+            let ev = [Event::new(&h, "echo.ev_0"), Event::new(&h, "echo.ev_1")];
+            let (s, self_trigger) = (sc.clone(), Cell::new(3));
+            h.process("echo.do_print")
+                .sensitive_to(&ev)
+                .dont_initialize()
+                .method(move || {
+                    let h = &s.h;
+                    s.line(format!(
+                        "`{}' triggered at {} - delta: {}",
+                        h.current_process().expect("a process"),
+                        s.now(),
+                        s.delta()
+                    ));
+                    self_trigger.set(self_trigger.get() - 1);
+                    if self_trigger.get() > 1 {
+                        h.next_trigger_after(SimTime::from_ps(delay.as_ps() / 2));
+                    } else if self_trigger.get() == 1 {
+                        h.next_trigger_after(SimTime::ZERO);
+                    } else {
+                        self_trigger.set(3);
+                    }
+                });
+            for (i, e) in ev.iter().enumerate() {
+                e.notify_after(delay * (i as u64 + 1));
+            }
+            assert_eq!(sim.time_to_pending_activity(), Some(delay));
+            let mut first = true;
+            let mut step = |sim: &mut tlm::Simulation, step: SimTime| {
+                let delta = sc.delta();
+                let start_delta = first && delta == 0 && step == SimTime::ZERO;
+                first = false;
+                let what = if step == SimTime::ZERO {
+                    "delta".to_string()
+                } else {
+                    crate::harness::sc_time(step)
+                };
+                sc.line(format!(" ----- running for {what}"));
+                let start = sc.h.now();
+                if step > SimTime::ZERO {
+                    let half = SimTime::from_ps(step.as_ps() / 2);
+                    sc.print("   --- No-op start (warning) - ");
+                    sc.start_checked(sim, half, true);
+                    assert_eq!(sc.h.now(), start);
+                    sc.start_checked(sim, half, false);
+                    assert_eq!(sc.h.now(), start + half);
+                    sc.start_checked(sim, half, false);
+                } else {
+                    sc.start_checked(sim, SimTime::ZERO, false);
+                }
+                assert_eq!(sc.h.now(), start + step);
+                sc.line(format!(
+                    "    -- stopped at - {} - delta: {}",
+                    sc.now(),
+                    sc.delta()
+                ));
+                let extra = u64::from(!start_delta && step == SimTime::ZERO);
+                assert_eq!(sc.delta(), delta + extra);
+            };
+            step(sim, SimTime::ZERO);
+            while let Some(dt) = sim.time_to_pending_activity() {
+                step(sim, dt);
+            }
+            event.notify_after(SimTime::ZERO);
+            assert!(sim.pending_activity_at_current_time());
+            sc.start_checked(sim, SimTime::ZERO, false);
+            assert!(sim.time_to_pending_activity().is_none());
+            toggle.write(!toggle.read());
+            assert!(sim.pending_activity_at_current_time());
+            sc.start_checked(sim, SimTime::ZERO, false);
+            assert!(sim.time_to_pending_activity().is_none());
+            sc.line("Success");
+        },
+    );
+}

@@ -49,6 +49,8 @@ pub struct Sc {
     text: Rc<RefCell<String>>,
     stopped: Rc<Cell<bool>>,
     stop_warned: Rc<Cell<bool>>,
+    /// Whether `start_checked` ran already.
+    started: Rc<Cell<bool>>,
     /// Set by an error that ends the program: nothing is printed after it.
     aborted: Rc<Cell<bool>>,
     /// Set once the test body returned: the simulation's teardown prints nothing.
@@ -116,6 +118,27 @@ impl Sc {
         if in_process {
             let p = self.h.current_process().expect("in a process");
             self.line(format!("In process: {p} @ {}", self.now()));
+        }
+    }
+    /// `sc_start(dt, policy)` with SystemC's warning when a run neither ran anything nor
+    /// moved time (not for the first `sc_start(SC_ZERO_TIME)`, nor with channel updates or
+    /// delta notifications pending).
+    pub fn start_checked(&self, sim: &mut Simulation, dt: SimTime, exit_on_starvation: bool) {
+        let first = !self.started.replace(true);
+        let (d0, t0) = (self.h.delta_count(), self.h.now());
+        let quiet = (first && d0 == 0 && dt == SimTime::ZERO && !exit_on_starvation)
+            || sim.pending_delta_activity();
+        let r = if exit_on_starvation {
+            sim.run_for_exit_on_starvation(dt)
+        } else {
+            sim.run_for(dt)
+        };
+        self.ended(r.map(|_| ()));
+        if !quiet && self.h.delta_count() == d0 && self.h.now() == t0 {
+            self.report(
+                "Warning: (W571) no activity or clock movement for sc_start() invocation",
+                false,
+            );
         }
     }
     /// `sc_stop()` from `sc_main` after the runs: SystemC reports the stop at once.
@@ -229,6 +252,7 @@ pub fn check(golden: &str, body: impl FnOnce(&mut Simulation, &Sc)) {
         text: Rc::default(),
         stopped: Rc::default(),
         stop_warned: Rc::default(),
+        started: Rc::default(),
         finished: Rc::default(),
         aborted: Rc::default(),
         deprecated: Rc::default(),
