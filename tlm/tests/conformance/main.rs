@@ -16,5 +16,6 @@ mod kernel_process_control;
 mod kernel_reset_signal_is;
 mod kernel_sc_event;
 mod kernel_sc_sensitive;
+mod kernel_sc_start;
 mod kernel_sc_stop;
 mod tlm_p2p;
