@@ -119,37 +119,112 @@
 //! `at_backpressure` are the classic LT (with and without temporal decoupling) and AT
 //! (with back-pressure) initiators, run as tests.
 //!
+//! ## SystemC's kernel features
+//!
+//! - **Event lists and time-outs** ([`EventOrList`], [`EventAndList`],
+//!   [`SimHandle::wait_timeout`], [`Event::triggered`], [`SimHandle::timed_out`]):
+//!   `(&a | &b).wait().await` is SystemC's `wait(a | b)`, `(&a & &b).wait().await` its
+//!   `wait(a & b)`, `h.wait_timeout(t, &e).await` its `wait(t, e)` (the output tells whether
+//!   the time-out came first). A process awaits its kernel futures one at a time; event
+//!   lists and time-outs are how it waits on several things at once.
+//! - **Static and dynamic sensitivity** ([`ProcessBuilder`], [`SimHandle::process`]):
+//!   `sensitive`, `dont_initialize`, [`SimHandle::wait_sensitive`] (SystemC `wait()`),
+//!   [`SimHandle::next_trigger`] and its timed forms for methods.
+//! - **Process control** ([`SimHandle::kill`], `reset`, `suspend`, `resume`, `disable`,
+//!   `enable`, `sync_reset_on`, [`SimHandle::suspend_self`]), resettable threads with
+//!   synchronous and asynchronous reset signals ([`ProcessBuilder::resettable`],
+//!   [`ProcessBuilder::reset_signal`], [`ProcessBuilder::async_reset_signal`]), termination
+//!   events and joins ([`SimHandle::terminated_event`], [`SimHandle::join`], [`JoinAll`]),
+//!   [`Barrier`].
+//! - **Channels**: [`ClockSignal`] (`sc_clock`), `bool` [`Signal`] edge events,
+//!   [`Signal::new_buffer`] (`sc_buffer`), [`WriterPolicy`], [`EventQueue`]
+//!   (`sc_event_queue`), [`Mutex`] (`sc_mutex`), [`Semaphore`] (`sc_semaphore`).
+//! - **Run control**: [`Simulation::run_for`] (`sc_start(t)`, `sc_start(SC_ZERO_TIME)` for
+//!   one delta cycle), [`Simulation::run_for_exit_on_starvation`], [`StopMode`]
+//!   (`sc_set_stop_mode`), [`SimHandle::delta_count`] (`sc_delta_count`), the
+//!   pending-activity queries ([`Simulation::time_to_pending_activity`]).
+//!
 //! # Scheduling and ordering contract
 //!
-//! One simulation cycle is: **evaluate** (run every runnable process, in the order the
-//! processes became runnable; immediate notifications make waiters runnable in this same
-//! phase) -> **update** (channels that requested it apply their writes, in request order:
-//! [`Signal`] values; a [`Fifo`] applies its reads and writes on its first access after the
-//! update phase, with the same effect as `sc_fifo::update`) -> **delta notification** (delta
-//! notifications made in the evaluate and update phases, in the order they were made, make
-//! processes runnable for the next delta cycle; a FIFO read or write that unblocks a waiting
-//! peer is such a notification, made at the moment of the operation) -> if nothing became
-//! runnable, **advance time** to the earliest timed notification; notifications for the same
-//! time fire in the order they were made.
-//! When an event triggers, methods statically sensitive to it become runnable first (in
-//! creation order), then the processes waiting on it (in the order they started waiting).
+//! It follows the reference implementation of SystemC wherever its regression logs show an
+//! order (see [Conformance](#conformance-with-the-systemc-regression-suite)).
+//!
+//! One simulation cycle is: **evaluate** -> **update** -> **delta notification** -> (if
+//! nothing became runnable) **advance time**.
+//!
+//! - **Evaluate**: if method processes exist, the phase runs in passes: every runnable
+//!   method, then every runnable thread, then the methods made runnable meanwhile, and so
+//!   on until none is runnable; each pass in the order its processes became runnable (a
+//!   model without methods has one list, in that order). Immediate notifications make
+//!   waiters runnable in this same phase, except the notifying process itself.
+//! - **Update**: channels that requested it apply their writes, in request order
+//!   ([`Signal`] values); a [`Fifo`] applies its reads and writes on its first access after
+//!   the update phase, with the same effect as `sc_fifo::update`.
+//! - **Delta notification**: delta notifications made in the evaluate and update phases, in
+//!   the order they were made, make processes runnable for the next delta cycle (a FIFO read
+//!   or write that unblocks a waiting peer is such a notification, made at the moment of the
+//!   operation). Delta notifications made before the first run trigger in the
+//!   initialization phase.
+//! - **Advance time** to the earliest timed notification; notifications for the same time
+//!   fire in the order they were made.
+//!
+//! When an event triggers, processes become runnable in this order: methods statically
+//! sensitive to it (latest registered first), methods waiting on it, threads statically
+//! sensitive to it and waiting on their static sensitivity (latest registered first),
+//! threads waiting on it; waiters of one kind in the order the reference kernel's
+//! swap-removal visits them (the one that started waiting first, then the others from the
+//! last). A disabled process is not triggered. Process-control requests take effect when the
+//! requesting process next suspends, before any other process runs.
 //! Nothing depends on addresses, hashing or wall time, so two runs of the same model produce
 //! byte-identical traces.
-//!
-//! A process awaits one kernel future at a time: combinators that poll several kernel futures
-//! at once (`join!`, `select!`) are not supported.
 //!
 //! # Performance
 //!
 //! Single-threaded; kernel state behind a few `RefCell`s, no `unsafe`. A wait allocates
 //! nothing: run lists are vectors of process ids swapped whole between phases, and the
 //! scheduler loop owns the list it works through (running the next process takes no borrow).
-//! The timed queue has one entry per distinct pending time in a short sorted list (later
-//! times spill to a `BTreeMap`, so many distinct times stay O(log n)); a time with one or two
-//! wake-ups holds them inline, more go to a recycled id vector. A FIFO counts its reads and
-//! writes per evaluation phase instead of joining an update list, wakes its blocked peer by
-//! pushing its id to the next delta cycle's run list, and keeps its own waiters for deadlock
-//! reports. See `BENCHMARKS.md` for figures against SystemC 2.3.
+//! The loop is generic over the model's needs: without method processes and in plain runs it
+//! has no pass splitting and no run-style checks. The timed queue has one entry per distinct
+//! pending time in a short sorted list (later times spill to a `BTreeMap`, so many distinct
+//! times stay O(log n)); a time with one or two wake-ups holds them inline, more go to a
+//! recycled id vector. A FIFO counts its reads and writes per evaluation phase instead of
+//! joining an update list, wakes its blocked peer by pushing its id to the next delta cycle's
+//! run list, and keeps its own waiters for deadlock reports. See `BENCHMARKS.md` for figures
+//! against SystemC 2.3.
+//!
+//! # Conformance with the SystemC regression suite
+//!
+//! The test target `conformance` (`tests/conformance/`) ports tests of the reference
+//! implementation's regression suite (its `tests/` folder) to this crate: each rebuilds the
+//! model with this API, prints what the C++ test prints, and compares the log with the
+//! upstream golden log, kept unchanged under `tests/conformance/` at its upstream path, after
+//! the normalisation of the upstream script `verify.pl` (the log is cut to the part from the
+//! line `SystemC Simulation` to before `End of SystemC Simulation`, `In file:` lines are
+//! blanked, carriage returns dropped, and lines are compared ignoring white space). SystemC's
+//! report messages (stop, warnings, errors) are printed by the harness from what the kernel
+//! reports. Of the 287 upstream tests with a golden log in `systemc/kernel`,
+//! `systemc/communication`, `systemc/1666-2011-compliance` and `tlm`, 74 are ported, and all
+//! 74 pass:
+//!
+//! | upstream folder | tests | ported | passing | left out, and why |
+//! |---|---|---|---|---|
+//! | kernel/sc_event | 15 | 11 | 11 | test03 (E521 report on a C++ subclass's update), test13-15 (C++ `sc_event` naming and kind strings) |
+//! | kernel/dynamic_processes | 19 | 7 | 7 | `sc_spawn` of C++ functions with return values, `sc_spawn_options` printing, C++ exception tests |
+//! | kernel/process_control | 16 | 3 | 3 | `throw_it` (C++ exceptions), method resets, the long corner-case tests |
+//! | kernel/reset_signal_is | 5 | 3 | 3 | test01 (sensitivity order set by port binding across modules), test05 (mixed async resets of spawned methods) |
+//! | kernel/sc_sensitive | 5 | 2 | 2 | C++ `sensitive <<` misuse errors, `sc_event_finder` |
+//! | kernel/sc_start, sc_stop, sc_simcontext | 9 | 6 | 6 | time overflow report, `sc_simcontext` dump |
+//! | kernel (sc_time, sc_module, sc_object, names, callbacks, ...) | 62 | 0 | 0 | C++-only APIs: time formatting variants, module and object hierarchy, name generation, attributes, phase callbacks, version macros |
+//! | communication/sc_prim_channel | 20 | 16 | 16 | test05, 08, 15, 16: and-lists with a time-out whose log depends on the order the reference's timed-event heap returns notifications due at the same time |
+//! | communication/sc_signal | 24 | 6 | 6 | data-type signals (`sc_logic`, `sc_lv`, big integers), port registration errors |
+//! | communication/sc_fifo | 6 | 3 | 3 | test04-06 (`data_read_event`/`data_written_event`, FIFO ports) |
+//! | communication/sc_clock | 4 | 2 | 2 | test01-02 (deprecated C++ constructor overloads) |
+//! | communication/sc_buffer, sc_event_queue | 3 | 2 | 2 | sc_buffer test02 (`sc_buffer` with edge events in a reset) |
+//! | communication/sc_mutex, sc_semaphore | 6 | 5 | 5 | sc_semaphore test03 (a multi-file C++ module) |
+//! | communication (ports, exports, resolved signals, policies, ...) | 31 | 0 | 0 | C++ port/export binding, resolved and `sc_lv` signals, `sc_vector` |
+//! | 1666-2011-compliance | 41 | 5 | 5 | ported: event_list, suspend_resume, disable_enable, kill_reset, stepwise_simulation; left out: `sc_vector`, verbosity, version macros, `sc_process_handle` ordering, elaboration-phase callbacks and status (`sc_pause`), immediate self-notification and process-control corner tests (`immed_self_notif`, `proc_ctrl*`, `sync_reset`, `async_reset`, `sc_delta_count`), which need C++ exceptions or reports this harness does not model |
+//! | tlm/p2p | 7 | 3 | 3 | the AT, temporally decoupled and hierarchical-socket variants |
+//! | tlm (bus, multi_sockets, nb2b_adapter, extensions, ...) | 14 | 0 | 0 | multi-passthrough sockets, the simple sockets' nb-to-b adapter, generic-payload extensions, DMI, endianness conversion |
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 

@@ -28,7 +28,9 @@ fn sc_start_0_test1() {
             let (s, t) = (sc.clone(), tweak.clone());
             h.process("x.comb")
                 .sensitive(tweak.changed())
-                .method(move || s.line(format!("  X::comb() - {}  {}", s.now(), u8::from(t.read()))));
+                .method(move || {
+                    s.line(format!("  X::comb() - {}  {}", s.now(), u8::from(t.read())))
+                });
             let (s, t) = (sc.clone(), tweak.clone());
             h.process("x.sync")
                 .sensitive(&clock.posedge_event())
@@ -46,7 +48,8 @@ fn sc_start_0_test1() {
                 Run1, Tweak, Run0, Run0, Run1, Run0, Run0, Tweak, Run0, Tweak, Run0, Run0, Run1,
                 Run1, Run0, Tweak, Run0, Run0,
             ];
-            let state = |sc: &crate::harness::Sc| format!("{}   {}", sc.now(), u8::from(tweak.read()));
+            let state =
+                |sc: &crate::harness::Sc| format!("{}   {}", sc.now(), u8::from(tweak.read()));
             for step in steps {
                 let descr = match step {
                     Run1 => "sc_start(1, SC_NS)",
@@ -59,7 +62,10 @@ fn sc_start_0_test1() {
                     Run0 => sc.start_for(sim, SimTime::ZERO),
                     Tweak => tweak.write(!tweak.read()),
                 }
-                sc.line(format!("                                        {}", state(sc)));
+                sc.line(format!(
+                    "                                        {}",
+                    state(sc)
+                ));
             }
             sc.line("Program completed");
         },
