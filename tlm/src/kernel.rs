@@ -19,7 +19,7 @@ mod time_queue;
 mod waiting;
 
 pub(crate) use control::Control;
-pub use error::{Blocked, BlockedOn, Limit, Limits, RunStats, SimError};
+pub use error::{Blocked, BlockedOn, Limit, Limits, Report, RunStats, SimError};
 pub use handle::{ProcessId, SimHandle, Wait};
 pub(crate) use process::{ChanId, EventId, ProcId, WaitOn, NO_PROC};
 pub use simulation::Simulation;

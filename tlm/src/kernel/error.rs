@@ -128,6 +128,19 @@ impl fmt::Display for SimError {
 
 impl std::error::Error for SimError {}
 
+/// A warning the kernel reports while the simulation goes on (see
+/// [`Simulation::set_report_handler`](crate::Simulation::set_report_handler)).
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Report {
+    /// A method notified, immediately, an event it is statically sensitive to: IEEE
+    /// 1666-2011 has it not run again for that (SystemC warning W536).
+    SelfNotificationIgnored {
+        /// The method's name.
+        process: String,
+    },
+}
+
 /// Figures of one run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RunStats {

@@ -387,6 +387,8 @@ impl Kernel {
         drop(parked);
         let factories = std::mem::take(&mut *self.factories.borrow_mut());
         drop(factories);
+        let handler = self.on_report.borrow_mut().take();
+        drop(handler);
         let spawned = std::mem::take(&mut *self.spawned.borrow_mut());
         drop(spawned);
         let updates = std::mem::take(&mut *self.updates.borrow_mut());

@@ -41,6 +41,9 @@ pub(crate) struct Sched {
     /// Notifications for the next delta cycle.
     pub(crate) next: Batch,
     pub(crate) timed: TimeQueue,
+    /// A method that notified an event it is statically sensitive to, immediately (to
+    /// report).
+    pub(crate) self_notified: Option<ProcId>,
     /// Scratch list of [`Sched::wake_waiters`].
     pub(crate) scratch: Vec<(ProcId, u32)>,
 }
@@ -59,7 +62,12 @@ impl Sched {
         ev.stamp = delta + 1;
         for &m in ev.methods.iter().rev() {
             let meta = &mut self.meta[m as usize];
-            if !meta.scheduled && !meta.dynamic && !meta.disabled && m != current {
+            if !meta.scheduled && !meta.dynamic && !meta.disabled {
+                if m == current {
+                    // IEEE 1666-2011: ignored, with a warning.
+                    self.self_notified = Some(m);
+                    continue;
+                }
                 meta.scheduled = true;
                 self.runnable.push(m);
             }

@@ -3,7 +3,7 @@
 use std::future::Future;
 use std::rc::Rc;
 
-use super::error::{Blocked, Limits, RunStats, SimError};
+use super::error::{Blocked, Limits, Report, RunStats, SimError};
 use super::handle::{ProcessId, SimHandle};
 use super::run_loop::RunStyle;
 use super::state::Kernel;
@@ -54,6 +54,11 @@ impl Simulation {
         f: F,
     ) -> ProcessId {
         self.h.method(name, sensitivity, f)
+    }
+    /// Pass the kernel's warnings ([`Report`]) to `f` as they happen (none are reported
+    /// without a handler).
+    pub fn set_report_handler(&mut self, f: impl Fn(&Report) + 'static) {
+        *self.h.k.on_report.borrow_mut() = Some(std::rc::Rc::new(f));
     }
     /// Set the limits that apply to each later run.
     pub fn set_limits(&mut self, limits: Limits) {

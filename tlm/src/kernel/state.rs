@@ -7,7 +7,7 @@ use std::rc::{Rc, Weak};
 
 use super::batch::EVENT_MARK;
 use super::control::{Control, Factory, ParkedTable};
-use super::error::SimError;
+use super::error::{Report, SimError};
 use super::process::{ChanId, EventId, Meta, NameArena, ProcId, Task, WaitOn, NO_EVENT, NO_PROC};
 use super::scheduler::{EventData, Pending, Sched};
 use crate::time::SimTime;
@@ -85,6 +85,8 @@ pub(crate) struct Kernel {
     pub(crate) stop_mode_immediate: Cell<bool>,
     pub(crate) parked: RefCell<ParkedTable>,
     pub(crate) factories: RefCell<Vec<Option<Factory>>>,
+    /// The handler of warnings ([`Report`]).
+    pub(crate) on_report: RefCell<Option<Rc<dyn Fn(&Report)>>>,
     /// An error found by a channel during the run (it stopped the run at once).
     pub(crate) fatal: RefCell<Option<SimError>>,
     /// The idle process stale wake-ups are redirected to, once created.
@@ -140,6 +142,7 @@ impl Kernel {
             factories: RefCell::default(),
             idle: Cell::new(None),
             fatal: RefCell::new(None),
+            on_report: RefCell::new(None),
         }
     }
 
@@ -262,10 +265,23 @@ impl Kernel {
         let ev = &mut evs[e as usize];
         ev.pending = Pending::None;
         ev.token = ev.token.wrapping_add(1);
-        self.sched
-            .borrow_mut()
-            .trigger(e, ev, self.delta.get(), self.current.get());
+        let mut s = self.sched.borrow_mut();
+        s.trigger(e, ev, self.delta.get(), self.current.get());
         self.attention.set(true);
+        if let Some(m) = s.self_notified.take() {
+            drop(s);
+            drop(evs);
+            let process = self.proc_names.borrow().get(m).to_string();
+            self.report(Report::SelfNotificationIgnored { process });
+        }
+    }
+
+    /// Pass `r` to the report handler, if any.
+    pub(crate) fn report(&self, r: Report) {
+        let handler = self.on_report.borrow().clone();
+        if let Some(f) = handler {
+            f(&r);
+        }
     }
 
     /// Whether event `e` triggered in the current delta cycle (SystemC

@@ -533,3 +533,160 @@ fn stepwise_simulation() {
         },
     );
 }
+
+/// immed_self_notif: a process is not made runnable by its own immediate notification
+/// (a statically sensitive method gets a warning); yields by immediate notification keep
+/// the delta count.
+#[test]
+fn immed_self_notif() {
+    check(
+        "systemc/1666-2011-compliance/immed_self_notif/golden/immed_self_notif.log",
+        |sim, sc| {
+            let s = sc.clone();
+            sim.set_report_handler(move |r| match r {
+                tlm::Report::SelfNotificationIgnored { process } => s.report(
+                    &format!(
+                        "Warning: (W536) immediate self-notification ignored as of IEEE \
+                         1666-2011: {process}"
+                    ),
+                    true,
+                ),
+                other => panic!("unexpected report {other:?}"),
+            });
+            let h = sim.handle();
+            let ev = |n: &str| Event::new(&h, &format!("top.{n}"));
+            let (ev1, ev2, ev3, ev4, ev5, ev6, ev7) = (
+                ev("ev1"),
+                ev("ev2"),
+                ev("ev3"),
+                ev("ev4"),
+                ev("ev5"),
+                ev("ev6"),
+                ev("ev7"),
+            );
+            let flags = Rc::new(std::cell::RefCell::new([false; 5]));
+            let (hh, e) = (h.clone(), ev1.clone());
+            h.process("top.T1").sensitive(&ev1).thread(async move {
+                hh.wait(SimTime::ZERO).await;
+                e.notify();
+                assert_eq!(hh.delta_count(), 1);
+                e.wait().await;
+                panic!("T1 woke");
+            });
+            let (hh, e, f) = (h.clone(), ev1.clone(), flags.clone());
+            h.process("top.T2").sensitive(&ev1).thread(async move {
+                e.wait().await;
+                assert_eq!(hh.delta_count(), 1);
+                f.borrow_mut()[0] = true;
+            });
+            let (hh, e) = (h.clone(), ev2.clone());
+            sim.spawn("top.T3", async move {
+                hh.wait(SimTime::ZERO).await;
+                e.notify();
+                assert_eq!(hh.delta_count(), 1);
+                e.wait().await;
+                panic!("T3 woke");
+            });
+            let (hh, e3, e4) = (h.clone(), ev3.clone(), ev4.clone());
+            h.process("top.T4").sensitive(&ev3).thread(async move {
+                hh.wait(SimTime::ZERO).await;
+                e3.notify();
+                assert_eq!(hh.delta_count(), 1);
+                e4.wait().await;
+                panic!("T4 woke");
+            });
+            let (e, f) = (ev5.clone(), flags.clone());
+            h.process("top.M1").sensitive(&ev5).method(move || {
+                assert!(!f.borrow()[1]);
+                e.notify();
+                f.borrow_mut()[1] = true;
+            });
+            let (hh, e, f) = (h.clone(), ev6.clone(), flags.clone());
+            h.process("top.M2").method(move || {
+                assert!(!f.borrow()[2]);
+                e.notify();
+                hh.next_trigger(&e);
+                f.borrow_mut()[2] = true;
+            });
+            let (hh, e, f) = (h.clone(), ev7.clone(), flags.clone());
+            h.process("top.M3").method(move || {
+                assert!(!f.borrow()[3]);
+                hh.next_trigger(&e);
+                e.notify();
+                f.borrow_mut()[3] = true;
+            });
+            // yield(): hand over to a helper thread and back by immediate notifications.
+            let (y1, y2) = (ev("yield_event_1"), ev("yield_event_2"));
+            let yields = Rc::new(Cell::new(0));
+            let first_yield = Rc::new(Cell::new(true));
+            let yield_now = {
+                let (h, y1, y2, yields, first_yield) = (
+                    h.clone(),
+                    y1.clone(),
+                    y2.clone(),
+                    yields.clone(),
+                    first_yield.clone(),
+                );
+                move || {
+                    let (h, y1, y2, yields, first_yield) = (
+                        h.clone(),
+                        y1.clone(),
+                        y2.clone(),
+                        yields.clone(),
+                        first_yield.clone(),
+                    );
+                    async move {
+                        yields.set(yields.get() + 1);
+                        if first_yield.replace(false) {
+                            let (y1, y2) = (y1.clone(), y2.clone());
+                            h.spawn_daemon("top.yield_helper", async move {
+                                y2.notify();
+                                loop {
+                                    y1.wait().await;
+                                    y2.notify();
+                                }
+                            });
+                        } else {
+                            y1.notify();
+                        }
+                        y2.wait().await;
+                    }
+                }
+            };
+            let (hh, f, yn) = (h.clone(), flags.clone(), yield_now.clone());
+            sim.spawn("top.yield_test", async move {
+                let child = |n: u32| {
+                    let yn = yn.clone();
+                    hh.spawn(
+                        &format!("top.yield_test_child_{n}"),
+                        async move { yn().await },
+                    );
+                };
+                assert_eq!(hh.delta_count(), 0);
+                hh.wait(SimTime::ZERO).await;
+                assert_eq!(hh.delta_count(), 1);
+                yn().await;
+                child(0);
+                yn().await;
+                child(1);
+                yn().await;
+                assert_eq!(hh.delta_count(), 1);
+                hh.wait(SimTime::from_us(1_000)).await;
+                let dc = hh.delta_count();
+                yn().await;
+                child(2);
+                yn().await;
+                child(3);
+                yn().await;
+                assert_eq!(hh.delta_count(), dc);
+                f.borrow_mut()[4] = true;
+            });
+            sc.start(sim);
+            assert_eq!(*flags.borrow(), [true; 5]);
+            assert!(!first_yield.get());
+            assert_eq!(yields.get(), 10);
+            sc.line("");
+            sc.line("Success");
+        },
+    );
+}
