@@ -141,7 +141,7 @@
 //!   (`sc_event_queue`), [`Mutex`] (`sc_mutex`), [`Semaphore`] (`sc_semaphore`).
 //! - **Reports**: [`Simulation::set_report_handler`] receives the kernel's warnings
 //!   ([`Report`]).
-//! - **Run control**: [`Simulation::run_for`] (`sc_start(t)`, `sc_start(SC_ZERO_TIME)` for
+//! - **Run control**: [`SimHandle::pause`] (`sc_pause`), [`Simulation::run_for`] (`sc_start(t)`, `sc_start(SC_ZERO_TIME)` for
 //!   one delta cycle), [`Simulation::run_for_exit_on_starvation`], [`StopMode`]
 //!   (`sc_set_stop_mode`), [`SimHandle::delta_count`] (`sc_delta_count`), the
 //!   pending-activity queries ([`Simulation::time_to_pending_activity`]).
@@ -205,8 +205,8 @@
 //! blanked, carriage returns dropped, and lines are compared ignoring white space). SystemC's
 //! report messages (stop, warnings, errors) are printed by the harness from what the kernel
 //! reports. Of the 287 upstream tests with a golden log in `systemc/kernel`,
-//! `systemc/communication`, `systemc/1666-2011-compliance` and `tlm`, 75 are ported, and all
-//! 75 pass:
+//! `systemc/communication`, `systemc/1666-2011-compliance` and `tlm`, 76 are ported, and all
+//! 76 pass:
 //!
 //! | upstream folder | tests | ported | passing | left out, and why |
 //! |---|---|---|---|---|
@@ -224,7 +224,7 @@
 //! | communication/sc_buffer, sc_event_queue | 3 | 2 | 2 | sc_buffer test02 (`sc_buffer` with edge events in a reset) |
 //! | communication/sc_mutex, sc_semaphore | 6 | 5 | 5 | sc_semaphore test03 (a multi-file C++ module) |
 //! | communication (ports, exports, resolved signals, policies, ...) | 31 | 0 | 0 | C++ port/export binding, resolved and `sc_lv` signals, `sc_vector` |
-//! | 1666-2011-compliance | 41 | 6 | 6 | ported: event_list, immed_self_notif, suspend_resume, disable_enable, kill_reset, stepwise_simulation; left out: `sc_vector`, verbosity, version macros, `sc_process_handle` ordering, elaboration-phase callbacks and status (`sc_pause`), the process-control corner tests (`proc_ctrl*`, `sync_reset`, `async_reset`, `sc_delta_count`, the `*_bug` tests: method resets and kills, `throw_it`, `reset_event`), which need C++ exceptions or process-control forms this crate does not model |
+//! | 1666-2011-compliance | 41 | 7 | 7 | ported: event_list, immed_self_notif, suspend_resume, disable_enable, kill_reset, sc_delta_count (with `sc_pause`), stepwise_simulation; left out: `sc_vector`, verbosity, version macros, `sc_process_handle` ordering, elaboration-phase callbacks and simulation status (`sc_pause` test), the process-control corner tests (`proc_ctrl*`, `sync_reset`, `async_reset`, the `*_bug` tests: method resets and kills, `throw_it`, `reset_event`), which need C++ exceptions or process-control forms this crate does not model |
 //! | tlm/p2p | 7 | 3 | 3 | the AT, temporally decoupled and hierarchical-socket variants |
 //! | tlm (bus, multi_sockets, nb2b_adapter, extensions, ...) | 14 | 0 | 0 | multi-passthrough sockets, the simple sockets' nb-to-b adapter, generic-payload extensions, DMI, endianness conversion |
 #![deny(missing_docs)]

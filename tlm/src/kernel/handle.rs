@@ -54,6 +54,12 @@ impl SimHandle {
         self.k.stop.set(true);
         self.k.attention.set(true);
     }
+    /// Pause the simulation (SystemC `sc_pause`): the run returns after the current delta
+    /// cycle, whatever the stop mode; the next run continues where it left off.
+    pub fn pause(&self) {
+        self.k.stop.set(true);
+        self.k.attention.set(true);
+    }
     /// Suspend the calling process for `dt`; `wait(SimTime::ZERO)` resumes in the next delta
     /// cycle (SystemC `wait(SC_ZERO_TIME)`).
     #[inline]

@@ -690,3 +690,153 @@ fn immed_self_notif() {
         },
     );
 }
+
+/// sc_delta_count: the delta count through immediate, delta and timed notifications, a
+/// disabled method, pauses resumed by notifications from outside, and runs of one delta.
+#[test]
+fn sc_delta_count() {
+    check(
+        "systemc/1666-2011-compliance/sc_delta_count/golden/sc_delta_count.log",
+        |sim, sc| {
+            let h = sim.handle();
+            let ev = |n: &str| Event::new(&h, &format!("top.{n}"));
+            let (e, e2, e3) = (ev("ev"), ev("ev2"), ev("ev3"));
+            let top_ev = e.clone();
+            let sim_now = |h: &tlm::SimHandle| h.now();
+            let count = Rc::new(Cell::new(0));
+            let last_time = Rc::new(Cell::new(SimTime::ZERO));
+            let reached_end = Rc::new(Cell::new(false));
+            let (s, c) = (sc.clone(), count.clone());
+            let m = h
+                .process("top.M")
+                .sensitive_to([&e, &e2, &e3])
+                .dont_initialize()
+                .method(move || {
+                    let d = s.delta();
+                    s.line(format!("M() awoke at {} @ {d}", s.now()));
+                    let ok = match c.get() {
+                        1 => d == 0,
+                        2 => d == 1,
+                        3 => d == 3,
+                        5 => d == 5,
+                        6 => d == 6,
+                        8 => (8..=10).contains(&d),
+                        n @ 9..=15 => d == n + 3,
+                        _ => false,
+                    };
+                    assert!(ok, "M at count {} with delta count {d}", c.get());
+                });
+            let (s, c, last, end) = (
+                sc.clone(),
+                count.clone(),
+                last_time.clone(),
+                reached_end.clone(),
+            );
+            sim.spawn("top.T", async move {
+                let h = s.h.clone();
+                let expect = |n: u64| assert_eq!(h.delta_count(), n, "count {}", c.get());
+                expect(0);
+                c.set(1);
+                e.notify();
+                h.wait(SimTime::ZERO).await;
+                expect(1);
+                c.set(2);
+                e.notify();
+                h.wait(SimTime::ZERO).await;
+                expect(2);
+                c.set(3);
+                e.notify_after(SimTime::ZERO);
+                h.wait(SimTime::ZERO).await;
+                expect(3);
+                c.set(4);
+                e.notify_after(NS);
+                h.wait(SimTime::ZERO).await;
+                expect(4);
+                c.set(5);
+                h.wait(NS).await;
+                e.notify_after(NS);
+                expect(5);
+                c.set(6);
+                h.wait(NS * 2).await;
+                expect(7);
+                c.set(7);
+                h.disable(m);
+                e.notify_after(NS);
+                h.wait(NS * 2).await;
+                expect(8);
+                c.set(8);
+                h.enable(m);
+                e.notify();
+                e2.notify_after(NS);
+                e3.notify_after(NS * 2);
+                h.wait(NS * 3).await;
+                expect(11);
+                for n in 9..=13 {
+                    c.set(n);
+                    last.set(h.now());
+                    h.pause();
+                    e.wait().await;
+                    expect(n as u64 + 3);
+                }
+                c.set(14);
+                e.wait().await;
+                expect(17);
+                c.set(15);
+                e.wait().await;
+                expect(18);
+                last.set(h.now());
+                end.set(true);
+                s.stop();
+            });
+            let expect = |n: u64| assert_eq!(sc.delta(), n);
+            let at_last = || assert_eq!(last_time.get(), sim_now(&h));
+            sc.start_all_checked(sim);
+            expect(12);
+            top_ev.notify(); // wake from the 1st pause by an immediate notification
+            sc.start_all_checked(sim);
+            expect(13);
+            assert!(sim.time_to_pending_activity().is_none());
+            sc.start_checked(sim, SimTime::ZERO, false);
+            expect(13);
+            sc.start_checked(sim, SimTime::ZERO, false);
+            expect(13);
+            at_last();
+            sc.start_checked(sim, NS, false);
+            expect(13);
+            assert_eq!(count.get(), 10);
+            top_ev.notify_after(SimTime::ZERO); // 2nd pause, delta notification
+            sc.start_checked(sim, NS, false);
+            expect(14);
+            at_last();
+            top_ev.notify_after(NS); // 3rd pause, timed notification
+            sc.start_checked(sim, NS * 2, false);
+            expect(15);
+            at_last();
+            top_ev.notify_after(NS * 2); // beyond the next run
+            assert!(!sim.pending_activity_at_current_time());
+            assert!(sim.time_to_pending_activity().is_some());
+            sc.start_checked(sim, NS, false);
+            expect(15);
+            sc.start_all_checked(sim);
+            expect(16);
+            at_last();
+            top_ev.notify(); // 5th pause, immediate notification
+            sc.start_checked(sim, SimTime::ZERO, false);
+            expect(17);
+            at_last();
+            top_ev.notify_after(SimTime::ZERO); // 6th: the event is processed first
+            sc.start_checked(sim, SimTime::ZERO, false);
+            expect(17);
+            at_last();
+            sc.start_checked(sim, SimTime::ZERO, false); // now the thread runs
+            expect(18);
+            at_last();
+            top_ev.notify_after(NS);
+            sc.start_checked(sim, NS * 2, false);
+            at_last();
+            assert!(reached_end.get());
+            sc.line("");
+            sc.line("Success");
+        },
+    );
+}

@@ -141,6 +141,19 @@ impl Sc {
             );
         }
     }
+    /// `sc_start()` with the warning of [`start_checked`](Self::start_checked).
+    pub fn start_all_checked(&self, sim: &mut Simulation) {
+        let first = !self.started.replace(true);
+        let (d0, t0) = (self.h.delta_count(), self.h.now());
+        let quiet = (first && d0 == 0) || sim.pending_delta_activity();
+        self.ended(sim.run().map(|_| ()));
+        if !quiet && self.h.delta_count() == d0 && self.h.now() == t0 {
+            self.report(
+                "Warning: (W571) no activity or clock movement for sc_start() invocation",
+                false,
+            );
+        }
+    }
     /// `sc_stop()` from `sc_main` after the runs: SystemC reports the stop at once.
     pub fn stop_outside(&self) {
         self.line("");
