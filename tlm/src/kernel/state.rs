@@ -86,12 +86,15 @@ pub(crate) struct Kernel {
     pub(crate) parked: RefCell<ParkedTable>,
     pub(crate) factories: RefCell<Vec<Option<Factory>>>,
     /// The handler of warnings ([`Report`]).
-    pub(crate) on_report: RefCell<Option<Rc<dyn Fn(&Report)>>>,
+    pub(crate) on_report: RefCell<Option<ReportHandler>>,
     /// An error found by a channel during the run (it stopped the run at once).
     pub(crate) fatal: RefCell<Option<SimError>>,
     /// The idle process stale wake-ups are redirected to, once created.
     pub(crate) idle: Cell<Option<ProcId>>,
 }
+
+/// The handler of [`Report`]s.
+pub(crate) type ReportHandler = Rc<dyn Fn(&Report)>;
 
 /// A process's lazily created events and its static sensitivity.
 #[derive(Clone, Default)]
