@@ -776,7 +776,7 @@ fn sc_delta_count() {
                     last.set(h.now());
                     h.pause();
                     e.wait().await;
-                    expect(n as u64 + 3);
+                    expect(n + 3);
                 }
                 c.set(14);
                 e.wait().await;
