@@ -131,7 +131,7 @@
 //!   `sensitive`, `dont_initialize`, [`SimHandle::wait_sensitive`] (SystemC `wait()`),
 //!   [`SimHandle::next_trigger`] and its timed forms for methods.
 //! - **Process control** ([`SimHandle::kill`], `reset`, `suspend`, `resume`, `disable`,
-//!   `enable`, `sync_reset_on`, [`SimHandle::suspend_self`]), resettable threads with
+//!   `enable`, `sync_reset_on`, [`SimHandle::suspend_self`], [`SimHandle::yield_now`]), resettable threads with
 //!   synchronous and asynchronous reset signals ([`ProcessBuilder::resettable`],
 //!   [`ProcessBuilder::reset_signal`], [`ProcessBuilder::async_reset_signal`]), termination
 //!   events and joins ([`SimHandle::terminated_event`], [`SimHandle::join`], [`JoinAll`]),
@@ -175,8 +175,11 @@
 //! sensitive to it and waiting on their static sensitivity (latest registered first),
 //! threads waiting on it; waiters of one kind in the order the reference kernel's
 //! swap-removal visits them (the one that started waiting first, then the others from the
-//! last). A disabled process is not triggered. Process-control requests take effect when the
-//! requesting process next suspends, before any other process runs.
+//! last). A disabled process is not triggered (the time-out of its wait ends the wait without
+//! running it). Process-control requests take effect when the requesting process next
+//! suspends, before any other process runs; a reset or resumed process runs right after
+//! the requesting one ([`SimHandle::yield_now`] lets the requester continue after it in the
+//! same evaluation phase, as SystemC's immediate `reset()` does).
 //! Nothing depends on addresses, hashing or wall time, so two runs of the same model produce
 //! byte-identical traces.
 //!
@@ -205,8 +208,8 @@
 //! blanked, carriage returns dropped, and lines are compared ignoring white space). SystemC's
 //! report messages (stop, warnings, errors) are printed by the harness from what the kernel
 //! reports. Of the 287 upstream tests with a golden log in `systemc/kernel`,
-//! `systemc/communication`, `systemc/1666-2011-compliance` and `tlm`, 76 are ported, and all
-//! 76 pass:
+//! `systemc/communication`, `systemc/1666-2011-compliance` and `tlm`, 77 are ported, and all
+//! 77 pass:
 //!
 //! | upstream folder | tests | ported | passing | left out, and why |
 //! |---|---|---|---|---|
@@ -224,7 +227,7 @@
 //! | communication/sc_buffer, sc_event_queue | 3 | 2 | 2 | sc_buffer test02 (`sc_buffer` with edge events in a reset) |
 //! | communication/sc_mutex, sc_semaphore | 6 | 5 | 5 | sc_semaphore test03 (a multi-file C++ module) |
 //! | communication (ports, exports, resolved signals, policies, ...) | 31 | 0 | 0 | C++ port/export binding, resolved and `sc_lv` signals, `sc_vector` |
-//! | 1666-2011-compliance | 41 | 7 | 7 | ported: event_list, immed_self_notif, suspend_resume, disable_enable, kill_reset, sc_delta_count (with `sc_pause`), stepwise_simulation; left out: `sc_vector`, verbosity, version macros, `sc_process_handle` ordering, elaboration-phase callbacks and simulation status (`sc_pause` test), the process-control corner tests (`proc_ctrl*`, `sync_reset`, `async_reset`, the `*_bug` tests: method resets and kills, `throw_it`, `reset_event`), which need C++ exceptions or process-control forms this crate does not model |
+//! | 1666-2011-compliance | 41 | 8 | 8 | ported: event_list, immed_self_notif, suspend_resume, disable_enable, kill_reset, proc_ctrl_timeout, sc_delta_count (with `sc_pause`), stepwise_simulation; left out: `sc_vector`, verbosity, version macros, `sc_process_handle` ordering, elaboration-phase callbacks and simulation status (`sc_pause` test), the other process-control tests (`proc_ctrl`, `proc_ctrl_elab`, `proc_ctrl_immed`, `proc_ctrl_priority`, `sync_reset`, `async_reset`, the `*_bug` tests: method resets and kills, `throw_it`, `reset_event`), which need C++ exceptions or process-control forms this crate does not model |
 //! | tlm/p2p | 7 | 3 | 3 | the AT, temporally decoupled and hierarchical-socket variants |
 //! | tlm (bus, multi_sockets, nb2b_adapter, extensions, ...) | 14 | 0 | 0 | multi-passthrough sockets, the simple sockets' nb-to-b adapter, generic-payload extensions, DMI, endianness conversion |
 #![deny(missing_docs)]

@@ -100,6 +100,25 @@ impl SimHandle {
     pub fn enable(&self, p: ProcessId) {
         self.k.control(p.0, Control::Enable);
     }
+    /// From a thread: let the process-control requests it made take effect now, and run
+    /// on in the same evaluation phase right after the processes they made runnable (a
+    /// reset target, a resumed process) have run. SystemC's `reset()`, `resume()` and
+    /// `kill()` behave so on their own.
+    pub async fn yield_now(&self) {
+        let p = self
+            .current_process_id()
+            .expect("tlm: yield_now outside a process");
+        self.k.control(p.0, Control::Yield);
+        let mut first = true;
+        std::future::poll_fn(move |_| {
+            if std::mem::take(&mut first) {
+                Poll::Pending
+            } else {
+                Poll::Ready(())
+            }
+        })
+        .await;
+    }
     /// From a thread: suspend itself; the future completes once another process resumes
     /// it (SystemC's `suspend()` on the calling process).
     pub async fn suspend_self(&self) {

@@ -152,6 +152,11 @@ impl SimHandle {
         let (ids, all) = target.events();
         self.k.next_trigger(self.k.current(), &ids, all, None);
     }
+    /// From a method: its next activation comes from its static sensitivity again, undoing
+    /// an earlier `next_trigger` of this activation (SystemC `next_trigger()`).
+    pub fn next_trigger_static(&self) {
+        self.k.next_trigger_static(self.k.current());
+    }
     /// From a method: its next activation comes after `dt` (SystemC `next_trigger(t)`).
     pub fn next_trigger_after(&self, dt: SimTime) {
         self.k.next_trigger(self.k.current(), &[], false, Some(dt));

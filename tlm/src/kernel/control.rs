@@ -20,6 +20,9 @@ pub(crate) enum Control {
     Resume,
     Disable,
     Enable,
+    /// The requesting thread runs again right after the processes the other requests
+    /// made runnable.
+    Yield,
 }
 
 /// A suspended process's state. Once a process is suspended, its future moves in here and a
@@ -116,13 +119,15 @@ impl Kernel {
         pos: usize,
     ) -> bool {
         self.urgent.set(false);
+        // Where the next process made runnable goes in `cur`.
+        let mut ins = pos;
         loop {
             let ops = std::mem::take(&mut *self.controls.borrow_mut());
             if ops.is_empty() {
                 break;
             }
             for (p, op, by) in ops {
-                self.apply(tasks, cur, pos, p, op, by);
+                self.apply(tasks, cur, &mut ins, p, op, by);
             }
         }
         self.stop_now.replace(false)
@@ -132,11 +137,12 @@ impl Kernel {
         &self,
         tasks: &mut Vec<Task>,
         cur: &mut Vec<ProcId>,
-        pos: usize,
+        ins: &mut usize,
         p: ProcId,
         op: Control,
         by: ProcId,
     ) {
+        let pos = *ins;
         let i = p as usize;
         if i >= tasks.len() {
             tasks.extend(self.spawned.borrow_mut().drain(..));
@@ -160,6 +166,11 @@ impl Kernel {
                     self.notify_immediate(te);
                 }
             }
+            Control::Reset if self.sched.borrow().meta[i].method => {
+                // A method's reset clears its dynamic sensitivity and runs it now.
+                self.forget_waits(p, cur, pos);
+                self.make_runnable_now(cur, ins, p);
+            }
             Control::Reset => {
                 let fresh = match self.factories.borrow().get(i) {
                     Some(Some(f)) => f(),
@@ -176,7 +187,7 @@ impl Kernel {
                     }
                     None => drop(std::mem::replace(&mut tasks[i], fresh)),
                 }
-                self.make_runnable_now(cur, pos, p);
+                self.make_runnable_now(cur, ins, p);
             }
             Control::Suspend => {
                 let g = gate.unwrap_or_else(|| {
@@ -196,12 +207,13 @@ impl Kernel {
                 let Some(g) = gate else { return };
                 g.suspended.set(false);
                 if g.ready.replace(false) {
-                    self.make_runnable_now(cur, pos, p);
+                    self.make_runnable_now(cur, ins, p);
                 }
             }
             // Applied in `control`: a disabled process is not triggered by events; an
             // activation already due still runs, and enabling it does not make it runnable.
             Control::Disable | Control::Enable => {}
+            Control::Yield => self.make_runnable_now(cur, ins, p),
         }
     }
 
@@ -259,7 +271,7 @@ impl Kernel {
     }
 
     /// `p` runs next in the current evaluation phase (right after the running process).
-    fn make_runnable_now(&self, cur: &mut Vec<ProcId>, pos: usize, p: ProcId) {
+    fn make_runnable_now(&self, cur: &mut Vec<ProcId>, ins: &mut usize, p: ProcId) {
         let mut s = self.sched.borrow_mut();
         let m = &mut s.meta[p as usize];
         if m.method {
@@ -272,7 +284,9 @@ impl Kernel {
             s.runnable.push(p);
             self.attention.set(true);
         } else {
-            cur.insert(pos.min(cur.len()), p);
+            let at = (*ins).min(cur.len());
+            cur.insert(at, p);
+            *ins = at + 1;
         }
     }
 

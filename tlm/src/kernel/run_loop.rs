@@ -7,6 +7,7 @@ use std::task::{Context, Waker};
 use super::batch::Batch;
 use super::error::{Limit, RunStats, SimError};
 use super::process::{finished, ProcId, NO_PROC};
+use super::scheduler::Sched;
 use super::state::Kernel;
 use super::time_queue::{TimeQueue, NO_SECOND, SINGLE};
 use crate::time::SimTime;
@@ -67,6 +68,15 @@ impl Kernel {
             // Delta notifications made during elaboration trigger in the initialization
             // phase (after every process is made runnable), as in SystemC.
             let mut s = self.sched.borrow_mut();
+            // Processes disabled during elaboration are not initialized.
+            let Sched { meta, runnable, .. } = &mut *s;
+            runnable.retain(|&p| {
+                let m = &mut meta[p as usize];
+                if m.disabled {
+                    m.scheduled = false;
+                }
+                !m.disabled
+            });
             if s.next.has_events {
                 let mut batch = std::mem::take(&mut s.next);
                 s.merge_batch(&mut batch, &self.events, self.delta.get());

@@ -111,6 +111,15 @@ impl Sched {
             if meta.method != methods || meta.gen != gen || meta.done {
                 continue;
             }
+            if meta.disabled && id == meta.timeout {
+                // The time-out of a disabled process ends its wait without running it (it
+                // falls back on its static sensitivity).
+                let meta = &mut self.meta[p as usize];
+                meta.gen = gen.wrapping_add(1);
+                meta.dynamic = false;
+                meta.and_left = 0;
+                continue;
+            }
             if p == current || meta.disabled {
                 keep.push((p, gen));
                 continue;

@@ -178,6 +178,21 @@ impl Kernel {
         self.wait_on_list(p, events, all, timeout);
     }
 
+    /// `next_trigger()` of method `p`: back to its static sensitivity.
+    pub(crate) fn next_trigger_static(&self, p: ProcId) {
+        let te = {
+            let mut s = self.sched.borrow_mut();
+            let m = &mut s.meta[p as usize];
+            m.gen = m.gen.wrapping_add(1);
+            m.dynamic = false;
+            m.and_left = 0;
+            m.timeout
+        };
+        if te != super::process::NO_EVENT {
+            self.cancel(te);
+        }
+    }
+
     /// Whether the last wake-up of `p` came from its time-out event (SystemC
     /// `timed_out()`).
     pub(crate) fn timed_out(&self, p: ProcId) -> bool {

@@ -840,3 +840,219 @@ fn sc_delta_count() {
         },
     );
 }
+
+/// proc_ctrl_timeout: disabling, suspending, resetting and killing threads and methods
+/// that wait on time-outs and and-lists.
+#[test]
+fn proc_ctrl_timeout() {
+    check(
+        "systemc/1666-2011-compliance/proc_ctrl_timeout/golden/proc_ctrl_timeout.log",
+        |sim, sc| {
+            let h = sim.handle();
+            let ev = |n: &str| Event::new(&h, &format!("top.{n}"));
+            let (ev1, ev2, ev3, ev4) = (ev("ev1"), ev("ev2"), ev("ev3"), ev("ev4"));
+            let count = Rc::new(Cell::new(0u32));
+            let f = Rc::new(std::cell::RefCell::new([false; 23]));
+            let at = |h: &tlm::SimHandle, ns: u64| assert_eq!(h.now(), NS * ns);
+            let all = |e: &[&Event; 3]| EventAndList::new(e[0]) & e[1] & e[2];
+            let ids: Rc<std::cell::RefCell<Vec<tlm::ProcessId>>> = Rc::default();
+            let (hh, c, ff) = (h.clone(), count.clone(), f.clone());
+            let t1 = sim.spawn("top.target1", async move {
+                match c.get() {
+                    0 => at(&hh, 0),
+                    n => panic!("target1 started at count {n}"),
+                }
+                ff.borrow_mut()[1] = true;
+                loop {
+                    hh.wait(NS * 10).await;
+                    match c.get() {
+                        1 => at(&hh, 10),
+                        n => panic!("target1 woke at count {n}"),
+                    }
+                    ff.borrow_mut()[5] = true;
+                }
+            });
+            let (hh, c, ff) = (h.clone(), count.clone(), f.clone());
+            let t2 = h.process("top.target2").method(move || {
+                match c.get() {
+                    0 => at(&hh, 0),
+                    1 => at(&hh, 10),
+                    n => panic!("target2 at count {n}"),
+                }
+                ff.borrow_mut()[if c.get() == 0 { 2 } else { 6 }] = true;
+                hh.next_trigger_after(NS * 10);
+            });
+            let (hh, c, ff) = (h.clone(), count.clone(), f.clone());
+            let (a, b, d) = (ev1.clone(), ev2.clone(), ev3.clone());
+            let t3 = h.process("top.target3").resettable(move || {
+                let (hh, c, ff, a, b, d) = (
+                    hh.clone(),
+                    c.clone(),
+                    ff.clone(),
+                    a.clone(),
+                    b.clone(),
+                    d.clone(),
+                );
+                async move {
+                    match c.get() {
+                        0 => at(&hh, 0),
+                        8 => at(&hh, 320),
+                        n => panic!("target3 started at count {n}"),
+                    }
+                    ff.borrow_mut()[if c.get() == 0 { 3 } else { 13 }] = true;
+                    loop {
+                        all(&[&a, &b, &d]).wait().await;
+                        let i = match c.get() {
+                            6 => (140, 9),
+                            7 => (240, 11),
+                            9 => (350, 15),
+                            n => panic!("target3 woke at count {n}"),
+                        };
+                        at(&hh, i.0);
+                        ff.borrow_mut()[i.1] = true;
+                    }
+                }
+            });
+            let (hh, c, ff) = (h.clone(), count.clone(), f.clone());
+            let (a, b, d) = (ev1.clone(), ev2.clone(), ev3.clone());
+            let t4 = h.process("top.target4").method(move || {
+                let i = match c.get() {
+                    0 => (0, 4),
+                    6 => (140, 10),
+                    7 => (240, 12),
+                    9 => (330, 14),
+                    n => panic!("target4 at count {n}"),
+                };
+                at(&hh, i.0);
+                ff.borrow_mut()[i.1] = true;
+                hh.next_trigger(all(&[&a, &b, &d]));
+            });
+            let (hh, c, ff) = (h.clone(), count.clone(), f.clone());
+            let (a, b, d) = (ev1.clone(), ev2.clone(), ev3.clone());
+            let t5 = h.process("top.target5").sensitive(&ev4).method(move || {
+                let i = match c.get() {
+                    9 => (400, Some(16)),
+                    10 => (403, Some(17)),
+                    11 => (410, Some(18)),
+                    12 => (413, Some(19)),
+                    14 => (424, None),
+                    15 => (500, Some(20)),
+                    16 => (510, Some(22)),
+                    n => panic!("target5 at count {n}"),
+                };
+                at(&hh, i.0);
+                if let Some(k) = i.1 {
+                    ff.borrow_mut()[k] = true;
+                }
+                match c.get() {
+                    n if n < 12 => hh.next_trigger(all(&[&a, &b, &d])),
+                    12 => hh.next_trigger_timeout(NS * 11, &d),
+                    _ => hh.next_trigger_static(),
+                }
+            });
+            h.disable(t5);
+            ids.borrow_mut().extend([t1, t2, t3, t4, t5]);
+            let (s, c, ff) = (sc.clone(), count.clone(), f.clone());
+            sim.spawn("top.calling", async move {
+                let h = s.h.clone();
+                let to = |ns: u64| NS * ns - h.now();
+                h.wait(SimTime::ZERO).await;
+                c.set(1);
+                h.wait(NS * 15).await;
+                c.set(2);
+                h.disable(t1);
+                ff.borrow_mut()[7] = true;
+                h.disable(t2);
+                ff.borrow_mut()[8] = true;
+                h.wait(SimTime::ZERO).await;
+                h.kill(t1);
+                h.kill(t2);
+                ev1.notify();
+                h.wait(to(100)).await;
+                c.set(6);
+                h.disable(t3);
+                h.disable(t4);
+                h.wait(NS * 10).await;
+                ev2.notify();
+                h.wait(NS * 10).await;
+                h.enable(t3);
+                h.enable(t4);
+                h.wait(NS * 10).await;
+                ev3.notify();
+                h.wait(NS * 10).await;
+                ev2.notify();
+                h.wait(to(200)).await;
+                c.set(7);
+                ev1.notify();
+                h.wait(NS * 10).await;
+                h.suspend(t3);
+                h.suspend(t4);
+                h.wait(NS * 10).await;
+                ev2.notify();
+                h.wait(NS * 10).await;
+                h.resume(t3);
+                h.resume(t4);
+                h.wait(NS * 10).await;
+                ev3.notify();
+                h.wait(to(300)).await;
+                c.set(8);
+                ev1.notify();
+                h.wait(NS * 10).await;
+                ev2.notify();
+                h.wait(NS * 10).await;
+                h.reset(t3);
+                h.yield_now().await; // SystemC's reset runs the target at once
+                c.set(9);
+                h.wait(NS * 10).await;
+                ev3.notify();
+                h.wait(NS * 10).await;
+                ev1.notify();
+                h.wait(NS * 10).await;
+                ev2.notify();
+                h.wait(to(400)).await;
+                h.disable(t3);
+                h.disable(t4);
+                c.set(9);
+                h.enable(t5);
+                ev4.notify();
+                h.wait(SimTime::ZERO).await;
+                c.set(10);
+                ev3.notify_after(NS * 3);
+                ev2.notify_after(NS * 2);
+                ev1.notify_after(NS);
+                h.wait(NS * 10).await;
+                c.set(11);
+                h.reset(t5);
+                h.yield_now().await;
+                h.wait(SimTime::ZERO).await;
+                c.set(12);
+                ev3.notify_after(NS * 3);
+                ev2.notify_after(NS * 2);
+                ev1.notify_after(NS);
+                h.wait(NS * 10).await;
+                c.set(13);
+                ev4.notify();
+                h.wait(SimTime::ZERO).await;
+                c.set(14);
+                h.disable(t5);
+                ff.borrow_mut()[21] = true;
+                h.wait(to(500)).await;
+                c.set(15);
+                h.reset(t5);
+                h.yield_now().await;
+                h.wait(NS * 10).await;
+                c.set(16);
+                h.enable(t5);
+                ev4.notify();
+                h.wait(NS * 10).await;
+                s.stop();
+            });
+            sc.start(sim);
+            let flags = *f.borrow();
+            let missing: Vec<usize> = (1..23).filter(|&i| !flags[i]).collect();
+            assert!(missing.is_empty(), "flags not set: {missing:?}");
+            sc.line("");
+            sc.line("Success");
+        },
+    );
+}
