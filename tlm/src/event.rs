@@ -76,17 +76,11 @@ pub struct EventWait<'a> {
 impl Future for EventWait<'_> {
     type Output = ();
     fn poll(mut self: Pin<&mut Self>, _cx: &mut Context<'_>) -> Poll<()> {
-        let k = &self.ev.h.k;
-        match self.armed {
-            Some((p, gen)) => match k.wait_over(p, gen) {
-                Some(_) => Poll::Ready(()),
-                None => Poll::Pending,
-            },
-            None => {
-                let p = k.current();
-                self.armed = Some((p, k.wait_on(p, &[self.ev.id], None)));
-                Poll::Pending
-            }
-        }
+        let this = &mut *self;
+        let id = this.ev.id;
+        this.ev
+            .h
+            .k
+            .poll_wait(&mut this.armed, |k, p| k.wait_on(p, &[id], None))
     }
 }

@@ -57,22 +57,33 @@ pub struct EventAndList {
     ids: Vec<EventId>,
 }
 
-impl EventOrList {
-    /// A list of one event.
-    pub fn new(e: &Event) -> EventOrList {
-        EventOrList {
-            h: e.h.clone(),
-            ids: vec![e.id],
+/// The constructor and size queries both list kinds share.
+macro_rules! list_basics {
+    ($list:ident) => {
+        impl $list {
+            /// A list of one event.
+            pub fn new(e: &Event) -> $list {
+                $list {
+                    h: e.h.clone(),
+                    ids: vec![e.id],
+                }
+            }
+            /// The number of events in the list (an event given twice counts once).
+            pub fn len(&self) -> usize {
+                self.ids.len()
+            }
+            /// Whether the list is empty (never: a list is made from at least one event).
+            pub fn is_empty(&self) -> bool {
+                self.ids.is_empty()
+            }
         }
-    }
-    /// The number of events in the list (an event given twice counts once).
-    pub fn len(&self) -> usize {
-        self.ids.len()
-    }
-    /// Whether the list is empty (never: a list is made from at least one event).
-    pub fn is_empty(&self) -> bool {
-        self.ids.is_empty()
-    }
+    };
+}
+
+list_basics!(EventOrList);
+list_basics!(EventAndList);
+
+impl EventOrList {
     /// Suspend the calling process until one of the events triggers.
     pub fn wait(&self) -> ListWait<'_> {
         ListWait::new(&self.h, &self.ids, false, None)
@@ -80,21 +91,6 @@ impl EventOrList {
 }
 
 impl EventAndList {
-    /// A list of one event.
-    pub fn new(e: &Event) -> EventAndList {
-        EventAndList {
-            h: e.h.clone(),
-            ids: vec![e.id],
-        }
-    }
-    /// The number of events in the list (an event given twice counts once).
-    pub fn len(&self) -> usize {
-        self.ids.len()
-    }
-    /// Whether the list is empty (never: a list is made from at least one event).
-    pub fn is_empty(&self) -> bool {
-        self.ids.is_empty()
-    }
     /// Suspend the calling process until every event has triggered.
     pub fn wait(&self) -> ListWait<'_> {
         ListWait::new(&self.h, &self.ids, true, None)

@@ -109,15 +109,7 @@ impl SimHandle {
             .current_process_id()
             .expect("tlm: yield_now outside a process");
         self.k.control(p.0, Control::Yield);
-        let mut first = true;
-        std::future::poll_fn(move |_| {
-            if std::mem::take(&mut first) {
-                Poll::Pending
-            } else {
-                Poll::Ready(())
-            }
-        })
-        .await;
+        suspend_once().await;
     }
     /// From a thread: suspend itself; the future completes once another process resumes
     /// it (SystemC's `suspend()` on the calling process).
@@ -126,15 +118,7 @@ impl SimHandle {
             .current_process_id()
             .expect("tlm: suspend_self outside a process");
         self.suspend(p);
-        let mut first = true;
-        std::future::poll_fn(move |_| {
-            if std::mem::take(&mut first) {
-                Poll::Pending
-            } else {
-                Poll::Ready(())
-            }
-        })
-        .await;
+        suspend_once().await;
     }
     /// Turn synchronous reset of resettable thread `p` on: each time it resumes, it starts
     /// over (SystemC `sync_reset_on`).
@@ -153,6 +137,18 @@ impl SimHandle {
     pub fn is_disabled(&self, p: ProcessId) -> bool {
         self.k.is_parked(p.0, true)
     }
+}
+
+/// A future that suspends the process once: the kernel wakes it (a resume, a yield).
+fn suspend_once() -> impl Future<Output = ()> {
+    let mut first = true;
+    std::future::poll_fn(move |_| {
+        if std::mem::take(&mut first) {
+            Poll::Pending
+        } else {
+            Poll::Ready(())
+        }
+    })
 }
 
 /// The level of a reset signal that resets.

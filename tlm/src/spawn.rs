@@ -200,18 +200,8 @@ pub struct StaticWait<'a> {
 impl Future for StaticWait<'_> {
     type Output = ();
     fn poll(mut self: Pin<&mut Self>, _cx: &mut Context<'_>) -> Poll<()> {
-        let k = &self.h.k;
-        match self.armed {
-            Some((p, gen)) => match k.wait_over(p, gen) {
-                Some(_) => Poll::Ready(()),
-                None => Poll::Pending,
-            },
-            None => {
-                let p = k.current();
-                self.armed = Some((p, k.wait_static(p)));
-                Poll::Pending
-            }
-        }
+        let this = &mut *self;
+        this.h.k.poll_wait(&mut this.armed, |k, p| k.wait_static(p))
     }
 }
 

@@ -107,6 +107,27 @@ impl Kernel {
         gen
     }
 
+    /// Poll an event wait: register it with `register` on the first poll (recording the
+    /// process and its wait generation in `armed`), then ready once it is over.
+    pub(crate) fn poll_wait(
+        &self,
+        armed: &mut Option<(ProcId, u32)>,
+        register: impl FnOnce(&Kernel, ProcId) -> u32,
+    ) -> std::task::Poll<()> {
+        use std::task::Poll;
+        match *armed {
+            Some((p, gen)) => match self.wait_over(p, gen) {
+                Some(_) => Poll::Ready(()),
+                None => Poll::Pending,
+            },
+            None => {
+                let p = self.current();
+                *armed = Some((p, register(self, p)));
+                Poll::Pending
+            }
+        }
+    }
+
     /// Whether the wait of `p` registered with generation `gen` is over (an event of it
     /// triggered); `Some(event)` names the event that ended it.
     pub(crate) fn wait_over(&self, p: ProcId, gen: u32) -> Option<EventId> {

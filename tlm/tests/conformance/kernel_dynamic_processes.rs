@@ -183,9 +183,7 @@ fn test06() {
                     } else {
                         s.line(format!("{}:entering p{level}", s.now()));
                     }
-                    if level > 0 {
-                        h.wait(NS * 10 * u64::from(level)).await;
-                    }
+                    h.wait(NS * 10 * u64::from(level)).await;
                     s.line(format!("{}:exiting p{level}", s.now()));
                 })
             }
