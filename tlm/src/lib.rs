@@ -206,8 +206,10 @@
 //! the normalisation of the upstream script `verify.pl` (the log is cut to the part from the
 //! line `SystemC Simulation` to before `End of SystemC Simulation`, `In file:` lines are
 //! blanked, carriage returns dropped, and lines are compared ignoring white space). SystemC's
-//! report messages (stop, warnings, errors) are printed by the harness from what the kernel
-//! reports. Of the 287 upstream tests with a golden log in `systemc/kernel`,
+//! report messages are printed by the harness in SystemC's format: stops, warnings and
+//! errors from what the runs return and the kernel reports ([`Report`],
+//! [`SimError::MultipleDrivers`]), deprecation notes where the C++ test calls a deprecated
+//! function. Of the 287 upstream tests with a golden log in `systemc/kernel`,
 //! `systemc/communication`, `systemc/1666-2011-compliance` and `tlm`, 77 are ported, and all
 //! 77 pass:
 //!
