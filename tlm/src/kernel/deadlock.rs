@@ -45,12 +45,19 @@ impl Kernel {
                     WaitOn::Read(c) => (BlockedOn::Read, self.channel_name(c)),
                     WaitOn::Write(c) => (BlockedOn::Write, self.channel_name(c)),
                 };
-                if let WaitOn::Event(e) = waiting {
-                    // Woken by a trigger but not yet run: in the run list (excluded above).
-                    debug_assert!(self.events.borrow()[e as usize]
-                        .waiters
-                        .iter()
-                        .any(|&(q, _)| q == i as ProcId));
+                if let WaitOn::Event(_) = waiting {
+                    // Only a live wait counts (a woken process that then awaited something
+                    // the kernel does not track is not reported).
+                    let p = i as ProcId;
+                    let live = m.static_waiting
+                        || self
+                            .events
+                            .borrow()
+                            .iter()
+                            .any(|ev| ev.waiters.contains(&(p, m.gen)));
+                    if !live {
+                        return None;
+                    }
                 }
                 Some(Blocked {
                     process: names.get(i as ProcId).to_string(),
