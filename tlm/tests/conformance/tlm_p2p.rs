@@ -117,10 +117,12 @@ fn end_event_lt() {
 }
 
 mod simple_at {
-    //! SimpleAT: the approximately-timed base protocol. The target accepts a request 25 ns
-    //! after it arrives and answers 100 ns after accepting it, one response at a time; the
-    //! initiator sends the next request once the previous one is accepted and ends each
-    //! response 10 ns after it begins.
+    //! SimpleAT and SimpleAT_TA: the approximately-timed base protocol. The target accepts
+    //! a request 25 ns after it arrives and answers 100 ns after accepting it, one response
+    //! at a time; the initiator sends the next request once the previous one is accepted and
+    //! ends each response 10 ns after it begins. In SimpleAT every phase is a call of its
+    //! own; in SimpleAT_TA the target accepts on the return path of BEGIN_REQ (END_REQ,
+    //! annotated) and the initiator completes on the return path of BEGIN_RESP.
 
     use std::cell::RefCell;
     use std::collections::VecDeque;
@@ -140,6 +142,8 @@ mod simple_at {
 
     struct Target {
         sc: Sc,
+        /// Accept on the return path (SimpleAT_TA).
+        return_path: bool,
         socket: RefCell<Option<TargetSocket<u32>>>,
         mem: RefCell<Vec<u32>>,
         end_request_queue: RefCell<VecDeque<SharedTxn<u32>>>,
@@ -173,6 +177,16 @@ mod simple_at {
                             .line(format!("target: Received read request: A = {a:#x} @ {now}"));
                         t.payload = self.mem.borrow()[(a / 4) as usize];
                     }
+                    if self.return_path {
+                        *delay += ACCEPT_DELAY;
+                        *phase = Phase::EndReq;
+                        let mut q = self.response_queue.borrow_mut();
+                        if q.is_empty() {
+                            self.begin_response.notify_after(*delay + RESPONSE_DELAY);
+                        }
+                        q.push_back(txn.clone());
+                        return SyncStatus::Updated;
+                    }
                     let mut q = self.end_request_queue.borrow_mut();
                     if q.is_empty() {
                         self.end_request.notify_after(*delay + ACCEPT_DELAY);
@@ -190,14 +204,13 @@ mod simple_at {
     }
 
     impl Target {
-        fn bw(&self, txn: &SharedTxn<u32>, phase: Phase) -> SyncStatus {
+        fn bw(&self, txn: &SharedTxn<u32>, phase: Phase) -> (SyncStatus, SimTime) {
             let socket = self.socket.borrow().clone().expect("socket set");
             let (mut phase, mut t) = (phase, SimTime::ZERO);
             let r = socket
                 .nb_transport_bw(txn, &mut phase, &mut t)
                 .expect("bound");
-            assert_eq!(t, SimTime::ZERO);
-            r
+            (r, t)
         }
         fn on_end_request(&self) {
             let txn = self
@@ -205,7 +218,10 @@ mod simple_at {
                 .borrow_mut()
                 .pop_front()
                 .expect("queued");
-            assert_eq!(self.bw(&txn, Phase::EndReq), SyncStatus::Accepted);
+            assert_eq!(
+                self.bw(&txn, Phase::EndReq),
+                (SyncStatus::Accepted, SimTime::ZERO)
+            );
             if !self.end_request_queue.borrow().is_empty() {
                 self.end_request.notify_after(ACCEPT_DELAY);
             }
@@ -229,8 +245,8 @@ mod simple_at {
                     t.payload = self.mem.borrow()[(t.address / 4) as usize];
                 }
             }
-            if self.bw(&txn, Phase::BeginResp) == SyncStatus::Completed {
-                self.end_response.notify_after(SimTime::ZERO);
+            if let (SyncStatus::Completed, t) = self.bw(&txn, Phase::BeginResp) {
+                self.end_response.notify_after(t);
             }
         }
         fn on_end_response(&self) {
@@ -244,6 +260,8 @@ mod simple_at {
 
     struct Initiator {
         sc: Sc,
+        /// Complete responses on the return path (SimpleAT_TA).
+        return_path: bool,
         socket: RefCell<Option<InitiatorSocket<u32>>>,
         current: RefCell<Option<SharedTxn<u32>>>,
         end_request_phase: Event,
@@ -265,6 +283,12 @@ mod simple_at {
                     let current = self.current.borrow().clone();
                     if current.is_some_and(|c| Rc::ptr_eq(&c, txn)) {
                         self.end_request_phase.notify_after(SimTime::ZERO);
+                    }
+                    if self.return_path {
+                        *delay += END_RESPONSE_DELAY;
+                        *phase = Phase::EndResp;
+                        self.log_end(&txn.borrow());
+                        return SyncStatus::Completed;
                     }
                     let mut q = self.end_response_queue.borrow_mut();
                     if q.is_empty() {
@@ -345,6 +369,11 @@ mod simple_at {
                             self.end_request_phase.wait().await;
                             *self.current.borrow_mut() = None;
                         }
+                        Phase::EndReq => {
+                            if t != SimTime::ZERO {
+                                h.wait(t).await;
+                            }
+                        }
                         other => panic!("initiator: phase {other:?} after BEGIN_REQ"),
                     },
                 }
@@ -355,11 +384,21 @@ mod simple_at {
 
     #[test]
     fn simple_at() {
-        check("tlm/p2p/SimpleAT/golden/simple_AT.log", |sim, sc| {
+        at_test("tlm/p2p/SimpleAT/golden/simple_AT.log", false);
+    }
+
+    #[test]
+    fn simple_at_ta() {
+        at_test("tlm/p2p/SimpleAT_TA/golden/simple_AT_TA.log", true);
+    }
+
+    fn at_test(golden: &str, return_path: bool) {
+        check(golden, |sim, sc| {
             let h = sim.handle();
             let ev = |n: &str| Event::new(&h, n);
             let target = Rc::new(Target {
                 sc: sc.clone(),
+                return_path,
                 socket: RefCell::new(None),
                 mem: RefCell::new(vec![0; 100]),
                 end_request_queue: RefCell::default(),
@@ -370,6 +409,7 @@ mod simple_at {
             });
             let initiator = Rc::new(Initiator {
                 sc: sc.clone(),
+                return_path,
                 socket: RefCell::new(None),
                 current: RefCell::new(None),
                 end_request_phase: ev("initiator.mEndRequestPhase"),
