@@ -210,8 +210,8 @@
 //! errors from what the runs return and the kernel reports ([`Report`],
 //! [`SimError::MultipleDrivers`]), deprecation notes where the C++ test calls a deprecated
 //! function. Of the 287 upstream tests with a golden log in `systemc/kernel`,
-//! `systemc/communication`, `systemc/1666-2011-compliance` and `tlm`, 79 are ported, and all
-//! 79 pass:
+//! `systemc/communication`, `systemc/1666-2011-compliance` and `tlm`, 80 are ported, and all
+//! 80 pass:
 //!
 //! | upstream folder | tests | ported | passing | left out, and why |
 //! |---|---|---|---|---|
@@ -230,7 +230,7 @@
 //! | communication/sc_mutex, sc_semaphore | 6 | 5 | 5 | sc_semaphore test03 (a multi-file C++ module) |
 //! | communication (ports, exports, resolved signals, policies, ...) | 31 | 0 | 0 | C++ port/export binding, resolved and `sc_lv` signals, `sc_vector` |
 //! | 1666-2011-compliance | 41 | 8 | 8 | ported: event_list, immed_self_notif, suspend_resume, disable_enable, kill_reset, proc_ctrl_timeout, sc_delta_count (with `sc_pause`), stepwise_simulation; left out: `sc_vector`, verbosity, version macros, `sc_process_handle` ordering, elaboration-phase callbacks and simulation status (`sc_pause` test), the other process-control tests (`proc_ctrl`, `proc_ctrl_elab`, `proc_ctrl_immed`, `proc_ctrl_priority`, `sync_reset`, `async_reset`, the `*_bug` tests: method resets and kills, `throw_it`, `reset_event`), which need C++ exceptions or process-control forms this crate does not model |
-//! | tlm/p2p | 7 | 5 | 5 | CoreDecoupling (its initiator prints the quantum keeper's local-time split), HierarchicalSocket (socket binding through the module hierarchy) |
+//! | tlm/p2p | 7 | 6 | 6 | HierarchicalSocket (socket binding through the module hierarchy, C++ wrapper modules) |
 //! | tlm (bus, multi_sockets, nb2b_adapter, extensions, ...) | 14 | 0 | 0 | multi-passthrough sockets, the simple sockets' nb-to-b adapter, generic-payload extensions, DMI, endianness conversion |
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]

@@ -1,5 +1,6 @@
-//! Upstream `tlm/p2p`: a loosely-timed initiator and a memory target, point to point, with
-//! `b_transport` and delay annotation. BaseSocketLT binds the target's own interface,
+//! Upstream `tlm/p2p`: initiators and memory targets, point to point: loosely timed with
+//! `b_transport` and delay annotation, temporally decoupled with a quantum keeper
+//! (CoreDecoupling), approximately timed with `nb_transport` (SimpleAT, SimpleAT_TA). BaseSocketLT binds the target's own interface,
 //! RegisterSocketProcessLT and EndEventLT a target that registers its transport function
 //! and an initiator that keeps an end event (unused by the transport): this crate's socket
 //! takes the target as an object either way, and the logs are the same.
@@ -457,4 +458,111 @@ mod simple_at {
             initiator.socket.borrow_mut().take();
         });
     }
+}
+
+/// An explicitly timed target: a write synchronises (waits out the annotation and 50 ns
+/// more), a read adds 100 ns to the annotation.
+struct ExplicitMemory {
+    sc: Sc,
+    mem: RefCell<Vec<u32>>,
+}
+
+impl BlockingTransport<u32> for ExplicitMemory {
+    fn b_transport<'a>(
+        &'a self,
+        txn: &'a mut Transaction<u32>,
+        delay: &'a mut SimTime,
+    ) -> TransportFuture<'a> {
+        Box::pin(async move {
+            let a = txn.address;
+            assert!(a < 400);
+            let now = self.sc.now();
+            let slot = (a / 4) as usize;
+            if txn.command == Command::Write {
+                let d = txn.payload;
+                self.sc.line(format!(
+                    "target: Received write request: A = {a:#x}, D = {d:#x} @ {now}"
+                ));
+                self.mem.borrow_mut()[slot] = d;
+                self.sc.h.wait(*delay + SimTime::from_ns(50)).await;
+                *delay = SimTime::ZERO;
+                txn.payload = self.mem.borrow()[slot];
+            } else {
+                self.sc
+                    .line(format!("target: Received read request: A = {a:#x} @ {now}"));
+                txn.payload = self.mem.borrow()[slot];
+                *delay += SimTime::from_ns(100);
+            }
+            txn.set_ok();
+        })
+    }
+}
+
+/// CoreDecoupling: a temporally decoupled initiator with a 500 ns quantum keeper, ten
+/// writes and ten reads.
+#[test]
+fn core_decoupling() {
+    check(
+        "tlm/p2p/CoreDecoupling/golden/core_decoupling.log",
+        |sim, sc| {
+            let h = sim.handle();
+            let target = Rc::new(ExplicitMemory {
+                sc: sc.clone(),
+                mem: RefCell::new(vec![0; 100]),
+            });
+            let tsock = TargetSocket::new("target.socket", target);
+            let isock: InitiatorSocket<u32> = InitiatorSocket::new("initiator.socket");
+            isock.bind(&tsock);
+            let s = sc.clone();
+            sim.spawn("initiator.run", async move {
+                let mut qk = tlm::tlm::QuantumKeeper::new(&s.h, SimTime::from_ns(500));
+                let when = |qk: &tlm::tlm::QuantumKeeper| {
+                    use crate::harness::sc_time;
+                    format!(
+                        "{} ({} + {})",
+                        sc_time(qk.current_time()),
+                        s.now(),
+                        sc_time(qk.local_time())
+                    )
+                };
+                const N: u64 = 10;
+                for count in 0..2 * N {
+                    let mut txn = if count < N {
+                        s.line(format!(
+                            "initiator: Send write request: A = {:#x}, D = {count:#x} @ {}",
+                            4 * count,
+                            when(&qk)
+                        ));
+                        Transaction::write(4 * count, count as u32)
+                    } else {
+                        s.line(format!(
+                            "initiator: Send read request: A = {:#x} @ {}",
+                            4 * (count - N),
+                            when(&qk)
+                        ));
+                        Transaction::read(4 * (count - N), 0)
+                    };
+                    let mut t = qk.local_time();
+                    isock.b_transport(&mut txn, &mut t).await.expect("bound");
+                    qk.set(t);
+                    if qk.need_sync() {
+                        s.line("Sync'ing...");
+                        qk.sync().await;
+                    }
+                    let at = when(&qk);
+                    match (txn.is_ok(), txn.command) {
+                        (false, _) => s.line(format!("initiator: Received error response @ {at}")),
+                        (true, Command::Read) => s.line(format!(
+                            "initiator: Received ok response: D = {:#x} @ {at}",
+                            txn.payload
+                        )),
+                        (true, _) => s.line(format!("initiator: Received ok response @ {at}")),
+                    }
+                }
+                std::future::pending::<()>().await;
+            });
+            sc.start(sim);
+            sc.stop_outside();
+        },
+    );
 }
