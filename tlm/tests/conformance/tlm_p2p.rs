@@ -505,7 +505,6 @@ fn core_decoupling() {
     check(
         "tlm/p2p/CoreDecoupling/golden/core_decoupling.log",
         |sim, sc| {
-            let h = sim.handle();
             let target = Rc::new(ExplicitMemory {
                 sc: sc.clone(),
                 mem: RefCell::new(vec![0; 100]),
