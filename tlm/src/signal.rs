@@ -4,7 +4,17 @@ use std::cell::{Cell, RefCell};
 use std::rc::Rc;
 
 use crate::event::Event;
-use crate::kernel::{Kernel, SimHandle, Update};
+use crate::kernel::{Kernel, ProcId, SimError, SimHandle, Update, NO_PROC};
+
+/// Which processes may write a [`Signal`] (SystemC `sc_writer_policy`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum WriterPolicy {
+    /// One process writes it during the whole simulation (`SC_ONE_WRITER`, the default).
+    #[default]
+    OneWriter,
+    /// Any process may write it (`SC_MANY_WRITERS`).
+    ManyWriters,
+}
 
 /// A signal with request-update semantics: [`write`](Signal::write) takes effect in the
 /// update phase, so every process reads the old value for the rest of the evaluation phase;
@@ -41,10 +51,25 @@ impl<T> Clone for Signal<T> {
 
 struct SignalInner<T> {
     h: SimHandle,
+    name: String,
     cur: RefCell<T>,
     next: RefCell<Option<T>>,
     update_pending: Cell<bool>,
     changed: Event,
+    /// A buffer ([`Signal::new_buffer`]): every write notifies `changed`.
+    buffer: bool,
+    policy: WriterPolicy,
+    /// The process that wrote first (`NO_PROC` before), for [`WriterPolicy::OneWriter`].
+    writer: Cell<ProcId>,
+    /// Bool signals: the positive and negative edge events and the level test, made on
+    /// first use.
+    edges: RefCell<Option<Edges<T>>>,
+}
+
+struct Edges<T> {
+    posedge: Event,
+    negedge: Event,
+    is_high: fn(&T) -> bool,
 }
 
 impl<T: PartialEq + 'static> Update for SignalInner<T> {
@@ -52,9 +77,18 @@ impl<T: PartialEq + 'static> Update for SignalInner<T> {
         self.update_pending.set(false);
         if let Some(v) = self.next.borrow_mut().take() {
             let mut cur = self.cur.borrow_mut();
-            if *cur != v {
+            if *cur != v || self.buffer {
+                let changed = *cur != v;
                 *cur = v;
                 k.notify_delta(self.changed.id);
+                if let (true, Some(e)) = (changed, &*self.edges.borrow()) {
+                    let edge = if (e.is_high)(&cur) {
+                        &e.posedge
+                    } else {
+                        &e.negedge
+                    };
+                    k.notify_delta(edge.id);
+                }
             }
         }
     }
@@ -63,24 +97,108 @@ impl<T: PartialEq + 'static> Update for SignalInner<T> {
 impl<T: Clone + PartialEq + 'static> Signal<T> {
     /// A signal with initial value `init`.
     pub fn new(h: &SimHandle, name: &str, init: T) -> Signal<T> {
+        Self::with_kind(h, name, init, false, WriterPolicy::OneWriter)
+    }
+    /// A signal with writer policy `policy`.
+    pub fn with_policy(h: &SimHandle, name: &str, init: T, policy: WriterPolicy) -> Signal<T> {
+        Self::with_kind(h, name, init, false, policy)
+    }
+    /// A buffer (SystemC `sc_buffer`): like a signal, but every write notifies
+    /// [`changed`](Signal::changed) in the next delta cycle, even with the same value.
+    pub fn new_buffer(h: &SimHandle, name: &str, init: T) -> Signal<T> {
+        Self::with_kind(h, name, init, true, WriterPolicy::OneWriter)
+    }
+    fn with_kind(
+        h: &SimHandle,
+        name: &str,
+        init: T,
+        buffer: bool,
+        policy: WriterPolicy,
+    ) -> Signal<T> {
         h.k.new_channel(name);
         Signal {
             inner: Rc::new(SignalInner {
                 h: h.clone(),
+                name: name.to_string(),
                 cur: RefCell::new(init),
                 next: RefCell::new(None),
                 update_pending: Cell::new(false),
                 changed: Event::new(h, &format!("{name}.changed")),
+                buffer,
+                policy,
+                writer: Cell::new(NO_PROC),
+                edges: RefCell::new(None),
             }),
         }
     }
+    /// The signal's name.
+    pub fn name(&self) -> &str {
+        &self.inner.name
+    }
+    /// Whether a write is pending (applied in the coming update phase).
+    pub fn is_write_pending(&self) -> bool {
+        self.inner.update_pending.get()
+    }
+    /// The value the pending write will apply (the current value if none).
+    pub fn new_value(&self) -> T {
+        match &*self.inner.next.borrow() {
+            Some(v) => v.clone(),
+            None => self.read(),
+        }
+    }
+    /// Whether [`changed`](Signal::changed) triggered in the current delta cycle (SystemC
+    /// `event()`).
+    pub fn event(&self) -> bool {
+        self.inner.changed.triggered()
+    }
     /// Schedule `v` as the new value (applied in the update phase).
+    ///
+    /// With [`WriterPolicy::OneWriter`] (the default), a write by a second process stops
+    /// the run, which returns [`SimError::MultipleDrivers`](crate::SimError); writes from
+    /// outside processes do not count.
     pub fn write(&self, v: T) {
+        if self.inner.policy == WriterPolicy::OneWriter && !self.check_writer() {
+            return;
+        }
         *self.inner.next.borrow_mut() = Some(v);
         if !self.inner.update_pending.get() {
             self.inner.update_pending.set(true);
             self.inner.h.k.request_update(self.inner.clone());
         }
+    }
+    /// Whether the running process may write (recording it as the writer).
+    fn check_writer(&self) -> bool {
+        let k = &self.inner.h.k;
+        let p = k.current.get();
+        let w = self.inner.writer.get();
+        if p == NO_PROC || w == p {
+            return true;
+        }
+        if w == NO_PROC {
+            self.inner.writer.set(p);
+            return true;
+        }
+        let who = |q| (k.proc_names.borrow().get(q).to_string(), k.is_method(q));
+        k.fatal(SimError::MultipleDrivers {
+            at: k.now(),
+            signal: self.inner.name.clone(),
+            signal_kind: self.kind(),
+            first: who(w),
+            second: who(p),
+        });
+        false
+    }
+    /// The channel kind, as SystemC names it (`sc_signal` or `sc_buffer`).
+    pub fn kind(&self) -> &'static str {
+        if self.inner.buffer {
+            "sc_buffer"
+        } else {
+            "sc_signal"
+        }
+    }
+    /// The writer policy.
+    pub fn writer_policy(&self) -> WriterPolicy {
+        self.inner.policy
     }
     /// The current value.
     pub fn read(&self) -> T {
@@ -89,5 +207,39 @@ impl<T: Clone + PartialEq + 'static> Signal<T> {
     /// The value-changed event (notified in the delta cycle after a changing update).
     pub fn changed(&self) -> &Event {
         &self.inner.changed
+    }
+}
+
+impl Signal<bool> {
+    fn edges(&self) -> (Event, Event) {
+        let mut e = self.inner.edges.borrow_mut();
+        let e = e.get_or_insert_with(|| {
+            let h = &self.inner.h;
+            let name = &self.inner.name;
+            Edges {
+                posedge: Event::new(h, &format!("{name}.posedge")),
+                negedge: Event::new(h, &format!("{name}.negedge")),
+                is_high: |v| *v,
+            }
+        });
+        (e.posedge.clone(), e.negedge.clone())
+    }
+    /// Notified in the delta cycle after an update from `false` to `true` (SystemC
+    /// `posedge_event`).
+    pub fn posedge_event(&self) -> Event {
+        self.edges().0
+    }
+    /// Notified in the delta cycle after an update from `true` to `false` (SystemC
+    /// `negedge_event`).
+    pub fn negedge_event(&self) -> Event {
+        self.edges().1
+    }
+    /// Whether the signal rose in the current delta cycle (SystemC `posedge()`).
+    pub fn posedge(&self) -> bool {
+        self.event() && self.read()
+    }
+    /// Whether the signal fell in the current delta cycle (SystemC `negedge()`).
+    pub fn negedge(&self) -> bool {
+        self.event() && !self.read()
     }
 }

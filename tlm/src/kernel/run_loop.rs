@@ -1,0 +1,422 @@
+//! The scheduler loop (evaluate, update, delta notification, time advance), run figures and
+//! teardown.
+
+use std::cell::Cell;
+use std::task::{Context, Waker};
+
+use super::batch::Batch;
+use super::error::{Limit, RunStats, SimError};
+use super::process::{finished, ProcId, NO_PROC};
+use super::scheduler::Sched;
+use super::state::Kernel;
+use super::time_queue::{TimeQueue, NO_SECOND, SINGLE};
+use crate::time::SimTime;
+
+/// Marks the kernel as outside any process when dropped.
+/// How a run ends (besides running out of notifications, a stop or a limit).
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum RunStyle {
+    /// At `until`, after running what is due then.
+    Until,
+    /// At `until`, with what is due then triggered but not run (SystemC `sc_start(t)`).
+    Duration,
+    /// As `Duration`, but time stays at the last activity when nothing is due by `until`
+    /// (SystemC `SC_EXIT_ON_STARVATION`).
+    DurationStarving,
+    /// After one delta cycle (SystemC `sc_start(SC_ZERO_TIME)`).
+    OneDelta,
+}
+
+/// How [`Kernel::phases`] ended.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Ended {
+    /// Out of notifications (a deadlock if a non-daemon is blocked).
+    Done,
+    /// By a stop, or at the end time.
+    Stopped,
+    /// Hand over to the general loop.
+    Restart,
+}
+
+struct ResetCurrent<'a>(&'a Cell<ProcId>);
+
+impl Drop for ResetCurrent<'_> {
+    fn drop(&mut self) {
+        self.0.set(NO_PROC);
+    }
+}
+
+impl Kernel {
+    /// The scheduler loop. The loop owns the run list it works through (`cur`), so running
+    /// the next process needs no borrow; processes made runnable in the same evaluation
+    /// phase (immediate notifications, spawns) go to `Sched::runnable`, taken when `cur` is
+    /// done. The end of an evaluation phase, the update phase, the delta notification phase
+    /// and time advance happen inside one `Sched` borrow (released only to run channel
+    /// updates, which may notify events).
+    pub(crate) fn run(&self, until: Option<SimTime>) -> Result<RunStats, SimError> {
+        self.run_styled(until, RunStyle::Until)
+    }
+
+    /// [`Kernel::run`] in one of the [`RunStyle`]s.
+    pub(crate) fn run_styled(
+        &self,
+        until: Option<SimTime>,
+        style: RunStyle,
+    ) -> Result<RunStats, SimError> {
+        self.stop.set(false);
+        if !self.elaborated.replace(true) {
+            // Delta notifications made during elaboration trigger in the initialization
+            // phase (after every process is made runnable), as in SystemC.
+            let mut s = self.sched.borrow_mut();
+            // Processes disabled during elaboration are not initialized.
+            let Sched { meta, runnable, .. } = &mut *s;
+            runnable.retain(|&p| {
+                let m = &mut meta[p as usize];
+                if m.disabled {
+                    m.scheduled = false;
+                }
+                !m.disabled
+            });
+            if s.next.has_events {
+                let mut batch = std::mem::take(&mut s.next);
+                s.merge_batch(&mut batch, &self.events, self.delta.get());
+                s.next = batch;
+            }
+        }
+        {
+            let s = self.sched.borrow();
+            if !std::mem::replace(&mut *self.started.borrow_mut(), true) && s.runnable.is_empty() {
+                // An empty initialization phase does not count in SystemC's delta count.
+                self.count_adj.set(self.count_adj.get() - 1);
+            }
+            if self.between_at.get() == Some(self.delta.get()) && !s.runnable.is_empty() {
+                // A run resumed with runnable processes starts a new evaluation phase
+                // without a new delta index.
+                self.count_adj.set(self.count_adj.get() + 1);
+                self.between_at.set(None);
+            }
+        }
+        let start_delta = self.delta.get();
+        let max_events = self.max_events.get();
+        // Activations left before the limit (counted down: one check per activation).
+        let mut left = max_events;
+        let outcome = loop {
+            // The plain loop serves runs without methods and styles; it hands over to the
+            // general one if a method appears.
+            let general = style != RunStyle::Until || self.has_methods.get();
+            let r = if general {
+                self.phases::<true>(until, style, &mut left)
+            } else {
+                self.phases::<false>(until, style, &mut left)
+            };
+            match r {
+                Ok(Ended::Restart) => continue,
+                r => break r,
+            }
+        };
+        self.run_activations.set(max_events - left);
+        self.stop.set(false);
+        if let Some(e) = self.fatal.borrow_mut().take() {
+            return Err(e);
+        }
+        if outcome? == Ended::Done {
+            let blocked = self.blocked();
+            if blocked.iter().any(|b| !b.daemon) {
+                return Err(SimError::Deadlock {
+                    at: self.now(),
+                    blocked,
+                });
+            }
+        }
+        Ok(self.stats(start_delta))
+    }
+
+    /// The scheduler loop proper; `GENERAL` with methods (each evaluation phase alternates
+    /// passes of methods and threads) or a run style other than [`RunStyle::Until`].
+    fn phases<const GENERAL: bool>(
+        &self,
+        until: Option<SimTime>,
+        style: RunStyle,
+        left_out: &mut u64,
+    ) -> Result<Ended, SimError> {
+        let one_delta = style == RunStyle::OneDelta;
+        // The notifications at `until` are triggered but their processes run next time.
+        let hold_at_until = matches!(style, RunStyle::Duration | RunStyle::DurationStarving);
+        // Time does not move to `until` when nothing is due by then.
+        let starving = style == RunStyle::DurationStarving;
+        let waker = Waker::noop();
+        let mut cx = Context::from_waker(waker);
+        let max_events = self.max_events.get();
+        let mut left = *left_out;
+        let horizon = until
+            .unwrap_or(SimTime::MAX)
+            .min(self.max_time.get().unwrap_or(SimTime::MAX));
+        // Process futures stay borrowed for the whole run (spawns go to `spawned`).
+        let mut tasks = self.tasks.borrow_mut();
+        let mut spare = Batch::default();
+        // With method processes, each evaluation phase alternates passes over the runnable
+        // methods and the runnable threads (SystemC's order); `cur` is then filled by
+        // `Sched::next_pass`. Without methods, `cur` is simply the whole run list.
+        let mut methods_next = true;
+        let mut cur: Vec<ProcId> = if GENERAL && self.has_methods.get() {
+            Vec::new()
+        } else {
+            std::mem::take(&mut self.sched.borrow_mut().runnable)
+        };
+        let _outside = ResetCurrent(&self.current);
+        let mut pos = 0usize;
+        // Whether the run ended by stop() or by reaching `until` (then it is no deadlock).
+        let mut stopped = false;
+        let mut restart = false;
+        // Whether the run ended between two delta cycles (see `Kernel::delta_count`).
+        let mut between = false;
+        let outcome: Result<(), SimError> = 'run: loop {
+            let p = match cur.get(pos) {
+                Some(&p) => {
+                    pos += 1;
+                    p
+                }
+                None => {
+                    let mut s = self.sched.borrow_mut();
+                    pos = 0;
+                    let with_methods = GENERAL && self.has_methods.get();
+                    if !GENERAL && self.has_methods.get() {
+                        // A method was created: continue in the general loop.
+                        restart = true;
+                        break 'run Ok(());
+                    }
+                    // Whether the end of this phase needs more than the plain path.
+                    let special = GENERAL;
+                    if with_methods {
+                        if s.next_pass(&mut cur, &mut methods_next) {
+                            continue;
+                        }
+                    } else if self.attention.get() && !s.runnable.is_empty() {
+                        // Made runnable during this evaluation phase (`attention` stays set:
+                        // updates or a stop may be pending as well).
+                        std::mem::swap(&mut cur, &mut s.runnable);
+                        s.runnable.clear();
+                        continue;
+                    }
+                    // Update phase.
+                    self.epoch.set(self.epoch.get() + 1);
+                    if self.attention.get() {
+                        self.attention.set(false);
+                        if self.has_updates.get() {
+                            drop(s);
+                            self.update_phase();
+                            s = self.sched.borrow_mut();
+                        }
+                        if self.stop.get() {
+                            stopped = true;
+                            cur.clear();
+                            between = true;
+                            break 'run Ok(());
+                        }
+                    }
+                    let s = &mut *s;
+                    // Delta notification phase.
+                    if !s.next.words.is_empty() {
+                        self.delta.set(self.delta.get() + 1);
+                        if s.next.has_events {
+                            std::mem::swap(&mut spare, &mut s.next);
+                            s.start_batch(&mut cur, &mut spare, &self.events, self.delta.get());
+                            self.count_if_empty(&cur);
+                        } else {
+                            std::mem::swap(&mut cur, &mut s.next.words);
+                            s.next.words.clear();
+                        }
+                        if special {
+                            if with_methods {
+                                s.runnable.append(&mut cur);
+                                methods_next = true;
+                            }
+                            if one_delta {
+                                stopped = true;
+                                break 'run Ok(());
+                            }
+                        }
+                        continue;
+                    }
+                    if special && one_delta {
+                        stopped = true;
+                        cur.clear();
+                        between = true;
+                        break 'run Ok(());
+                    }
+                    // Timed notification phase.
+                    let Some(t) = s.timed.times.next_time() else {
+                        if let Some(u) = until.filter(|_| !starving) {
+                            if u > self.now() {
+                                self.now.set(u);
+                            }
+                        }
+                        cur.clear();
+                        between = true;
+                        break 'run Ok(());
+                    };
+                    if t > horizon {
+                        cur.clear();
+                        if let Some(u) = until.filter(|&u| t > u) {
+                            if !starving {
+                                self.now.set(u);
+                            }
+                            stopped = true;
+                            between = true;
+                            break 'run Ok(());
+                        }
+                        between = true;
+                        break 'run Err(SimError::LimitReached {
+                            at: self.now(),
+                            limit: Limit::MaxTime(horizon),
+                        });
+                    }
+                    // `next_time` left the earliest entry at the end of `near`.
+                    let (_, tag) = s.timed.times.near.pop().expect("a pending time");
+                    self.now.set(t);
+                    self.delta.set(self.delta.get() + 1);
+                    if tag.is_inline() {
+                        cur.clear();
+                        cur.push(tag.a & !SINGLE);
+                        if tag.b != NO_SECOND {
+                            cur.push(tag.b);
+                        }
+                        if !special {
+                            continue;
+                        }
+                    } else {
+                        let b = tag.a as usize;
+                        let slab = &mut s.timed.slab;
+                        if slab.batches[b].has_events {
+                            let mut batch = std::mem::take(&mut slab.batches[b]);
+                            s.start_batch(&mut cur, &mut batch, &self.events, self.delta.get());
+                            s.timed.slab.batches[b] = batch;
+                            self.count_if_empty(&cur);
+                        } else {
+                            std::mem::swap(&mut cur, &mut slab.batches[b].words);
+                            slab.batches[b].words.clear();
+                        }
+                        s.timed.slab.free.push(tag.a);
+                        if !special {
+                            continue;
+                        }
+                    }
+                    if with_methods {
+                        s.runnable.append(&mut cur);
+                        methods_next = true;
+                    }
+                    if hold_at_until && Some(t) == until {
+                        stopped = true;
+                        break 'run Ok(());
+                    }
+                    continue;
+                }
+            };
+            let Some(l) = left.checked_sub(1) else {
+                pos -= 1;
+                break 'run Err(SimError::LimitReached {
+                    at: self.now(),
+                    limit: Limit::MaxEvents(max_events),
+                });
+            };
+            left = l;
+            let fut = match tasks.get_mut(p as usize) {
+                Some(fut) => fut,
+                None => {
+                    tasks.extend(self.spawned.borrow_mut().drain(..));
+                    &mut tasks[p as usize]
+                }
+            };
+            // No user code runs between activations, so `current` is reset only when the
+            // loop ends (by `_outside`, also on unwinding).
+            self.current.set(p);
+            let r = fut.as_mut().poll(&mut cx);
+            if r.is_ready() {
+                // Drop the finished future outside any process (`current_process()` is `None`).
+                self.current.set(NO_PROC);
+                self.sched.borrow_mut().meta[p as usize].done = true;
+                tasks[p as usize] = finished();
+                if let Some(te) = self.terminated_event_if_any(p) {
+                    self.notify_immediate(te);
+                }
+            }
+            if self.urgent.get() {
+                self.current.set(NO_PROC);
+                if self.apply_controls(&mut tasks, &mut cur, pos) {
+                    stopped = true;
+                    break 'run Ok(());
+                }
+            }
+        };
+        {
+            // Give what is left of the run list back (a run ended by the activation limit).
+            let mut s = self.sched.borrow_mut();
+            if pos < cur.len() || !s.runnable.is_empty() {
+                let mut rest = cur.split_off(pos);
+                rest.append(&mut s.runnable);
+                s.runnable = rest;
+            }
+        }
+        drop(tasks);
+        *left_out = left;
+        if !restart {
+            self.between_at.set(between.then(|| self.delta.get()));
+        }
+        outcome?;
+        Ok(if restart {
+            Ended::Restart
+        } else if stopped {
+            Ended::Stopped
+        } else {
+            Ended::Done
+        })
+    }
+
+    /// A phase that starts with no process to run (its notifications woke nobody) does
+    /// not count in SystemC's delta count.
+    #[cold]
+    fn count_if_empty(&self, cur: &[ProcId]) {
+        if cur.is_empty() {
+            self.count_adj.set(self.count_adj.get() - 1);
+        }
+    }
+
+    pub(crate) fn stats(&self, start_delta: u64) -> RunStats {
+        RunStats {
+            end_time: self.now(),
+            activations: self.run_activations.get(),
+            delta_cycles: self.delta.get() - start_delta,
+        }
+    }
+
+    /// Break the reference cycles kernel -> process futures / pending updates -> kernel.
+    pub(crate) fn clear(&self) {
+        let tasks = std::mem::take(&mut *self.tasks.borrow_mut());
+        drop(tasks);
+        let parked = std::mem::take(&mut *self.parked.borrow_mut());
+        drop(parked);
+        let factories = std::mem::take(&mut *self.factories.borrow_mut());
+        drop(factories);
+        let handler = self.on_report.borrow_mut().take();
+        drop(handler);
+        let spawned = std::mem::take(&mut *self.spawned.borrow_mut());
+        drop(spawned);
+        let updates = std::mem::take(&mut *self.updates.borrow_mut());
+        drop(updates);
+        self.blocking_channels.borrow_mut().clear();
+        {
+            let mut s = self.sched.borrow_mut();
+            for m in s.meta.iter_mut() {
+                m.done = true;
+            }
+            s.runnable.clear();
+            s.next = Batch::default();
+            s.timed = TimeQueue::default();
+        }
+        for ev in self.events.borrow_mut().iter_mut() {
+            ev.waiters.clear();
+            ev.methods.clear();
+        }
+        self.trace.clear();
+    }
+}

@@ -1,0 +1,226 @@
+//! [`Sched`]: the hot scheduler state (process flags, run lists, delta and timed
+//! notifications) and event state, with the trigger rule.
+
+use std::cell::RefCell;
+
+use super::batch::{Batch, EVENT_MARK};
+use super::process::{EventId, Meta, ProcId, NO_PROC};
+use super::time_queue::TimeQueue;
+use crate::time::SimTime;
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Pending {
+    None,
+    Delta,
+    Timed(SimTime),
+}
+
+pub(crate) struct EventData {
+    /// Processes waiting on the event (dynamic sensitivity), each with the wait generation
+    /// it registered with (see [`Meta::gen`]).
+    pub(crate) waiters: Vec<(ProcId, u32)>,
+    /// Methods statically sensitive to the event, in registration order.
+    pub(crate) methods: Vec<ProcId>,
+    /// Threads statically sensitive to the event, in registration order.
+    pub(crate) threads: Vec<ProcId>,
+    pub(crate) pending: Pending,
+    pub(crate) token: u32,
+    /// One more than the delta count at the last trigger (0: never triggered).
+    pub(crate) stamp: u64,
+}
+
+/// Hot scheduler state, behind one `RefCell` so that each kernel operation borrows once.
+#[derive(Default)]
+pub(crate) struct Sched {
+    pub(crate) meta: Vec<Meta>,
+    /// Processes made runnable for the current (or, outside a run, the first) evaluation
+    /// phase and not yet taken by the scheduler loop, in order. During a run the loop owns
+    /// the list it is working through and takes this one when it is done with it, so that
+    /// running the next process needs no borrow.
+    pub(crate) runnable: Vec<ProcId>,
+    /// Notifications for the next delta cycle.
+    pub(crate) next: Batch,
+    pub(crate) timed: TimeQueue,
+    /// A method that notified an event it is statically sensitive to, immediately (to
+    /// report).
+    pub(crate) self_notified: Option<ProcId>,
+    /// Scratch list of [`Sched::wake_waiters`].
+    pub(crate) scratch: Vec<(ProcId, u32)>,
+}
+
+impl Sched {
+    /// Trigger event `id` (its data `ev`) in delta cycle `delta`, in the reference kernel's
+    /// order: methods statically sensitive to it (latest registered first; unless a
+    /// `next_trigger` overrides their static sensitivity), methods waiting on it, threads
+    /// statically sensitive to it and waiting on their static sensitivity (latest
+    /// registered first), threads waiting on it. Waiters of one kind are taken as the
+    /// reference's swap-removal visits them: the first, then the others from the last.
+    /// The running process (`current`, [`NO_PROC`] between phases) is never made runnable
+    /// by its own immediate notification (its entries stay).
+    #[inline]
+    pub(crate) fn trigger(&mut self, id: EventId, ev: &mut EventData, delta: u64, current: ProcId) {
+        ev.stamp = delta + 1;
+        for &m in ev.methods.iter().rev() {
+            let meta = &mut self.meta[m as usize];
+            if !meta.scheduled && !meta.dynamic && !meta.disabled {
+                if m == current {
+                    // IEEE 1666-2011: ignored, with a warning.
+                    self.self_notified = Some(m);
+                    continue;
+                }
+                meta.scheduled = true;
+                self.runnable.push(m);
+            }
+        }
+        if ev.waiters.is_empty() && ev.threads.is_empty() {
+            return;
+        }
+        let mut waiters = std::mem::take(&mut ev.waiters);
+        self.wake_waiters(id, &waiters, true, current, &mut ev.waiters);
+        for &t in ev.threads.iter().rev() {
+            let meta = &mut self.meta[t as usize];
+            if meta.static_waiting && !meta.done && !meta.disabled && t != current {
+                meta.static_waiting = false;
+                meta.gen = meta.gen.wrapping_add(1);
+                meta.woke = id;
+                meta.timed_out = false;
+                self.runnable.push(t);
+            }
+        }
+        self.wake_waiters(id, &waiters, false, current, &mut ev.waiters);
+        waiters.clear();
+        if ev.waiters.is_empty() {
+            // Keep the allocation.
+            ev.waiters = waiters;
+        }
+    }
+
+    /// Wake the live waiters of one kind (methods or threads) from `list`, in swap-removal
+    /// order; entries of the running process go to `keep`.
+    fn wake_waiters(
+        &mut self,
+        id: EventId,
+        list: &[(ProcId, u32)],
+        methods: bool,
+        current: ProcId,
+        keep: &mut Vec<(ProcId, u32)>,
+    ) {
+        let mut live = std::mem::take(&mut self.scratch);
+        for &(p, gen) in list {
+            let meta = &self.meta[p as usize];
+            if meta.method != methods || meta.gen != gen || meta.done {
+                continue;
+            }
+            if meta.disabled && id == meta.timeout {
+                // The time-out of a disabled process ends its wait without running it (it
+                // falls back on its static sensitivity).
+                let meta = &mut self.meta[p as usize];
+                meta.gen = gen.wrapping_add(1);
+                meta.dynamic = false;
+                meta.and_left = 0;
+                continue;
+            }
+            if p == current || meta.disabled {
+                keep.push((p, gen));
+                continue;
+            }
+            live.push((p, gen));
+        }
+        let n = live.len();
+        for k in 0..n {
+            let (p, gen) = live[if k == 0 { 0 } else { n - k }];
+            let meta = &mut self.meta[p as usize];
+            if meta.and_left > 1 && id != meta.timeout {
+                // An and-list with other events still to trigger (this entry is consumed).
+                meta.and_left -= 1;
+                continue;
+            }
+            meta.and_left = 0;
+            meta.timed_out = id == meta.timeout && meta.events_and_timeout;
+            meta.gen = gen.wrapping_add(1);
+            meta.woke = id;
+            if meta.method {
+                meta.dynamic = false;
+                if meta.scheduled {
+                    continue;
+                }
+                meta.scheduled = true;
+            }
+            self.runnable.push(p);
+        }
+        live.clear();
+        self.scratch = live;
+    }
+
+    /// Make the processes of a batch with event notifications runnable, in notification order
+    /// (after those already in `runnable`); leaves the batch empty.
+    #[inline(never)]
+    pub(crate) fn merge_batch(
+        &mut self,
+        batch: &mut Batch,
+        events: &RefCell<Vec<EventData>>,
+        delta: u64,
+    ) {
+        let mut evs = events.borrow_mut();
+        let mut words = batch.words.drain(..);
+        while let Some(w) = words.next() {
+            if w & EVENT_MARK == 0 {
+                self.runnable.push(w);
+                continue;
+            }
+            let token = words.next().expect("event marker is followed by its token");
+            let id = w & !EVENT_MARK;
+            let ev = &mut evs[id as usize];
+            if ev.token == token && ev.pending != Pending::None {
+                ev.pending = Pending::None;
+                self.trigger(id, ev, delta, NO_PROC);
+            }
+        }
+        batch.has_events = false;
+    }
+
+    /// With method processes: fill `cur` with the next pass of the evaluation phase, the
+    /// runnable methods if `methods_next` (else the runnable threads), taken from
+    /// `runnable` in order; if there are none, the other kind. Returns whether `cur` got
+    /// any.
+    pub(crate) fn next_pass(&mut self, cur: &mut Vec<ProcId>, methods_next: &mut bool) -> bool {
+        for _ in 0..2 {
+            let want_method = *methods_next;
+            *methods_next = !want_method;
+            cur.clear();
+            let Sched { meta, runnable, .. } = self;
+            runnable.retain(|&p| {
+                if meta[p as usize].method == want_method {
+                    cur.push(p);
+                    false
+                } else {
+                    true
+                }
+            });
+            if !cur.is_empty() {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// Start the next evaluation phase from `batch` (emptied): its processes go to `cur`
+    /// (exhausted), by a swap when the batch has no event notification.
+    #[inline(always)]
+    pub(crate) fn start_batch(
+        &mut self,
+        cur: &mut Vec<ProcId>,
+        batch: &mut Batch,
+        events: &RefCell<Vec<EventData>>,
+        delta: u64,
+    ) {
+        if batch.has_events {
+            self.merge_batch(batch, events, delta);
+            std::mem::swap(cur, &mut self.runnable);
+            self.runnable.clear();
+        } else {
+            std::mem::swap(cur, &mut batch.words);
+            batch.words.clear();
+        }
+    }
+}

@@ -1,0 +1,413 @@
+//! [`Kernel`]: the kernel state shared by the simulation, its handles and channels, and its
+//! operations (wake-ups, notifications, names, process creation, the update phase); the
+//! channel traits the kernel calls back.
+
+use std::cell::{Cell, RefCell};
+use std::rc::{Rc, Weak};
+
+use super::batch::EVENT_MARK;
+use super::control::{Control, Factory, ParkedTable};
+use super::error::{Report, SimError};
+use super::process::{ChanId, EventId, Meta, NameArena, ProcId, Task, WaitOn, NO_EVENT, NO_PROC};
+use super::scheduler::{EventData, Pending, Sched};
+use crate::time::SimTime;
+use crate::trace::TraceState;
+
+/// A channel with a request-update phase (signals).
+pub(crate) trait Update {
+    fn update(&self, k: &Kernel);
+}
+
+/// A channel that processes block on (FIFOs): it keeps its own waiters, which deadlock
+/// reports read back, so that blocking costs no kernel bookkeeping.
+pub(crate) trait Waiters {
+    /// Every process blocked on the channel now, with what it waits for.
+    fn waiters(&self, out: &mut Vec<(ProcId, WaitOn)>);
+}
+
+/// The kernel state shared by [`Simulation`], [`SimHandle`] and channels.
+pub(crate) struct Kernel {
+    pub(crate) now: Cell<SimTime>,
+    pub(crate) delta: Cell<u64>,
+    /// SystemC's delta count less the delta index (see `SimHandle::delta_count`): minus
+    /// the delta cycles that started with nothing to run, plus the evaluation phases that
+    /// started at the start of a run without a new delta index.
+    pub(crate) count_adj: Cell<i64>,
+    /// Set when a run ended between two delta cycles, with the delta index then: the
+    /// completed phase counts until the next starts.
+    pub(crate) between_at: Cell<Option<u64>>,
+    /// Whether the first run has started (for an empty initialization phase).
+    pub(crate) started: RefCell<bool>,
+    /// Whether any method process exists (then evaluation phases run methods first).
+    pub(crate) has_methods: Cell<bool>,
+    /// Whether a run has started (elaboration is over).
+    pub(crate) elaborated: Cell<bool>,
+    pub(crate) epoch: Cell<u64>,
+    pub(crate) current: Cell<ProcId>,
+    pub(crate) stop: Cell<bool>,
+    pub(crate) sched: RefCell<Sched>,
+    /// Process futures by id; borrowed for a whole evaluation phase.
+    /// A finished process's future is replaced by [`finished`] (never polled again: nothing
+    /// can wake a finished process).
+    pub(crate) tasks: RefCell<Vec<Task>>,
+    /// Processes spawned while `tasks` is borrowed; moved into `tasks` before they run.
+    pub(crate) spawned: RefCell<Vec<Task>>,
+    pub(crate) n_procs: Cell<u32>,
+    /// Process names, in one arena (no allocation per process, so that process futures lie
+    /// close together in memory).
+    pub(crate) proc_names: RefCell<NameArena>,
+    pub(crate) events: RefCell<Vec<EventData>>,
+    pub(crate) event_names: RefCell<Vec<Rc<str>>>,
+    pub(crate) chan_names: RefCell<Vec<Rc<str>>>,
+    pub(crate) updates: RefCell<Vec<Rc<dyn Update>>>,
+    /// Channels that keep their waiters, for deadlock reports.
+    pub(crate) blocking_channels: RefCell<Vec<Weak<dyn Waiters>>>,
+    /// Whether `updates` is non-empty (checked without a borrow at each update phase).
+    pub(crate) has_updates: Cell<bool>,
+    /// Set with `has_updates`, `stop`, or a push to `Sched::runnable` during a run
+    /// (immediate notifications, spawns): the end of an evaluation phase checks those three
+    /// only when this is set.
+    pub(crate) attention: Cell<bool>,
+    pub(crate) run_activations: Cell<u64>,
+    pub(crate) max_events: Cell<u64>,
+    pub(crate) max_time: Cell<Option<SimTime>>,
+    pub(crate) trace: TraceState,
+    /// Per-process events and static sensitivity, created on first use.
+    pub(crate) aux: RefCell<Vec<ProcAux>>,
+    /// Process-control requests not applied yet.
+    pub(crate) controls: RefCell<Vec<(ProcId, Control, ProcId)>>,
+    /// Set with a control request or an immediate stop made during a run: the scheduler
+    /// loop checks it after each activation.
+    pub(crate) urgent: Cell<bool>,
+    /// An immediate stop was requested.
+    pub(crate) stop_now: Cell<bool>,
+    /// Whether `stop` stops immediately (SystemC `SC_STOP_IMMEDIATE`).
+    pub(crate) stop_mode_immediate: Cell<bool>,
+    pub(crate) parked: RefCell<ParkedTable>,
+    pub(crate) factories: RefCell<Vec<Option<Factory>>>,
+    /// The handler of warnings ([`Report`]).
+    pub(crate) on_report: RefCell<Option<ReportHandler>>,
+    /// An error found by a channel during the run (it stopped the run at once).
+    pub(crate) fatal: RefCell<Option<SimError>>,
+    /// The idle process stale wake-ups are redirected to, once created.
+    pub(crate) idle: Cell<Option<ProcId>>,
+}
+
+/// The handler of [`Report`]s.
+pub(crate) type ReportHandler = Rc<dyn Fn(&Report)>;
+
+/// A process's lazily created events and its static sensitivity.
+#[derive(Clone, Default)]
+pub(crate) struct ProcAux {
+    /// Notified when a time-out of the process's current wait elapses.
+    pub(crate) timeout: Option<EventId>,
+    /// Notified (immediately) when the process terminates.
+    pub(crate) terminated: Option<EventId>,
+    /// Static sensitivity of a thread (`wait_sensitive`) or a method (its `methods` lists).
+    pub(crate) statics: Vec<EventId>,
+}
+
+impl Kernel {
+    pub(crate) fn new() -> Kernel {
+        Kernel {
+            now: Cell::new(SimTime::ZERO),
+            delta: Cell::new(0),
+            count_adj: Cell::new(0),
+            between_at: Cell::new(None),
+            started: RefCell::new(false),
+            elaborated: Cell::new(false),
+            has_methods: Cell::new(false),
+            epoch: Cell::new(0),
+            current: Cell::new(NO_PROC),
+            stop: Cell::new(false),
+            sched: RefCell::default(),
+            tasks: RefCell::default(),
+            spawned: RefCell::default(),
+            n_procs: Cell::new(0),
+            proc_names: RefCell::default(),
+            events: RefCell::default(),
+            event_names: RefCell::default(),
+            chan_names: RefCell::default(),
+            updates: RefCell::default(),
+            blocking_channels: RefCell::default(),
+            has_updates: Cell::new(false),
+            attention: Cell::new(false),
+            run_activations: Cell::new(0),
+            max_events: Cell::new(u64::MAX),
+            max_time: Cell::new(None),
+            trace: TraceState::default(),
+            aux: RefCell::default(),
+            controls: RefCell::default(),
+            urgent: Cell::new(false),
+            stop_now: Cell::new(false),
+            stop_mode_immediate: Cell::new(false),
+            parked: RefCell::default(),
+            factories: RefCell::default(),
+            idle: Cell::new(None),
+            fatal: RefCell::new(None),
+            on_report: RefCell::new(None),
+        }
+    }
+
+    #[inline]
+    pub(crate) fn now(&self) -> SimTime {
+        self.now.get()
+    }
+    #[inline]
+    pub(crate) fn delta(&self) -> u64 {
+        self.delta.get()
+    }
+    /// Number of update phases so far: channels that update lazily compare it with the
+    /// epoch of their last access.
+    #[inline]
+    pub(crate) fn epoch(&self) -> u64 {
+        self.epoch.get()
+    }
+
+    /// The running process; panics when a kernel future is awaited outside a process.
+    #[inline]
+    pub(crate) fn current(&self) -> ProcId {
+        let p = self.current.get();
+        assert!(
+            p != NO_PROC,
+            "tlm: a kernel future (wait, Event::wait, Fifo::read/write) was polled outside a \
+             simulation process; await it inside a process spawned on the Simulation"
+        );
+        p
+    }
+
+    pub(crate) fn current_name(&self) -> Option<String> {
+        let p = self.current.get();
+        (p != NO_PROC).then(|| self.proc_names.borrow().get(p).to_string())
+    }
+
+    pub(crate) fn set_waiting(&self, p: ProcId, w: WaitOn) {
+        self.sched.borrow_mut().meta[p as usize].waiting = w;
+    }
+
+    /// A channel found `e`: stop the run at once and make it return `e`.
+    pub(crate) fn fatal(&self, e: SimError) {
+        self.fatal.borrow_mut().get_or_insert(e);
+        self.stop_immediately();
+    }
+
+    /// Whether process `p` is a method.
+    pub(crate) fn is_method(&self, p: ProcId) -> bool {
+        self.sched.borrow().meta[p as usize].method
+    }
+
+    /// Register a channel whose waiters deadlock reports must list.
+    pub(crate) fn add_blocking_channel(&self, ch: Weak<dyn Waiters>) {
+        self.blocking_channels.borrow_mut().push(ch);
+    }
+
+    /// Wake thread process `p` in the next delta cycle.
+    #[inline]
+    pub(crate) fn wake_next_delta(&self, p: ProcId) {
+        self.sched.borrow_mut().next.words.push(p);
+    }
+
+    /// Wake thread process `p` after `dt` (next delta cycle if `dt` is zero).
+    #[inline(always)]
+    pub(crate) fn wake_after(&self, p: ProcId, dt: SimTime) {
+        let mut s = self.sched.borrow_mut();
+        if dt == SimTime::ZERO {
+            s.next.words.push(p);
+        } else {
+            let t = self.now() + dt;
+            s.timed.push_proc(t, p);
+        }
+    }
+
+    #[inline]
+    pub(crate) fn request_update(&self, ch: Rc<dyn Update>) {
+        self.updates.borrow_mut().push(ch);
+        self.has_updates.set(true);
+        self.attention.set(true);
+    }
+
+    // ---- names ----
+
+    pub(crate) fn new_channel(&self, name: &str) -> ChanId {
+        let mut names = self.chan_names.borrow_mut();
+        let id = names.len() as ChanId;
+        names.push(Rc::from(name));
+        id
+    }
+
+    pub(crate) fn channel_name(&self, id: ChanId) -> Rc<str> {
+        self.chan_names.borrow()[id as usize].clone()
+    }
+
+    // ---- events ----
+
+    pub(crate) fn new_event(&self, name: &str) -> EventId {
+        let mut evs = self.events.borrow_mut();
+        let id = EventId::try_from(evs.len())
+            .ok()
+            .filter(|&id| id < EVENT_MARK)
+            .expect("tlm: too many events (limit 2^31)");
+        evs.push(EventData {
+            waiters: Vec::new(),
+            methods: Vec::new(),
+            threads: Vec::new(),
+            pending: Pending::None,
+            token: 0,
+            stamp: 0,
+        });
+        self.event_names.borrow_mut().push(Rc::from(name));
+        id
+    }
+
+    pub(crate) fn event_name(&self, id: EventId) -> Rc<str> {
+        self.event_names.borrow()[id as usize].clone()
+    }
+
+    pub(crate) fn notify_immediate(&self, e: EventId) {
+        let mut evs = self.events.borrow_mut();
+        let ev = &mut evs[e as usize];
+        ev.pending = Pending::None;
+        ev.token = ev.token.wrapping_add(1);
+        let mut s = self.sched.borrow_mut();
+        s.trigger(e, ev, self.delta.get(), self.current.get());
+        self.attention.set(true);
+        if let Some(m) = s.self_notified.take() {
+            drop(s);
+            drop(evs);
+            let process = self.proc_names.borrow().get(m).to_string();
+            self.report(Report::SelfNotificationIgnored { process });
+        }
+    }
+
+    /// Pass `r` to the report handler, if any.
+    pub(crate) fn report(&self, r: Report) {
+        let handler = self.on_report.borrow().clone();
+        if let Some(f) = handler {
+            f(&r);
+        }
+    }
+
+    /// Whether event `e` triggered in the current delta cycle (SystemC
+    /// `sc_event::triggered`).
+    pub(crate) fn event_triggered(&self, e: EventId) -> bool {
+        self.events.borrow()[e as usize].stamp == self.delta.get() + 1
+    }
+
+    pub(crate) fn notify_delta(&self, e: EventId) {
+        let mut evs = self.events.borrow_mut();
+        let ev = &mut evs[e as usize];
+        if ev.pending == Pending::Delta {
+            return;
+        }
+        ev.token = ev.token.wrapping_add(1);
+        ev.pending = Pending::Delta;
+        self.sched.borrow_mut().next.push_event(e, ev.token);
+    }
+
+    pub(crate) fn notify_after(&self, e: EventId, dt: SimTime) {
+        if dt == SimTime::ZERO {
+            return self.notify_delta(e);
+        }
+        let t = self.now() + dt;
+        let mut evs = self.events.borrow_mut();
+        let ev = &mut evs[e as usize];
+        match ev.pending {
+            Pending::Delta => return,
+            Pending::Timed(t0) if t0 <= t => return,
+            _ => {}
+        }
+        ev.token = ev.token.wrapping_add(1);
+        ev.pending = Pending::Timed(t);
+        self.sched.borrow_mut().timed.push_event(t, e, ev.token);
+    }
+
+    pub(crate) fn cancel(&self, e: EventId) {
+        let mut evs = self.events.borrow_mut();
+        let ev = &mut evs[e as usize];
+        if ev.pending != Pending::None {
+            ev.pending = Pending::None;
+            ev.token = ev.token.wrapping_add(1);
+        }
+    }
+
+    pub(crate) fn event_pending(&self, e: EventId) -> bool {
+        self.events.borrow()[e as usize].pending != Pending::None
+    }
+
+    // ---- processes ----
+
+    /// Add a process; it is runnable at once unless `dont_initialize`.
+    pub(crate) fn add_process(&self, name: &str, task: Task, daemon: bool, method: bool) -> ProcId {
+        self.add_process_with(name, task, daemon, method, false)
+    }
+
+    pub(crate) fn add_process_with(
+        &self,
+        name: &str,
+        task: Task,
+        daemon: bool,
+        method: bool,
+        dont_initialize: bool,
+    ) -> ProcId {
+        let id = self.n_procs.get();
+        assert!(id < EVENT_MARK, "tlm: too many processes (limit 2^31)");
+        self.n_procs.set(id + 1);
+        match self.tasks.try_borrow_mut() {
+            Ok(mut tasks) => tasks.push(task),
+            // Spawned from inside a process: the evaluation loop owns `tasks`.
+            Err(_) => self.spawned.borrow_mut().push(task),
+        }
+        self.proc_names.borrow_mut().push(name);
+        if method {
+            self.has_methods.set(true);
+        }
+        let mut s = self.sched.borrow_mut();
+        s.meta.push(Meta {
+            scheduled: method && !dont_initialize,
+            method,
+            done: false,
+            daemon,
+            waiting: WaitOn::Nothing,
+            gen: 0,
+            woke: NO_EVENT,
+            dynamic: false,
+            and_left: 0,
+            timeout: NO_EVENT,
+            events_and_timeout: false,
+            timed_out: false,
+            static_waiting: false,
+            disabled: false,
+            sync_reset: false,
+        });
+        if !dont_initialize {
+            s.runnable.push(id);
+            self.attention.set(true);
+        }
+        id
+    }
+
+    /// Called by a method process at the start of each activation.
+    pub(crate) fn method_started(&self, p: ProcId) {
+        let mut s = self.sched.borrow_mut();
+        let m = &mut s.meta[p as usize];
+        m.scheduled = false;
+        // The trigger that ran it is consumed: a `next_trigger` of this activation starts a
+        // new dynamic sensitivity (the previous one's stale entries are skipped).
+        m.dynamic = false;
+        m.gen = m.gen.wrapping_add(1);
+    }
+
+    /// Apply channel updates (signals), in request order, until none is left.
+    pub(crate) fn update_phase(&self) {
+        loop {
+            let batch = std::mem::take(&mut *self.updates.borrow_mut());
+            self.has_updates.set(false);
+            if batch.is_empty() {
+                return;
+            }
+            for ch in &batch {
+                ch.update(self);
+            }
+        }
+    }
+}
