@@ -70,7 +70,7 @@ pub use decision::{Miss, Outcome};
 pub use intersect::Datapath;
 pub use plane::plane_t;
 pub use point::point_at;
-pub use reference::{reference, reference_with};
+pub use reference::{reference, reference_with, REFERENCE_ALGORITHM};
 pub use registers::{DpRay, DpShape};
 pub use report::{intersect_report, IntersectReport};
 pub use sphere::sphere_t;

@@ -448,6 +448,47 @@ fn intersect_prints_the_design_json() {
     }
 }
 
+/// POV-Ray 3.7's depth tolerance on the command line: a ray leaving a sphere from its surface
+/// misses, one entering from the surface hits the far side, in every format; `--t-min` moves
+/// the bound and rejects bad values with exit 2.
+#[test]
+fn intersect_counts_roots_only_beyond_the_depth_tolerance() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = |args: &[&str]| -> serde_json::Value {
+        let o = rtaccel(dir.path(), args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    for format in ["f64", "f32", "q16.16", "q8.24", "q24.8"] {
+        for algorithm in ["textbook", "robust"] {
+            let base = ["intersect", "--format", format, "--algorithm", algorithm];
+            let leaving =
+                json(&[&base[..], &["--ray", "0,0,1,0,0,1", "--sphere", "0,0,0,1"]].concat());
+            assert_eq!(
+                leaving["hit"], false,
+                "{format} {algorithm} leaving: {leaving}"
+            );
+            let entering =
+                json(&[&base[..], &["--ray", "0,0,-1,0,0,1", "--sphere", "0,0,0,1"]].concat());
+            assert_eq!(
+                entering["t"], 2.0,
+                "{format} {algorithm} entering: {entering}"
+            );
+        }
+    }
+    // A plane depth counts from t_min on: a ray starting 0.5 in front misses with --t-min 1.
+    let plane = ["intersect", "--ray", "0,0,0,0,0,1", "--plane", "0,0,1,0.5"];
+    assert_eq!(json(&plane)["t"], 0.5);
+    assert_eq!(
+        json(&[&plane[..], &["--t-min", "1"]].concat())["hit"],
+        false
+    );
+    for bad in ["-1", "inf", "x"] {
+        let o = rtaccel(dir.path(), &[&plane[..], &["--t-min", bad]].concat());
+        assert_eq!(o.status.code(), Some(2), "--t-min {bad}: {}", stderr(&o));
+    }
+}
+
 #[test]
 fn overflow_is_counted_and_the_pixels_it_touched_reported() {
     let dir = tempfile::tempdir().unwrap();

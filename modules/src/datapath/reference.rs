@@ -8,6 +8,15 @@ use crate::geom::{Hit, Ray, Shape};
 use super::bounds::Bounds;
 use super::sphere::pick;
 
+/// The ray-sphere algorithm of the one f64 reference image every error figure (PSNR, pixels
+/// differing, misclassified hits, depth errors) is measured against, whatever algorithm the
+/// configuration under test runs: POV-Ray 3.7's own sphere test (`spheres.cpp`,
+/// `Sphere::Intersect`: half chord² = r² − |OC|² + t_ca², roots t_ca ∓ half chord), which is
+/// the `textbook` form `b² − c`. The reference is therefore the picture POV-Ray 3.7 renders
+/// (the README measures it against POV-Ray's own output), and `textbook` and `robust`
+/// configurations are compared with the same image.
+pub const REFERENCE_ALGORITHM: Algorithm = Algorithm::Textbook;
+
 /// The same test in plain `f64` with glam, [`Bounds::for_format`]`(F64)`.
 pub fn reference(ray: &Ray, shape: &Shape, algorithm: Algorithm) -> Option<Hit> {
     reference_with(ray, shape, algorithm, &Bounds::for_format(Format::F64))

@@ -41,17 +41,19 @@ impl IntersectReport {
 }
 
 /// Run one test through the datapath (the CLI's `rtaccel intersect`). `auto` resolves from this
-/// shape and this ray's origin.
+/// shape and this ray's origin; a hit counts beyond `t_min` (scene units, rounded to the
+/// format as [`super::bounds`] states; [`super::DEPTH_TOLERANCE`] is POV-Ray 3.7's).
 ///
 /// ```
 /// use glam::DVec3;
-/// use modules::datapath::intersect_report;
+/// use modules::datapath::{intersect_report, DEPTH_TOLERANCE};
 /// use modules::geom::{Ray, Shape};
 /// use modules::Algorithm;
 ///
 /// let ray = Ray::new(DVec3::ZERO, DVec3::Z);
 /// let plane = Shape::Plane { normal: DVec3::Z, distance: 4.0 };
-/// let rep = intersect_report("q16.16".parse().unwrap(), Algorithm::Robust, &ray, &plane).unwrap();
+/// let q16 = "q16.16".parse().unwrap();
+/// let rep = intersect_report(q16, Algorithm::Robust, &ray, &plane, DEPTH_TOLERANCE).unwrap();
 /// assert_eq!(
 ///     rep.to_json(),
 ///     r#"{"hit":true,"t":4.0,"point":[0.0,0.0,4.0],"shape":"plane","overflows":0,"div_by_zero":0,"invalid":0,"format":"q16.16","algorithm":"robust"}"#
@@ -62,13 +64,14 @@ pub fn intersect_report(
     algorithm: Algorithm,
     ray: &Ray,
     shape: &Shape,
+    t_min: f64,
 ) -> Result<IntersectReport, FormatError> {
     let format = format.resolve(
         std::slice::from_ref(shape),
         ray.origin.abs().max_element(),
         algorithm,
     )?;
-    let dp = Datapath::new(format, algorithm);
+    let dp = Datapath::new(format, algorithm).with_t_range(t_min, f64::INFINITY);
     let mut c = Counters::default();
     let hit = dp.test(ray, shape, &mut c);
     Ok(IntersectReport {
@@ -89,6 +92,7 @@ mod tests {
     use glam::DVec3;
 
     use super::*;
+    use crate::datapath::DEPTH_TOLERANCE;
 
     fn sphere(z: f64, r: f64) -> Shape {
         Shape::Sphere {
@@ -103,17 +107,31 @@ mod tests {
         let ray = Ray::new(DVec3::ZERO, DVec3::Z);
         let s = sphere(200.0, 1.0);
         let q16 = "q16.16".parse().unwrap();
-        let rep = intersect_report(q16, Algorithm::Textbook, &ray, &s).unwrap();
+        let rep = intersect_report(q16, Algorithm::Textbook, &ray, &s, DEPTH_TOLERANCE).unwrap();
         assert!(rep.overflows > 0, "{rep:?}");
         assert!(rep.to_json().contains(r#""shape":"sphere""#));
-        let rep = intersect_report(q16, Algorithm::Robust, &ray, &s).unwrap();
+        let rep = intersect_report(q16, Algorithm::Robust, &ray, &s, DEPTH_TOLERANCE).unwrap();
         assert_eq!((rep.hit, rep.t, rep.overflows), (true, Some(199.0), 0));
-        let rep = intersect_report(FormatChoice::Auto, Algorithm::Textbook, &ray, &s).unwrap();
+        let rep = intersect_report(
+            FormatChoice::Auto,
+            Algorithm::Textbook,
+            &ray,
+            &s,
+            DEPTH_TOLERANCE,
+        )
+        .unwrap();
         assert_eq!(
             (rep.t, rep.overflows, rep.format.as_str()),
             (Some(199.0), 0, "q24.8")
         );
-        let miss = intersect_report(q16, Algorithm::Robust, &ray, &sphere(-5.0, 1.0)).unwrap();
+        let miss = intersect_report(
+            q16,
+            Algorithm::Robust,
+            &ray,
+            &sphere(-5.0, 1.0),
+            DEPTH_TOLERANCE,
+        )
+        .unwrap();
         assert_eq!(
             miss.to_json(),
             r#"{"hit":false,"t":null,"point":null,"shape":"sphere","overflows":0,"div_by_zero":0,"invalid":0,"format":"q16.16","algorithm":"robust"}"#

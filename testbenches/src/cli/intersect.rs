@@ -1,6 +1,6 @@
 //! `rtaccel intersect`: one ray-shape test through the datapath, printed as JSON.
 
-use modules::datapath::{intersect_report, IntersectReport};
+use modules::datapath::{intersect_report, IntersectReport, DEPTH_TOLERANCE};
 use modules::format::FormatChoice;
 use modules::geom::{Ray, Shape};
 use modules::Algorithm;
@@ -28,6 +28,26 @@ pub struct IntersectArgs {
     /// A plane NX,NY,NZ,D: points p with N·p = D (the normal is normalised).
     #[arg(long, value_parser = parse_numbers::<4>, allow_hyphen_values = true)]
     pub plane: Option<[f64; 4]>,
+    /// Least depth that counts, scene units: a sphere root beyond it, a plane depth from it on
+    /// (POV-Ray 3.7's rules); the default is POV-Ray 3.7's DEPTH_TOLERANCE. Rounded to the
+    /// format so that the format accepts exactly the depths the host bound accepts.
+    #[arg(long, default_value_t = DEPTH_TOLERANCE, value_parser = parse_t_min, allow_hyphen_values = true)]
+    pub t_min: f64,
+}
+
+/// `--t-min`: a finite number of at least 0.
+fn parse_t_min(text: &str) -> Result<f64, String> {
+    let t: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("expected a number, found {text:?}"))?;
+    if t.is_finite() && t >= 0.0 {
+        Ok(t)
+    } else {
+        Err(format!(
+            "the least depth must be finite and >= 0, found {text}"
+        ))
+    }
 }
 
 /// One test through the datapath (conversion of the shape and the ray included): the JSON
@@ -73,7 +93,7 @@ pub fn intersect_once(args: &IntersectArgs) -> Result<IntersectReport, CliError>
             ))
         }
     };
-    intersect_report(args.format, args.algorithm, &ray, &shape)
+    intersect_report(args.format, args.algorithm, &ray, &shape, args.t_min)
         .map_err(|e| CliError::Usage(format!("--format {}: {e}", args.format)))
 }
 

@@ -27,7 +27,8 @@ pub struct JobConfig {
     pub preset: Preset,
     /// Datapath format (`auto` resolves from the scene and the f64 pass's ray origins).
     pub format: FormatChoice,
-    /// Ray-sphere algorithm (the f64 reference uses the same).
+    /// Ray-sphere algorithm of the model (the f64 reference always uses
+    /// [`modules::datapath::REFERENCE_ALGORITHM`]).
     pub algorithm: Algorithm,
     /// Timing fidelity.
     pub fidelity: Fidelity,

@@ -48,8 +48,8 @@ pub use config::{JobConfig, JobError, Pass, DEFAULT_FORMAT};
 pub use intersector::AcceleratorIntersector;
 use intersector::Timed;
 pub use stats::{
-    JobStats, SeedFigures, WallStats, SEED_ACCELERATOR_NS_PER_TEST, SEED_INTERSECTION_TESTS,
-    SEED_SOFTWARE_NS_PER_TEST,
+    reference_name, JobStats, SeedFigures, WallStats, SEED_ACCELERATOR_NS_PER_TEST,
+    SEED_INTERSECTION_TESTS, SEED_SOFTWARE_NS_PER_TEST,
 };
 
 /// What a job produced.
@@ -78,13 +78,15 @@ pub fn rays_bound(scene: &Scene, reference: &Render) -> f64 {
         .max(scene.needs().ray_origin_max_abs_coordinate)
 }
 
-/// The f64 software-path render of `scene` and its wall time inside the intersector.
+/// The f64 reference render of `scene` (the software path with
+/// [`modules::datapath::REFERENCE_ALGORITHM`], whatever `config.algorithm` is: one reference
+/// for every configuration) and its wall time inside the intersector.
 pub fn render_reference(
     scene: &Scene,
     config: &JobConfig,
     progress: &mut dyn FnMut(Pass, u32, u32),
 ) -> Result<(Render, Duration), JobError> {
-    let mut sw = SoftwareIntersector::with_algorithm(config.algorithm);
+    let mut sw = SoftwareIntersector::new();
     let mut timed = Timed {
         inner: &mut sw,
         wall: Duration::ZERO,
@@ -222,6 +224,7 @@ fn run_model(
         multipliers: a.multipliers,
         end_to_end_ns_per_test: a.end_to_end_ns_per_test,
         link_utilisation: a.link_utilisation,
+        reference: reference_name(),
         format_requested: config.format.to_string(),
         fidelity: a.fidelity.to_string(),
         link: a.link.to_string(),
@@ -235,6 +238,7 @@ fn run_model(
         fits: a.fits,
         div_by_zero: a.counters.div_by_zero,
         invalid: a.counters.invalid,
+        overflows_discarded: a.overflows_discarded,
         pixels_touched_by_overflow: counts.pixels_touched_by_overflow,
         pixels_touched_by_invalid: counts.pixels_touched_by_invalid,
         pixels_touched_by_div_by_zero: counts.pixels_touched_by_div_by_zero,

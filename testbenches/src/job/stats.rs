@@ -45,6 +45,12 @@ pub struct WallStats {
     pub total_wall_s: f64,
 }
 
+/// The stats JSON's name of the one f64 reference ([`JobStats::reference`]): `f64` and
+/// [`modules::datapath::REFERENCE_ALGORITHM`].
+pub fn reference_name() -> String {
+    format!("f64 {}", modules::datapath::REFERENCE_ALGORITHM)
+}
+
 /// The `--stats` JSON: the required keys first (in the order README.md lists them), then the model's other figures.
 /// `clock_mhz` is `null` for a preset without timing closure (`seed-naive`: its cycles are
 /// converted at 60 MHz), `ns_per_test` and `end_to_end_ns_per_test` are `null` at the
@@ -76,7 +82,7 @@ pub struct JobStats {
     pub ns_per_test: Option<f64>,
     /// Wall time of the model simulation, s.
     pub sim_wall_s: f64,
-    /// PSNR of the model's image against the f64 path's, dB (`null`: identical).
+    /// PSNR of the model's image against the f64 reference's, dB (`null`: identical).
     pub psnr_db_vs_f64: Option<f64>,
     /// Pixels whose 8-bit colour differs from the f64 path's.
     pub pixels_differing_vs_f64: u64,
@@ -90,6 +96,10 @@ pub struct JobStats {
     pub end_to_end_ns_per_test: Option<f64>,
     /// The busier link direction's busy time over the simulated time.
     pub link_utilisation: f64,
+    /// The reference every `*_vs_f64` and depth-error figure is measured against, the same for
+    /// every configuration: `"f64 textbook"` (the f64 software path with POV-Ray 3.7's sphere
+    /// test, [`modules::datapath::REFERENCE_ALGORITHM`]).
+    pub reference: String,
     /// Requested format (`auto` or the format itself).
     pub format_requested: String,
     /// Fidelity.
@@ -116,6 +126,9 @@ pub struct JobStats {
     pub div_by_zero: u64,
     /// Invalid operations (loading and tests).
     pub invalid: u64,
+    /// Overflows of values a test then discarded (a rejected plane depth, robust's `c/q` when
+    /// the other root is taken): they changed no answer and are not in `overflows`.
+    pub overflows_discarded: u64,
     /// Pixels a ray of which (primary or shadow) counted an overflow.
     pub pixels_touched_by_overflow: u64,
     /// Pixels a ray of which counted an invalid operation.

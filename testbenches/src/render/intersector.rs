@@ -1,19 +1,14 @@
 //! What the renderer asks of an intersection engine, and the two host-side engines: the f64
 //! software path and the bit-true datapath in one number format.
 
-use modules::datapath::{reference, Counters, Datapath, DpShape};
-use modules::geom::{Hit, Ray, Shape};
+use modules::accel::keep_nearest;
+use modules::datapath::{reference, Counters, Datapath, DpShape, REFERENCE_ALGORITHM};
+use modules::geom::{Ray, Shape};
 use modules::Algorithm;
 
-/// The nearest hit of one ray: which object (index into the loaded shapes) and where.
-/// Same shape as `modules::accel::BestHit`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BestHit {
-    /// Object index, in load order.
-    pub object: u32,
-    /// Depth, point and shape tag.
-    pub hit: Hit,
-}
+/// The nearest hit of one ray: which object (index into the loaded shapes) and where; every
+/// engine selects it with [`keep_nearest`], the collector's one rule.
+pub use modules::accel::BestHit;
 
 /// What the renderer asks of an intersection engine: load the scene's shapes once, then answer
 /// batches of rays with the nearest hit of each (one answer per ray, in order).
@@ -52,9 +47,11 @@ impl Default for SoftwareIntersector {
 }
 
 impl SoftwareIntersector {
-    /// The f64 path with the `robust` ray-sphere algorithm; [`Intersector::load`] gives it shapes.
+    /// The f64 path with the reference's ray-sphere algorithm
+    /// ([`modules::datapath::REFERENCE_ALGORITHM`], POV-Ray 3.7's): the reference image every
+    /// error figure is measured against. [`Intersector::load`] gives it shapes.
     pub fn new() -> Self {
-        Self::with_algorithm(Algorithm::Robust)
+        Self::with_algorithm(REFERENCE_ALGORITHM)
     }
 
     /// The f64 path with a chosen ray-sphere algorithm.
@@ -72,22 +69,6 @@ impl SoftwareIntersector {
     }
 }
 
-/// Keeps the least-depth hit, the first one on ties.
-fn nearest<'a>(hits: impl Iterator<Item = (usize, Option<Hit>)> + 'a) -> Option<BestHit> {
-    let mut best: Option<BestHit> = None;
-    for (i, hit) in hits {
-        if let Some(hit) = hit {
-            if !matches!(best, Some(b) if b.hit.t <= hit.t) {
-                best = Some(BestHit {
-                    object: i as u32,
-                    hit,
-                });
-            }
-        }
-    }
-    best
-}
-
 impl Intersector for SoftwareIntersector {
     fn load(&mut self, shapes: &[Shape]) -> Result<(), String> {
         self.shapes = shapes.to_vec();
@@ -99,12 +80,13 @@ impl Intersector for SoftwareIntersector {
         let alg = self.algorithm;
         rays.iter()
             .map(|ray| {
-                nearest(
-                    self.shapes
-                        .iter()
-                        .enumerate()
-                        .map(|(i, s)| (i, reference(ray, s, alg))),
-                )
+                let mut best = None;
+                for (i, s) in self.shapes.iter().enumerate() {
+                    if let Some(hit) = reference(ray, s, alg) {
+                        keep_nearest(&mut best, i as u32, hit);
+                    }
+                }
+                best
             })
             .collect()
     }
@@ -159,12 +141,12 @@ impl Intersector for DatapathIntersector {
                 let mut c = Counters::default();
                 let r = self.datapath.load_ray(ray, &mut c);
                 let dp = &self.datapath;
-                let best = nearest(
-                    self.shapes
-                        .iter()
-                        .enumerate()
-                        .map(|(i, s)| (i, dp.intersect(&r, s, &mut c))),
-                );
+                let mut best = None;
+                for (i, s) in self.shapes.iter().enumerate() {
+                    if let Some(hit) = dp.intersect(&r, s, &mut c) {
+                        keep_nearest(&mut best, i as u32, hit);
+                    }
+                }
                 if c.any() {
                     self.rays_with_exceptions += 1;
                 }
