@@ -1,4 +1,5 @@
-//! `rtaccel report`: the arguments, the sweep or merge they ask for, progress on stderr.
+//! `rtaccel report`: the arguments, the sweep or merge they ask for, progress on stderr. In a
+//! Slurm array task the slice comes from the task's variables (an explicit `--shard` wins).
 
 use std::path::PathBuf;
 
@@ -10,8 +11,8 @@ use super::args::{parse_one, parse_shard, parse_size, Size};
 use super::error::CliError;
 use crate::output;
 use crate::report::{
-    default_size, read_shards, render_report, run_sweep, write_report, Sweep,
-    DEFAULT_PRIMARY_TEST_BUDGET,
+    default_size, read_shards, render_report, run_sweep, run_sweep_stored, sha256_hex,
+    write_report, Store, Sweep, DEFAULT_PRIMARY_TEST_BUDGET,
 };
 use crate::scene::parse_file;
 
@@ -49,7 +50,10 @@ pub struct ReportArgs {
     /// Worker threads (default: all cores); the files do not depend on it.
     #[arg(long)]
     pub jobs: Option<usize>,
-    /// Run slice I of N (rows with index mod N = I) and write DIR/shard-I-of-N.json only.
+    /// Run slice I of N (rows with index mod N = I): each configuration's result into
+    /// DIR/results/ as it is done (a re-run skips the complete ones), then DIR/shard-I-of-N.json.
+    /// Default in a Slurm array task: I = SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN,
+    /// N = SLURM_ARRAY_TASK_COUNT.
     #[arg(long, value_parser = parse_shard)]
     pub shard: Option<(usize, usize)>,
     /// Join the slices in these directories into the report in --out.
@@ -68,11 +72,25 @@ pub fn run_report(args: &ReportArgs) -> Result<(), CliError> {
         eprintln!("merged {} slices into {}", shards.len(), args.out.display());
         return Ok(());
     }
+    let shard = match args.shard {
+        Some(s) => Some(s),
+        None => {
+            let s = shard_of_slurm_task(|k| {
+                std::env::var_os(k).map(|v| v.to_string_lossy().into_owned())
+            })
+            .map_err(CliError::Usage)?;
+            if let Some((i, n)) = s {
+                eprintln!("Slurm array task: shard {i}/{n}");
+            }
+            s
+        }
+    };
     let path = args
         .scene
         .clone()
         .ok_or_else(|| CliError::Usage("a scene or --merge is needed".into()))?;
     let scene = parse_file(&path)?;
+    let bytes = std::fs::read(&path).map_err(|e| fail(format!("{}: {e}", path.display())))?;
     let objects = scene.shapes().len();
     let (width, height) = match args.size {
         Some(s) => (s.width, s.height),
@@ -99,15 +117,26 @@ pub fn run_report(args: &ReportArgs) -> Result<(), CliError> {
     }
     sweep.link = args.link;
     sweep.rays_in_flight = args.rays_in_flight;
+    sweep.scene_sha256 = sha256_hex(&bytes);
     let progress = |line: String| eprintln!("{line}");
-    let shard = run_sweep(&scene, &sweep, args.shard, args.jobs, &progress).map_err(fail)?;
-    match args.shard {
+    match shard {
         Some((i, n)) => {
+            let store = Store::new(args.out.join("results"));
+            let (slice, tally) =
+                run_sweep_stored(&scene, &sweep, Some((i, n)), args.jobs, &store, &progress)
+                    .map_err(fail)?;
             let p = args.out.join(format!("shard-{i}-of-{n}.json"));
-            output::write_json(&p, &shard).map_err(|e| fail(format!("{}: {e}", p.display())))?;
+            output::write_json(&p, &slice).map_err(|e| fail(format!("{}: {e}", p.display())))?;
+            eprintln!(
+                "shard {i}/{n}: {} configurations computed, {} skipped (complete in {})",
+                tally.computed,
+                tally.skipped,
+                store.dir().display()
+            );
             eprintln!("wrote {}", p.display());
         }
         None => {
+            let shard = run_sweep(&scene, &sweep, None, args.jobs, &progress).map_err(fail)?;
             let report = render_report(&[shard]).map_err(fail)?;
             write_report(&args.out, &report)
                 .map_err(|e| fail(format!("{}: {e}", args.out.display())))?;
@@ -115,4 +144,123 @@ pub fn run_report(args: &ReportArgs) -> Result<(), CliError> {
         }
     }
     Ok(())
+}
+
+/// The Slurm array task's variables a slice is taken from.
+pub const SLURM_TASK_VARIABLES: [&str; 3] = [
+    "SLURM_ARRAY_TASK_ID",
+    "SLURM_ARRAY_TASK_COUNT",
+    "SLURM_ARRAY_TASK_MIN",
+];
+
+/// The slice a Slurm array task runs, from its variables as `var` looks them up: shard
+/// `SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN` of `SLURM_ARRAY_TASK_COUNT` (so
+/// `--array=0-3` and `--array=1-4` both give shards 0..3 of 4). `None` when none is set (not
+/// an array task); an error naming the variables when only some are set, one is not a number,
+/// the count is 0, or the task id is outside the array (a stepped or listed array).
+pub fn shard_of_slurm_task(
+    var: impl Fn(&str) -> Option<String>,
+) -> Result<Option<(usize, usize)>, String> {
+    let [id_name, count_name, min_name] = SLURM_TASK_VARIABLES;
+    let values: Vec<Option<String>> = SLURM_TASK_VARIABLES.iter().map(|k| var(k)).collect();
+    if values.iter().all(Option::is_none) {
+        return Ok(None);
+    }
+    let mut numbers = [0usize; 3];
+    for ((name, value), n) in SLURM_TASK_VARIABLES.iter().zip(&values).zip(&mut numbers) {
+        let v = value.as_deref().ok_or_else(|| {
+            let set: Vec<String> = SLURM_TASK_VARIABLES
+                .iter()
+                .zip(&values)
+                .filter_map(|(k, v)| v.as_ref().map(|v| format!("{k}={v}")))
+                .collect();
+            format!(
+                "{name} is not set but {} is: a Slurm array task sets {id_name}, {count_name} \
+                 and {min_name} (or pass --shard I/N)",
+                set.join(", ")
+            )
+        })?;
+        *n = v
+            .trim()
+            .parse()
+            .map_err(|_| format!("{name}=`{v}` is not a whole number (or pass --shard I/N)"))?;
+    }
+    let [id, count, min] = numbers;
+    if count == 0 {
+        return Err(format!(
+            "{count_name}=0: an array has at least one task (or pass --shard I/N)"
+        ));
+    }
+    if id < min || id - min >= count {
+        return Err(format!(
+            "{id_name}={id} is outside the array {min_name}={min}, {count_name}={count} \
+             (tasks {min}..={}): submit the sweep as one contiguous array, \
+             sbatch --array=0-{}, or pass --shard I/N",
+            min + count - 1,
+            count - 1
+        ));
+    }
+    Ok(Some((id - min, count)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn slurm(
+        id: Option<&str>,
+        count: Option<&str>,
+        min: Option<&str>,
+    ) -> Result<Option<(usize, usize)>, String> {
+        shard_of_slurm_task(|k| {
+            match k {
+                "SLURM_ARRAY_TASK_ID" => id,
+                "SLURM_ARRAY_TASK_COUNT" => count,
+                "SLURM_ARRAY_TASK_MIN" => min,
+                _ => panic!("{k} is not a task variable"),
+            }
+            .map(str::to_string)
+        })
+    }
+
+    #[test]
+    fn a_slurm_array_task_gives_its_slice() {
+        assert_eq!(slurm(None, None, None), Ok(None));
+        assert_eq!(slurm(Some("0"), Some("4"), Some("0")), Ok(Some((0, 4))));
+        assert_eq!(slurm(Some("3"), Some("4"), Some("0")), Ok(Some((3, 4))));
+        // --array=1-4: ids 1..=4.
+        assert_eq!(slurm(Some("1"), Some("4"), Some("1")), Ok(Some((0, 4))));
+        assert_eq!(slurm(Some("4"), Some("4"), Some("1")), Ok(Some((3, 4))));
+        assert_eq!(slurm(Some("0"), Some("1"), Some("0")), Ok(Some((0, 1))));
+    }
+
+    #[test]
+    fn bad_slurm_variables_are_named() {
+        // Outside the array: past its end (a stepped array, --array=0-6:2), before its start.
+        let e = slurm(Some("6"), Some("4"), Some("0")).unwrap_err();
+        assert!(
+            e.contains("SLURM_ARRAY_TASK_ID=6 is outside the array"),
+            "{e}"
+        );
+        assert!(
+            e.contains("SLURM_ARRAY_TASK_MIN=0") && e.contains("SLURM_ARRAY_TASK_COUNT=4"),
+            "{e}"
+        );
+        let e = slurm(Some("0"), Some("4"), Some("1")).unwrap_err();
+        assert!(e.contains("SLURM_ARRAY_TASK_ID=0 is outside"), "{e}");
+        let e = slurm(Some("0"), Some("0"), Some("0")).unwrap_err();
+        assert!(e.contains("SLURM_ARRAY_TASK_COUNT=0"), "{e}");
+        let e = slurm(Some("x"), Some("4"), Some("0")).unwrap_err();
+        assert!(
+            e.contains("SLURM_ARRAY_TASK_ID=`x` is not a whole number"),
+            "{e}"
+        );
+        let e = slurm(Some("1"), Some("-4"), Some("0")).unwrap_err();
+        assert!(e.contains("SLURM_ARRAY_TASK_COUNT=`-4`"), "{e}");
+        let e = slurm(Some("1"), None, Some("0")).unwrap_err();
+        assert!(e.contains("SLURM_ARRAY_TASK_COUNT is not set"), "{e}");
+        assert!(e.contains("SLURM_ARRAY_TASK_ID=1"), "{e}");
+        let e = slurm(None, Some("4"), None).unwrap_err();
+        assert!(e.contains("SLURM_ARRAY_TASK_ID is not set"), "{e}");
+    }
 }

@@ -37,6 +37,7 @@ pub mod rows;
 pub mod run;
 pub mod seed;
 pub mod shard;
+pub mod store;
 pub mod sweep;
 pub mod table;
 pub mod wall;
@@ -50,9 +51,10 @@ use crate::output;
 
 pub use metrics::{lt_errors, pareto_front};
 pub use rows::{figures_of_job, Figures, Row, WallRow};
-pub use run::run_sweep;
+pub use run::{run_sweep, run_sweep_stored, Tally};
 pub use shard::{join_shards, read_shards, Shard};
-pub use sweep::{default_size, Point, Sweep, DEFAULT_PRIMARY_TEST_BUDGET};
+pub use store::{sha256_hex, Store};
+pub use sweep::{default_size, Point, Sweep, DEFAULT_PRIMARY_TEST_BUDGET, VERSION};
 pub use table::command_line;
 
 /// A rendered report: the files' contents.

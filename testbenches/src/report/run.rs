@@ -1,6 +1,7 @@
 //! Running a sweep (or one `--shard I/N` slice of it): every configuration through the
 //! accelerator model against one shared f64 reference per algorithm, in parallel on rayon,
-//! collected in sweep order.
+//! collected in sweep order; with a [`Store`], each result kept as it is done and a re-run
+//! skipping what is there.
 
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -11,6 +12,7 @@ use rayon::prelude::*;
 
 use super::rows::{Figures, Row, WallRow};
 use super::shard::Shard;
+use super::store::{Key, Lookup, Outcome, ReferenceTiming, Store};
 use super::sweep::{Point, Sweep};
 use crate::job::{self, JobConfig};
 use crate::render::Render;
@@ -18,6 +20,16 @@ use crate::scene::Scene;
 
 /// The f64 reference render and its wall ns per test, or why it failed.
 type ReferenceRun = Result<(Render, f64), String>;
+
+/// How many configurations of a slice a run computed, and how many it found complete in its
+/// store and skipped.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Tally {
+    /// Configurations run through the model.
+    pub computed: usize,
+    /// Configurations read back from the store.
+    pub skipped: usize,
+}
 
 /// Runs the rows of `sweep` in slice `shard` = (i, n) (all rows if `None`) on `jobs` threads
 /// (all cores if `None`); `progress` receives one line per finished configuration.
@@ -28,6 +40,37 @@ pub fn run_sweep(
     jobs: Option<usize>,
     progress: &(dyn Fn(String) + Sync),
 ) -> Result<Shard, String> {
+    run(scene, sweep, shard, jobs, None, progress).map(|(s, _)| s)
+}
+
+/// Runs slice `shard` of `sweep` as [`run_sweep`] does, keeping every configuration's result in
+/// `store` as soon as it is done: a configuration whose complete result is already there is
+/// read back instead of run again, so a re-run of a killed slice computes only what is
+/// missing. The sweep must name its scene's hash ([`Sweep::scene_sha256`]): it is part of
+/// every result's name. Returns the slice and the count of computed and skipped
+/// configurations.
+pub fn run_sweep_stored(
+    scene: &Scene,
+    sweep: &Sweep,
+    shard: Option<(usize, usize)>,
+    jobs: Option<usize>,
+    store: &Store,
+    progress: &(dyn Fn(String) + Sync),
+) -> Result<(Shard, Tally), String> {
+    if sweep.scene_sha256.is_empty() {
+        return Err("a stored sweep needs its scene file's SHA-256 (Sweep::scene_sha256)".into());
+    }
+    run(scene, sweep, shard, jobs, Some(store), progress)
+}
+
+fn run(
+    scene: &Scene,
+    sweep: &Sweep,
+    shard: Option<(usize, usize)>,
+    jobs: Option<usize>,
+    store: Option<&Store>,
+    progress: &(dyn Fn(String) + Sync),
+) -> Result<(Shard, Tally), String> {
     let (si, sn) = shard.unwrap_or((0, 1));
     if sn == 0 || si >= sn {
         return Err(format!("shard {si}/{sn}: need 0 <= I < N"));
@@ -40,15 +83,46 @@ pub fn run_sweep(
         .into_iter()
         .filter(|p| p.index % sn == si)
         .collect();
+    // What the store already holds, complete.
+    let mut stored: BTreeMap<usize, Outcome> = BTreeMap::new();
+    let mut software_ns_per_test = BTreeMap::new();
+    if let Some(store) = store {
+        for p in &points {
+            match store.load::<Outcome>(&Key::of_point(sweep, p)) {
+                Lookup::Found(o) => {
+                    stored.insert(p.index, o);
+                }
+                Lookup::Absent => {}
+                Lookup::Unusable(why) => progress(format!("{why}: running it again")),
+            }
+        }
+        for a in &sweep.algorithms {
+            let name = a.to_string();
+            if let Lookup::Found(t) =
+                store.load::<ReferenceTiming>(&Key::of_reference(sweep, &name))
+            {
+                software_ns_per_test.insert(name, t.software_ns_per_test);
+            }
+        }
+    }
+    let todo: Vec<&Point> = points
+        .iter()
+        .filter(|p| !stored.contains_key(&p.index))
+        .collect();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.unwrap_or(0))
         .build()
         .map_err(|e| e.to_string())?;
+    // The references to render: those of a configuration to run, or whose timing is not stored.
     let algorithms: Vec<Algorithm> = sweep
         .algorithms
         .iter()
         .copied()
         .filter(|a| points.iter().any(|p| p.algorithm == *a))
+        .filter(|a| {
+            todo.iter().any(|p| p.algorithm == *a)
+                || !software_ns_per_test.contains_key(&a.to_string())
+        })
         .collect();
     pool.install(|| {
         // The f64 reference: once per algorithm, shared by every configuration.
@@ -69,36 +143,51 @@ pub fn run_sweep(
             })
             .collect();
         let mut refs = BTreeMap::new();
-        let mut software_ns_per_test = BTreeMap::new();
         for (a, r) in references {
             let (render, ns) = r.map_err(|e| format!("f64 reference ({a}): {e}"))?;
-            software_ns_per_test.insert(a.to_string(), ns);
-            refs.insert(a.to_string(), render);
+            let name = a.to_string();
+            if !software_ns_per_test.contains_key(&name) {
+                software_ns_per_test.insert(name.clone(), ns);
+                if let Some(store) = store {
+                    let key = Key::of_reference(sweep, &name);
+                    let timing = ReferenceTiming {
+                        software_ns_per_test: ns,
+                    };
+                    store
+                        .save(&key, &timing)
+                        .map_err(|e| format!("{}: {e}", store.path(&key).display()))?;
+                }
+            }
+            refs.insert(name, render);
         }
         let done = AtomicUsize::new(0);
-        let total = points.len();
-        let results: Vec<(Row, WallRow)> = points
+        let total = todo.len();
+        let fresh: Vec<(usize, Outcome)> = todo
             .par_iter()
             .map(|p| {
                 let reference = &refs[&p.algorithm.to_string()];
                 let started = Instant::now();
                 let (result, sim_wall_s) = run_point(scene, &sweep.job_config(p), reference);
-                let row = Row {
-                    index: p.index,
-                    preset: p.preset.to_string(),
-                    format: p.format.to_string(),
-                    algorithm: p.algorithm.to_string(),
-                    fidelity: p.fidelity.to_string(),
+                let outcome = Outcome {
                     result,
+                    sim_wall_s,
+                    total_wall_s: started.elapsed().as_secs_f64(),
                 };
+                // Stored as soon as it is done: a killed run keeps it.
+                if let Some(store) = store {
+                    let key = Key::of_point(sweep, p);
+                    store
+                        .save(&key, &outcome)
+                        .map_err(|e| format!("{}: {e}", store.path(&key).display()))?;
+                }
                 let k = done.fetch_add(1, Ordering::Relaxed) + 1;
                 progress(format!(
                     "[{k}/{total}] {} {} {} {}: {}",
-                    row.preset,
-                    row.format,
-                    row.algorithm,
-                    row.fidelity,
-                    match &row.result {
+                    p.preset,
+                    p.format,
+                    p.algorithm,
+                    p.fidelity,
+                    match &outcome.result {
                         Ok(f) => format!(
                             "{} ns/test, {} pixels differ",
                             f.ns_per_test.map_or("-".into(), |v| format!("{v:.1}")),
@@ -107,22 +196,44 @@ pub fn run_sweep(
                         Err(e) => format!("error: {e}"),
                     }
                 ));
+                Ok((p.index, outcome))
+            })
+            .collect::<Result<_, String>>()?;
+        let tally = Tally {
+            computed: fresh.len(),
+            skipped: stored.len(),
+        };
+        stored.extend(fresh);
+        let (rows, wall) = points
+            .iter()
+            .map(|p| {
+                let o = stored
+                    .remove(&p.index)
+                    .expect("every point ran or was stored");
+                let row = Row {
+                    index: p.index,
+                    preset: p.preset.to_string(),
+                    format: p.format.to_string(),
+                    algorithm: p.algorithm.to_string(),
+                    fidelity: p.fidelity.to_string(),
+                    result: o.result,
+                };
                 let wall = WallRow {
                     index: p.index,
-                    sim_wall_s,
-                    total_wall_s: started.elapsed().as_secs_f64(),
+                    sim_wall_s: o.sim_wall_s,
+                    total_wall_s: o.total_wall_s,
                 };
                 (row, wall)
             })
-            .collect();
-        let (rows, wall) = results.into_iter().unzip();
-        Ok(Shard {
+            .unzip();
+        let shard = Shard {
             sweep: sweep.clone(),
             shard: (si, sn),
             rows,
             wall,
             software_ns_per_test,
-        })
+        };
+        Ok((shard, tally))
     })
 }
 

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 
 use super::rows::{Row, WallRow};
-use super::sweep::Sweep;
+use super::sweep::{Point, Sweep};
 
 /// What one run of the sweep (or one slice) produced: the `rows.json` / `shard-I-of-N.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -24,7 +24,8 @@ pub struct Shard {
     pub software_ns_per_test: BTreeMap<String, f64>,
 }
 
-/// Reads the slices in `dirs`: every `rows.json` and `shard-*.json`.
+/// Reads the slices in `dirs`: every `rows.json` and `shard-*.json` (not the result store's
+/// files, which are in a folder of their own).
 pub fn read_shards(dirs: &[PathBuf]) -> Result<Vec<Shard>, String> {
     let mut out = Vec::new();
     for d in dirs {
@@ -51,18 +52,26 @@ pub fn read_shards(dirs: &[PathBuf]) -> Result<Vec<Shard>, String> {
 }
 
 /// Joins slices of one sweep into the whole sweep: each row exactly once, in index order.
+/// Every slice must be of the same sweep (scene file hash, rtaccel version, size and axes: what
+/// differs is named), and a configuration no slice has is named with the slice that runs it.
 pub fn join_shards(shards: &[Shard]) -> Result<Shard, String> {
     let first = shards.first().ok_or("no rows to report")?;
     let sweep = first.sweep.clone();
-    let n = sweep.points().len();
+    let points = sweep.points();
+    let n = points.len();
     let mut rows: Vec<Option<Row>> = vec![None; n];
     let mut wall: Vec<Option<WallRow>> = vec![None; n];
+    let mut from: Vec<(usize, usize)> = vec![(0, 0); n];
     let mut software = BTreeMap::new();
     for s in shards {
         if s.sweep != sweep {
             return Err(format!(
-                "shard {}/{} is of another sweep (scene, size or sweep options differ)",
-                s.shard.0, s.shard.1
+                "shard {}/{} is of another sweep than shard {}/{}: {}",
+                s.shard.0,
+                s.shard.1,
+                first.shard.0,
+                first.shard.1,
+                s.sweep.differences(&sweep).join("; ")
             ));
         }
         for (r, w) in s.rows.iter().zip(&s.wall) {
@@ -70,10 +79,18 @@ pub fn join_shards(shards: &[Shard]) -> Result<Shard, String> {
                 .get_mut(r.index)
                 .ok_or(format!("row {} out of range", r.index))?;
             if slot.is_some() {
-                return Err(format!("row {} is in two shards", r.index));
+                let (i, k) = from[r.index];
+                return Err(format!(
+                    "row {} ({}) is in two shards, {i}/{k} and {}/{}: merge the shards of one run",
+                    r.index,
+                    describe(&points[r.index]),
+                    s.shard.0,
+                    s.shard.1
+                ));
             }
             *slot = Some(r.clone());
             wall[r.index] = Some(w.clone());
+            from[r.index] = s.shard;
         }
         for (k, v) in &s.software_ns_per_test {
             software.entry(k.clone()).or_insert(*v);
@@ -81,10 +98,27 @@ pub fn join_shards(shards: &[Shard]) -> Result<Shard, String> {
     }
     let missing: Vec<usize> = (0..n).filter(|&i| rows[i].is_none()).collect();
     if !missing.is_empty() {
+        // The slice count of the shards given: the slice that runs each missing row.
+        let count = first.shard.1;
+        const NAMED: usize = 12;
+        let mut names: Vec<String> = missing
+            .iter()
+            .take(NAMED)
+            .map(|&i| {
+                format!(
+                    "row {i} {} (shard {}/{count})",
+                    describe(&points[i]),
+                    i % count
+                )
+            })
+            .collect();
+        if missing.len() > NAMED {
+            names.push(format!("and {} more", missing.len() - NAMED));
+        }
         return Err(format!(
-            "{} of {n} rows missing (first: row {}): merge every shard",
+            "{} of {n} rows missing: {}; merge every shard",
             missing.len(),
-            missing[0]
+            names.join(", ")
         ));
     }
     Ok(Shard {
@@ -94,4 +128,9 @@ pub fn join_shards(shards: &[Shard]) -> Result<Shard, String> {
         wall: wall.into_iter().flatten().collect(),
         software_ns_per_test: software,
     })
+}
+
+/// A configuration as the report's columns name it: preset, format, algorithm, fidelity.
+fn describe(p: &Point) -> String {
+    format!("{} {} {} {}", p.preset, p.format, p.algorithm, p.fidelity)
 }

@@ -9,6 +9,9 @@ use serde::{Deserialize, Serialize};
 use super::by_name;
 use crate::job::JobConfig;
 
+/// The rtaccel version (the crate's), recorded in every sweep and stored result.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
 /// Primary tests (pixels x objects) above which `report` halves its default 320x240 size.
 pub const DEFAULT_PRIMARY_TEST_BUDGET: u64 = 2_000_000;
 
@@ -38,6 +41,12 @@ pub struct Sweep {
     pub link: LinkPreset,
     /// Rays the host may have unanswered.
     pub rays_in_flight: usize,
+    /// SHA-256 of the scene file's bytes, hex (empty: not known, a scene given as text).
+    #[serde(default)]
+    pub scene_sha256: String,
+    /// The rtaccel version that ran the sweep.
+    #[serde(default)]
+    pub rtaccel_version: String,
 }
 
 /// One configuration of a sweep.
@@ -74,7 +83,64 @@ impl Sweep {
             fidelities: vec![Fidelity::At, Fidelity::Lt],
             link: LinkPreset::Scemi,
             rays_in_flight: 1,
+            scene_sha256: String::new(),
+            rtaccel_version: VERSION.to_string(),
         }
+    }
+
+    /// What differs between this sweep and `other`, one phrase each (`this` vs `other`); empty
+    /// when they are the same sweep.
+    pub fn differences(&self, other: &Sweep) -> Vec<String> {
+        fn names<T: std::fmt::Display>(v: &[T]) -> String {
+            v.iter()
+                .map(|x| x.to_string())
+                .collect::<Vec<_>>()
+                .join(",")
+        }
+        let mut out = Vec::new();
+        let mut differ = |what: &str, a: String, b: String| {
+            if a != b {
+                out.push(format!("{what} {a} vs {b}"));
+            }
+        };
+        differ(
+            "scene sha256",
+            self.scene_sha256.clone(),
+            other.scene_sha256.clone(),
+        );
+        differ(
+            "rtaccel version",
+            self.rtaccel_version.clone(),
+            other.rtaccel_version.clone(),
+        );
+        differ("scene", self.scene.clone(), other.scene.clone());
+        differ(
+            "size",
+            format!("{}x{}", self.width, self.height),
+            format!("{}x{}", other.width, other.height),
+        );
+        differ("formats", names(&self.formats), names(&other.formats));
+        differ(
+            "algorithms",
+            names(&self.algorithms),
+            names(&other.algorithms),
+        );
+        differ("presets", names(&self.presets), names(&other.presets));
+        differ(
+            "fidelities",
+            names(&self.fidelities),
+            names(&other.fidelities),
+        );
+        differ("link", self.link.to_string(), other.link.to_string());
+        differ(
+            "rays in flight",
+            self.rays_in_flight.to_string(),
+            other.rays_in_flight.to_string(),
+        );
+        if out.is_empty() && self != other {
+            out.push("sweep options differ".into());
+        }
+        out
     }
 
     /// Every configuration, in row order (algorithm, format, preset, fidelity).
