@@ -481,3 +481,90 @@ fn a_merge_names_a_differing_sweep_and_the_missing_configurations() {
     let o = merge(&[&a]);
     assert!(o.status.success(), "{}", text(&o));
 }
+
+/// A row read back from JSON is the row written, bit for bit, however often: a merged report
+/// (rows read from result files, slice files, then the report's own JSON step) is then an
+/// unsharded one (one step). serde_json's own number parsing misses the nearest double for some
+/// figures (e.g. 9.925023223368014e-8 reads back as ...015e-8, then ...016e-8).
+#[test]
+fn a_row_read_back_from_json_is_the_row_written() {
+    use rand::{Rng, SeedableRng};
+    use testbenches::report::{Figures, Row};
+    let seed: u64 = 0x005e_edc1;
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    let mut figure = || rng.random_range(1.0..10.0) * 10f64.powi(rng.random_range(-12..12));
+    let mut last = None;
+    for _ in 0..20_000 {
+        let f = Figures {
+            format_resolved: "q16.16".into(),
+            clock_mhz: Some(figure()),
+            rays: 1,
+            intersection_tests: 2,
+            cycles: 3,
+            cycles_per_test: Some(figure()),
+            ns_per_test: Some(figure()),
+            end_to_end_ns_per_test: None,
+            multipliers: 4,
+            dsp48e: 5,
+            fits: true,
+            link_utilisation: figure(),
+            psnr_db: Some(figure()),
+            pixels: 6,
+            pixels_differing: 7,
+            max_abs_dt: figure(),
+            mean_abs_dt: Some(-figure()),
+            misclassified_hits: 8,
+            overflows: 9,
+            div_by_zero: 10,
+            invalid: 11,
+            pixels_touched_by_overflow: 12,
+            kernel_activations: 13,
+        };
+        let row = Row {
+            index: 0,
+            preset: "seed-parallel".into(),
+            format: "q16.16".into(),
+            algorithm: "textbook".into(),
+            fidelity: "at".into(),
+            result: Ok(f),
+        };
+        let mut back = row.clone();
+        for _ in 0..3 {
+            back = serde_json::from_str(&serde_json::to_string_pretty(&back).unwrap()).unwrap();
+        }
+        let bits = |r: &Row| {
+            let f = r.result.as_ref().unwrap();
+            [
+                f.clock_mhz,
+                f.cycles_per_test,
+                f.ns_per_test,
+                f.end_to_end_ns_per_test,
+                Some(f.link_utilisation),
+                f.psnr_db,
+                Some(f.max_abs_dt),
+                f.mean_abs_dt,
+            ]
+            .map(|v| v.map(f64::to_bits))
+        };
+        assert_eq!(
+            bits(&back),
+            bits(&row),
+            "seed {seed:#x}: {row:?} read back as {back:?}"
+        );
+        assert_eq!(back, row, "seed {seed:#x}");
+        last = Some(row);
+    }
+    let last = last.unwrap();
+    // A figure that is not a number is an error, not a guess; an error row has none.
+    let mut v = serde_json::to_value(&last).unwrap();
+    assert_eq!(serde_json::from_str::<Row>(&v.to_string()).unwrap(), last);
+    v["result"]["Ok"]["ns_per_test"] = serde_json::json!("363.0");
+    let err = serde_json::from_str::<Row>(&v.to_string()).unwrap_err();
+    assert!(err.to_string().contains("expected a number"), "{err}");
+    let row: Row = serde_json::from_str(
+        r#"{"index": 0, "preset": "p", "format": "f", "algorithm": "a", "fidelity": "at",
+            "result": {"Err": "why"}}"#,
+    )
+    .unwrap();
+    assert_eq!(row.result, Err("why".into()));
+}

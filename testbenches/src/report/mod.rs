@@ -11,6 +11,11 @@
 //! go or in `--shard I/N` slices joined by `--merge`. Wall-clock figures (simulated tests per
 //! wall second) live apart in `wall.md`, `wall.csv` and `speed-vs-timing-error.png`.
 //!
+//! A slice run with a [`Store`] ([`run_sweep_stored`]) keeps each configuration's result in a
+//! file named by the SHA-256 of what it depends on, as soon as it is done, and a re-run skips
+//! the complete ones; [`join_shards`] refuses slices of different sweeps (scene file hash,
+//! rtaccel version, size, axes) and names the missing configurations.
+//!
 //! ```
 //! use testbenches::report::{run_sweep, render_report, Sweep};
 //! use testbenches::scene::parse_str;
@@ -31,6 +36,7 @@
 
 mod by_name;
 pub mod csv;
+mod exact;
 pub mod metrics;
 pub mod plot;
 pub mod rows;

@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::exact;
 use crate::job;
 
 /// The deterministic figures of one configuration.
@@ -11,6 +12,7 @@ pub struct Figures {
     /// The format the datapath ran (`auto` resolved).
     pub format_resolved: String,
     /// Clock, MHz (`None`: no timing closure).
+    #[serde(deserialize_with = "exact::opt_f64")]
     pub clock_mhz: Option<f64>,
     /// Rays through the accelerator.
     pub rays: u64,
@@ -19,10 +21,13 @@ pub struct Figures {
     /// Accelerator cycles with a ray inside.
     pub cycles: u64,
     /// Cycles per test.
+    #[serde(deserialize_with = "exact::opt_f64")]
     pub cycles_per_test: Option<f64>,
     /// Modeled accelerator ns per test (the seed's measure).
+    #[serde(deserialize_with = "exact::opt_f64")]
     pub ns_per_test: Option<f64>,
     /// Modeled host + link + accelerator ns per test.
+    #[serde(deserialize_with = "exact::opt_f64")]
     pub end_to_end_ns_per_test: Option<f64>,
     /// Multipliers instantiated.
     pub multipliers: u32,
@@ -31,16 +36,20 @@ pub struct Figures {
     /// Whether the slices fit the preset's device.
     pub fits: bool,
     /// The busier link direction's busy time over the simulated time.
+    #[serde(deserialize_with = "exact::f64")]
     pub link_utilisation: f64,
     /// PSNR against f64, dB (`None`: identical).
+    #[serde(deserialize_with = "exact::opt_f64")]
     pub psnr_db: Option<f64>,
     /// Pixels in the image.
     pub pixels: u64,
     /// Pixels whose 8-bit colour differs from f64's.
     pub pixels_differing: u64,
     /// Largest |Δt| of primary hits on the same object, scene units.
+    #[serde(deserialize_with = "exact::f64")]
     pub max_abs_dt: f64,
     /// Mean |Δt| of those.
+    #[serde(deserialize_with = "exact::opt_f64")]
     pub mean_abs_dt: Option<f64>,
     /// Primary rays hitting another object than f64's (or hitting where it missed, or missing).
     pub misclassified_hits: u64,
@@ -79,8 +88,10 @@ pub struct WallRow {
     /// Position in the sweep.
     pub index: usize,
     /// Wall time inside the accelerator model, s.
+    #[serde(deserialize_with = "exact::f64")]
     pub sim_wall_s: f64,
     /// Wall time of the configuration (elaboration, render, comparison), s.
+    #[serde(deserialize_with = "exact::f64")]
     pub total_wall_s: f64,
 }
 
