@@ -29,6 +29,7 @@ fi
 if [ -z "${RTACCEL:-}" ]; then
     (cd "$repo" && cargo build -q -p testbenches --bin rtaccel)
     RTACCEL=${CARGO_TARGET_DIR:-$repo/target}/debug/rtaccel
+    say "built $RTACCEL"
 fi
 [ -x "$RTACCEL" ] || die "no rtaccel binary at $RTACCEL"
 export RTACCEL
@@ -39,16 +40,8 @@ pids=()
 
 # Processes whose working directory or open files are inside $work (the daemons, job steps).
 inside_work() {
-    local p pid
-    for p in /proc/[0-9]*; do
-        pid=${p#/proc/}
-        [ "$pid" = $$ ] || [ "$pid" = "$BASHPID" ] && continue
-        if [ "$(readlink "$p/cwd" 2>/dev/null)" = "$work" ] ||
-            readlink "$p/cwd" 2>/dev/null | grep -q "^$work/" ||
-            ls -l "$p/fd" 2>/dev/null | grep -q -- "-> $work/"; then
-            echo "$pid"
-        fi
-    done
+    find /proc/[0-9]*/cwd /proc/[0-9]*/fd -maxdepth 1 \( -lname "$work" -o -lname "$work/*" \) \
+        2>/dev/null | cut -d/ -f3 | sort -un | grep -vx -e $$ -e "$BASHPID" || true
 }
 
 cleanup() {
@@ -203,7 +196,7 @@ wait_gone() {
     done
 }
 # The state Slurm records for job $1 (COMPLETED, FAILED, CANCELLED, ...).
-job_state() { scontrol show job "$1" -o | grep -o 'JobState=[A-Z_]*' | cut -d= -f2 | sort -u | tr '\n' ' '; }
+job_state() { scontrol show job "$1" -o | grep -o 'JobState=[A-Z_]*' | cut -d= -f2 | sort -u | paste -sd,; }
 same_report() {
     for f in report.md report.csv error-vs-speed.png; do
         cmp "$1/$f" "$2/$f" || die "$f differs between $1 and $2"
@@ -215,8 +208,8 @@ results() { find "$1/results" -name '*.json' -printf '%f\n' | sort; }
 
 cd "$work/run"
 cp "$repo/scenes/seed.pov" seed.pov
-axes=(--formats f64,q16.16,q8.24 --presets seed-parallel,pipelined --algorithms textbook,robust
-    --fidelities at,lt)
+axes=(--formats "f64,q16.16,q8.24" --presets "seed-parallel,pipelined"
+    --algorithms "textbook,robust" --fidelities "at,lt")
 
 # 1. A 4-task array at 24x18 and its merge, against the single-machine report.
 sweep=(seed.pov --size 24x18 "${axes[@]}")
@@ -226,11 +219,11 @@ read -r array merge < <("$repo/scripts/slurm/submit.sh" -n 4 -k 2 sweep "${sweep
 [ -n "${merge:-}" ] || die "submit.sh submitted nothing"
 t0=$(date +%s)
 wait_gone "$merge" 120
-[ "$(job_state "$merge")" = "COMPLETED " ] || {
+[ "$(job_state "$merge")" = COMPLETED ] || {
     cat sweep/logs/* >&2
     die "merge job $merge: $(job_state "$merge")"
 }
-[ "$(job_state "$array")" = "COMPLETED " ] || die "array $array: $(job_state "$array")"
+[ "$(job_state "$array")" = COMPLETED ] || die "array $array: $(job_state "$array")"
 say "array $array (4 tasks) and merge $merge completed in $(($(date +%s) - t0)) s"
 same_report single sweep/report
 for i in 0 1 2 3; do
@@ -255,7 +248,7 @@ scancel --signal=KILL --full "${array}_0"
 wait_gone "$array" 120
 wait_gone "$merge" 30
 [ ! -e resume/shard-0-of-4.json ] || die "task 0 finished before it was killed"
-[ "$(job_state "${array}_0")" != "COMPLETED " ] || die "task 0 completed before it was killed"
+[ "$(job_state "${array}_0")" != COMPLETED ] || die "task 0 completed before it was killed"
 [ ! -e resume/report ] || die "the merge ran after a killed task"
 before=$(results resume)
 kept=$(echo "$before" | wc -l)
@@ -264,7 +257,7 @@ say "task 0 killed ($(job_state "${array}_0")), merge $(job_state "$merge"), $ke
 read -r array2 merge2 < <("$repo/scripts/slurm/submit.sh" -n 4 -k 2 resume "${sweep[@]}")
 [ -n "${merge2:-}" ] || die "submit.sh submitted nothing"
 wait_gone "$merge2" 120
-[ "$(job_state "$merge2")" = "COMPLETED " ] || {
+[ "$(job_state "$merge2")" = COMPLETED ] || {
     cat resume/logs/* >&2
     die "merge job $merge2: $(job_state "$merge2")"
 }
