@@ -4,8 +4,9 @@
 # localhost, state and spool in a temporary folder), then:
 #  1. submits a 4-task array sweep and its merge with scripts/slurm/submit.sh, waits (bounded)
 #     and checks the merged report equals the single-machine report byte for byte;
-#  2. kills a running task of a second sweep, re-submits the sweep and checks the killed task
-#     resumed without recomputing a finished configuration, and that it merges byte-identical.
+#  2. kills a running task of a second sweep, re-submits that task alone and checks it computed
+#     only the configurations it had not finished and that the sweep merges byte-identical;
+#     then submits the whole sweep again and checks it computes nothing.
 # Every daemon it started is stopped on exit (trap EXIT) and it checks nothing is left running.
 # Needs root; installs Debian's slurm-wlm and munge if missing. RTACCEL names the binary
 # (default: a debug build of this repository).
@@ -254,27 +255,42 @@ before=$(results resume)
 kept=$(echo "$before" | wc -l)
 mkdir -p resume/kept && cp resume/results/*.json resume/kept/
 say "task 0 killed ($(job_state "${array}_0")), merge $(job_state "$merge"), $kept results stored"
-read -r array2 merge2 < <("$repo/scripts/slurm/submit.sh" -n 4 -k 2 resume "${sweep[@]}")
-[ -n "${merge2:-}" ] || die "submit.sh submitted nothing"
+configurations_kept=$(grep -l '"kind": "configuration"' resume/kept/*.json | wc -l)
+# Tasks 1..3 finished (18 configurations): the rest of the kept ones are task 0's.
+kept0=$((configurations_kept - 18))
+if [ "$kept0" -lt 1 ] || [ "$kept0" -ge 6 ]; then
+    die "task 0 kept $kept0 of its 6 configurations"
+fi
+
+# The killed task alone, as the docs say: a one-task array with its slice given.
+retry=$(sbatch --parsable --array=0 --output=resume/logs/retry-%A_%a.out \
+    "$repo/scripts/slurm/sweep.sbatch" resume "${sweep[@]}" --shard 0/4)
+merge2=$(sbatch --parsable --dependency="afterok:$retry" --kill-on-invalid-dep=yes \
+    --output=resume/logs/merge-%j.out "$repo/scripts/slurm/merge.sbatch" resume)
 wait_gone "$merge2" 120
 [ "$(job_state "$merge2")" = COMPLETED ] || {
     cat resume/logs/* >&2
     die "merge job $merge2: $(job_state "$merge2")"
 }
-computed=0
-for i in 0 1 2 3; do
-    read -r c s < <(tally "resume/logs/sweep-${array2}_$i.out")
-    [ $((c + s)) = 6 ] || die "task $i: $c computed + $s skipped is not 6"
-    computed=$((computed + c))
-    say "re-submitted task $i: $c computed, $s skipped"
-done
-# Everything stored before the re-submission is untouched, and only the rest was computed.
+read -r c s < <(tally "resume/logs/retry-${retry}_0.out")
+[ "$c $s" = "$((6 - kept0)) $kept0" ] ||
+    die "re-submitted task 0: $c computed, $s skipped; expected $((6 - kept0)) and $kept0"
+# Everything stored before the re-submission is untouched.
 for f in $before; do
     cmp "resume/kept/$f" "resume/results/$f" || die "$f was computed again"
 done
-configurations_kept=$(for f in resume/kept/*.json; do grep -l '"kind": "configuration"' "$f"; done | wc -l)
-[ "$computed" = $((24 - configurations_kept)) ] ||
-    die "$computed computed, but only $((24 - configurations_kept)) configurations were missing"
 same_report single-big resume/report
-say "killed task resumed: $computed of 24 computed after the kill, $configurations_kept kept; merged report byte-identical"
+say "re-submitted task 0 resumed: $c computed, $s skipped (kept from before the kill); merged report byte-identical"
+
+# The whole sweep submitted again computes nothing and merges the same report.
+read -r array3 merge3 < <("$repo/scripts/slurm/submit.sh" -n 4 -k 2 resume "${sweep[@]}")
+[ -n "${merge3:-}" ] || die "submit.sh submitted nothing"
+wait_gone "$merge3" 120
+[ "$(job_state "$merge3")" = COMPLETED ] || die "merge job $merge3: $(job_state "$merge3")"
+for i in 0 1 2 3; do
+    [ "$(tally "resume/logs/sweep-${array3}_$i.out")" = "0 6" ] ||
+        die "task $i of the repeated sweep: $(cat "resume/logs/sweep-${array3}_$i.out")"
+done
+same_report single-big resume/report
+say "the whole sweep submitted again: 0 computed, 24 skipped; merged report byte-identical"
 say "passed in $(($(date +%s) - started)) s"
