@@ -33,3 +33,14 @@ fn parse(text: &str) -> Result<f64, String> {
     text.parse::<f64>()
         .map_err(|e| format!("`{text}` is not a number: {e}"))
 }
+
+/// A `BTreeMap<String, f64>` field.
+pub fn map_f64<'de, D: Deserializer<'de>>(
+    d: D,
+) -> Result<std::collections::BTreeMap<String, f64>, D::Error> {
+    std::collections::BTreeMap::<String, Box<RawValue>>::deserialize(d)?
+        .into_iter()
+        .map(|(k, raw)| parse(raw.get()).map(|v| (k, v)))
+        .collect::<Result<_, _>>()
+        .map_err(D::Error::custom)
+}

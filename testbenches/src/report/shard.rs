@@ -21,6 +21,7 @@ pub struct Shard {
     /// Wall figures of those rows.
     pub wall: Vec<WallRow>,
     /// The f64 software path's wall ns per test on this host, per algorithm.
+    #[serde(deserialize_with = "super::exact::map_f64")]
     pub software_ns_per_test: BTreeMap<String, f64>,
 }
 

@@ -13,6 +13,7 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
+use super::exact;
 use super::rows::Figures;
 use super::sweep::{Point, Sweep};
 use crate::output;
@@ -103,8 +104,10 @@ pub struct Outcome {
     /// Figures, or the error message.
     pub result: Result<Figures, String>,
     /// Wall time inside the accelerator model, s.
+    #[serde(deserialize_with = "exact::f64")]
     pub sim_wall_s: f64,
     /// Wall time of the configuration, s.
+    #[serde(deserialize_with = "exact::f64")]
     pub total_wall_s: f64,
 }
 
@@ -112,6 +115,7 @@ pub struct Outcome {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ReferenceTiming {
     /// Wall ns per intersection test of the f64 software path.
+    #[serde(deserialize_with = "exact::f64")]
     pub software_ns_per_test: f64,
 }
 

@@ -99,8 +99,15 @@ impl Sweep {
         }
         let mut out = Vec::new();
         let mut differ = |what: &str, a: String, b: String| {
+            let shown = |v: String| {
+                if v.is_empty() {
+                    "(none)".to_string()
+                } else {
+                    v
+                }
+            };
             if a != b {
-                out.push(format!("{what} {a} vs {b}"));
+                out.push(format!("{what} {} vs {}", shown(a), shown(b)));
             }
         };
         differ(
