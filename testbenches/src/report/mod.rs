@@ -11,6 +11,11 @@
 //! go or in `--shard I/N` slices joined by `--merge`. Wall-clock figures (simulated tests per
 //! wall second) live apart in `wall.md`, `wall.csv` and `speed-vs-timing-error.png`.
 //!
+//! A slice run with a [`Store`] ([`run_sweep_stored`]) keeps each configuration's result in a
+//! file named by the SHA-256 of what it depends on, as soon as it is done, and a re-run skips
+//! the complete ones; [`join_shards`] refuses slices of different sweeps (scene file hash,
+//! rtaccel version, size, axes) and names the missing configurations.
+//!
 //! ```
 //! use testbenches::report::{run_sweep, render_report, Sweep};
 //! use testbenches::scene::parse_str;
@@ -31,12 +36,14 @@
 
 mod by_name;
 pub mod csv;
+mod exact;
 pub mod metrics;
 pub mod plot;
 pub mod rows;
 pub mod run;
 pub mod seed;
 pub mod shard;
+pub mod store;
 pub mod sweep;
 pub mod table;
 pub mod wall;
@@ -50,9 +57,10 @@ use crate::output;
 
 pub use metrics::{lt_errors, pareto_front};
 pub use rows::{figures_of_job, Figures, Row, WallRow};
-pub use run::run_sweep;
+pub use run::{run_sweep, run_sweep_stored, Tally};
 pub use shard::{join_shards, read_shards, Shard};
-pub use sweep::{default_size, Point, Sweep, DEFAULT_PRIMARY_TEST_BUDGET};
+pub use store::{sha256_hex, Store};
+pub use sweep::{default_size, Point, Sweep, DEFAULT_PRIMARY_TEST_BUDGET, VERSION};
 pub use table::command_line;
 
 /// A rendered report: the files' contents.
