@@ -488,7 +488,7 @@ fn a_merge_names_a_differing_sweep_and_the_missing_configurations() {
 /// figures (e.g. 9.925023223368014e-8 reads back as ...015e-8, then ...016e-8).
 #[test]
 fn a_row_read_back_from_json_is_the_row_written() {
-    use rand::{Rng, SeedableRng};
+    use rand::{RngExt, SeedableRng};
     use testbenches::report::{Figures, Row};
     let seed: u64 = 0x005e_edc1;
     let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);

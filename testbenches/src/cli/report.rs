@@ -10,11 +10,16 @@ use modules::Algorithm;
 use super::args::{parse_one, parse_shard, parse_size, Size};
 use super::error::CliError;
 use crate::output;
+use crate::report::contention::{
+    contention_markdown, contention_wall_markdown, contention_workloads, run_contention,
+    CONTENTION_SIZE,
+};
 use crate::report::{
     default_size, read_shards, render_report, run_sweep, run_sweep_stored, sha256_hex,
     write_report, Store, Sweep, DEFAULT_PRIMARY_TEST_BUDGET,
 };
-use crate::scene::parse_file;
+use crate::scene::{parse_file, parse_str};
+use crate::scenes::{many_spheres, MANY_SEED, MANY_SPHERES};
 
 /// `rtaccel report`.
 #[derive(Debug, Clone, clap::Args)]
@@ -59,6 +64,31 @@ pub struct ReportArgs {
     /// Join the slices in these directories into the report in --out.
     #[arg(long, num_args = 1.., conflicts_with_all = ["scene", "shard"])]
     pub merge: Option<Vec<PathBuf>>,
+    /// Also run the contention workload (scenes/many.pov at 64x48, seed-shared and
+    /// seed-parallel, 1, 8 and 64 rays in flight, Sce-Mi and PCIe, at/lt/untimed) into
+    /// contention.md (lt's cycle error against at) and contention-wall.md (wall times).
+    #[arg(long, conflicts_with_all = ["merge", "shard"])]
+    pub contention: bool,
+}
+
+/// Runs the contention workload and writes `contention.md` and `contention-wall.md` in `out`.
+fn run_contention_files(out: &std::path::Path) -> Result<(), CliError> {
+    let fail = |e: String| CliError::Failure(e);
+    let name = "scenes/many.pov";
+    let text = many_spheres(MANY_SPHERES, MANY_SEED);
+    let scene = parse_str(name, &text).map_err(|e| fail(format!("{name}: {e}")))?;
+    let (w, h) = CONTENTION_SIZE;
+    let rows = run_contention(&scene, name, w, h, &contention_workloads()).map_err(fail)?;
+    for (file, body) in [
+        ("contention.md", contention_markdown(&rows)),
+        ("contention-wall.md", contention_wall_markdown(&rows)),
+    ] {
+        let p = out.join(file);
+        output::write_atomic(&p, |w| w.write_all(body.as_bytes()))
+            .map_err(|e| fail(format!("{}: {e}", p.display())))?;
+    }
+    eprintln!("wrote {}/contention.md, contention-wall.md", out.display());
+    Ok(())
 }
 
 /// Runs `rtaccel report`.
@@ -141,6 +171,9 @@ pub fn run_report(args: &ReportArgs) -> Result<(), CliError> {
             write_report(&args.out, &report)
                 .map_err(|e| fail(format!("{}: {e}", args.out.display())))?;
             eprintln!("wrote {}/report.md, report.csv, error-vs-speed.png, wall.md, wall.csv, speed-vs-timing-error.png", args.out.display());
+            if args.contention {
+                run_contention_files(&args.out)?;
+            }
         }
     }
     Ok(())

@@ -3,8 +3,8 @@
 //! It parses no arguments and prints nothing (the command line is [`crate::cli`]'s).
 //!
 //! Every configuration is a render job through the accelerator model
-//! ([`crate::job::run_job_with_reference`]) against the f64 reference, rendered once per
-//! algorithm and shared by every configuration ([`crate::job::render_reference`]).
+//! ([`crate::job::run_job_with_reference`]) against the one f64 reference, rendered once and
+//! shared by every configuration of every algorithm ([`crate::job::render_reference`]).
 //! Configurations run in parallel (rayon); results
 //! are collected in sweep order, so the deterministic files (`report.md`, `report.csv`,
 //! `error-vs-speed.png`) are byte-identical whatever `--jobs`, and whether the sweep ran in one
@@ -35,6 +35,7 @@
 //! ```
 
 mod by_name;
+pub mod contention;
 pub mod csv;
 mod exact;
 pub mod metrics;

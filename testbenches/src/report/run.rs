@@ -1,5 +1,6 @@
 //! Running a sweep (or one `--shard I/N` slice of it): every configuration through the
-//! accelerator model against one shared f64 reference per algorithm, in parallel on rayon,
+//! accelerator model against the one shared f64 reference (whatever the configuration's
+//! algorithm: [`modules::datapath::REFERENCE_ALGORITHM`]), in parallel on rayon,
 //! collected in sweep order; with a [`Store`], each result kept as it is done and a re-run
 //! skipping what is there.
 
@@ -7,7 +8,7 @@ use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-use modules::Algorithm;
+use modules::datapath::REFERENCE_ALGORITHM;
 use rayon::prelude::*;
 
 use super::rows::{Figures, Row, WallRow};
@@ -17,9 +18,6 @@ use super::sweep::{Point, Sweep};
 use crate::job::{self, JobConfig};
 use crate::render::Render;
 use crate::scene::Scene;
-
-/// The f64 reference render and its wall ns per test, or why it failed.
-type ReferenceRun = Result<(Render, f64), String>;
 
 /// How many configurations of a slice a run computed, and how many it found complete in its
 /// store and skipped.
@@ -86,6 +84,8 @@ fn run(
     // What the store already holds, complete.
     let mut stored: BTreeMap<usize, Outcome> = BTreeMap::new();
     let mut software_ns_per_test = BTreeMap::new();
+    // The one f64 reference every configuration is compared with, whatever its algorithm.
+    let reference_key = REFERENCE_ALGORITHM.to_string();
     if let Some(store) = store {
         for p in &points {
             match store.load::<Outcome>(&Key::of_point(sweep, p)) {
@@ -96,13 +96,10 @@ fn run(
                 Lookup::Unusable(why) => progress(format!("{why}: running it again")),
             }
         }
-        for a in &sweep.algorithms {
-            let name = a.to_string();
-            if let Lookup::Found(t) =
-                store.load::<ReferenceTiming>(&Key::of_reference(sweep, &name))
-            {
-                software_ns_per_test.insert(name, t.software_ns_per_test);
-            }
+        if let Lookup::Found(t) =
+            store.load::<ReferenceTiming>(&Key::of_reference(sweep, &reference_key))
+        {
+            software_ns_per_test.insert(reference_key.clone(), t.software_ns_per_test);
         }
     }
     let todo: Vec<&Point> = points
@@ -113,43 +110,22 @@ fn run(
         .num_threads(jobs.unwrap_or(0))
         .build()
         .map_err(|e| e.to_string())?;
-    // The references to render: those of a configuration to run, or whose timing is not stored.
-    let algorithms: Vec<Algorithm> = sweep
-        .algorithms
-        .iter()
-        .copied()
-        .filter(|a| points.iter().any(|p| p.algorithm == *a))
-        .filter(|a| {
-            todo.iter().any(|p| p.algorithm == *a)
-                || !software_ns_per_test.contains_key(&a.to_string())
-        })
-        .collect();
+    // The reference is rendered if a configuration is to run or its timing is not stored.
+    let need_reference = !todo.is_empty() || !software_ns_per_test.contains_key(&reference_key);
     pool.install(|| {
-        // The f64 reference: once per algorithm, shared by every configuration.
-        let references: Vec<(Algorithm, ReferenceRun)> = algorithms
-            .par_iter()
-            .map(|&a| {
-                let config = JobConfig {
-                    algorithm: a,
-                    ..sweep.job_config(&first)
-                };
-                let r = job::render_reference(scene, &config, &mut |_, _, _| {})
-                    .map(|(r, wall)| {
-                        let tests = r.counts.intersection_tests.max(1);
-                        (r, wall.as_secs_f64() * 1e9 / tests as f64)
-                    })
-                    .map_err(|e| e.to_string());
-                (a, r)
-            })
-            .collect();
-        let mut refs = BTreeMap::new();
-        for (a, r) in references {
-            let (render, ns) = r.map_err(|e| format!("f64 reference ({a}): {e}"))?;
-            let name = a.to_string();
-            if !software_ns_per_test.contains_key(&name) {
-                software_ns_per_test.insert(name.clone(), ns);
+        let reference = if need_reference {
+            let config = JobConfig {
+                algorithm: REFERENCE_ALGORITHM,
+                ..sweep.job_config(&first)
+            };
+            let (render, wall) = job::render_reference(scene, &config, &mut |_, _, _| {})
+                .map_err(|e| format!("{}: {e}", job::reference_name()))?;
+            let tests = render.counts.intersection_tests.max(1);
+            let ns = wall.as_secs_f64() * 1e9 / tests as f64;
+            if !software_ns_per_test.contains_key(&reference_key) {
+                software_ns_per_test.insert(reference_key.clone(), ns);
                 if let Some(store) = store {
-                    let key = Key::of_reference(sweep, &name);
+                    let key = Key::of_reference(sweep, &reference_key);
                     let timing = ReferenceTiming {
                         software_ns_per_test: ns,
                     };
@@ -158,14 +134,16 @@ fn run(
                         .map_err(|e| format!("{}: {e}", store.path(&key).display()))?;
                 }
             }
-            refs.insert(name, render);
-        }
+            Some(render)
+        } else {
+            None
+        };
         let done = AtomicUsize::new(0);
         let total = todo.len();
         let fresh: Vec<(usize, Outcome)> = todo
             .par_iter()
             .map(|p| {
-                let reference = &refs[&p.algorithm.to_string()];
+                let reference = reference.as_ref().expect("rendered when a point is to run");
                 let started = Instant::now();
                 let (result, sim_wall_s) = run_point(scene, &sweep.job_config(p), reference);
                 let outcome = Outcome {

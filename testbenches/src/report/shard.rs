@@ -20,7 +20,7 @@ pub struct Shard {
     pub rows: Vec<Row>,
     /// Wall figures of those rows.
     pub wall: Vec<WallRow>,
-    /// The f64 software path's wall ns per test on this host, per algorithm.
+    /// The f64 reference's wall ns per test on this host, by its algorithm's name.
     #[serde(deserialize_with = "super::exact::map_f64")]
     pub software_ns_per_test: BTreeMap<String, f64>,
 }

@@ -41,14 +41,15 @@ pub fn render_markdown(
     let _ = writeln!(s, "Regenerate: `{} --out DIR`\n", command_line(sweep));
     let _ = writeln!(
         s,
-        "Every row renders the scene through the accelerator model and compares it with the f64 \
-         software path (same algorithm). `ns/test` is the accelerator's modeled time per test \
+        "Every row renders the scene through the accelerator model and compares it with the one f64 \
+         reference ({}, the same for every row). `ns/test` is the accelerator's modeled time per test \
          (cycles x clock period / tests, the seed's measure); `e2e ns/test` adds the {} link and \
          the host. |Δt| is over primary rays hitting the same object as f64, in scene units; \
          `misclass.` counts primary rays hitting another object (or hitting where f64 missed, or \
          missing). `lt err` is lt's cycles against at's. ★: on the Pareto front of ns/test \
          against pixels differing (at rows). Simulated tests per wall second are in \
          [wall.md](wall.md). Seed rows quote the seed report (its DSP48E slice counts).\n",
+        crate::job::reference_name(),
         sweep.link
     );
     let _ = writeln!(s, "![error against modeled speed](error-vs-speed.png)\n");
