@@ -80,6 +80,11 @@ pub const REGISTRY: &[Generator] = &[
         make: Make::Section(report_seed_pareto),
     },
     Generator {
+        name: "contention",
+        what: "lt's cycles against at's on the contention workload (`rtaccel report --contention`'s contention.md)",
+        make: Make::Section(contention),
+    },
+    Generator {
         name: "stats-json",
         what: "the --stats JSON of the default job, wall-clock values masked",
         make: Make::Section(stats_json),
@@ -417,6 +422,30 @@ fn report_seed_files(t: &Tools) -> Result<Vec<GenFile>, Error> {
 
 fn report_seed_md(t: &Tools) -> Result<String, Error> {
     let p = t.report_seed()?.join("report.md");
+    std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))
+}
+
+/// The contention workload's table: `rtaccel report --contention` beside a one-row sweep
+/// (the sweep is the command's; only contention.md is read).
+fn contention(t: &Tools) -> Result<String, Error> {
+    let dir = t.fresh_dir("contention")?;
+    let d = dir.display().to_string();
+    t.rtaccel_ok(&[
+        "report",
+        "scenes/seed.pov",
+        "--size",
+        "8x6",
+        "--formats",
+        "q16.16",
+        "--presets",
+        "seed-parallel",
+        "--fidelities",
+        "at",
+        "--contention",
+        "--out",
+        &d,
+    ])?;
+    let p = dir.join("contention.md");
     std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))
 }
 
