@@ -96,10 +96,13 @@
 
 mod at;
 mod cache;
+mod host_port;
 mod link;
 mod lt;
+mod mutant;
 mod pipe;
 pub mod preset;
+mod test_class;
 pub mod timing;
 pub mod workload;
 
@@ -113,8 +116,11 @@ use serde::Serialize;
 use tlm::{Clock, Limits, SimError, SimTime, Simulation};
 
 pub use cache::{CacheEntry, CacheFull, ObjectCache};
+pub use host_port::{Answer, HostPort};
 pub use link::{LinkParams, LinkPreset, MessageSizes};
+pub use mutant::Mutant;
 pub use preset::{presets, Device, Preset, PresetError, PresetInfo, UnitInfo, UnitKind};
+pub use test_class::TestClass;
 
 use crate::datapath::{Counters, Datapath, DpShape};
 use crate::format::{FixedFormat, Format, FormatChoice, FormatError};
@@ -181,6 +187,8 @@ pub enum Fault {
         /// FIFO name.
         fifo: String,
     },
+    /// A deliberate bug in the modeled behaviour (see [`Mutant`]).
+    Mutant(Mutant),
 }
 
 /// How to build the accelerator.
@@ -677,19 +685,24 @@ impl Accelerator {
                 let mut sim = Simulation::new();
                 sim.set_limits(config.limits);
                 let h = sim.handle();
+                let mutant = match &config.fault {
+                    Some(Fault::Mutant(m)) => Some(*m),
+                    _ => None,
+                };
                 let faults = at::Faults {
                     stalled_fifo: match &config.fault {
                         Some(Fault::StalledFifo { fifo }) => Some(fifo.clone()),
                         _ => None,
                     },
+                    mutant,
                 };
                 let (ctx, ports) = at::build(
                     &h,
                     period_ps,
                     dp,
-                    micro.clone(),
+                    Mutant::at_micro(mutant, &micro),
                     config.cache_capacity,
-                    id_fifo_capacity,
+                    Mutant::at_id_fifo(mutant, id_fifo_capacity),
                     link,
                     stuck,
                     faults,

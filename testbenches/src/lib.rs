@@ -41,4 +41,5 @@ pub mod report;
 pub mod scene;
 pub mod scenes;
 pub mod testbench;
+pub mod verify;
 pub mod waves;

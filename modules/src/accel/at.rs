@@ -121,6 +121,7 @@ impl Counts {
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Faults {
     pub stalled_fifo: Option<String>,
+    pub mutant: Option<super::Mutant>,
 }
 
 /// What every process shares.
@@ -134,7 +135,7 @@ pub(crate) struct Ctx {
     pub units: Units,
     pub cache: ObjectCache,
     pub link: Link,
-    host_link: InitiatorSocket<u32>,
+    pub host_link: InitiatorSocket<u32>,
     accel_link: InitiatorSocket<u32>,
     pub counts: Counts,
     pub faults: Faults,
@@ -490,8 +491,11 @@ pub(crate) fn build(
                     ctx.counts.mismatches.set(ctx.counts.mismatches.get() + 1);
                     continue;
                 };
-                let hit = ctx.dp.intersect(&ray, &e.shape, &mut c);
+                let mut hit = ctx.dp.intersect(&ray, &e.shape, &mut c);
                 ctx.counts.add(c);
+                if super::Mutant::drops(ctx.faults.mutant, t.cache_slot, ctx.cache.len()) {
+                    hit = None;
+                }
                 let path = path_index(e.shape.tag());
                 let miss_at = miss_stage(
                     &host_ray,
@@ -558,7 +562,9 @@ pub(crate) fn build(
                 ctx.counts.tests.set(ctx.counts.tests.get() + 1);
                 let hit = ctx.results.borrow()[(id.test & ctx.results_mask) as usize];
                 if let Some(hit) = hit {
-                    if !matches!(best, Some(b) if b.hit.t <= hit.t) {
+                    let keep =
+                        |b: &BestHit| super::Mutant::keeps_best(ctx.faults.mutant, b.hit.t, hit.t);
+                    if !matches!(best, Some(b) if keep(&b)) {
                         best = Some(BestHit {
                             object: id.object,
                             hit,

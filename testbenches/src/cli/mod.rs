@@ -32,6 +32,7 @@ mod render;
 mod report;
 mod stdout;
 mod summary;
+mod verify;
 
 use std::ffi::OsString;
 use std::process::ExitCode;
@@ -50,6 +51,7 @@ pub use progress::RowProgress;
 pub use render::{RenderArgs, DEFAULT_SCENE};
 pub use report::ReportArgs;
 pub use summary::summary;
+pub use verify::VerifyArgs;
 
 /// `rtaccel`: render POV-Ray scenes through the ray-tracing accelerator model.
 #[derive(Debug, Parser)]
@@ -74,6 +76,9 @@ pub enum Command {
     Intersect(IntersectArgs),
     /// Speed against error over formats, algorithms, presets and fidelities.
     Report(ReportArgs),
+    /// Constrained-random regression: scoreboard against the golden model, protocol checks,
+    /// coverage; `--mutant` runs it on a deliberately broken model.
+    Verify(VerifyArgs),
 }
 
 /// Entry point of the binary: parses `args`, runs, prints errors with miette, returns the status.
@@ -110,6 +115,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Presets(args)) => presets::run_presets(&args),
         Some(Command::Intersect(args)) => intersect::run_intersect(&args),
         Some(Command::Report(args)) => report::run_report(&args),
+        Some(Command::Verify(args)) => verify::run_verify(&args),
     }
 }
 

@@ -1,0 +1,133 @@
+//! The host side of the `At` model as a port a testbench's own processes drive: rays go
+//! through the host's initiator socket `top.host.link` (the link's serialisation and
+//! latency, as the built-in host) into `top.accel.rx`, answers come back from `top.host.rx`
+//! at their delivery time. [`Accelerator::find_intersections`] is the closed driver built
+//! on the same channels; do not run both at once.
+//!
+//! ```
+//! use glam::DVec3;
+//! use modules::accel::{AccelConfig, Accelerator, Preset};
+//! use modules::geom::{Ray, Shape};
+//!
+//! let scene = [Shape::Sphere { center: DVec3::new(0.0, 0.0, 10.0), radius: 2.0 }];
+//! let mut acc = Accelerator::elaborate(AccelConfig::new(Preset::SeedParallel), &scene).unwrap();
+//! let (port, seqs) = acc.host_port(2).unwrap();
+//! let h = acc.sim_handle().unwrap();
+//! let answers = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
+//! let (p, out) = (port.clone(), answers.clone());
+//! h.spawn("top.tb.stimulus", async move {
+//!     for (seq, dir) in seqs.zip([DVec3::Z, DVec3::X]) {
+//!         p.send_ray(seq, Ray::new(DVec3::ZERO, dir)).await.unwrap();
+//!         out.borrow_mut().push(p.receive().await);
+//!     }
+//! });
+//! acc.run_processes().unwrap();
+//! let a = answers.borrow();
+//! assert_eq!((a[0].best.map(|b| b.object), a[1].best), (Some(0), None));
+//! assert!(a[0].delivered < a[1].delivered);
+//! ```
+
+use std::ops::Range;
+use std::rc::Rc;
+
+use tlm::{Fifo, RunStats, SimTime};
+
+use super::at::{Ctx, Resp, Timed};
+use super::link::transport;
+use super::{Accelerator, BestHit, Engine, RunError};
+use crate::geom::Ray;
+
+/// One answer as the host receives it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Answer {
+    /// The ray's sequence number (as sent).
+    pub seq: u64,
+    /// Its nearest hit.
+    pub best: Option<BestHit>,
+    /// When the answer reached the host.
+    pub delivered: SimTime,
+}
+
+/// The accelerator's host-side channels, for testbench processes (`At`).
+#[derive(Clone)]
+pub struct HostPort {
+    ctx: Rc<Ctx>,
+    rays_tx: Fifo<Timed<(u64, Ray)>>,
+    rx: Fifo<Timed<Resp>>,
+}
+
+impl HostPort {
+    /// Send ray `seq` through `top.host.link`; returns once the link took it (the message
+    /// then waits in `top.accel.rx` until its delivery time). `Err` if the transport failed.
+    pub async fn send_ray(&self, seq: u64, ray: Ray) -> Result<(), RunError> {
+        let h = &self.ctx.h;
+        let at = transport(
+            h,
+            &self.ctx.host_link,
+            self.ctx.link.sizes.ray_bits,
+            SimTime::ZERO,
+        )
+        .await
+        .ok_or_else(|| RunError::Model(format!("the link refused ray {seq}")))?;
+        self.rays_tx
+            .write(Timed {
+                msg: (seq, ray),
+                at,
+            })
+            .await;
+        Ok(())
+    }
+
+    /// The next answer from `top.host.rx`, returned at its delivery time.
+    pub async fn receive(&self) -> Answer {
+        let m = self.rx.read().await;
+        let now = self.ctx.h.now();
+        if m.at > now {
+            self.ctx.h.wait(m.at - now).await;
+        }
+        Answer {
+            seq: m.msg.seq,
+            best: m.msg.best,
+            delivered: m.at.max(now),
+        }
+    }
+}
+
+impl Accelerator {
+    /// The host port and `rays` fresh sequence numbers (`At` only; `None` otherwise).
+    pub fn host_port(&mut self, rays: usize) -> Option<(HostPort, Range<u64>)> {
+        let Engine::At { ctx, ports, .. } = &self.engine else {
+            return None;
+        };
+        let port = HostPort {
+            ctx: ctx.clone(),
+            rays_tx: ports.rays_rx.clone(),
+            rx: ports.host_rx.clone(),
+        };
+        let base = self.next_seq;
+        self.next_seq += rays as u64;
+        Some((port, base..self.next_seq))
+    }
+
+    /// Run the kernel until every process the testbench spawned is done (`At`, `Lt`).
+    pub fn run_processes(&mut self) -> Result<RunStats, RunError> {
+        let (sim, mismatches) = match &mut self.engine {
+            Engine::At { sim, ctx, .. } => (sim, &ctx.counts.mismatches),
+            Engine::Lt { sim, ctx } => (sim, &ctx.counts.mismatches),
+            Engine::Untimed { .. } => {
+                return Err(RunError::Model("the untimed fidelity has no kernel".into()))
+            }
+        };
+        let t0 = sim.now();
+        let stats = sim.run()?;
+        self.activations += stats.activations;
+        self.e2e += sim.now() - t0;
+        if mismatches.get() > 0 {
+            return Err(RunError::Model(format!(
+                "{} results did not match their IdFifo entries or link transports failed",
+                mismatches.get()
+            )));
+        }
+        Ok(stats)
+    }
+}

@@ -1,0 +1,131 @@
+//! Mutants: deliberate bugs in the modeled behaviour of the `At` fidelity, injected like a
+//! [`Fault`](super::Fault) (`Fault::Mutant`), so that a testbench can prove its checks
+//! would catch a real bug. Each mutant changes what the modules do (a comparison, a stage,
+//! a unit's timing, a FIFO's depth); the [`Elaboration`](super::Elaboration) and the
+//! design figures ([`Accelerator::test_classes`](super::Accelerator::test_classes)) keep
+//! describing the design as specified, as a data sheet would.
+//!
+//! ```
+//! use modules::accel::Mutant;
+//! assert_eq!(Mutant::ALL.len(), 4);
+//! assert_eq!("tie-keeps-later".parse::<Mutant>(), Ok(Mutant::TieKeepsLater));
+//! ```
+
+use std::fmt;
+use std::str::FromStr;
+
+use super::preset::{Micro, UnitKind};
+
+/// A deliberate bug in the `At` model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Mutant {
+    /// The collector keeps the later object on a tie between equal depths (it should keep
+    /// the first in cache order: `<=` became `<`).
+    TieKeepsLater,
+    /// Stage 1 drops the test of the ObjectCache's last slot: its result never reaches the
+    /// collector, which sees a miss.
+    DropLastTest,
+    /// The square root (or, in a design without one, the divider) is one cycle short of its
+    /// latency.
+    ShortUnit,
+    /// The IdFifo is one entry deeper than the design says.
+    DeepIdFifo,
+}
+
+impl Mutant {
+    /// Every mutant, in listing order.
+    pub const ALL: [Mutant; 4] = [
+        Mutant::TieKeepsLater,
+        Mutant::DropLastTest,
+        Mutant::ShortUnit,
+        Mutant::DeepIdFifo,
+    ];
+
+    /// The name `rtaccel verify --mutant` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mutant::TieKeepsLater => "tie-keeps-later",
+            Mutant::DropLastTest => "drop-last-test",
+            Mutant::ShortUnit => "short-unit",
+            Mutant::DeepIdFifo => "deep-idfifo",
+        }
+    }
+
+    /// One line on what it breaks.
+    pub fn description(self) -> &'static str {
+        match self {
+            Mutant::TieKeepsLater => "the collector keeps the later object on a tie of depths",
+            Mutant::DropLastTest => "stage 1 drops the test of the ObjectCache's last slot",
+            Mutant::ShortUnit => "the square root (else the divider) is one cycle short",
+            Mutant::DeepIdFifo => "the IdFifo is one entry deeper than the design",
+        }
+    }
+
+    /// Whether the collector keeps its best hit (depth `best_t`) over a new hit at `t`.
+    #[inline]
+    pub(crate) fn keeps_best(this: Option<Mutant>, best_t: f64, t: f64) -> bool {
+        if this == Some(Mutant::TieKeepsLater) {
+            best_t < t
+        } else {
+            best_t <= t
+        }
+    }
+
+    /// Whether stage 1 drops the test of cache slot `slot` of `len`.
+    #[inline]
+    pub(crate) fn drops(this: Option<Mutant>, slot: u32, len: usize) -> bool {
+        this == Some(Mutant::DropLastTest) && slot as usize + 1 == len
+    }
+
+    /// The microarchitecture the `At` modules run (the design's, or the mutated one).
+    pub(crate) fn at_micro(this: Option<Mutant>, micro: &Micro) -> Micro {
+        let mut m = micro.clone();
+        if this != Some(Mutant::ShortUnit) {
+            return m;
+        }
+        let pick = |k: UnitKind| m.units.iter().position(|u| u.kind == k);
+        let Some(unit) = pick(UnitKind::Sqrt).or_else(|| pick(UnitKind::Divider)) else {
+            return m;
+        };
+        for path in m.stages.iter_mut() {
+            for st in path.iter_mut() {
+                for step in st.steps.iter_mut() {
+                    for op in step.iter_mut() {
+                        if usize::from(op.unit) == unit && op.latency_cycles > 1 {
+                            op.latency_cycles -= 1;
+                        }
+                    }
+                }
+            }
+        }
+        m
+    }
+
+    /// The IdFifo depth the `At` modules get for the design's `depth`.
+    pub(crate) fn at_id_fifo(this: Option<Mutant>, depth: usize) -> usize {
+        if this == Some(Mutant::DeepIdFifo) {
+            depth + 1
+        } else {
+            depth
+        }
+    }
+}
+
+impl fmt::Display for Mutant {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Mutant {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Mutant::ALL
+            .into_iter()
+            .find(|m| m.name() == s.trim())
+            .ok_or_else(|| {
+                let names: Vec<&str> = Mutant::ALL.iter().map(|m| m.name()).collect();
+                format!("unknown mutant `{s}` (one of: {})", names.join(", "))
+            })
+    }
+}

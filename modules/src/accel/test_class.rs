@@ -1,0 +1,130 @@
+//! The design's view of each ray-object test: its datapath result, the stage that decides
+//! a miss, and the least cycles the design's stages and units can take for it. Testbenches
+//! use it for functional coverage (hits, misses at s3 and at s4 per shape path) and for the
+//! least latency a ray may show (a protocol check): it is computed from the design as
+//! elaborated (presets and unit data sheets), never from a run, so a model faster than its
+//! design is caught.
+//!
+//! ```
+//! use glam::DVec3;
+//! use modules::accel::{AccelConfig, Accelerator, Preset};
+//! use modules::geom::{Ray, Shape};
+//!
+//! let scene = [
+//!     Shape::Sphere { center: DVec3::new(0.0, 0.0, 10.0), radius: 2.0 },
+//!     Shape::Plane { normal: DVec3::Y, distance: -1.0 },
+//! ];
+//! let acc = Accelerator::elaborate(AccelConfig::new(Preset::SeedParallel), &scene).unwrap();
+//! let ray = Ray::new(DVec3::ZERO, DVec3::Z);
+//! let c = acc.test_classes(&ray);
+//! assert_eq!((c[0].miss_at, c[1].miss_at), (0, 3)); // a hit; the plane is parallel
+//! // s1 1 + s2 1 + s3 2 + √ 36 + s5 1 = 41 for the sphere's hit; two tests issue in 2 cycles.
+//! assert_eq!((c[0].min_cycles, acc.min_ray_cycles(&ray)), (41, 43));
+//! ```
+
+use super::pipe::miss_stage;
+use super::preset::{path_index, StageT};
+use super::{Accelerator, Engine};
+use crate::datapath::{Counters, DpShape};
+use crate::geom::{Hit, Ray, Shape, ShapeTag};
+
+/// One ray-object test as the design decides and times it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TestClass {
+    /// Object id (load order).
+    pub object: u32,
+    /// Its shape path.
+    pub tag: ShapeTag,
+    /// The datapath's result.
+    pub hit: Option<Hit>,
+    /// 0 for a hit, else the stage that decided the miss (3 or 4).
+    pub miss_at: u8,
+    /// Least cycles from stage 1's entry to the result (no contention, no back-pressure).
+    pub min_cycles: u64,
+}
+
+impl Accelerator {
+    /// Every test of `ray` against the loaded objects, in cache order.
+    pub fn test_classes(&self, ray: &Ray) -> Vec<TestClass> {
+        let objects: Vec<(u32, DpShape, Shape)> = match &self.engine {
+            Engine::At { ctx, .. } => (0..ctx.cache.len())
+                .filter_map(|i| ctx.cache.entry(i))
+                .map(|e| (e.id, e.shape, e.host))
+                .collect(),
+            Engine::Lt { ctx, .. } => ctx.shapes.borrow().clone(),
+            Engine::Untimed { shapes, .. } => {
+                shapes.iter().map(|&(i, s)| (i, s, s.to_host())).collect()
+            }
+        };
+        let mut c = Counters::default();
+        let dray = self.dp.load_ray(ray, &mut c);
+        let tolerance = self.dp.bounds().parallel_tolerance;
+        objects
+            .iter()
+            .map(|(id, shape, host)| {
+                let hit = self.dp.intersect(&dray, shape, &mut c);
+                let miss_at =
+                    miss_stage(ray, host, self.config.algorithm, hit.is_some(), tolerance);
+                let path = path_index(shape.tag());
+                let last = if miss_at == 0 {
+                    5
+                } else {
+                    usize::from(miss_at)
+                };
+                let min_cycles = self.micro.stages[path]
+                    .iter()
+                    .take(last)
+                    .map(stage_cycles)
+                    .sum();
+                TestClass {
+                    object: *id,
+                    tag: shape.tag(),
+                    hit,
+                    miss_at,
+                    min_cycles,
+                }
+            })
+            .collect()
+    }
+
+    /// The least cycles the design can take for `ray`, from its first test's issue to its
+    /// answer (what `top.accel.rays` slices measure): one issue per test, the slowest test's
+    /// least latency, the collector's cycle. 0 with no object loaded.
+    pub fn min_ray_cycles(&self, ray: &Ray) -> u64 {
+        let c = self.test_classes(ray);
+        match c.iter().map(|t| t.min_cycles).max() {
+            Some(m) => c.len() as u64 + m,
+            None => 0,
+        }
+    }
+}
+
+impl Accelerator {
+    /// The stage (1 to 5) where a hit on `tag`'s path spends the most cycles in the design
+    /// (the first of equals); `None` if the path is not instantiated. Back-pressure can fill
+    /// the FIFOs up to this stage, not those after it.
+    pub fn slowest_stage(&self, tag: ShapeTag) -> Option<u8> {
+        let path = path_index(tag);
+        if !self.micro.paths[path] {
+            return None;
+        }
+        let cycles: Vec<u64> = self.micro.stages[path].iter().map(stage_cycles).collect();
+        let most = cycles.iter().copied().max()?;
+        cycles
+            .iter()
+            .position(|&c| c == most)
+            .and_then(|i| u8::try_from(i + 1).ok())
+    }
+}
+
+/// A stage's least cycles: its steps in sequence (each its slowest operation), at least its
+/// base cycles.
+fn stage_cycles(st: &StageT) -> u64 {
+    let ops: u64 = st
+        .steps
+        .iter()
+        .map(|s| s.iter().map(|o| u64::from(o.latency_cycles)).max())
+        .map(Option::unwrap_or_default)
+        .sum();
+    ops.max(u64::from(st.base_cycles))
+}

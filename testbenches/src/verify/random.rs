@@ -1,0 +1,377 @@
+//! Constrained-random stimulus: seeded generators of scenes and rays, biased to the hard cases
+//! of the intersect test (grazing and tangent rays, rays parallel to a plane, origins on a
+//! surface, far objects, coordinates at the edge of the format, equal depths), with
+//! [`Constraints`] a testbench narrows from code. Same seed, same stimulus, on every machine
+//! (`rand_pcg::Pcg64`).
+//!
+//! ```
+//! use testbenches::verify::random::{Constraints, RayKind, Stimulus};
+//! let c = Constraints { max_objects: 3, ray_kinds: vec![RayKind::Tangent], ..Constraints::default() };
+//! let mut s = Stimulus::new(7, c);
+//! let scene = s.scene(0);
+//! assert!((1..=3).contains(&scene.objects.len()));
+//! let rays = s.rays(&scene.objects, 10);
+//! assert_eq!(rays.len(), 10);
+//! assert_eq!(Stimulus::new(7, Constraints::default()).scene(0), Stimulus::new(7, Constraints::default()).scene(0));
+//! ```
+
+use glam::DVec3;
+use modules::geom::{Ray, Shape};
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+
+/// What kind of scene to draw.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SceneKind {
+    /// One sphere: its latency is the design's least, every cycle counts.
+    Single,
+    /// Objects repeated: equal depths, the collector's tie rule.
+    Ties,
+    /// More objects than the IdFifo holds: a full IdFifo, back-pressure.
+    Crowd,
+    /// Spheres and planes of every size and distance.
+    Mixed,
+}
+
+/// What kind of ray to draw.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RayKind {
+    /// Towards a random point of the scene's box.
+    Random,
+    /// Aimed at an object's centre (or a plane's foot point): a hit.
+    Aimed,
+    /// Touching a sphere (distance from its centre = radius, within a few ulps).
+    Tangent,
+    /// Passing a sphere just inside or outside its silhouette.
+    Grazing,
+    /// Parallel to a plane (or almost).
+    Parallel,
+    /// Starting on an object's surface.
+    OnSurface,
+    /// Starting inside a sphere.
+    Inside,
+    /// Towards a far object, or from a far origin.
+    Far,
+}
+
+impl RayKind {
+    /// Every kind.
+    pub const ALL: [RayKind; 8] = [
+        RayKind::Random,
+        RayKind::Aimed,
+        RayKind::Tangent,
+        RayKind::Grazing,
+        RayKind::Parallel,
+        RayKind::OnSurface,
+        RayKind::Inside,
+        RayKind::Far,
+    ];
+}
+
+/// Limits on what the generators draw. Narrow them from code (fewer kinds, fewer objects,
+/// a smaller box) to aim a regression at one corner.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Constraints {
+    /// Scene kinds, drawn in turn (scene `i` is `scene_kinds[i % len]`).
+    pub scene_kinds: Vec<SceneKind>,
+    /// Ray kinds, drawn uniformly.
+    pub ray_kinds: Vec<RayKind>,
+    /// Most objects in a scene (at least 1).
+    pub max_objects: usize,
+    /// Half side of the box the objects and origins are drawn in.
+    pub extent: f64,
+    /// Largest radius of a sphere.
+    pub max_radius: f64,
+    /// Coordinates of far objects and origins (beyond `extent`; `0` draws none).
+    pub far: f64,
+    /// The format's largest coordinate: some far coordinates are drawn near it (`0`: none).
+    pub format_edge: f64,
+    /// Share of planes among a mixed scene's objects.
+    pub plane_share: f64,
+}
+
+impl Default for Constraints {
+    fn default() -> Self {
+        Constraints {
+            scene_kinds: vec![
+                SceneKind::Single,
+                SceneKind::Ties,
+                SceneKind::Crowd,
+                SceneKind::Mixed,
+            ],
+            ray_kinds: RayKind::ALL.to_vec(),
+            max_objects: 12,
+            extent: 20.0,
+            max_radius: 6.0,
+            far: 150.0,
+            format_edge: 0.0,
+            plane_share: 0.3,
+        }
+    }
+}
+
+/// A drawn scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RandomScene {
+    /// Its kind.
+    pub kind: SceneKind,
+    /// The objects, id = position.
+    pub objects: Vec<Shape>,
+}
+
+/// The seeded generators.
+#[derive(Clone, Debug)]
+pub struct Stimulus {
+    rng: Pcg64,
+    /// The constraints in force.
+    pub constraints: Constraints,
+}
+
+impl Stimulus {
+    /// Generators from `seed`.
+    pub fn new(seed: u64, constraints: Constraints) -> Stimulus {
+        Stimulus {
+            rng: Pcg64::seed_from_u64(seed),
+            constraints,
+        }
+    }
+
+    fn unit(&mut self) -> DVec3 {
+        loop {
+            let v = DVec3::new(
+                self.rng.random_range(-1.0..1.0),
+                self.rng.random_range(-1.0..1.0),
+                self.rng.random_range(-1.0..1.0),
+            );
+            let l = v.length();
+            if l > 0.05 && l <= 1.0 {
+                return v / l;
+            }
+        }
+    }
+
+    fn point(&mut self, extent: f64) -> DVec3 {
+        DVec3::new(
+            self.rng.random_range(-extent..=extent),
+            self.rng.random_range(-extent..=extent),
+            self.rng.random_range(-extent..=extent),
+        )
+    }
+
+    /// An axis normal half of the time (exact in every format), else any direction.
+    fn normal(&mut self) -> DVec3 {
+        if self.rng.random_bool(0.5) {
+            let axes = [
+                DVec3::X,
+                DVec3::Y,
+                DVec3::Z,
+                -DVec3::X,
+                -DVec3::Y,
+                -DVec3::Z,
+            ];
+            axes[self.rng.random_range(0..axes.len())]
+        } else {
+            self.unit()
+        }
+    }
+
+    fn sphere(&mut self) -> Shape {
+        let c = &self.constraints;
+        let (extent, max_r) = (c.extent.max(1.0), c.max_radius.max(0.1));
+        let center = self.point(extent);
+        // Small integers half of the time: exact in every format, equal depths likely.
+        let radius = if self.rng.random_bool(0.5) {
+            f64::from(self.rng.random_range(1..=(max_r as u32).max(1)))
+        } else {
+            self.rng.random_range(0.1..=max_r)
+        };
+        Shape::Sphere { center, radius }
+    }
+
+    fn plane(&mut self) -> Shape {
+        let extent = self.constraints.extent.max(1.0);
+        Shape::Plane {
+            normal: self.normal(),
+            distance: self.rng.random_range(-extent..=extent).round(),
+        }
+    }
+
+    fn far_sphere(&mut self) -> Shape {
+        let c = self.constraints.clone();
+        let far = if c.format_edge > 0.0 && self.rng.random_bool(0.25) {
+            c.format_edge * 0.98
+        } else {
+            c.far.max(c.extent)
+        };
+        let dir = self.unit();
+        Shape::Sphere {
+            center: dir * far,
+            radius: self.rng.random_range(1.0..=c.max_radius.max(1.0)),
+        }
+    }
+
+    /// Scene number `index` (its kind from [`Constraints::scene_kinds`]).
+    pub fn scene(&mut self, index: usize) -> RandomScene {
+        let kinds = if self.constraints.scene_kinds.is_empty() {
+            vec![SceneKind::Mixed]
+        } else {
+            self.constraints.scene_kinds.clone()
+        };
+        let kind = kinds[index % kinds.len()];
+        let max = self.constraints.max_objects.max(1);
+        let objects = match kind {
+            SceneKind::Single => vec![self.sphere()],
+            SceneKind::Ties => {
+                let n = self.rng.random_range(1..=max.div_ceil(2).max(1));
+                let mut v = Vec::new();
+                for _ in 0..n {
+                    let s = if self.rng.random_bool(0.75) {
+                        self.sphere()
+                    } else {
+                        self.plane()
+                    };
+                    let copies = self.rng.random_range(1..=3);
+                    for _ in 0..copies {
+                        if v.len() < max {
+                            v.push(s);
+                        }
+                    }
+                }
+                v
+            }
+            SceneKind::Crowd => {
+                let planes = self.rng.random_range(0.0..=1.0);
+                (0..max)
+                    .map(|_| {
+                        if self.rng.random_bool(planes) {
+                            self.plane()
+                        } else {
+                            self.sphere()
+                        }
+                    })
+                    .collect()
+            }
+            SceneKind::Mixed => {
+                let n = self.rng.random_range(1..=max);
+                (0..n)
+                    .map(|_| {
+                        let r = self.rng.random::<f64>();
+                        if r < self.constraints.plane_share {
+                            self.plane()
+                        } else if r < self.constraints.plane_share + 0.15
+                            && self.constraints.far > 0.0
+                        {
+                            self.far_sphere()
+                        } else {
+                            self.sphere()
+                        }
+                    })
+                    .collect()
+            }
+        };
+        RandomScene { kind, objects }
+    }
+
+    /// A scene of `index`'s kind that uses only the shape kinds `like` uses (so it can be
+    /// loaded into an accelerator elaborated for `like`).
+    pub fn scene_like(&mut self, index: usize, like: &[Shape]) -> RandomScene {
+        let spheres = like.iter().any(|s| matches!(s, Shape::Sphere { .. }));
+        let planes = like.iter().any(|s| matches!(s, Shape::Plane { .. }));
+        loop {
+            let s = self.scene(index);
+            let ok = s.objects.iter().all(|o| match o {
+                Shape::Sphere { .. } => spheres,
+                Shape::Plane { .. } => planes,
+            });
+            if ok {
+                return s;
+            }
+        }
+    }
+
+    /// `n` rays for `objects`, kinds from [`Constraints::ray_kinds`].
+    pub fn rays(&mut self, objects: &[Shape], n: usize) -> Vec<Ray> {
+        (0..n).map(|_| self.ray(objects)).collect()
+    }
+
+    /// One ray for `objects`.
+    pub fn ray(&mut self, objects: &[Shape]) -> Ray {
+        let kinds = if self.constraints.ray_kinds.is_empty() {
+            vec![RayKind::Random]
+        } else {
+            self.constraints.ray_kinds.clone()
+        };
+        let kind = kinds[self.rng.random_range(0..kinds.len())];
+        let extent = self.constraints.extent.max(1.0);
+        let target =
+            (!objects.is_empty()).then(|| objects[self.rng.random_range(0..objects.len())]);
+        let origin = self.point(extent * 1.5);
+        let random =
+            |s: &mut Stimulus| Ray::new(origin, s.point(extent) - origin + DVec3::splat(1e-3));
+        let Some(target) = target else {
+            return random(self);
+        };
+        let ray = match (kind, target) {
+            (RayKind::Random, _) => random(self),
+            (RayKind::Aimed, Shape::Sphere { center, .. }) => Ray::new(origin, center - origin),
+            (RayKind::Aimed, Shape::Plane { normal, distance }) => {
+                Ray::new(origin, normal * distance - origin + self.point(1.0))
+            }
+            (RayKind::Tangent | RayKind::Grazing, Shape::Sphere { center, radius }) => {
+                // A point on the silhouette seen from the origin, scaled by a hair.
+                let to = center - origin;
+                let side = to.cross(self.unit()).normalize_or_zero();
+                let scale = if kind == RayKind::Tangent {
+                    1.0
+                } else {
+                    1.0 + self.rng.random_range(-1e-3..1e-3)
+                };
+                let d = to.length();
+                if d <= radius || side == DVec3::ZERO {
+                    random(self)
+                } else {
+                    // Tangent point: the ray from the origin touching the sphere.
+                    let r = radius * scale;
+                    let along = (d * d - r * r).max(0.0).sqrt();
+                    let sin = r / d;
+                    let cos = along / d;
+                    Ray::new(origin, to.normalize() * cos + side * sin)
+                }
+            }
+            (RayKind::Parallel, Shape::Plane { normal, .. }) => {
+                let eps = if self.rng.random_bool(0.5) { 0.0 } else { 1e-6 };
+                let dir = normal.cross(self.unit()).normalize_or_zero() + normal * eps;
+                if dir.length() < 1e-3 {
+                    random(self)
+                } else {
+                    Ray::new(origin, dir)
+                }
+            }
+            (RayKind::OnSurface, Shape::Sphere { center, radius }) => {
+                Ray::new(center + self.unit() * radius, self.unit())
+            }
+            (RayKind::OnSurface, Shape::Plane { normal, distance }) => {
+                let p = normal * distance + normal.cross(self.unit()) * extent * 0.5;
+                Ray::new(p, self.unit())
+            }
+            (RayKind::Inside, Shape::Sphere { center, radius }) => {
+                Ray::new(center + self.unit() * radius * 0.5, self.unit())
+            }
+            (RayKind::Far, _) => {
+                let far = self.constraints.far.max(extent);
+                let dir = self.unit();
+                Ray::new(dir * far, -dir + self.unit() * 0.01)
+            }
+            // Kinds that need the other shape: fall back to aiming at it.
+            (_, Shape::Sphere { center, .. }) => Ray::new(origin, center - origin),
+            (_, Shape::Plane { normal, .. }) => {
+                Ray::new(origin, normal.cross(self.unit()) + normal * 1e-6)
+            }
+        };
+        if ray.dir.is_finite() && ray.origin.is_finite() {
+            ray
+        } else {
+            random(self)
+        }
+    }
+}

@@ -1,0 +1,174 @@
+//! The scoreboard: every answer of the timed model compared bit-exactly with the untimed
+//! golden model of the same design (same format, algorithm, tolerance): object id, the bits
+//! of the depth and of the point, the shape tag, and the datapath's exception counters.
+//! Accuracy against the `f64` reference (`modules::datapath::reference`) is measured
+//! separately ([`Accuracy`]): that is the format's error, not a bug.
+//!
+//! ```
+//! use glam::DVec3;
+//! use modules::accel::{AccelConfig, Accelerator, Preset};
+//! use modules::geom::{Ray, Shape};
+//! use testbenches::verify::scoreboard::{bit_mismatch, Scoreboard};
+//!
+//! let scene = [Shape::Sphere { center: DVec3::new(0.0, 0.0, 10.0), radius: 2.0 }];
+//! let config = AccelConfig::new(Preset::SeedParallel);
+//! let mut dut = Accelerator::elaborate(config.clone(), &scene).unwrap();
+//! let mut sb = Scoreboard::new(&config, &scene).unwrap();
+//! let rays = [Ray::new(DVec3::ZERO, DVec3::Z)];
+//! let want = sb.golden(&rays).unwrap();
+//! let got = dut.find_intersections(&rays).unwrap();
+//! assert_eq!(bit_mismatch(got[0], want[0]), None);
+//! sb.measure(&scene, &rays[0], want[0]);
+//! assert_eq!(sb.accuracy().same_object, 1);
+//! ```
+
+use modules::accel::{AccelConfig, Accelerator, BestHit, ElabError, Fidelity, RunError};
+use modules::datapath::{reference, Counters};
+use modules::geom::{Ray, Shape};
+use modules::Algorithm;
+
+/// The golden model and the accuracy figures.
+pub struct Scoreboard {
+    golden: Accelerator,
+    algorithm: Algorithm,
+    accuracy: Accuracy,
+}
+
+/// The golden model's answers against the `f64` reference.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Accuracy {
+    /// Rays measured.
+    pub rays: u64,
+    /// Rays with the reference's object (or both missing).
+    pub same_object: u64,
+    /// Rays hit in one and missed in the other, or hitting another object.
+    pub other_object: u64,
+    /// Largest `|t - t_ref|` where both hit the same object.
+    pub max_depth_error: f64,
+    /// Sum of `|t - t_ref|` over those rays.
+    pub sum_depth_error: f64,
+}
+
+impl Accuracy {
+    /// Add `o`'s rays.
+    pub fn add(&mut self, o: &Accuracy) {
+        self.rays += o.rays;
+        self.same_object += o.same_object;
+        self.other_object += o.other_object;
+        self.max_depth_error = self.max_depth_error.max(o.max_depth_error);
+        self.sum_depth_error += o.sum_depth_error;
+    }
+    /// Mean `|t - t_ref|` over rays hitting the same object.
+    pub fn mean_depth_error(&self) -> f64 {
+        if self.same_object == 0 {
+            0.0
+        } else {
+            self.sum_depth_error / self.same_object as f64
+        }
+    }
+}
+
+/// How `got` differs from `want` bit for bit, if it does.
+pub fn bit_mismatch(got: Option<BestHit>, want: Option<BestHit>) -> Option<String> {
+    let show = |b: Option<BestHit>| match b {
+        None => "a miss".to_string(),
+        Some(b) => format!(
+            "object {} t {:?} (bits {:#018x}) point {:?} {}",
+            b.object,
+            b.hit.t,
+            b.hit.t.to_bits(),
+            b.hit.point.to_array(),
+            b.hit.shape.name()
+        ),
+    };
+    let same = match (got, want) {
+        (None, None) => true,
+        (Some(g), Some(w)) => {
+            g.object == w.object
+                && g.hit.t.to_bits() == w.hit.t.to_bits()
+                && g.hit.shape == w.hit.shape
+                && g.hit
+                    .point
+                    .to_array()
+                    .iter()
+                    .zip(w.hit.point.to_array())
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+        }
+        _ => false,
+    };
+    (!same).then(|| {
+        format!(
+            "the model answered {}, the golden model {}",
+            show(got),
+            show(want)
+        )
+    })
+}
+
+/// How two counter sets differ, if they do.
+pub fn counters_mismatch(got: Counters, want: Counters) -> Option<String> {
+    (got != want).then(|| format!("the model counted {got}, the golden model {want}"))
+}
+
+impl Scoreboard {
+    /// The golden model of `config`'s design (untimed, no fault or mutant) for `objects`.
+    pub fn new(config: &AccelConfig, objects: &[Shape]) -> Result<Scoreboard, ElabError> {
+        let golden = Accelerator::elaborate(
+            AccelConfig {
+                fidelity: Fidelity::Untimed,
+                fault: None,
+                trace_rays: None,
+                ..config.clone()
+            },
+            objects,
+        )?;
+        Ok(Scoreboard {
+            golden,
+            algorithm: config.algorithm,
+            accuracy: Accuracy::default(),
+        })
+    }
+    /// Load another scene into the golden model.
+    pub fn load_scene(&mut self, objects: &[Shape]) -> Result<(), ElabError> {
+        self.golden.load_scene(objects)
+    }
+    /// The golden answers.
+    pub fn golden(&mut self, rays: &[Ray]) -> Result<Vec<Option<BestHit>>, RunError> {
+        self.golden.find_intersections(rays)
+    }
+    /// The golden model's counters so far (loads included).
+    pub fn counters(&self) -> Counters {
+        self.golden.stats().counters
+    }
+    /// The golden model itself.
+    pub fn model(&self) -> &Accelerator {
+        &self.golden
+    }
+    /// Measure the golden answer `want` of `ray` in `objects` against the `f64` reference.
+    pub fn measure(&mut self, objects: &[Shape], ray: &Ray, want: Option<BestHit>) {
+        let mut best: Option<(u32, f64)> = None;
+        for (i, s) in objects.iter().enumerate() {
+            if let Some(h) = reference(ray, s, self.algorithm) {
+                if !matches!(best, Some((_, t)) if t <= h.t) {
+                    best = Some((i as u32, h.t));
+                }
+            }
+        }
+        let a = &mut self.accuracy;
+        a.rays += 1;
+        match (want, best) {
+            (None, None) => a.same_object += 1,
+            (Some(w), Some((o, t))) if w.object == o => {
+                a.same_object += 1;
+                let e = (w.hit.t - t).abs();
+                a.max_depth_error = a.max_depth_error.max(e);
+                a.sum_depth_error += e;
+            }
+            _ => a.other_object += 1,
+        }
+    }
+    /// The accuracy so far.
+    pub fn accuracy(&self) -> Accuracy {
+        self.accuracy
+    }
+}
