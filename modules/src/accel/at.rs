@@ -491,11 +491,8 @@ pub(crate) fn build(
                     ctx.counts.mismatches.set(ctx.counts.mismatches.get() + 1);
                     continue;
                 };
-                let mut hit = ctx.dp.intersect(&ray, &e.shape, &mut c);
+                let hit = ctx.dp.intersect(&ray, &e.shape, &mut c);
                 ctx.counts.add(c);
-                if super::Mutant::drops(ctx.faults.mutant, t.cache_slot, ctx.cache.len()) {
-                    hit = None;
-                }
                 let path = path_index(e.shape.tag());
                 let miss_at = miss_stage(
                     &host_ray,
@@ -504,7 +501,9 @@ pub(crate) fn build(
                     hit.is_some(),
                     ctx.tolerance,
                 );
-                ctx.results.borrow_mut()[(t.test & ctx.results_mask) as usize] = hit;
+                let drop = super::Mutant::drops(ctx.faults.mutant, t.cache_slot, ctx.cache.len());
+                ctx.results.borrow_mut()[(t.test & ctx.results_mask) as usize] =
+                    if drop { None } else { hit };
                 let st = &ctx.micro.stages[path][0];
                 let mut used = 0;
                 let end = match stage_times(&ctx.units, st, 0, miss_at, entry, &mut used) {

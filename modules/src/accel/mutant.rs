@@ -22,8 +22,8 @@ pub enum Mutant {
     /// The collector keeps the later object on a tie between equal depths (it should keep
     /// the first in cache order: `<=` became `<`).
     TieKeepsLater,
-    /// Stage 1 drops the test of the ObjectCache's last slot: its result never reaches the
-    /// collector, which sees a miss.
+    /// Stage 1 drops the result of the test of the ObjectCache's last slot: the test is
+    /// timed as before, but the collector sees a miss.
     DropLastTest,
     /// The square root (or, in a design without one, the divider) is one cycle short of its
     /// latency.
@@ -55,7 +55,7 @@ impl Mutant {
     pub fn description(self) -> &'static str {
         match self {
             Mutant::TieKeepsLater => "the collector keeps the later object on a tie of depths",
-            Mutant::DropLastTest => "stage 1 drops the test of the ObjectCache's last slot",
+            Mutant::DropLastTest => "stage 1 drops the result of the ObjectCache's last slot",
             Mutant::ShortUnit => "the square root (else the divider) is one cycle short",
             Mutant::DeepIdFifo => "the IdFifo is one entry deeper than the design",
         }
