@@ -54,7 +54,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     .unwrap();
                 sent += 1;
             } else {
-                out.borrow_mut().push(port.receive().await);
+                let a = port.receive().await;
+                out.borrow_mut().push(a);
                 recv += 1;
             }
         }

@@ -1,8 +1,10 @@
 //! The host side of the `At` model as a port a testbench's own processes drive: rays go
 //! through the host's initiator socket `top.host.link` (the link's serialisation and
 //! latency, as the built-in host) into `top.accel.rx`, answers come back from `top.host.rx`
-//! at their delivery time. [`Accelerator::find_intersections`] is the closed driver built
-//! on the same channels; do not run both at once.
+//! at their delivery time; a new scene's shapes go through the same socket to the
+//! ShapeLoader (`top.accel.loader.rx`) after [`Accelerator::clear_scene`].
+//! [`Accelerator::find_intersections`] and [`Accelerator::load_scene`] are the closed
+//! drivers built on the same channels; do not run them and a testbench's host at once.
 //!
 //! ```
 //! use glam::DVec3;
@@ -18,7 +20,8 @@
 //! h.spawn("top.tb.stimulus", async move {
 //!     for (seq, dir) in seqs.zip([DVec3::Z, DVec3::X]) {
 //!         p.send_ray(seq, Ray::new(DVec3::ZERO, dir)).await.unwrap();
-//!         out.borrow_mut().push(p.receive().await);
+//!         let a = p.receive().await;
+//!         out.borrow_mut().push(a);
 //!     }
 //! });
 //! acc.run_processes().unwrap();
@@ -34,8 +37,9 @@ use tlm::{Fifo, RunStats, SimTime};
 
 use super::at::{Ctx, Resp, Timed};
 use super::link::transport;
-use super::{Accelerator, BestHit, Engine, RunError};
-use crate::geom::Ray;
+use super::preset::path_index;
+use super::{paths_of, Accelerator, BestHit, ElabError, Engine, RunError};
+use crate::geom::{Ray, Shape, ShapeTag};
 
 /// One answer as the host receives it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -53,6 +57,7 @@ pub struct Answer {
 pub struct HostPort {
     ctx: Rc<Ctx>,
     rays_tx: Fifo<Timed<(u64, Ray)>>,
+    shapes_tx: Fifo<Timed<(u32, Shape)>>,
     rx: Fifo<Timed<Resp>>,
 }
 
@@ -72,6 +77,27 @@ impl HostPort {
         self.rays_tx
             .write(Timed {
                 msg: (seq, ray),
+                at,
+            })
+            .await;
+        Ok(())
+    }
+
+    /// Send object `id` of a new scene through `top.host.link` to the ShapeLoader, which
+    /// converts it into the next ObjectCache slot a cycle after its delivery. Send a scene's
+    /// objects in id order, after [`Accelerator::clear_scene`].
+    pub async fn send_shape(&self, id: u32, shape: Shape) -> Result<(), RunError> {
+        let at = transport(
+            &self.ctx.h,
+            &self.ctx.host_link,
+            self.ctx.link.sizes.shape_bits,
+            SimTime::ZERO,
+        )
+        .await
+        .ok_or_else(|| RunError::Model(format!("the link refused object {id}")))?;
+        self.shapes_tx
+            .write(Timed {
+                msg: (id, shape),
                 at,
             })
             .await;
@@ -102,11 +128,53 @@ impl Accelerator {
         let port = HostPort {
             ctx: ctx.clone(),
             rays_tx: ports.rays_rx.clone(),
+            shapes_tx: ports.shapes_rx.clone(),
             rx: ports.host_rx.clone(),
         };
         let base = self.next_seq;
         self.next_seq += rays as u64;
         Some((port, base..self.next_seq))
+    }
+
+    /// Start a scene load a testbench process drives (`At`): `shapes` must fit the
+    /// ObjectCache and use only instantiated paths; the cache is cleared. Then send each
+    /// shape with [`HostPort::send_shape`] and run; [`Accelerator::loaded_objects`] counts
+    /// what reached the cache.
+    pub fn clear_scene(&mut self, shapes: &[Shape]) -> Result<(), ElabError> {
+        let Engine::At { ctx, .. } = &self.engine else {
+            return Err(ElabError::Config(
+                "a testbench-driven scene load needs the `at` fidelity".into(),
+            ));
+        };
+        if shapes.len() > self.config.cache_capacity {
+            return Err(ElabError::TooManyObjects {
+                objects: shapes.len(),
+                capacity: self.config.cache_capacity,
+            });
+        }
+        let p = paths_of(shapes);
+        for tag in [ShapeTag::Sphere, ShapeTag::Plane] {
+            let i = path_index(tag);
+            if p[i] && !self.micro.paths[i] {
+                return Err(ElabError::MissingPath(tag));
+            }
+        }
+        ctx.cache.clear();
+        self.elab.objects = shapes.len();
+        self.elab.spheres = shapes
+            .iter()
+            .filter(|s| s.tag() == ShapeTag::Sphere)
+            .count();
+        self.elab.planes = shapes.len() - self.elab.spheres;
+        Ok(())
+    }
+
+    /// Objects in the ObjectCache now (`At`; the loaded scene's size otherwise).
+    pub fn loaded_objects(&self) -> usize {
+        match &self.engine {
+            Engine::At { ctx, .. } => ctx.cache.len(),
+            _ => self.elab.objects,
+        }
     }
 
     /// Run the kernel until every process the testbench spawned is done (`At`, `Lt`).

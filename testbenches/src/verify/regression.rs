@@ -231,7 +231,17 @@ pub fn run(cfg: &VerifyConfig) -> Result<VerifyReport, VerifyError> {
             } else {
                 let next = stim.scene_like(scene_index, &first.objects);
                 cov.borrow_mut().scene_reloaded();
-                s.load(&next.objects)?;
+                if let Some(v) = s.load(&next.objects)? {
+                    report.failure = Some(Failure {
+                        violation: v,
+                        ray: None,
+                        scene: scene_index,
+                        seed: cfg.seed,
+                        design: cfg.design(),
+                        reproducer: cfg.reproducer(done + 1),
+                    });
+                    break;
+                }
                 next.objects
             };
             let n = RAYS_PER_SCENE.min(cfg.rays - done);
@@ -352,11 +362,44 @@ impl Session {
         })
     }
 
-    fn load(&mut self, objects: &[Shape]) -> Result<(), VerifyError> {
-        self.dut.load_scene(objects).map_err(VerifyError::Elab)?;
+    /// Load the next scene: through the host port by a testbench process (`At`), or the
+    /// closed `load_scene` (`Lt`); and into the golden model.
+    /// `Ok(Some(_))`: the load ran but failed a check.
+    fn load(&mut self, objects: &[Shape]) -> Result<Option<Violation>, VerifyError> {
         self.sb.load_scene(objects).map_err(VerifyError::Elab)?;
+        if self.checks.is_none() {
+            return match self.dut.load_scene(objects) {
+                Ok(()) => Ok(None),
+                Err(e @ ElabError::Load(_)) => Ok(Some(v("scene-load", None, e.to_string()))),
+                Err(e) => Err(VerifyError::Elab(e)),
+            };
+        }
+        self.dut.clear_scene(objects).map_err(VerifyError::Elab)?;
+        let (port, _) = self.dut.host_port(0).expect("At");
+        let h = self.dut.sim_handle().expect("At");
+        let shapes = objects.to_vec();
+        h.spawn("top.tb.load", async move {
+            for (i, s) in shapes.into_iter().enumerate() {
+                if port.send_shape(i as u32, s).await.is_err() {
+                    return;
+                }
+            }
+        });
+        let run = self.dut.run_processes();
         self.dispatch();
-        Ok(())
+        Ok(match run {
+            Ok(_) if self.dut.loaded_objects() == objects.len() => None,
+            Ok(_) => Some(v(
+                "scene-load",
+                None,
+                format!(
+                    "{} of {} objects reached the ObjectCache",
+                    self.dut.loaded_objects(),
+                    objects.len()
+                ),
+            )),
+            Err(e) => Some(v("scene-load", None, e.to_string())),
+        })
     }
 
     fn dispatch(&mut self) {
