@@ -15,7 +15,7 @@ fn rtaccel(args: &[&str]) -> Output {
         .expect("run rtaccel")
 }
 
-/// Rays per mutant: enough that each is caught (the last, `tie-keeps-later`, at ray 1355 of
+/// Rays per mutant: enough that each is caught (the last, `tie-keeps-later`, at ray 750 of
 /// seed 7), few enough for a debug build.
 const MUTANT_RAYS: usize = 1500;
 

@@ -55,19 +55,18 @@ pub fn run_verify(args: &VerifyArgs) -> Result<(), CliError> {
         let names: String = Mutant::ALL.iter().map(|m| format!("{m}\n")).collect();
         return stdout(&names);
     }
-    if matches!(args.format, FormatChoice::Auto) {
+    let FormatChoice::Exact(format) = args.format else {
         return Err(CliError::Usage(
             "--format auto picks a format per scene; verify one format (f64, f32, qI.F)".into(),
         ));
-    }
+    };
     let cfg = VerifyConfig {
-        format: args.format,
         algorithm: args.algorithm,
         fidelity: args.fidelity,
         seed: args.seed,
         rays: usize::try_from(args.rays).map_err(|e| CliError::Usage(e.to_string()))?,
         mutant: args.mutant,
-        ..VerifyConfig::new(args.preset)
+        ..VerifyConfig::with_format(args.preset, format)
     };
     let report = verify::run(&cfg).map_err(|e| match e {
         VerifyError::Config(m) => CliError::Usage(m),

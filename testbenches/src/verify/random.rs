@@ -16,6 +16,7 @@
 //! ```
 
 use glam::DVec3;
+use modules::format::Format;
 use modules::geom::{Ray, Shape};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
@@ -106,6 +107,20 @@ impl Default for Constraints {
             far: 150.0,
             format_edge: 0.0,
             plane_share: 0.3,
+        }
+    }
+}
+
+impl Constraints {
+    /// The defaults, with far coordinates drawn near `format`'s largest value (fixed point;
+    /// the floats' range is beyond any scene's).
+    pub fn for_format(format: Format) -> Constraints {
+        Constraints {
+            format_edge: match format {
+                Format::Fixed(f) => f.max_value(),
+                Format::F32 | Format::F64 => 0.0,
+            },
+            ..Constraints::default()
         }
     }
 }

@@ -55,17 +55,23 @@ pub struct VerifyConfig {
 }
 
 impl VerifyConfig {
-    /// The defaults: `seed-parallel`, q16.16, textbook, `At`, seed 7, 3000 rays.
+    /// The defaults for `preset`: q16.16, textbook, `At`, seed 7, 3000 rays, the stimulus
+    /// constraints for q16.16 ([`Constraints::for_format`]).
     pub fn new(preset: Preset) -> VerifyConfig {
+        VerifyConfig::with_format(preset, Format::Fixed(modules::format::FixedFormat::Q16_16))
+    }
+
+    /// The defaults for `preset` in `format`.
+    pub fn with_format(preset: Preset, format: Format) -> VerifyConfig {
         VerifyConfig {
             preset,
-            format: FormatChoice::Exact(Format::Fixed(modules::format::FixedFormat::Q16_16)),
+            format: FormatChoice::Exact(format),
             algorithm: Algorithm::Textbook,
             fidelity: Fidelity::At,
             seed: 7,
             rays: 3000,
             mutant: None,
-            constraints: Constraints::default(),
+            constraints: Constraints::for_format(format),
         }
     }
 
