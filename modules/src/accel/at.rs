@@ -501,7 +501,8 @@ pub(crate) fn build(
                     hit.is_some(),
                     ctx.tolerance,
                 );
-                let drop = super::Mutant::drops(ctx.faults.mutant, t.cache_slot, ctx.cache.len());
+                let drop = ctx.faults.mutant.is_some()
+                    && super::Mutant::drops(ctx.faults.mutant, t.cache_slot, ctx.cache.len());
                 ctx.results.borrow_mut()[(t.test & ctx.results_mask) as usize] =
                     if drop { None } else { hit };
                 let st = &ctx.micro.stages[path][0];
