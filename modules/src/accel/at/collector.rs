@@ -1,5 +1,6 @@
 //! The collector (`top.accel.collect`): takes the IdFifo's head when its test is complete,
-//! one per cycle, keeps the nearest hit, and one cycle after the ray's last object sends the
+//! one per cycle, keeps the nearest hit ([`keep_nearest`](crate::accel::keep_nearest), or a
+//! mutant's variant of it), and one cycle after the ray's last object sends the
 //! answer through the accelerator's link end.
 
 use std::rc::Rc;
@@ -9,7 +10,8 @@ use tlm::Fifo;
 
 use crate::accel::cache::IdFifo;
 use crate::accel::messages::{Resp, Timed};
-use crate::accel::nearest::{keep_nearest, BestHit};
+use crate::accel::mutant::Mutant;
+use crate::accel::nearest::BestHit;
 use crate::accel::pipe::Units;
 
 use super::env::Env;
@@ -51,7 +53,7 @@ impl Collector {
                 free = entry + 1;
                 env.counts.tests.set(env.counts.tests.get() + 1);
                 if let Some(hit) = self.tests.result(id.test) {
-                    keep_nearest(&mut best, id.object, hit);
+                    Mutant::keep(env.mutant, &mut best, id.object, hit);
                 }
                 if self.probes.best_t.is_recording() {
                     self.probes.tests.end(test_id(id.ray_seq, id.object));

@@ -9,6 +9,7 @@ use std::rc::Rc;
 use tlm::Fifo;
 
 use crate::accel::cache::ObjectCache;
+use crate::accel::mutant::Mutant;
 use crate::accel::pipe::{leaves_after, next_free, stage_times, Units};
 use crate::accel::preset::{path_index, Micro};
 use crate::arith::counters::Counters;
@@ -62,7 +63,10 @@ impl Stage1 {
                 env.counts.add_outcome(c, &out);
                 let path = path_index(e.shape.tag());
                 let miss_at = out.miss_stage();
-                self.tests.set_result(t.test, out.hit);
+                let dropped = env.mutant.is_some()
+                    && Mutant::drops(env.mutant, t.cache_slot, self.cache.len());
+                self.tests
+                    .set_result(t.test, if dropped { None } else { out.hit });
                 let st = &self.micro.stages[path][0];
                 let mut used = 0;
                 let end = match stage_times(&self.units, st, 0, miss_at, entry, &mut used) {
