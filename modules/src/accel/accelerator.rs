@@ -21,11 +21,12 @@ use super::error::{ElabError, RunError};
 use super::link::{self, MessageSizes};
 use super::lt;
 use super::messages::Results;
+use super::mutant::Mutant;
 use super::nearest::{keep_nearest, BestHit};
 use super::preset::{self, Micro};
 use super::stats::{AccelStats, UnitStats};
 
-enum Engine {
+pub(crate) enum Engine {
     Untimed {
         shapes: Vec<(u32, DpShape)>,
         counts: Counts,
@@ -42,16 +43,16 @@ enum Engine {
 
 /// The accelerator: one simulation, its modules, and its figures.
 pub struct Accelerator {
-    config: AccelConfig,
-    dp: Datapath,
-    micro: Micro,
-    elab: Elaboration,
-    engine: Engine,
+    pub(crate) config: AccelConfig,
+    pub(crate) dp: Datapath,
+    pub(crate) micro: Micro,
+    pub(crate) elab: Elaboration,
+    pub(crate) engine: Engine,
     clock: Clock,
-    next_seq: u64,
-    e2e: SimTime,
+    pub(crate) next_seq: u64,
+    pub(crate) e2e: SimTime,
     load: SimTime,
-    activations: u64,
+    pub(crate) activations: u64,
 }
 
 fn paths_of(shapes: &[Shape]) -> [bool; 2] {
@@ -146,17 +147,22 @@ impl Accelerator {
                     Some(Fault::StalledFifo { fifo }) => Some(fifo.clone()),
                     _ => None,
                 };
+                let mutant = match &config.fault {
+                    Some(Fault::Mutant(m)) => Some(*m),
+                    _ => None,
+                };
                 let top = netlist::build(
                     &h,
                     NetlistParams {
                         period_ps,
                         dp,
-                        micro: micro.clone(),
+                        micro: Mutant::at_micro(mutant, &micro),
                         cache_capacity: config.cache_capacity,
-                        id_fifo_capacity,
+                        id_fifo_capacity: Mutant::at_id_fifo(mutant, id_fifo_capacity),
                         link,
                         stuck,
                         stalled_fifo,
+                        mutant,
                     },
                 );
                 if let Some(Fault::StalledFifo { fifo }) = &config.fault {
@@ -276,19 +282,7 @@ impl Accelerator {
     /// Replace the scene (the cache is cleared and reloaded through the ShapeLoader; simulated
     /// time goes on). The new scene must fit the cache and use only instantiated paths.
     pub fn load_scene(&mut self, shapes: &[Shape]) -> Result<(), ElabError> {
-        if shapes.len() > self.config.cache_capacity {
-            return Err(ElabError::TooManyObjects {
-                objects: shapes.len(),
-                capacity: self.config.cache_capacity,
-            });
-        }
-        let p = paths_of(shapes);
-        for tag in [ShapeTag::Sphere, ShapeTag::Plane] {
-            let i = preset::path_index(tag);
-            if p[i] && !self.micro.paths[i] {
-                return Err(ElabError::MissingPath(tag));
-            }
-        }
+        self.check_scene(shapes)?;
         match &mut self.engine {
             Engine::Untimed { shapes: s, counts } => {
                 *s = load_untimed(&self.dp, shapes, counts);
@@ -313,12 +307,35 @@ impl Accelerator {
                 ctx.counts.add(counts.counters.get());
             }
         }
+        self.set_scene_figures(shapes);
+        Ok(())
+    }
+
+    /// The elaboration's object counts for a new scene.
+    pub(crate) fn set_scene_figures(&mut self, shapes: &[Shape]) {
         self.elab.objects = shapes.len();
         self.elab.spheres = shapes
             .iter()
             .filter(|s| s.tag() == ShapeTag::Sphere)
             .count();
         self.elab.planes = shapes.len() - self.elab.spheres;
+    }
+
+    /// Whether a new scene fits the ObjectCache and uses only instantiated paths.
+    pub(crate) fn check_scene(&self, shapes: &[Shape]) -> Result<(), ElabError> {
+        if shapes.len() > self.config.cache_capacity {
+            return Err(ElabError::TooManyObjects {
+                objects: shapes.len(),
+                capacity: self.config.cache_capacity,
+            });
+        }
+        let p = paths_of(shapes);
+        for tag in [ShapeTag::Sphere, ShapeTag::Plane] {
+            let i = preset::path_index(tag);
+            if p[i] && !self.micro.paths[i] {
+                return Err(ElabError::MissingPath(tag));
+            }
+        }
         Ok(())
     }
 

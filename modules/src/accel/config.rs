@@ -12,6 +12,7 @@ use crate::arith::format::{FixedFormat, Format, FormatChoice};
 use crate::datapath::DEPTH_TOLERANCE;
 
 use super::link::LinkPreset;
+use super::mutant::Mutant;
 use super::preset::Preset;
 
 /// Timing fidelity.
@@ -73,6 +74,8 @@ pub enum Fault {
         /// FIFO name.
         fifo: String,
     },
+    /// A deliberate bug in the modeled behaviour (see [`Mutant`]).
+    Mutant(Mutant),
 }
 
 /// How to build the accelerator.

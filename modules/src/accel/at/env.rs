@@ -1,10 +1,11 @@
 //! What every module of the `At` netlist shares: the kernel handle and the clock (cycle
-//! arithmetic), the run-time counts, fault injection, and the `.state` probes of stages.
+//! arithmetic), the run-time counts, fault injection (mutants included), and the `.state` probes of stages.
 
 use tlm::trace::{Kind, Probe, Value};
 use tlm::{Event, SimHandle, SimTime};
 
 use crate::accel::counts::Counts;
+use crate::accel::mutant::Mutant;
 
 /// The clock, the counts and the injected faults of one elaboration.
 pub(crate) struct Env {
@@ -17,6 +18,8 @@ pub(crate) struct Env {
     stall: Event,
     /// Per unit, `<unit>.done`: what a stage waits on when its unit hangs (never notified).
     hung: Vec<Event>,
+    /// Fault injection: a deliberate bug in stage 1 or the collector.
+    pub mutant: Option<Mutant>,
 }
 
 impl Env {
@@ -26,6 +29,7 @@ impl Env {
         stalled_fifo: Option<String>,
         stall: Event,
         hung: Vec<Event>,
+        mutant: Option<Mutant>,
     ) -> Env {
         Env {
             h: h.clone(),
@@ -34,6 +38,7 @@ impl Env {
             stalled_fifo,
             stall,
             hung,
+            mutant,
         }
     }
     /// The current cycle.

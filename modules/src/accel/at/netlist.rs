@@ -11,6 +11,7 @@ use tlm::{Event, Fifo, SimHandle};
 use crate::accel::cache::{IdFifo, ObjectCache};
 use crate::accel::link::Link;
 use crate::accel::messages::{Resp, Timed};
+use crate::accel::mutant::Mutant;
 use crate::accel::pipe::{Units, HOST_RX_DEPTH, PIPE_IN_DEPTH, RX_DEPTH};
 use crate::accel::preset::Micro;
 use crate::datapath::Datapath;
@@ -51,6 +52,9 @@ pub(crate) struct NetlistParams {
     pub stuck: Option<(u8, u64)>,
     /// Fault injection: the FIFO whose reader never reads it.
     pub stalled_fifo: Option<String>,
+    /// Fault injection: a deliberate bug in stage 1 or the collector (`micro` and
+    /// `id_fifo_capacity` carry the mutated timing and depth already).
+    pub mutant: Option<Mutant>,
 }
 
 /// Create the channels, bind the modules and spawn their processes.
@@ -64,6 +68,7 @@ pub(crate) fn build(h: &SimHandle, p: NetlistParams) -> AtTop {
         link,
         stuck,
         stalled_fifo,
+        mutant,
     } = p;
     let micro = Rc::new(micro);
     let unit_names: Vec<String> = micro.units.iter().map(|u| u.name.clone()).collect();
@@ -75,7 +80,7 @@ pub(crate) fn build(h: &SimHandle, p: NetlistParams) -> AtTop {
     let (host_link, accel_link) = link.sockets(h);
     let cache = Rc::new(ObjectCache::new(cache_capacity, Some(h)));
     let stall = Event::new(h, "top.fault.stall");
-    let env = Rc::new(Env::new(h, period_ps, stalled_fifo, stall, hung));
+    let env = Rc::new(Env::new(h, period_ps, stalled_fifo, stall, hung, mutant));
     let tests = Rc::new(TestRegisters::new(h, id_fifo_capacity));
     let probes = AccelProbes::new(h);
     let rays = Rc::new(RayRegisters::default());
