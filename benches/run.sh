@@ -166,6 +166,18 @@ model_table() {
   done
 }
 
+# --- the contention workload through rtaccel report --contention ---------------------------
+contention_table() {
+  local d="$work/contention"
+  "$rtaccel" report scenes/seed.pov --size 8x6 --formats q16.16 --presets seed-parallel \
+    --fidelities at --contention --out "$d" >/dev/null 2>&1
+  cat "$d/contention-wall.md"
+  echo
+  echo "lt's cycles against at's on the same runs:"
+  echo
+  cat "$d/contention.md"
+}
+
 # --- output ---------------------------------------------------------------------------------
 {
   echo "## Kernel against SystemC 2.3"
@@ -193,6 +205,13 @@ model_table() {
   echo "Defaults otherwise (seed-parallel, q16.16, textbook, Sce-Mi link, one ray in flight). \`sim_wall_s\` from the stats JSON: wall time inside the accelerator model; rounds alternate the fidelities."
   echo
   model_table
+  echo
+  echo "## Model: the contention workload"
+  echo
+  header "rtaccel report scenes/seed.pov --size 8x6 --formats q16.16 --presets seed-parallel --fidelities at --contention --out DIR"
+  echo "scenes/many.pov (251 objects) at 64x48, textbook q16.16, each workload once at each fidelity in turn; \`sim_wall_s\` of each run."
+  echo
+  contention_table
 } >"$work/tables.md"
 
 cat "$work/tables.md"

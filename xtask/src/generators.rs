@@ -85,6 +85,21 @@ pub const REGISTRY: &[Generator] = &[
         make: Make::Section(contention),
     },
     Generator {
+        name: "verify",
+        what: "`rtaccel verify --seed 7 --rays 3000`",
+        make: Make::Section(|t| {
+            Ok(fenced(
+                "text",
+                &t.rtaccel_ok(&["verify", "--seed", "7", "--rays", "3000"])?,
+            ))
+        }),
+    },
+    Generator {
+        name: "verify-mutants",
+        what: "`rtaccel verify --list-mutants`",
+        make: Make::Section(|t| Ok(fenced("text", &t.rtaccel_ok(&["verify", "--list-mutants"])?))),
+    },
+    Generator {
         name: "stats-json",
         what: "the --stats JSON of the default job, wall-clock values masked",
         make: Make::Section(stats_json),
@@ -133,6 +148,11 @@ pub const REGISTRY: &[Generator] = &[
         name: "help-intersect",
         what: "`rtaccel intersect --help`",
         make: Make::Section(|t| help(t, &["intersect"])),
+    },
+    Generator {
+        name: "help-verify",
+        what: "`rtaccel verify --help`",
+        make: Make::Section(|t| help(t, &["verify"])),
     },
     Generator {
         name: "help-report",
