@@ -54,6 +54,15 @@ use crate::event::Event;
 use crate::kernel::SimHandle;
 use crate::time::SimTime;
 
+mod multi_socket;
+mod nb2b_adapter;
+
+pub use multi_socket::{
+    MultiBackwardTransport, MultiBlockingTransport, MultiForwardTransport, MultiInitiatorSocket,
+    MultiTargetSocket,
+};
+pub use nb2b_adapter::Nb2bAdapter;
+
 /// What a transaction asks for (TLM-2.0 `tlm_command`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Command {

@@ -18,4 +18,5 @@ mod kernel_sc_event;
 mod kernel_sc_sensitive;
 mod kernel_sc_start;
 mod kernel_sc_stop;
+mod tlm_nb2b_adapter;
 mod tlm_p2p;
