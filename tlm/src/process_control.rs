@@ -178,8 +178,10 @@ impl<F: Future<Output = ()>> Future for Resettable<F> {
             .borrow()
             .iter()
             .any(|r| r.signal.read() == r.active);
-        if this.started && (signal_reset || this.h.k.sync_reset_active(this.h.k.current())) {
+        let p = this.h.k.current();
+        if this.started && (signal_reset || this.h.k.sync_reset_active(p)) {
             this.cur = Box::pin((this.make)());
+            this.h.k.notify_reset_event(p);
         }
         this.started = true;
         this.cur.as_mut().poll(cx)

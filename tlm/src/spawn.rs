@@ -180,6 +180,15 @@ impl SimHandle {
             id: self.k.proc_event(p.0, ProcEvent::Terminated),
         }
     }
+    /// The event notified (immediately) each time process `p` is reset: by
+    /// [`reset`](Self::reset), by a reset signal, or on resuming while synchronous reset is
+    /// on (SystemC `sc_process_handle::reset_event`).
+    pub fn reset_event(&self, p: ProcessId) -> Event {
+        Event {
+            h: self.clone(),
+            id: self.k.proc_event(p.0, ProcEvent::Reset),
+        }
+    }
     /// Suspend the calling process until process `p` has terminated (at once if it has).
     pub fn join(&self, p: ProcessId) -> Join<'_> {
         Join {

@@ -170,6 +170,7 @@ impl Kernel {
                 // A method's reset clears its dynamic sensitivity and runs it now.
                 self.forget_waits(p, cur, pos);
                 self.make_runnable_now(cur, ins, p);
+                self.notify_reset_event(p);
             }
             Control::Reset => {
                 let fresh = match self.factories.borrow().get(i) {
@@ -188,6 +189,7 @@ impl Kernel {
                     None => drop(std::mem::replace(&mut tasks[i], fresh)),
                 }
                 self.make_runnable_now(cur, ins, p);
+                self.notify_reset_event(p);
             }
             Control::Suspend => {
                 let g = gate.unwrap_or_else(|| {
@@ -198,8 +200,8 @@ impl Kernel {
                     g
                 });
                 g.suspended.set(true);
-                if by == p {
-                    // A process suspending itself runs on when resumed.
+                if by == p && !self.sched.borrow().meta[i].method {
+                    // A thread suspending itself runs on when resumed.
                     g.ready.set(true);
                 }
             }
@@ -207,6 +209,13 @@ impl Kernel {
                 let Some(g) = gate else { return };
                 g.suspended.set(false);
                 if g.ready.replace(false) {
+                    // A method's held activation left it marked as scheduled (no further
+                    // trigger queued it again): it runs now.
+                    let mut sched = self.sched.borrow_mut();
+                    if sched.meta[i].method {
+                        sched.meta[i].scheduled = false;
+                    }
+                    drop(sched);
                     self.make_runnable_now(cur, ins, p);
                 }
             }

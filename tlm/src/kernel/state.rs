@@ -103,6 +103,8 @@ pub(crate) struct ProcAux {
     pub(crate) timeout: Option<EventId>,
     /// Notified (immediately) when the process terminates.
     pub(crate) terminated: Option<EventId>,
+    /// Notified (immediately) when the process is reset.
+    pub(crate) reset: Option<EventId>,
     /// Static sensitivity of a thread (`wait_sensitive`) or a method (its `methods` lists).
     pub(crate) statics: Vec<EventId>,
 }

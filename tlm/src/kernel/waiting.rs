@@ -16,6 +16,7 @@ const PRUNE_FROM: usize = 16;
 pub(crate) enum ProcEvent {
     Timeout,
     Terminated,
+    Reset,
 }
 
 impl Kernel {
@@ -33,6 +34,7 @@ impl Kernel {
         let existing = self.with_aux(p, |a| match which {
             ProcEvent::Timeout => a.timeout,
             ProcEvent::Terminated => a.terminated,
+            ProcEvent::Reset => a.reset,
         });
         if let Some(e) = existing {
             return e;
@@ -41,15 +43,25 @@ impl Kernel {
         let e = match which {
             ProcEvent::Timeout => self.new_event(&format!("{name}.timeout")),
             ProcEvent::Terminated => self.new_event(&format!("{name}.terminated")),
+            ProcEvent::Reset => self.new_event(&format!("{name}.reset")),
         };
         self.with_aux(p, |a| match which {
             ProcEvent::Timeout => a.timeout = Some(e),
             ProcEvent::Terminated => a.terminated = Some(e),
+            ProcEvent::Reset => a.reset = Some(e),
         });
         if let ProcEvent::Timeout = which {
             self.sched.borrow_mut().meta[p as usize].timeout = e;
         }
         e
+    }
+
+    /// Notify (immediately) the reset event of `p`, if one was asked for.
+    pub(crate) fn notify_reset_event(&self, p: ProcId) {
+        let e = self.aux.borrow().get(p as usize).and_then(|a| a.reset);
+        if let Some(e) = e {
+            self.notify_immediate(e);
+        }
     }
 
     /// The termination event of `p` if one was asked for.

@@ -11,6 +11,7 @@ mod communication_sc_mutex;
 mod communication_sc_prim_channel;
 mod communication_sc_signal;
 mod compliance_1666;
+mod compliance_1666_reset;
 mod kernel_dynamic_processes;
 mod kernel_process_control;
 mod kernel_reset_signal_is;
