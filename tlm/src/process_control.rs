@@ -243,19 +243,42 @@ impl ProcessBuilder<'_> {
                 })
             }),
         );
-        // Asynchronous resets: a method watches each signal.
-        for r in resets.borrow().iter().filter(|r| r.asynchronous) {
-            let (hh, sig, active) = (h.clone(), r.signal.clone(), r.active);
-            let name = format!("{}.async_reset", h.process_name(p));
-            h.process(&name)
-                .sensitive(r.signal.changed())
-                .dont_initialize()
-                .method(move || {
-                    if sig.read() == active {
-                        hh.reset(p);
-                    }
-                });
-        }
+        watch_async_resets(&h, p, &resets.borrow());
         p
+    }
+    /// Create a method process (SC_METHOD) with reset signals: each asynchronous one
+    /// resets it (runs it now, its dynamic sensitivity cleared) when it takes its active
+    /// level. A method triggered while a reset signal is active simply runs, which is what
+    /// a reset of a method does, so synchronous reset signals change nothing.
+    pub fn resettable_method<F: FnMut() + 'static>(self, f: F) -> ProcessId {
+        let h = self.handle().clone();
+        let resets: Vec<ResetSignal> = self
+            .resets
+            .iter()
+            .map(|(signal, active, asynchronous)| ResetSignal {
+                signal: signal.clone(),
+                active: *active,
+                asynchronous: *asynchronous,
+            })
+            .collect();
+        let p = self.method(f);
+        watch_async_resets(&h, p, &resets);
+        p
+    }
+}
+
+/// Asynchronous resets of `p`: a method watches each signal.
+fn watch_async_resets(h: &SimHandle, p: ProcessId, resets: &[ResetSignal]) {
+    for r in resets.iter().filter(|r| r.asynchronous) {
+        let (hh, sig, active) = (h.clone(), r.signal.clone(), r.active);
+        let name = format!("{}.async_reset", h.process_name(p));
+        h.process(&name)
+            .sensitive(r.signal.changed())
+            .dont_initialize()
+            .method(move || {
+                if sig.read() == active {
+                    hh.reset(p);
+                }
+            });
     }
 }

@@ -68,15 +68,34 @@ impl Kernel {
             // Delta notifications made during elaboration trigger in the initialization
             // phase (after every process is made runnable), as in SystemC.
             let mut s = self.sched.borrow_mut();
-            // Processes disabled during elaboration are not initialized.
+            // Processes disabled during elaboration are not initialized; such a thread
+            // waits on its static sensitivity, as with `dont_initialize`.
             let Sched { meta, runnable, .. } = &mut *s;
+            let mut held = Vec::new();
             runnable.retain(|&p| {
                 let m = &mut meta[p as usize];
                 if m.disabled {
                     m.scheduled = false;
+                    if !m.method {
+                        held.push(p);
+                    }
                 }
                 !m.disabled
             });
+            if !held.is_empty() {
+                drop(s);
+                for p in held {
+                    let statics = self
+                        .aux
+                        .borrow()
+                        .get(p as usize)
+                        .is_some_and(|a| !a.statics.is_empty());
+                    if statics {
+                        self.wait_static(p);
+                    }
+                }
+                s = self.sched.borrow_mut();
+            }
             if s.next.has_events {
                 let mut batch = std::mem::take(&mut s.next);
                 s.merge_batch(&mut batch, &self.events, self.delta.get());

@@ -11,7 +11,7 @@ use std::cell::{Cell, RefCell};
 use std::collections::BTreeSet;
 use std::rc::Rc;
 
-use tlm::{Event, ProcessId, SimTime};
+use tlm::{Event, ProcessId, Signal, SimTime};
 
 use crate::harness::{check, Sc};
 
@@ -316,6 +316,405 @@ fn sync_reset() {
                 flags.0.borrow_mut().insert(38);
             }
             let want: Vec<u32> = (0..=24).chain(27..=29).chain(31..=41).collect();
+            assert_eq!(flags.set(), want, "flags set");
+            sc.line("");
+            sc.line("Success");
+        },
+    );
+}
+
+/// A `switch (count)` of the async_reset test: for each count, the time in ns (or, with
+/// `Delta`, the delta count) the process must run at, and the flag it sets.
+#[derive(Clone, Copy)]
+enum At {
+    Ns(u64),
+    Delta(u64),
+}
+
+fn expect(sc: &Sc, flags: &Flags, what: &str, table: &[(i32, At, u32)], count: i32) {
+    let Some(&(_, at, f)) = table.iter().find(|(n, _, _)| *n == count) else {
+        panic!("{what} with count {count} at {}", sc.now());
+    };
+    match at {
+        At::Ns(ns) => flags.at(sc, what, count, ns, f),
+        At::Delta(d) => {
+            assert_eq!(sc.delta(), d, "{what} with count {count}: delta count");
+            flags.0.borrow_mut().insert(f);
+        }
+    }
+}
+
+/// async_reset: clocked threads, a thread and a method with an asynchronous reset signal,
+/// reset while disabled, clocked with the reset active, under `sync_reset_on`; then a
+/// clocked thread and a thread (both disabled during elaboration) with three asynchronous
+/// and three synchronous reset signals.
+#[test]
+fn async_reset() {
+    use At::{Delta, Ns};
+    check(
+        "systemc/1666-2011-compliance/async_reset/golden/async_reset.log",
+        |sim, sc| {
+            let h = sim.handle();
+            let sig = |n: &str| Signal::new(&h, &format!("top.{n}"), false);
+            let (clk, areset) = (sig("clk"), sig("areset"));
+            let (areset1, areset2, areset3) = (sig("areset1"), sig("areset2"), sig("areset3"));
+            let (sreset1, sreset2, sreset3) = (sig("sreset1"), sig("sreset2"), sig("sreset3"));
+            let count = Rc::new(Cell::new(0));
+            let flags = Flags::new();
+            let (ct, t, m, ct2, t2): (Handle, Handle, Handle, Handle, Handle) = Default::default();
+
+            let (s, c) = (sc.clone(), count.clone());
+            let (hc, k, ar) = (ct.clone(), clk.clone(), areset.clone());
+            let (hct2, ht2) = (ct2.clone(), t2.clone());
+            let (a1, a2, a3) = (areset1.clone(), areset2.clone(), areset3.clone());
+            let (s1, s2, s3) = (sreset1.clone(), sreset2.clone(), sreset3.clone());
+            let (ht, hm) = (t.clone(), m.clone());
+            sim.spawn("top.ctrl", async move {
+                let h = s.h.clone();
+                let group = || [pid(&hc), pid(&ht), pid(&hm)];
+                let (ct2, t2) = (pid(&hct2), pid(&ht2));
+                let clock = || k.write(!k.read());
+                let w1 = || h.wait(NS);
+                let until = |ns: u64| h.wait(NS * ns - h.now());
+                assert_eq!(s.delta(), 0);
+                clock();
+                h.wait(SimTime::ZERO).await;
+                h.wait(SimTime::ZERO).await;
+                c.set(1);
+                clock();
+                w1().await;
+                c.set(2);
+                clock();
+                h.wait(NS * 10).await;
+                c.set(3);
+                clock();
+                until(20).await;
+                c.set(4);
+                ar.write(true);
+                w1().await;
+                c.set(5);
+                ar.write(false);
+                w1().await;
+                c.set(6);
+                clock();
+                until(30).await;
+                c.set(7);
+                ar.write(true);
+                w1().await;
+                c.set(8);
+                clock(); // clocked while the asynchronous reset is active
+                w1().await;
+                c.set(9);
+                clock();
+                w1().await;
+                c.set(10);
+                ar.write(false);
+                w1().await;
+                c.set(11);
+                ar.write(true);
+                w1().await;
+                c.set(12);
+                ar.write(false);
+                until(40).await;
+                c.set(13);
+                group().into_iter().for_each(|p| h.sync_reset_on(p));
+                w1().await;
+                c.set(14);
+                clock();
+                w1().await;
+                c.set(15);
+                group().into_iter().for_each(|p| h.sync_reset_off(p));
+                until(50).await;
+                c.set(16);
+                group().into_iter().for_each(|p| h.disable(p));
+                w1().await;
+                c.set(17);
+                clock();
+                w1().await;
+                c.set(18);
+                group().into_iter().for_each(|p| h.sync_reset_on(p));
+                clock();
+                w1().await;
+                c.set(19);
+                group().into_iter().for_each(|p| h.enable(p));
+                clock();
+                w1().await;
+                c.set(20);
+                group().into_iter().for_each(|p| h.sync_reset_off(p));
+                clock();
+                until(60).await;
+                c.set(21);
+                group().into_iter().for_each(|p| h.disable(p));
+                w1().await;
+                c.set(22);
+                ar.write(true);
+                w1().await;
+                c.set(23);
+                clock();
+                w1().await;
+                c.set(24);
+                ar.write(false);
+                w1().await;
+                c.set(25);
+                clock();
+                w1().await;
+                c.set(26);
+                ar.write(true);
+                w1().await;
+                c.set(27);
+                group().into_iter().for_each(|p| h.enable(p));
+                w1().await;
+                c.set(28);
+                clock();
+                w1().await;
+                c.set(29);
+                ar.write(false);
+                until(100).await;
+
+                // Several reset signals.
+                let clock2 = || async {
+                    k.write(false);
+                    h.wait(NS * 5).await;
+                    k.write(true);
+                    h.wait(NS * 5).await;
+                };
+                let both = |f: &dyn Fn(ProcessId)| {
+                    f(ct2);
+                    f(t2);
+                };
+                c.set(30);
+                group().into_iter().for_each(|p| h.disable(p));
+                both(&|p| h.enable(p));
+                clock2().await;
+                c.set(31);
+                clock2().await;
+                c.set(32);
+                s1.write(true);
+                clock2().await;
+                c.set(33);
+                s2.write(true);
+                s3.write(true);
+                clock2().await;
+                c.set(34);
+                s1.write(false);
+                s2.write(false);
+                clock2().await;
+                c.set(35);
+                s3.write(false);
+                clock2().await;
+                c.set(36);
+                for a in [&a1, &a2, &a3] {
+                    a.write(true);
+                }
+                h.wait(SimTime::ZERO).await;
+                c.set(37);
+                clock2().await;
+                c.set(38);
+                for r in [&s1, &s2, &s3] {
+                    r.write(true);
+                }
+                both(&|p| h.sync_reset_on(p));
+                clock2().await;
+                c.set(39);
+                for r in [&a1, &a2, &a3, &s1, &s2, &s3] {
+                    r.write(false);
+                }
+                clock2().await;
+                c.set(40);
+                both(&|p| h.sync_reset_off(p));
+                clock2().await;
+                c.set(41);
+                s2.write(true);
+                both(&|p| h.sync_reset_on(p));
+                clock2().await;
+                c.set(42);
+                a2.write(true);
+                h.wait(SimTime::ZERO).await;
+                c.set(43);
+                clock2().await;
+                c.set(44);
+                s2.write(false);
+                both(&|p| h.sync_reset_off(p));
+                clock2().await;
+                c.set(45);
+                for r in [&a1, &a2, &a3, &s1, &s2, &s3] {
+                    r.write(false);
+                }
+                clock2().await;
+                c.set(46);
+                both(&|p| h.reset(p));
+                h.wait(SimTime::ZERO).await;
+                c.set(47);
+                clock2().await;
+            });
+
+            /// A resettable thread: `called` when it starts, `awoke` after each wait.
+            type Table = &'static [(i32, At, u32)];
+            let thread =
+                |name: &'static str, called: Table, awoke: Table, wait_on: Option<Event>| {
+                    let (s, c, f) = (sc.clone(), count.clone(), flags.clone());
+                    move || {
+                        let (s, c, f, wait_on) = (s.clone(), c.clone(), f.clone(), wait_on.clone());
+                        async move {
+                            expect(&s, &f, &format!("{name} called"), called, c.get());
+                            loop {
+                                match &wait_on {
+                                    Some(e) => e.wait().await,
+                                    None => s.h.wait_sensitive().await,
+                                }
+                                expect(&s, &f, &format!("{name} awoke"), awoke, c.get());
+                            }
+                        }
+                    }
+                };
+            let ct_called: Table = &[
+                (0, Delta(1), 1),
+                (4, Ns(20), 2),
+                (7, Ns(30), 3),
+                (8, Ns(31), 4),
+                (9, Ns(32), 5),
+                (11, Ns(34), 6),
+                (14, Ns(41), 7),
+                (19, Ns(53), 8),
+                (22, Ns(61), 9),
+                (26, Ns(65), 11),
+                (28, Ns(67), 12),
+            ];
+            let ct_awoke: Table = &[
+                (1, Delta(3), 13),
+                (2, Ns(1), 14),
+                (3, Ns(11), 15),
+                (6, Ns(22), 16),
+                (20, Ns(54), 17),
+            ];
+            let p = h
+                .process("top.CT")
+                .sensitive(clk.changed())
+                .dont_initialize()
+                .async_reset_signal(&areset, true)
+                .resettable(thread("CT", ct_called, ct_awoke, None));
+            ct.set(Some(p));
+
+            let t_called: Table = &[
+                (0, Delta(0), 18),
+                (4, Ns(20), 19),
+                (7, Ns(30), 20),
+                (8, Ns(31), 21),
+                (9, Ns(32), 22),
+                (11, Ns(34), 23),
+                (14, Ns(41), 24),
+                (19, Ns(53), 25),
+                (22, Ns(61), 26),
+                (26, Ns(65), 28),
+                (28, Ns(67), 29),
+            ];
+            let t_awoke: Table = &[
+                (0, Delta(1), 30),
+                (1, Delta(3), 31),
+                (2, Ns(1), 32),
+                (3, Ns(11), 33),
+                (6, Ns(22), 34),
+                (20, Ns(54), 35),
+            ];
+            let p = h
+                .process("top.T")
+                .async_reset_signal(&areset, true)
+                .resettable(thread("T", t_called, t_awoke, Some(clk.changed().clone())));
+            t.set(Some(p));
+
+            let m_table: Table = &[
+                (0, Delta(1), 36),
+                (1, Delta(3), 37),
+                (2, Ns(1), 38),
+                (3, Ns(11), 39),
+                (4, Ns(20), 83),
+                (6, Ns(22), 40),
+                (7, Ns(30), 84),
+                (8, Ns(31), 41),
+                (9, Ns(32), 42),
+                (11, Ns(34), 85),
+                (14, Ns(41), 43),
+                (19, Ns(53), 44),
+                (20, Ns(54), 45),
+                (22, Ns(61), 26),
+                (26, Ns(65), 86),
+                (28, Ns(67), 46),
+            ];
+            let (s, c, f) = (sc.clone(), count.clone(), flags.clone());
+            let p = h
+                .process("top.M")
+                .sensitive(clk.changed())
+                .dont_initialize()
+                .async_reset_signal(&areset, true)
+                .resettable_method(move || expect(&s, &f, "M", m_table, c.get()));
+            m.set(Some(p));
+
+            let posedge = clk.posedge_event();
+            fn with_resets<'a>(
+                mut b: tlm::ProcessBuilder<'a>,
+                asynchronous: [&Signal<bool>; 3],
+                synchronous: [&Signal<bool>; 3],
+            ) -> tlm::ProcessBuilder<'a> {
+                for r in asynchronous {
+                    b = b.async_reset_signal(r, true);
+                }
+                for r in synchronous {
+                    b = b.reset_signal(r, true);
+                }
+                b
+            }
+            let asynchronous = [&areset1, &areset2, &areset3];
+            let synchronous = [&sreset1, &sreset2, &sreset3];
+            let called = |base: u32| -> Vec<(i32, At, u32)> {
+                [
+                    (30, 105, 47),
+                    (32, 125, 51),
+                    (33, 135, 53),
+                    (34, 145, 55),
+                    (36, 160, 59),
+                    (37, 165, 61),
+                    (38, 175, 63),
+                    (39, 185, 65),
+                    (41, 205, 69),
+                    (42, 210, 71),
+                    (43, 215, 73),
+                    (44, 225, 75),
+                    (46, 240, 79),
+                ]
+                .map(|(n, ns, f)| (n, Ns(ns), f + base))
+                .to_vec()
+            };
+            let awoke = |base: u32| -> Vec<(i32, At, u32)> {
+                [
+                    (31, 115, 49),
+                    (35, 155, 57),
+                    (40, 195, 67),
+                    (45, 235, 77),
+                    (47, 245, 81),
+                ]
+                .map(|(n, ns, f)| (n, Ns(ns), f + base))
+                .to_vec()
+            };
+            let leak = |v: Vec<(i32, At, u32)>| -> Table { Vec::leak(v) };
+            let p = with_resets(
+                h.process("top.CT2").sensitive(&posedge).dont_initialize(),
+                asynchronous,
+                synchronous,
+            )
+            .resettable(thread("CT2", leak(called(0)), leak(awoke(0)), None));
+            h.disable(p);
+            ct2.set(Some(p));
+            let p = with_resets(
+                h.process("top.T2").sensitive(&posedge),
+                asynchronous,
+                synchronous,
+            )
+            .resettable(thread("T2", leak(called(1)), leak(awoke(1)), None));
+            h.disable(p);
+            t2.set(Some(p));
+
+            sc.start(sim);
+            let want: Vec<u32> = (1..=9).chain(11..=26).chain(28..=86).collect();
             assert_eq!(flags.set(), want, "flags set");
             sc.line("");
             sc.line("Success");
