@@ -115,7 +115,11 @@
 //!
 //! [`tlm`](mod@tlm) has TLM-2.0-style transactions, sockets, `b_transport` with delay
 //! annotation, a quantum keeper for temporal decoupling and `nb_transport` with the four
-//! base-protocol phases and a payload event queue. The examples `lt_initiator` and
+//! base-protocol phases and a payload event queue; multi-passthrough sockets
+//! ([`tlm::MultiTargetSocket`], [`tlm::MultiInitiatorSocket`]: one socket, many links, the
+//! owner told the index of the link each call comes through) for interconnects, and the
+//! nb-to-b adapter ([`tlm::Nb2bAdapter`]) that serves the non-blocking protocol for a
+//! blocking-only target. The examples `lt_initiator` and
 //! `at_backpressure` are the classic LT (with and without temporal decoupling) and AT
 //! (with back-pressure) initiators, run as tests.
 //!
@@ -133,8 +137,9 @@
 //! - **Process control** ([`SimHandle::kill`], `reset`, `suspend`, `resume`, `disable`,
 //!   `enable`, `sync_reset_on`, [`SimHandle::suspend_self`], [`SimHandle::yield_now`]), resettable threads with
 //!   synchronous and asynchronous reset signals ([`ProcessBuilder::resettable`],
-//!   [`ProcessBuilder::reset_signal`], [`ProcessBuilder::async_reset_signal`]), termination
-//!   events and joins ([`SimHandle::terminated_event`], [`SimHandle::join`], [`JoinAll`]),
+//!   [`ProcessBuilder::resettable_method`], [`ProcessBuilder::reset_signal`],
+//!   [`ProcessBuilder::async_reset_signal`]), reset events ([`SimHandle::reset_event`]),
+//!   termination events and joins ([`SimHandle::terminated_event`], [`SimHandle::join`], [`JoinAll`]),
 //!   [`Barrier`].
 //! - **Channels**: [`ClockSignal`] (`sc_clock`), `bool` [`Signal`] edge events,
 //!   [`Signal::new_buffer`] (`sc_buffer`), [`WriterPolicy`], [`EventQueue`]
@@ -210,8 +215,8 @@
 //! errors from what the runs return and the kernel reports ([`Report`],
 //! [`SimError::MultipleDrivers`]), deprecation notes where the C++ test calls a deprecated
 //! function. Of the 287 upstream tests with a golden log in `systemc/kernel`,
-//! `systemc/communication`, `systemc/1666-2011-compliance` and `tlm`, 80 are ported, and all
-//! 80 pass:
+//! `systemc/communication`, `systemc/1666-2011-compliance` and `tlm`, 83 are ported, and all
+//! 83 pass:
 //!
 //! | upstream folder | tests | ported | passing | left out, and why |
 //! |---|---|---|---|---|
@@ -229,9 +234,10 @@
 //! | communication/sc_buffer, sc_event_queue | 3 | 2 | 2 | sc_buffer test02 (`sc_buffer` with edge events in a reset) |
 //! | communication/sc_mutex, sc_semaphore | 6 | 5 | 5 | sc_semaphore test03 (a multi-file C++ module) |
 //! | communication (ports, exports, resolved signals, policies, ...) | 31 | 0 | 0 | C++ port/export binding, resolved and `sc_lv` signals, `sc_vector` |
-//! | 1666-2011-compliance | 41 | 8 | 8 | ported: event_list, immed_self_notif, suspend_resume, disable_enable, kill_reset, proc_ctrl_timeout, sc_delta_count (with `sc_pause`), stepwise_simulation; left out: `sc_vector`, verbosity, version macros, `sc_process_handle` ordering, elaboration-phase callbacks and simulation status (`sc_pause` test), the other process-control tests (`proc_ctrl`, `proc_ctrl_elab`, `proc_ctrl_immed`, `proc_ctrl_priority`, `sync_reset`, `async_reset`, the `*_bug` tests: method resets and kills, `throw_it`, `reset_event`), which need C++ exceptions or process-control forms this crate does not model |
+//! | 1666-2011-compliance | 41 | 10 | 10 | ported: event_list, immed_self_notif, suspend_resume, disable_enable, kill_reset, proc_ctrl_timeout, sc_delta_count (with `sc_pause`), stepwise_simulation, sync_reset, async_reset; left out: `sc_vector`, verbosity, version macros, `sc_process_handle` ordering, elaboration-phase callbacks and simulation status (`sc_pause` test), the other process-control tests (`proc_ctrl`, `proc_ctrl_elab`, `proc_ctrl_immed`, `proc_ctrl_priority`, the `*_bug` tests: method kills, `throw_it`, `reset_event`), which need C++ exceptions or process-control forms this crate does not model |
 //! | tlm/p2p | 7 | 6 | 6 | HierarchicalSocket (socket binding through the module hierarchy, C++ wrapper modules) |
-//! | tlm (bus, multi_sockets, nb2b_adapter, extensions, ...) | 14 | 0 | 0 | multi-passthrough sockets, the simple sockets' nb-to-b adapter, generic-payload extensions, DMI, endianness conversion |
+//! | tlm/nb2b_adapter | 1 | 1 | 1 | |
+//! | tlm (bus, multi_sockets, extensions, ...) | 13 | 0 | 0 | multi_sockets (an AT crossbar switch of multi-passthrough sockets between twelve initiator and target models of the upstream test library, wrapping `b_transport` with a memory manager: not yet ported), generic-payload extensions, DMI, endianness conversion |
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 

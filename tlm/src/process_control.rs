@@ -1,6 +1,6 @@
 //! Process control (IEEE 1666-2011 `sc_process_handle`): kill, reset, suspend, resume,
-//! disable, enable; resettable threads with synchronous and asynchronous reset signals; the
-//! stop mode.
+//! disable, enable; resettable threads and methods with synchronous and asynchronous reset
+//! signals; reset events; the stop mode.
 //!
 //! A request on another process takes effect before any other process runs: the running
 //! process finishes its activation (up to its next `.await`), then the kernel applies the
@@ -11,7 +11,11 @@
 //! evaluation phase of the resume. A disabled process is not made runnable by events (its
 //! static or dynamic sensitivity, time-outs of waits on events included; the waits stay
 //! registered); an activation already due still runs, a plain timed wait (`wait(dt)`) still
-//! ends, and enabling it does not make it runnable.
+//! ends, and enabling it does not make it runnable. A process disabled before the first run
+//! is not initialized: it first runs when enabled and triggered. A reset (explicit, by a
+//! reset signal, or on resuming under `sync_reset_on`) notifies the process's
+//! [`SimHandle::reset_event`] immediately; an asynchronous reset resets a disabled process
+//! too. A method suspended with a trigger pending runs on its resume.
 //!
 //! ```
 //! use tlm::{SimTime, Simulation};
@@ -191,7 +195,8 @@ impl<F: Future<Output = ()>> Future for Resettable<F> {
 impl ProcessBuilder<'_> {
     /// Reset the thread synchronously while `signal` is at level `active` (SystemC
     /// `reset_signal_is`): when it resumes with the signal active, it starts over instead.
-    /// Only for [`resettable`](Self::resettable) threads.
+    /// For [`resettable`](Self::resettable) threads and
+    /// [`resettable_method`](Self::resettable_method)s.
     pub fn reset_signal(mut self, signal: &Signal<bool>, active: bool) -> Self {
         self.resets.push((signal.clone(), active, false));
         self
@@ -250,6 +255,34 @@ impl ProcessBuilder<'_> {
     /// resets it (runs it now, its dynamic sensitivity cleared) when it takes its active
     /// level. A method triggered while a reset signal is active simply runs, which is what
     /// a reset of a method does, so synchronous reset signals change nothing.
+    ///
+    /// ```
+    /// use tlm::{Signal, SimTime, Simulation};
+    /// use std::{cell::RefCell, rc::Rc};
+    ///
+    /// let mut sim = Simulation::new();
+    /// let h = sim.handle();
+    /// let reset = Signal::new(&h, "top.reset", false);
+    /// let log = Rc::new(RefCell::new(Vec::new()));
+    /// let (l, hh) = (log.clone(), h.clone());
+    /// let m = h
+    ///     .process("top.m")
+    ///     .dont_initialize()
+    ///     .async_reset_signal(&reset, true)
+    ///     .resettable_method(move || l.borrow_mut().push(format!("m at {}", hh.now())));
+    /// let (l, hh) = (log.clone(), h.clone());
+    /// h.process("top.on_reset")
+    ///     .sensitive(&h.reset_event(m))
+    ///     .dont_initialize()
+    ///     .method(move || l.borrow_mut().push(format!("reset seen at {}", hh.now())));
+    /// let hh = h.clone();
+    /// sim.spawn("top.ctrl", async move {
+    ///     hh.wait(SimTime::from_ns(5)).await;
+    ///     reset.write(true);
+    /// });
+    /// sim.run().unwrap();
+    /// assert_eq!(*log.borrow(), ["m at 5 ns", "reset seen at 5 ns"]);
+    /// ```
     pub fn resettable_method<F: FnMut() + 'static>(self, f: F) -> ProcessId {
         let h = self.handle().clone();
         let resets: Vec<ResetSignal> = self
