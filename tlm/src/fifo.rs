@@ -1,13 +1,14 @@
 //! [`Fifo`]: a bounded FIFO channel with `sc_fifo` semantics.
 
-use std::cell::{Cell, RefCell};
+use std::cell::{Cell, OnceCell, RefCell};
 use std::future::Future;
 use std::pin::Pin;
 use std::rc::Rc;
 use std::task::{Context, Poll};
 
+use crate::event::Event;
 use crate::kernel::Kernel;
-use crate::kernel::{ChanId, ProcId, SimHandle, WaitOn, Waiters, NO_PROC};
+use crate::kernel::{ChanId, EventId, ProcId, SimHandle, Update, WaitOn, Waiters, NO_PROC};
 use crate::trace::{Kind, Probe, Value};
 
 /// A bounded FIFO with `sc_fifo` semantics. Clones refer to the same channel.
@@ -77,7 +78,45 @@ struct FifoInner<T> {
     more_writers: RefCell<Vec<ProcId>>,
     /// Whether `more_readers` or `more_writers` is non-empty.
     more_waiters: Cell<bool>,
+    /// `data_read_event` and `data_written_event`, once asked for.
+    events: OnceCell<Rc<FifoEvents>>,
     occupancy: Probe,
+}
+
+/// A FIFO's `data_read_event` and `data_written_event`: the first read (write) of an
+/// evaluation phase requests an update, which notifies them for the next delta cycle, as
+/// `sc_fifo::update` does after a phase with reads (writes).
+struct FifoEvents {
+    read: EventId,
+    written: EventId,
+    read_now: Cell<bool>,
+    written_now: Cell<bool>,
+}
+
+impl FifoEvents {
+    #[cold]
+    #[inline(never)]
+    fn operated(self: &Rc<Self>, k: &Kernel, read: bool) {
+        if !self.read_now.get() && !self.written_now.get() {
+            k.request_update(self.clone());
+        }
+        if read {
+            self.read_now.set(true);
+        } else {
+            self.written_now.set(true);
+        }
+    }
+}
+
+impl Update for FifoEvents {
+    fn update(&self, k: &Kernel) {
+        if self.read_now.replace(false) {
+            k.notify_delta(self.read);
+        }
+        if self.written_now.replace(false) {
+            k.notify_delta(self.written);
+        }
+    }
 }
 
 impl<T> Waiters for FifoInner<T> {
@@ -191,21 +230,41 @@ impl<T: 'static> FifoInner<T> {
         more.borrow_mut().push(p);
         self.more_waiters.set(true);
     }
-    /// Count one operation of evaluation phase `now` in (`epoch`, `count`).
+    /// Count one operation (a read with `read`) of evaluation phase `now` in (`epoch`,
+    /// `count`); the first one of a phase schedules the FIFO's events, if asked for.
     #[inline(always)]
-    fn count(epoch: &Cell<u64>, count: &Cell<usize>, now: u64) {
+    fn count(&self, k: &Kernel, epoch: &Cell<u64>, count: &Cell<usize>, now: u64, read: bool) {
         if epoch.get() == now {
             count.set(count.get() + 1);
         } else {
             epoch.set(now);
             count.set(1);
+            if let Some(ev) = self.events.get() {
+                ev.operated(k, read);
+            }
+        }
+    }
+    /// The data-read (`read`) or data-written event, created on first use.
+    fn event(&self, read: bool) -> Event {
+        let ev = self.events.get_or_init(|| {
+            let name = self.h.k.channel_name(self.id);
+            Rc::new(FifoEvents {
+                read: self.h.k.new_event(&format!("{name}.data_read_event")),
+                written: self.h.k.new_event(&format!("{name}.data_written_event")),
+                read_now: Cell::new(false),
+                written_now: Cell::new(false),
+            })
+        });
+        Event {
+            h: self.h.clone(),
+            id: if read { ev.read } else { ev.written },
         }
     }
     /// Pop a value; the caller checked `available(epoch) > 0` in this evaluation phase
     /// (`k` and `epoch` are loaded once per operation and passed down).
     #[inline(always)]
     fn take(&self, k: &Kernel, epoch: u64) -> T {
-        Self::count(&self.r_epoch, &self.r_count, epoch);
+        self.count(k, &self.r_epoch, &self.r_count, epoch, true);
         let h = self.head.get();
         let v = self.slots[h]
             .take()
@@ -220,7 +279,7 @@ impl<T: 'static> FifoInner<T> {
     /// Push a value; the caller checked `free(epoch) > 0` in this evaluation phase.
     #[inline(always)]
     fn put(&self, k: &Kernel, epoch: u64, v: T) {
-        Self::count(&self.w_epoch, &self.w_count, epoch);
+        self.count(k, &self.w_epoch, &self.w_count, epoch, false);
         let i = self.tail.get();
         self.slots[i].set(Some(v));
         let t = i + 1;
@@ -256,6 +315,7 @@ impl<T: 'static> Fifo<T> {
             writer: Cell::new(NO_PROC),
             more_writers: RefCell::default(),
             more_waiters: Cell::new(false),
+            events: OnceCell::new(),
             occupancy,
         });
         let weak: std::rc::Weak<dyn Waiters> = Rc::downgrade(&inner) as _;
@@ -265,6 +325,37 @@ impl<T: 'static> Fifo<T> {
     /// The FIFO's hierarchical name.
     pub fn name(&self) -> String {
         self.inner.h.k.channel_name(self.inner.id).to_string()
+    }
+    /// The event notified in the delta cycle after one in which values were read (SystemC
+    /// `sc_fifo::data_read_event`).
+    ///
+    /// ```
+    /// use tlm::{Fifo, SimTime, Simulation};
+    /// let mut sim = Simulation::new();
+    /// let h = sim.handle();
+    /// let f: Fifo<u8> = Fifo::new(&h, "top.f", 1);
+    /// let (tx, hh) = (f.clone(), h.clone());
+    /// sim.spawn("top.writer", async move {
+    ///     tx.try_write(1).unwrap();
+    ///     while tx.try_write(2).is_err() {
+    ///         tx.data_read_event().wait().await; // space freed by a read
+    ///     }
+    ///     assert_eq!(hh.now(), SimTime::from_ns(5));
+    /// });
+    /// let (rx, hh) = (f.clone(), h.clone());
+    /// sim.spawn("top.reader", async move {
+    ///     hh.wait(SimTime::from_ns(5)).await;
+    ///     assert_eq!((rx.read().await, rx.read().await), (1, 2));
+    /// });
+    /// sim.run().unwrap();
+    /// ```
+    pub fn data_read_event(&self) -> Event {
+        self.inner.event(true)
+    }
+    /// The event notified in the delta cycle after one in which values were written
+    /// (SystemC `sc_fifo::data_written_event`).
+    pub fn data_written_event(&self) -> Event {
+        self.inner.event(false)
     }
     /// Write `v`, waiting for free space if the FIFO is full.
     pub fn write(&self, v: T) -> FifoWrite<'_, T> {

@@ -142,6 +142,7 @@
 //!   termination events and joins ([`SimHandle::terminated_event`], [`SimHandle::join`], [`JoinAll`]),
 //!   [`Barrier`].
 //! - **Channels**: [`ClockSignal`] (`sc_clock`), `bool` [`Signal`] edge events,
+//!   [`Fifo::data_read_event`] and [`Fifo::data_written_event`],
 //!   [`Signal::new_buffer`] (`sc_buffer`), [`WriterPolicy`], [`EventQueue`]
 //!   (`sc_event_queue`), [`Mutex`] (`sc_mutex`), [`Semaphore`] (`sc_semaphore`).
 //! - **Reports**: [`Simulation::set_report_handler`] receives the kernel's warnings
@@ -215,8 +216,8 @@
 //! errors from what the runs return and the kernel reports ([`Report`],
 //! [`SimError::MultipleDrivers`]), deprecation notes where the C++ test calls a deprecated
 //! function. Of the 287 upstream tests with a golden log in `systemc/kernel`,
-//! `systemc/communication`, `systemc/1666-2011-compliance` and `tlm`, 83 are ported, and all
-//! 83 pass:
+//! `systemc/communication`, `systemc/1666-2011-compliance` and `tlm`, 85 are ported, and all
+//! 85 pass:
 //!
 //! | upstream folder | tests | ported | passing | left out, and why |
 //! |---|---|---|---|---|
@@ -229,7 +230,7 @@
 //! | kernel (sc_time, sc_module, sc_object, names, callbacks, ...) | 62 | 0 | 0 | C++-only APIs: time formatting variants, module and object hierarchy, name generation, attributes, phase callbacks, version macros |
 //! | communication/sc_prim_channel | 20 | 16 | 16 | test05, 08, 15, 16: and-lists with a time-out whose log depends on the order the reference's timed-event heap returns notifications due at the same time |
 //! | communication/sc_signal | 24 | 6 | 6 | data-type signals (`sc_logic`, `sc_lv`, big integers), port registration errors |
-//! | communication/sc_fifo | 6 | 3 | 3 | test04-06 (`data_read_event`/`data_written_event`, FIFO ports) |
+//! | communication/sc_fifo | 6 | 5 | 5 | test06 (multiple FIFOs bound to one multi-port) |
 //! | communication/sc_clock | 4 | 2 | 2 | test01-02 (deprecated C++ constructor overloads) |
 //! | communication/sc_buffer, sc_event_queue | 3 | 2 | 2 | sc_buffer test02 (`sc_buffer` with edge events in a reset) |
 //! | communication/sc_mutex, sc_semaphore | 6 | 5 | 5 | sc_semaphore test03 (a multi-file C++ module) |

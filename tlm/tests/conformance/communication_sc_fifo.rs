@@ -146,3 +146,117 @@ fn test03() {
         },
     );
 }
+
+/// test04 and test05: blocking bursts, then non-blocking ones that wait for
+/// `data_read_event` / `data_written_event` when the FIFO is full / empty: on the event
+/// itself (test04) or on the static sensitivity to it (test05).
+fn data_events(golden: &str, static_sensitivity: bool) {
+    check(golden, |sim, sc| {
+        let h = sim.handle();
+        let fifo: Fifo<i32> = Fifo::new(&h, "fifo", 10);
+        let info = |s: &crate::harness::Sc, who: &str, msg: &dyn std::fmt::Display| {
+            s.line(format!("{},{}: {who}: {msg}", s.now(), s.delta()))
+        };
+        let (out, s) = (fifo.clone(), sc.clone());
+        let mut writer = h.process("writer.main_action");
+        if static_sensitivity {
+            writer = writer.sensitive(&fifo.data_read_event());
+        }
+        writer.thread(async move {
+            let h = s.h.clone();
+            let read_event = out.data_read_event();
+            let mut val = 0;
+            loop {
+                h.wait(NS * 10).await;
+                info(&s, "writer", &"blocking write");
+                for _ in 0..20 {
+                    out.write(val).await;
+                    val += 1;
+                }
+                h.wait(NS * 10).await;
+                info(&s, "writer", &format!("{} free spaces", out.num_free()));
+                info(&s, "writer", &"non-blocking write");
+                for _ in 0..20 {
+                    while out.try_write(val).is_err() {
+                        val += 1;
+                        info(&s, "writer", &"waiting");
+                        if static_sensitivity {
+                            h.wait_sensitive().await;
+                        } else {
+                            read_event.wait().await;
+                        }
+                        info(&s, "writer", &"data read event");
+                    }
+                    val += 1;
+                }
+            }
+        });
+        let (inp, s) = (fifo.clone(), sc.clone());
+        let mut reader = h.process("reader.main_action");
+        if static_sensitivity {
+            reader = reader.sensitive(&fifo.data_written_event());
+        }
+        reader.thread(async move {
+            let h = s.h.clone();
+            let written_event = inp.data_written_event();
+            loop {
+                h.wait(NS * 10).await;
+                info(&s, "reader", &"blocking read 1");
+                for _ in 0..15 {
+                    let v = inp.read().await;
+                    info(&s, "reader", &v);
+                }
+                h.wait(NS * 10).await;
+                info(
+                    &s,
+                    "reader",
+                    &format!("{} available samples", inp.num_available()),
+                );
+                info(&s, "reader", &"blocking read 2");
+                for _ in 0..15 {
+                    let v = inp.read().await;
+                    info(&s, "reader", &v);
+                }
+                h.wait(NS * 10).await;
+                info(
+                    &s,
+                    "reader",
+                    &format!("{} available samples", inp.num_available()),
+                );
+                info(&s, "reader", &"non-blocking read");
+                for _ in 0..15 {
+                    let v = loop {
+                        if let Some(v) = inp.try_read() {
+                            break v;
+                        }
+                        info(&s, "reader", &"waiting");
+                        if static_sensitivity {
+                            h.wait_sensitive().await;
+                        } else {
+                            written_event.wait().await;
+                        }
+                        info(&s, "reader", &"data written event");
+                    };
+                    info(&s, "reader", &v);
+                }
+            }
+        });
+        sc.start_for(sim, NS * 100);
+    });
+}
+
+#[test]
+fn test04() {
+    data_events(
+        "systemc/communication/sc_fifo/test04/golden/test04.log",
+        false,
+    );
+}
+
+#[test]
+fn test05() {
+    data_events(
+        "systemc/communication/sc_fifo/test05/golden/test05.log",
+        true,
+    );
+}
