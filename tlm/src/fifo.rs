@@ -94,8 +94,6 @@ struct FifoEvents {
 }
 
 impl FifoEvents {
-    #[cold]
-    #[inline(never)]
     fn operated(self: &Rc<Self>, k: &Kernel, read: bool) {
         if !self.read_now.get() && !self.written_now.get() {
             k.request_update(self.clone());
@@ -166,16 +164,35 @@ impl<T: 'static> FifoInner<T> {
     fn free(&self, epoch: u64) -> usize {
         self.capacity - self.len.get() - self.read_now(epoch)
     }
+    /// After a read (`read`) or write: record the occupancy, schedule the data events.
     #[inline(always)]
-    fn record(&self, k: &Kernel) {
-        if k.trace.is_on() {
-            self.record_occupancy();
+    fn record(&self, k: &Kernel, read: bool) {
+        if k.trace.fifo_hook() {
+            if read {
+                self.hook_read();
+            } else {
+                self.hook_write();
+            }
         }
     }
     #[cold]
     #[inline(never)]
-    fn record_occupancy(&self) {
-        self.occupancy.set(Value::Int(self.len.get() as i64));
+    fn hook_read(&self) {
+        self.hook(true);
+    }
+    #[cold]
+    #[inline(never)]
+    fn hook_write(&self) {
+        self.hook(false);
+    }
+    fn hook(&self, read: bool) {
+        let k: &Kernel = &self.h.k;
+        if k.trace.is_on() {
+            self.occupancy.set(Value::Int(self.len.get() as i64));
+        }
+        if let Some(ev) = self.events.get() {
+            ev.operated(k, read);
+        }
     }
     /// Wake every process registered in `first` / `more` in the next delta cycle.
     #[inline(always)]
@@ -230,23 +247,20 @@ impl<T: 'static> FifoInner<T> {
         more.borrow_mut().push(p);
         self.more_waiters.set(true);
     }
-    /// Count one operation (a read with `read`) of evaluation phase `now` in (`epoch`,
-    /// `count`); the first one of a phase schedules the FIFO's events, if asked for.
+    /// Count one operation of evaluation phase `now` in (`epoch`, `count`).
     #[inline(always)]
-    fn count(&self, k: &Kernel, epoch: &Cell<u64>, count: &Cell<usize>, now: u64, read: bool) {
+    fn count(epoch: &Cell<u64>, count: &Cell<usize>, now: u64) {
         if epoch.get() == now {
             count.set(count.get() + 1);
         } else {
             epoch.set(now);
             count.set(1);
-            if let Some(ev) = self.events.get() {
-                ev.operated(k, read);
-            }
         }
     }
     /// The data-read (`read`) or data-written event, created on first use.
     fn event(&self, read: bool) -> Event {
         let ev = self.events.get_or_init(|| {
+            self.h.k.trace.enable_fifo_events();
             let name = self.h.k.channel_name(self.id);
             Rc::new(FifoEvents {
                 read: self.h.k.new_event(&format!("{name}.data_read_event")),
@@ -264,7 +278,7 @@ impl<T: 'static> FifoInner<T> {
     /// (`k` and `epoch` are loaded once per operation and passed down).
     #[inline(always)]
     fn take(&self, k: &Kernel, epoch: u64) -> T {
-        self.count(k, &self.r_epoch, &self.r_count, epoch, true);
+        Self::count(&self.r_epoch, &self.r_count, epoch);
         let h = self.head.get();
         let v = self.slots[h]
             .take()
@@ -273,20 +287,20 @@ impl<T: 'static> FifoInner<T> {
         self.head.set(if h == self.slots.len() { 0 } else { h });
         self.len.set(self.len.get() - 1);
         self.wake(k, &self.writer, &self.more_writers);
-        self.record(k);
+        self.record(k, true);
         v
     }
     /// Push a value; the caller checked `free(epoch) > 0` in this evaluation phase.
     #[inline(always)]
     fn put(&self, k: &Kernel, epoch: u64, v: T) {
-        self.count(k, &self.w_epoch, &self.w_count, epoch, false);
+        Self::count(&self.w_epoch, &self.w_count, epoch);
         let i = self.tail.get();
         self.slots[i].set(Some(v));
         let t = i + 1;
         self.tail.set(if t == self.slots.len() { 0 } else { t });
         self.len.set(self.len.get() + 1);
         self.wake(k, &self.reader, &self.more_readers);
-        self.record(k);
+        self.record(k, false);
     }
 }
 

@@ -168,7 +168,8 @@
 //! - **Update**: channels that requested it apply their writes, in request order
 //!   ([`Signal`] values); a [`Fifo`] applies its reads and writes on its first access after
 //!   the update phase, with the same effect as `sc_fifo::update` (a FIFO whose data events
-//!   were asked for also joins the update list, to notify them).
+//!   were asked for also joins the update list, to notify them; the check for that shares
+//!   the FIFO's recording flag, so FIFOs cost nothing more without them).
 //! - **Delta notification**: delta notifications made in the evaluate and update phases, in
 //!   the order they were made, make processes runnable for the next delta cycle (a FIFO read
 //!   or write that unblocks a waiting peer is such a notification, made at the moment of the

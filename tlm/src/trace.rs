@@ -222,6 +222,10 @@ fn emit(rec: &Recorder, r: &Record) {
 #[derive(Default)]
 pub(crate) struct TraceState {
     on: Cell<bool>,
+    /// Some FIFO has data events (they share the FIFOs' recording hook).
+    fifo_events: Cell<bool>,
+    /// Recording is on or some FIFO has data events: FIFO operations take their hook.
+    fifo_hook: Cell<bool>,
     bridge: Cell<bool>,
     rec: RefCell<Recorder>,
 }
@@ -230,6 +234,16 @@ impl TraceState {
     #[inline]
     pub(crate) fn is_on(&self) -> bool {
         self.on.get()
+    }
+    /// Whether FIFO operations call their (cold) hook: recording, data events.
+    #[inline]
+    pub(crate) fn fifo_hook(&self) -> bool {
+        self.fifo_hook.get()
+    }
+    /// A FIFO has data events: its operations take the hook from now on.
+    pub(crate) fn enable_fifo_events(&self) {
+        self.fifo_events.set(true);
+        self.fifo_hook.set(true);
     }
     pub(crate) fn clear(&self) {
         self.rec.borrow_mut().records.clear();
@@ -336,6 +350,10 @@ impl SimHandle {
     /// Switch recording on or off (takes effect immediately).
     pub fn set_recording(&self, on: bool) {
         self.k.trace.on.set(on);
+        self.k
+            .trace
+            .fifo_hook
+            .set(on || self.k.trace.fifo_events.get());
     }
     /// Also emit each record as a `tracing` event when it is made (see
     /// [`Recorder::emit_tracing`]); only records made while recording is on are emitted.
