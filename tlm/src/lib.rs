@@ -218,8 +218,8 @@
 //! errors from what the runs return and the kernel reports ([`Report`],
 //! [`SimError::MultipleDrivers`]), deprecation notes where the C++ test calls a deprecated
 //! function. Of the 287 upstream tests with a golden log in `systemc/kernel`,
-//! `systemc/communication`, `systemc/1666-2011-compliance` and `tlm`, 85 are ported, and all
-//! 85 pass:
+//! `systemc/communication`, `systemc/1666-2011-compliance` and `tlm`, 86 are ported, and all
+//! 86 pass:
 //!
 //! | upstream folder | tests | ported | passing | left out, and why |
 //! |---|---|---|---|---|
@@ -232,7 +232,7 @@
 //! | kernel (sc_time, sc_module, sc_object, names, callbacks, ...) | 62 | 0 | 0 | C++-only APIs: time formatting variants, module and object hierarchy, name generation, attributes, phase callbacks, version macros |
 //! | communication/sc_prim_channel | 20 | 16 | 16 | test05, 08, 15, 16: and-lists with a time-out whose log depends on the order the reference's timed-event heap returns notifications due at the same time |
 //! | communication/sc_signal | 24 | 6 | 6 | data-type signals (`sc_logic`, `sc_lv`, big integers), port registration errors |
-//! | communication/sc_fifo | 6 | 5 | 5 | test06 (multiple FIFOs bound to one multi-port) |
+//! | communication/sc_fifo | 6 | 6 | 6 | |
 //! | communication/sc_clock | 4 | 2 | 2 | test01-02 (deprecated C++ constructor overloads) |
 //! | communication/sc_buffer, sc_event_queue | 3 | 2 | 2 | sc_buffer test02 (`sc_buffer` with edge events in a reset) |
 //! | communication/sc_mutex, sc_semaphore | 6 | 5 | 5 | sc_semaphore test03 (a multi-file C++ module) |

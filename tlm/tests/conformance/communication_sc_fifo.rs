@@ -1,4 +1,5 @@
 //! Upstream `systemc/communication/sc_fifo`: blocking and non-blocking reads and writes,
+//! the data-read and data-written events,
 //! the free and available counts, and the stored values.
 
 use tlm::{Fifo, SimTime};
@@ -258,5 +259,73 @@ fn test05() {
     data_events(
         "systemc/communication/sc_fifo/test05/golden/test05.log",
         true,
+    );
+}
+
+/// test06: a writer and a reader each bound to three FIFOs through one multi-port
+/// (statically sensitive to all their data-read / data-written events), blocking bursts on
+/// each in turn; the port's own calls (`num_available`) go to its first FIFO.
+#[test]
+fn test06() {
+    check(
+        "systemc/communication/sc_fifo/test06/golden/test06.log",
+        |sim, sc| {
+            let h = sim.handle();
+            let fifos: Vec<Fifo<i32>> = ["fifo", "fifo1", "fifo2"]
+                .iter()
+                .map(|n| Fifo::new(&h, n, 10))
+                .collect();
+            let info =
+                |s: &crate::harness::Sc, who: &str, iface: usize, msg: &dyn std::fmt::Display| {
+                    s.line(format!("{},{}: {who}{iface}: {msg}", s.now(), s.delta()))
+                };
+            let read_events: Vec<tlm::Event> = fifos.iter().map(|f| f.data_read_event()).collect();
+            let (out, s) = (fifos.clone(), sc.clone());
+            h.process("writer.main_action")
+                .sensitive_to(&read_events)
+                .thread(async move {
+                    let mut val = 0;
+                    loop {
+                        s.h.wait(NS * 10).await;
+                        for (iface, f) in out.iter().enumerate() {
+                            info(&s, "writer", iface, &"blocking write");
+                            for _ in 0..20 {
+                                f.write(val).await;
+                                val += 1;
+                            }
+                        }
+                    }
+                });
+            let written_events: Vec<tlm::Event> =
+                fifos.iter().map(|f| f.data_written_event()).collect();
+            let (inp, s) = (fifos.clone(), sc.clone());
+            h.process("reader.main_action")
+                .sensitive_to(&written_events)
+                .thread(async move {
+                    loop {
+                        s.h.wait(NS * 10).await;
+                        for (iface, f) in inp.iter().enumerate() {
+                            info(&s, "reader", iface, &"blocking read 1");
+                            for _ in 0..15 {
+                                let v = f.read().await;
+                                info(&s, "reader", iface, &v);
+                            }
+                        }
+                        s.h.wait(NS * 10).await;
+                        // The loop variable is past the last port here.
+                        let iface = inp.len();
+                        let avail = format!("{} available samples", inp[0].num_available());
+                        info(&s, "reader", iface, &avail);
+                        info(&s, "reader", iface, &"blocking read 2");
+                        for (iface, f) in inp.iter().enumerate() {
+                            for _ in 0..15 {
+                                let v = f.read().await;
+                                info(&s, "reader", iface, &v);
+                            }
+                        }
+                    }
+                });
+            sc.start_for(sim, NS * 100);
+        },
     );
 }
