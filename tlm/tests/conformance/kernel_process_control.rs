@@ -171,3 +171,39 @@ fn test09() {
         },
     );
 }
+
+/// reset/method_self_reset: a clocked method that resets itself every third activation:
+/// the reset ends the activation at once (the C++ unwinding; nothing after it runs) and
+/// runs the method again right away.
+#[test]
+fn method_self_reset() {
+    check(
+        "systemc/kernel/process_control/reset/method_self_reset/golden/method_self_reset.log",
+        |sim, sc| {
+            let h = sim.handle();
+            let clock = ClockSignal::new(&h, "clock", NS);
+            let trigger = Rc::new(Cell::new(0));
+            let s = sc.clone();
+            h.process("dut.method")
+                .sensitive(&clock.posedge_event())
+                .method(move || {
+                    s.line("Entry ");
+                    let t = trigger.get();
+                    trigger.set(t + 1);
+                    match t {
+                        0 => {
+                            s.line("Issuing self reset ");
+                            let me = s.h.current_process_id().expect("in a process");
+                            s.h.reset(me);
+                            return;
+                        }
+                        1 => {}
+                        _ => trigger.set(0),
+                    }
+                    s.line("Exit ");
+                });
+            sc.start_for(sim, NS * 3);
+            sc.line("Program completed");
+        },
+    );
+}
