@@ -320,3 +320,119 @@ fn disable_enable_test1() {
         },
     );
 }
+
+/// suspend_resume/test1: a clocked thread, a clocked method and a thread each suspend
+/// themselves when they start; a stimulator resumes them 10 ns apart: the threads go on
+/// from their suspension, the method (triggered meanwhile) runs at its resume.
+#[test]
+fn suspend_resume_test1() {
+    check(
+        "systemc/kernel/process_control/suspend_resume/test1/golden/test1.log",
+        |sim, sc| {
+            let h = sim.handle();
+            let clock = ClockSignal::new(&h, "clock", NS);
+            let stamp = |s: &crate::harness::Sc| format!("{}[{}]: ", s.now(), s.delta());
+            // Whether each target is suspended (the C++ `m_state_*`).
+            let (cthread_off, method_off, thread_off) = (
+                Rc::new(Cell::new(false)),
+                Rc::new(Cell::new(false)),
+                Rc::new(Cell::new(false)),
+            );
+            let handles: Rc<Cell<Option<[ProcessId; 3]>>> = Rc::default();
+
+            let (s, hs) = (sc.clone(), handles.clone());
+            let (c, m, t) = (cthread_off.clone(), method_off.clone(), thread_off.clone());
+            sim.spawn("top.stimulator0", async move {
+                let h = s.h.clone();
+                let [ct, me, th] = hs.get().expect("targets created");
+                for (what, p, off) in [
+                    ("target_cthread0", ct, &c),
+                    ("target_method0", me, &m),
+                    ("target_thread0", th, &t),
+                ] {
+                    h.wait(NS * 10).await;
+                    s.line("");
+                    s.line(format!("{}stimulator: resuming {what}", stamp(&s)));
+                    s.line("");
+                    off.set(false);
+                    h.resume(p);
+                }
+                h.wait(NS * 1000).await;
+                s.line("");
+                s.line(format!("{}stimulator: terminating", stamp(&s)));
+                s.stop();
+            });
+
+            let (s, off) = (sc.clone(), cthread_off.clone());
+            let ct = h
+                .process("top.target_cthread0")
+                .sensitive(&clock.posedge_event())
+                .dont_initialize()
+                .thread(async move {
+                    let h = s.h.clone();
+                    let name = "target_cthread0";
+                    s.line(format!("{}{name}: starting", stamp(&s)));
+                    s.line(format!("{}{name}: issuing self suspend", stamp(&s)));
+                    s.line("");
+                    off.set(true);
+                    h.suspend_self().await;
+                    s.line(format!("{}{name}: back from self suspend", stamp(&s)));
+                    for _ in 0..100 {
+                        if off.get() {
+                            s.line(format!("{}{name}: ERROR should not see this", stamp(&s)));
+                        }
+                        h.wait_sensitive().await;
+                    }
+                    s.line(format!("{}{name}: terminating", stamp(&s)));
+                });
+
+            let (s, off) = (sc.clone(), method_off.clone());
+            let state = Cell::new(0);
+            let me = h
+                .process("top.target_method0")
+                .sensitive(&clock.posedge_event())
+                .method(move || {
+                    let name = "target_method0";
+                    match state.get() {
+                        0 => {
+                            s.line(format!("{}{name}: starting", stamp(&s)));
+                            s.line(format!("{}{name}: issuing self suspend", stamp(&s)));
+                            off.set(true);
+                            s.h.suspend(s.h.current_process_id().expect("in a process"));
+                            s.line(format!("{}{name}: after issuing self suspend", stamp(&s)));
+                            s.line("");
+                        }
+                        99 => s.line(format!("{}{name}: terminating", stamp(&s))),
+                        n => {
+                            if n == 1 {
+                                s.line(format!("{}{name}: back from self suspend", stamp(&s)));
+                            }
+                            if off.get() {
+                                s.line(format!("{}{name}: ERROR should not see this", stamp(&s)));
+                            }
+                        }
+                    }
+                    state.set(state.get() + 1);
+                });
+
+            let (s, off) = (sc.clone(), thread_off.clone());
+            let th = sim.spawn("top.target_thread0", async move {
+                let h = s.h.clone();
+                let name = "target_thread0";
+                s.line(format!("{}{name}: starting", stamp(&s)));
+                s.line(format!("{}{name}: issuing self suspend", stamp(&s)));
+                s.line("");
+                off.set(true);
+                h.suspend_self().await;
+                s.line(format!("{}{name}: back from self suspend", stamp(&s)));
+                h.wait(NS * 80).await;
+                if off.get() {
+                    s.line(format!("{}{name}: ERROR should not see this", stamp(&s)));
+                }
+                s.line(format!("{}{name}: terminating", stamp(&s)));
+            });
+            handles.set(Some([ct, me, th]));
+            sc.start(sim);
+        },
+    );
+}
