@@ -179,12 +179,13 @@ impl Kernel {
                 };
                 self.forget_waits(p, cur, pos);
                 match gate {
-                    // Held: the fresh future runs once now, then is held again.
+                    // Held: the fresh future runs once now, then is held again (a gate
+                    // left from an earlier suspension that was resumed holds nothing).
                     Some(g) => {
                         let old = g.inner.borrow_mut().replace(fresh);
                         drop(old);
                         g.ready.set(false);
-                        g.run_once.set(true);
+                        g.run_once.set(g.suspended.get());
                     }
                     None => drop(std::mem::replace(&mut tasks[i], fresh)),
                 }

@@ -1,6 +1,8 @@
 //! Upstream `systemc/1666-2011-compliance`, the reset tests: `sync_reset` (`sync_reset_on`
 //! and `sync_reset_off` on threads and a method, mixed with `reset`, `disable`, `enable`,
-//! `suspend` and `resume`, and a method sensitive to a process's reset event).
+//! `suspend` and `resume`, and a method sensitive to a process's reset event),
+//! `async_reset` (asynchronous and synchronous reset signals on clocked threads, a thread and
+//! a method) and `proc_ctrl` (reset and kill against suspend and disable).
 //!
 //! The C++ tests check with `sc_assert` and print only `Success`: each check here panics on
 //! failure, and the flags the C++ `sc_main` asserts are compared at the end. A C++ `catch`
@@ -715,6 +717,218 @@ fn async_reset() {
 
             sc.start(sim);
             let want: Vec<u32> = (1..=9).chain(11..=26).chain(28..=86).collect();
+            assert_eq!(flags.set(), want, "flags set");
+            sc.line("");
+            sc.line("Success");
+        },
+    );
+}
+
+/// Records the count, the time and whether the process was killed (not reset) when dropped
+/// while armed: the C++ `catch` of an unwinding, with `is_reset()`.
+struct Unwound {
+    sc: Sc,
+    me: ProcessId,
+    count: Rc<Cell<i32>>,
+    log: Rc<RefCell<Vec<(i32, u64, bool)>>>,
+    armed: bool,
+}
+
+impl Drop for Unwound {
+    fn drop(&mut self) {
+        if self.armed && !self.sc.finished.get() {
+            let killed = self.sc.h.is_done(self.me);
+            let ns = self.sc.h.now().as_ps() / 1000;
+            self.log.borrow_mut().push((self.count.get(), ns, killed));
+        }
+    }
+}
+
+/// proc_ctrl: a thread waiting on a 10 ns event, reset while suspended and while disabled
+/// (a reset runs it all the same), suspended while disabled, killed while suspended.
+#[test]
+fn proc_ctrl() {
+    check(
+        "systemc/1666-2011-compliance/proc_ctrl/golden/proc_ctrl.log",
+        |sim, sc| {
+            let h = sim.handle();
+            let ev = Event::new(&h, "top.ev");
+            let count = Rc::new(Cell::new(0));
+            let flags = Flags::new();
+            let unwinds = Rc::new(RefCell::new(Vec::new()));
+            let t1: Handle = Handle::default();
+
+            let e = ev.clone();
+            h.process("top.gen")
+                .sensitive(&ev)
+                .method(move || e.notify_after(NS * 10));
+
+            let (s, c, t) = (sc.clone(), count.clone(), t1.clone());
+            sim.spawn("top.ctrl", async move {
+                let h = s.h.clone();
+                let t1 = pid(&t);
+                // SystemC's reset() runs the target before the caller goes on.
+                let reset = || async {
+                    h.reset(t1);
+                    h.yield_now().await;
+                };
+                h.wait(SimTime::ZERO).await;
+                c.set(1);
+                h.wait(NS * 15).await;
+                c.set(2);
+                h.suspend(t1);
+                h.wait(NS * 20).await;
+                c.set(3);
+                reset().await; // reset takes priority over suspend
+                h.wait(NS * 20).await;
+                c.set(4);
+                reset().await;
+                h.wait(NS * 20).await;
+                c.set(5);
+                h.resume(t1);
+                h.wait(SimTime::ZERO).await;
+                c.set(6);
+                h.wait(NS * 10).await;
+                c.set(7);
+                h.wait(NS * 10).await;
+                c.set(8);
+                reset().await;
+                c.set(9);
+                h.wait(NS * 10).await;
+                c.set(10);
+                h.wait(NS * 10).await;
+                c.set(11);
+                h.disable(t1);
+                h.wait(NS * 20).await;
+                c.set(12);
+                reset().await; // reset takes priority over enable
+                c.set(13);
+                h.wait(NS * 20).await;
+                c.set(14);
+                reset().await;
+                c.set(15);
+                h.wait(NS * 20).await;
+                c.set(16);
+                h.enable(t1);
+                h.wait(SimTime::ZERO).await;
+                c.set(17);
+                h.wait(NS * 10).await;
+                c.set(18);
+                h.wait(NS * 10).await;
+                c.set(19);
+                h.disable(t1);
+                h.wait(SimTime::ZERO).await;
+                c.set(20);
+                h.wait(NS * 20).await;
+                c.set(21);
+                h.suspend(t1);
+                h.wait(NS * 20).await;
+                c.set(22);
+                h.enable(t1);
+                h.wait(SimTime::ZERO).await;
+                c.set(23);
+                h.wait(NS * 20).await;
+                c.set(24);
+                h.resume(t1);
+                h.wait(SimTime::ZERO).await;
+                c.set(25);
+                h.wait(NS * 10).await;
+                c.set(26);
+                h.wait(NS * 10).await;
+                c.set(27);
+                h.suspend(t1);
+                c.set(28);
+                h.wait(NS * 20).await;
+                c.set(29);
+                h.kill(t1); // kill takes priority over suspend
+                h.wait(NS * 20).await;
+                c.set(30);
+                h.resume(t1);
+                h.wait(NS * 20).await;
+                c.set(31);
+                s.stop();
+            });
+
+            let (s, c, f, e, log, me) = (
+                sc.clone(),
+                count.clone(),
+                flags.clone(),
+                ev.clone(),
+                unwinds.clone(),
+                t1.clone(),
+            );
+            let target = h.process("top.target").resettable(move || {
+                let (s, c, f, e, log, me) = (
+                    s.clone(),
+                    c.clone(),
+                    f.clone(),
+                    e.clone(),
+                    log.clone(),
+                    me.clone(),
+                );
+                async move {
+                    let started = |n, at, flag| f.at(&s, "target started", n, at, flag);
+                    match c.get() {
+                        0 => started(0, 0, 1),
+                        3 => started(3, 35, 3),
+                        4 => started(4, 55, 4),
+                        8 => started(8, 95, 8),
+                        12 => started(12, 135, 11),
+                        14 => started(14, 155, 12),
+                        n => panic!("target started with count {n} at {}", s.now()),
+                    }
+                    loop {
+                        let mut unwind = Unwound {
+                            sc: s.clone(),
+                            me: pid(&me),
+                            count: c.clone(),
+                            log: log.clone(),
+                            armed: true,
+                        };
+                        e.wait().await;
+                        unwind.armed = false;
+                        let awoke = |n, at, flag| f.at(&s, "target awoke", n, at, flag);
+                        match c.get() {
+                            1 => awoke(1, 10, 2),
+                            5 => awoke(5, 75, 5),
+                            6 => awoke(6, 80, 6),
+                            7 => awoke(7, 90, 7),
+                            9 => awoke(9, 100, 9),
+                            10 => awoke(10, 110, 10),
+                            17 => awoke(17, 180, 13),
+                            18 => awoke(18, 190, 14),
+                            24 => awoke(24, 255, 15),
+                            25 => awoke(25, 260, 16),
+                            26 => awoke(26, 270, 17),
+                            n => panic!("target awoke with count {n} at {}", s.now()),
+                        }
+                    }
+                }
+            });
+            t1.set(Some(target));
+
+            sc.start(sim);
+            // The unwindings: (count, ns, killed) and their flags.
+            let want = [
+                (3, 35, false, 18),
+                (4, 55, false, 19),
+                (8, 95, false, 20),
+                (12, 135, false, 21),
+                (14, 155, false, 22),
+                (29, 295, true, 23),
+            ];
+            assert_eq!(
+                *unwinds.borrow(),
+                want.map(|(n, ns, k, _)| (n, ns, k)),
+                "unwindings (count, ns, killed)"
+            );
+            for (n, _, killed, flag) in want {
+                flags.0.borrow_mut().insert(flag);
+                if n == 29 && killed {
+                    flags.0.borrow_mut().insert(24);
+                }
+            }
+            let want: Vec<u32> = (1..=24).collect();
             assert_eq!(flags.set(), want, "flags set");
             sc.line("");
             sc.line("Success");
