@@ -218,8 +218,8 @@
 //! errors from what the runs return and the kernel reports ([`Report`],
 //! [`SimError::MultipleDrivers`]), deprecation notes where the C++ test calls a deprecated
 //! function. Of the 287 upstream tests with a golden log in `systemc/kernel`,
-//! `systemc/communication`, `systemc/1666-2011-compliance` and `tlm`, 90 are ported, and all
-//! 90 pass:
+//! `systemc/communication`, `systemc/1666-2011-compliance` and `tlm`, 91 are ported, and all
+//! 91 pass:
 //!
 //! | upstream folder | tests | ported | passing | left out, and why |
 //! |---|---|---|---|---|
@@ -237,7 +237,7 @@
 //! | communication/sc_buffer, sc_event_queue | 3 | 2 | 2 | sc_buffer test02 (`sc_buffer` with edge events in a reset) |
 //! | communication/sc_mutex, sc_semaphore | 6 | 5 | 5 | sc_semaphore test03 (a multi-file C++ module) |
 //! | communication (ports, exports, resolved signals, policies, ...) | 31 | 0 | 0 | C++ port/export binding, resolved and `sc_lv` signals, `sc_vector` |
-//! | 1666-2011-compliance | 41 | 11 | 11 | ported: event_list, immed_self_notif, suspend_resume, disable_enable, kill_reset, proc_ctrl, proc_ctrl_timeout, sc_delta_count (with `sc_pause`), stepwise_simulation, sync_reset, async_reset; left out: `sc_vector`, verbosity, version macros, `sc_process_handle` ordering, elaboration-phase callbacks and simulation status (`sc_pause` test), the other process-control tests (`proc_ctrl_elab`, `proc_ctrl_immed`, `proc_ctrl_priority`, the `*_bug` tests: method kills, `throw_it`, `reset_event`), which need C++ exceptions or process-control forms this crate does not model |
+//! | 1666-2011-compliance | 41 | 12 | 12 | ported: event_list, immed_self_notif, suspend_resume, disable_enable, kill_reset, proc_ctrl, proc_ctrl_priority, proc_ctrl_timeout, sc_delta_count (with `sc_pause`), stepwise_simulation, sync_reset, async_reset; left out: `sc_vector`, verbosity, version macros, `sc_process_handle` ordering, elaboration-phase callbacks and simulation status (`sc_pause` test), the other process-control tests (`proc_ctrl_elab`, `proc_ctrl_immed`, the `*_bug` tests: method kills, `throw_it`, `reset_event`), which need C++ exceptions or process-control forms this crate does not model |
 //! | tlm/p2p | 7 | 6 | 6 | HierarchicalSocket (socket binding through the module hierarchy, C++ wrapper modules) |
 //! | tlm/nb2b_adapter | 1 | 1 | 1 | |
 //! | tlm (bus, multi_sockets, extensions, ...) | 13 | 0 | 0 | multi_sockets (an AT crossbar switch of multi-passthrough sockets between twelve initiator and target models of the upstream test library, wrapping `b_transport` with a memory manager: not yet ported), generic-payload extensions, DMI, endianness conversion |

@@ -2,7 +2,8 @@
 //! and `sync_reset_off` on threads and a method, mixed with `reset`, `disable`, `enable`,
 //! `suspend` and `resume`, and a method sensitive to a process's reset event),
 //! `async_reset` (asynchronous and synchronous reset signals on clocked threads, a thread and
-//! a method) and `proc_ctrl` (reset and kill against suspend and disable).
+//! a method) `proc_ctrl` (reset and kill against suspend and disable) and `proc_ctrl_priority` (which
+//! of suspend, disable, synchronous reset and reset wins).
 //!
 //! The C++ tests check with `sc_assert` and print only `Success`: each check here panics on
 //! failure, and the flags the C++ `sc_main` asserts are compared at the end. A C++ `catch`
@@ -928,6 +929,273 @@ fn proc_ctrl() {
                     flags.0.borrow_mut().insert(24);
                 }
             }
+            let want: Vec<u32> = (1..=24).collect();
+            assert_eq!(flags.set(), want, "flags set");
+            sc.line("");
+            sc.line("Success");
+        },
+    );
+}
+
+/// proc_ctrl_priority: which of suspend, disable, synchronous reset and reset wins when
+/// they are combined on a thread waiting on an event (and repeated requests change
+/// nothing).
+#[test]
+fn proc_ctrl_priority() {
+    check(
+        "systemc/1666-2011-compliance/proc_ctrl_priority/golden/proc_ctrl_priority.log",
+        |sim, sc| {
+            let h = sim.handle();
+            let ev = Event::new(&h, "top.ev");
+            let count = Rc::new(Cell::new(0));
+            let flags = Flags::new();
+            let t: Handle = Handle::default();
+
+            let (s, c, th, e) = (sc.clone(), count.clone(), t.clone(), ev.clone());
+            sim.spawn("top.calling", async move {
+                let h = s.h.clone();
+                let t = pid(&th);
+                let set = |n| c.set(n);
+                let ev5 = || e.notify_after(NS * 5);
+                let w = |ns: u64| h.wait(NS * ns);
+                let until = |ns: u64| h.wait(NS * ns - h.now());
+                let reset = || async {
+                    h.reset(t);
+                    h.yield_now().await;
+                };
+                set(0);
+                h.wait(SimTime::ZERO).await;
+                set(1);
+                ev5();
+                w(10).await;
+                set(2);
+                ev5();
+                h.disable(t);
+                w(10).await;
+                set(3);
+                ev5();
+                h.disable(t);
+                h.disable(t);
+                h.resume(t);
+                h.resume(t);
+                h.sync_reset_off(t);
+                h.sync_reset_off(t);
+                w(10).await;
+                set(4);
+                ev5();
+                h.enable(t);
+                w(10).await;
+                set(5);
+                ev5();
+                h.enable(t);
+                h.enable(t);
+                h.sync_reset_off(t);
+                h.sync_reset_off(t);
+                w(10).await;
+                set(6);
+                ev5();
+                reset().await;
+                h.wait(SimTime::ZERO).await;
+                set(7);
+                until(100).await;
+                set(8);
+                ev5();
+                h.disable(t);
+                w(10).await;
+                set(9);
+                ev5();
+                reset().await;
+                w(10).await;
+                set(10);
+                ev5();
+                reset().await;
+                w(10).await;
+                set(11);
+                ev5();
+                h.enable(t);
+                until(200).await;
+                set(12);
+                ev5();
+                h.suspend(t);
+                w(10).await;
+                set(13);
+                h.suspend(t);
+                h.suspend(t);
+                h.enable(t);
+                h.enable(t);
+                h.sync_reset_off(t);
+                h.sync_reset_off(t);
+                w(10).await;
+                set(14);
+                h.resume(t);
+                w(10).await;
+                set(15);
+                ev5();
+                h.resume(t);
+                h.resume(t);
+                h.enable(t);
+                h.enable(t);
+                h.sync_reset_off(t);
+                h.sync_reset_off(t);
+                w(10).await;
+                set(16);
+                e.notify();
+                h.resume(t);
+                h.resume(t);
+                h.disable(t);
+                h.disable(t);
+                h.enable(t);
+                h.enable(t);
+                h.suspend(t);
+                w(10).await;
+                set(17);
+                h.suspend(t);
+                h.suspend(t);
+                h.enable(t);
+                h.enable(t);
+                h.sync_reset_off(t);
+                h.sync_reset_off(t);
+                w(10).await;
+                set(18);
+                h.resume(t);
+                until(300).await;
+                set(19);
+                e.notify();
+                ev5();
+                h.disable(t);
+                h.disable(t);
+                w(5).await;
+                h.disable(t);
+                h.resume(t);
+                h.resume(t);
+                w(5).await;
+                set(20);
+                ev5();
+                h.enable(t);
+                h.enable(t);
+                h.wait(SimTime::ZERO).await;
+                set(21);
+                w(10).await;
+                set(22);
+                ev5();
+                h.suspend(t);
+                w(10).await;
+                set(23);
+                reset().await;
+                ev5();
+                w(10).await;
+                set(24);
+                reset().await;
+                ev5();
+                w(10).await;
+                set(25);
+                h.resume(t);
+                until(400).await;
+                set(26);
+                e.notify();
+                reset().await;
+                w(10).await;
+                set(27);
+                e.notify();
+                h.suspend(t);
+                w(10).await;
+                set(28);
+                reset().await;
+                w(10).await;
+                h.resume(t);
+                until(500).await;
+                set(29);
+                h.sync_reset_on(t);
+                h.sync_reset_on(t);
+                w(10).await;
+                set(30);
+                e.notify();
+                w(10).await;
+                set(31);
+                h.resume(t);
+                h.resume(t);
+                h.enable(t);
+                h.enable(t);
+                h.sync_reset_on(t);
+                h.sync_reset_on(t);
+                w(10).await;
+                set(32);
+                e.notify();
+                w(10).await;
+                set(33);
+                e.notify();
+                h.disable(t);
+                w(10).await;
+                set(34);
+                e.notify();
+                w(10).await;
+                set(35);
+                h.enable(t);
+                e.notify();
+                w(10).await;
+                set(36);
+                h.disable(t);
+                h.disable(t);
+                e.notify();
+                e.notify();
+                w(10).await;
+                set(37);
+                h.sync_reset_off(t);
+                h.sync_reset_off(t);
+                w(10).await;
+                set(38);
+                h.enable(t);
+                w(10).await;
+                set(39);
+                e.notify();
+                until(700).await;
+                s.stop();
+            });
+
+            let (s, c, f, e) = (sc.clone(), count.clone(), flags.clone(), ev.clone());
+            let target = h.process("top.target").resettable(move || {
+                let (s, c, f, e) = (s.clone(), c.clone(), f.clone(), e.clone());
+                async move {
+                    let started = |n, at, flag| f.at(&s, "target started", n, at, flag);
+                    match c.get() {
+                        0 => started(0, 0, 1),
+                        6 => started(6, 50, 5),
+                        9 => started(9, 110, 7),
+                        10 => started(10, 120, 8),
+                        23 => started(23, 330, 15),
+                        24 => started(24, 340, 16),
+                        26 => started(26, 400, 18),
+                        28 => started(28, 420, 19),
+                        30 => started(30, 510, 20),
+                        32 => started(32, 530, 21),
+                        33 => started(33, 540, 22),
+                        35 => started(35, 560, 23),
+                        n => panic!("target started with count {n} at {}", s.now()),
+                    }
+                    loop {
+                        e.wait().await;
+                        let awoke = |n, at, flag| f.at(&s, "target awoke", n, at, flag);
+                        match c.get() {
+                            1 => awoke(1, 5, 2),
+                            4 => awoke(4, 35, 3),
+                            5 => awoke(5, 45, 4),
+                            7 => awoke(7, 55, 6),
+                            11 => awoke(11, 135, 9),
+                            14 => awoke(14, 220, 10),
+                            15 => awoke(15, 235, 11),
+                            18 => awoke(18, 260, 12),
+                            19 => awoke(19, 300, 13),
+                            21 => awoke(21, 315, 14),
+                            25 => awoke(25, 350, 17),
+                            39 => awoke(39, 600, 24),
+                            n => panic!("target awoke with count {n} at {}", s.now()),
+                        }
+                    }
+                }
+            });
+            t.set(Some(target));
+
+            sc.start(sim);
             let want: Vec<u32> = (1..=24).collect();
             assert_eq!(flags.set(), want, "flags set");
             sc.line("");
