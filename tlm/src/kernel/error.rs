@@ -5,7 +5,7 @@ use std::fmt;
 
 use crate::time::SimTime;
 
-/// Limits on one call of [`Simulation::run`] / [`Simulation::run_until`].
+/// Limits on one call of [`Simulation::run`](crate::Simulation::run) / [`Simulation::run_until`](crate::Simulation::run_until).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Limits {
     /// Fail with [`SimError::LimitReached`] instead of advancing past this time.

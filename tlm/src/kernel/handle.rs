@@ -11,7 +11,7 @@ use super::state::Kernel;
 use crate::event::Event;
 use crate::time::SimTime;
 
-/// Identifies a process of a [`Simulation`].
+/// Identifies a process of a [`Simulation`](crate::Simulation).
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
 pub struct ProcessId(pub(crate) ProcId);
 
