@@ -436,3 +436,103 @@ fn suspend_resume_test1() {
         },
     );
 }
+
+/// disable_enable/test2: a stimulator disables and enables a clocked thread, a clocked
+/// method and a thread on the falling edge in turn, twice; the targets' states are signals.
+#[test]
+fn disable_enable_test2() {
+    check(
+        "systemc/kernel/process_control/disable_enable/test2/golden/test2.log",
+        |sim, sc| {
+            const DISABLED: i32 = 0;
+            const NORMAL: i32 = 1;
+            let h = sim.handle();
+            let clock = ClockSignal::new(&h, "clock", NS * 2);
+            let stamp = |s: &crate::harness::Sc| format!("{}[{}]: ", s.now(), s.delta());
+            let state = |n: &str| tlm::Signal::new(&h, &format!("top.m_state_{n}"), NORMAL);
+            let states = [state("cthread0"), state("method0"), state("thread0")];
+            let handles: Rc<Cell<Option<[ProcessId; 3]>>> = Rc::default();
+
+            let (s, hs, st) = (sc.clone(), handles.clone(), states.clone());
+            sim.spawn("top.stimulator0", async move {
+                let h = s.h.clone();
+                let ps = hs.get().expect("targets created");
+                let names = ["cthread0", "method0", "thread0"];
+                h.wait(NS * 2).await;
+                for (enable, i) in [false, true, false, true]
+                    .into_iter()
+                    .flat_map(|e| (0..3).map(move |i| (e, i)))
+                {
+                    s.line("");
+                    let what = if enable { "enabling" } else { "disabling" };
+                    s.line(format!(
+                        "{}stimulator: {what} target_{}",
+                        stamp(&s),
+                        names[i]
+                    ));
+                    st[i].write(if enable { NORMAL } else { DISABLED });
+                    if enable {
+                        h.enable(ps[i]);
+                    } else {
+                        h.disable(ps[i]);
+                    }
+                    s.line("");
+                    h.wait(NS * 3).await;
+                }
+                h.wait(NS * 1000).await;
+                s.line("");
+                s.line(format!("{}stimulator: terminating", stamp(&s)));
+                s.stop();
+            });
+
+            let target_thread = |name: &'static str, st: tlm::Signal<i32>| {
+                let s = sc.clone();
+                async move {
+                    s.line(format!("{}{name}: starting", stamp(&s)));
+                    for _ in 0..10 {
+                        s.h.wait_sensitive().await;
+                        if st.read() == DISABLED {
+                            s.line(format!("{}{name}: ERROR should not see this", stamp(&s)));
+                        } else {
+                            s.line(format!("{}{name}: active", stamp(&s)));
+                        }
+                    }
+                    s.line(format!("{}{name}: terminating", stamp(&s)));
+                }
+            };
+            let ct = h
+                .process("top.target_cthread0")
+                .sensitive(&clock.posedge_event())
+                .dont_initialize()
+                .thread(target_thread("target_cthread0", states[0].clone()));
+
+            let (s, st) = (sc.clone(), states[1].clone());
+            let count = Cell::new(0);
+            let me = h
+                .process("top.target_method0")
+                .sensitive(&clock.posedge_event())
+                .method(move || {
+                    let name = "target_method0";
+                    match count.get() {
+                        0 => s.line(format!("{}{name}: starting", stamp(&s))),
+                        19 => s.line(format!("{}{name}: terminating", stamp(&s))),
+                        n => {
+                            if st.read() == DISABLED {
+                                s.line(format!("{}{name}: ERROR should not see this", stamp(&s)));
+                            } else if n < 18 {
+                                s.line(format!("{}{name}: active", stamp(&s)));
+                            }
+                        }
+                    }
+                    count.set(count.get() + 1);
+                });
+
+            let th = h
+                .process("top.target_thread0")
+                .sensitive(&clock.negedge_event())
+                .thread(target_thread("target_thread0", states[2].clone()));
+            handles.set(Some([ct, me, th]));
+            sc.start(sim);
+        },
+    );
+}
