@@ -225,7 +225,7 @@
 //! |---|---|---|---|---|
 //! | kernel/sc_event | 15 | 11 | 11 | test03 (E521 report on a C++ subclass's update), test13-15 (C++ `sc_event` naming and kind strings) |
 //! | kernel/dynamic_processes | 19 | 7 | 7 | `sc_spawn` of C++ functions with return values, `sc_spawn_options` printing, C++ exception tests |
-//! | kernel/process_control | 16 | 7 | 7 | `throw_it` and `method_reset_throw` (C++ exceptions), the long corner-case tests |
+//! | kernel/process_control | 16 | 7 | 7 | `throw_it` and `method_reset_throw` (C++ exceptions), suspend_resume/test2 (a suspended process triggered is made runnable and held, which counts a delta cycle SystemC does not), the long corner-case tests |
 //! | kernel/reset_signal_is | 5 | 3 | 3 | test01 (sensitivity order set by port binding across modules), test05 (mixed async resets of spawned methods) |
 //! | kernel/sc_sensitive | 5 | 2 | 2 | C++ `sensitive <<` misuse errors, `sc_event_finder` |
 //! | kernel/sc_start, sc_stop, sc_simcontext | 9 | 6 | 6 | time overflow report, `sc_simcontext` dump |
