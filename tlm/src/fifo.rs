@@ -1,13 +1,14 @@
 //! [`Fifo`]: a bounded FIFO channel with `sc_fifo` semantics.
 
-use std::cell::{Cell, RefCell};
+use std::cell::{Cell, OnceCell, RefCell};
 use std::future::Future;
 use std::pin::Pin;
 use std::rc::Rc;
 use std::task::{Context, Poll};
 
+use crate::event::Event;
 use crate::kernel::Kernel;
-use crate::kernel::{ChanId, ProcId, SimHandle, WaitOn, Waiters, NO_PROC};
+use crate::kernel::{ChanId, EventId, ProcId, SimHandle, Update, WaitOn, Waiters, NO_PROC};
 use crate::trace::{Kind, Probe, Value};
 
 /// A bounded FIFO with `sc_fifo` semantics. Clones refer to the same channel.
@@ -77,7 +78,43 @@ struct FifoInner<T> {
     more_writers: RefCell<Vec<ProcId>>,
     /// Whether `more_readers` or `more_writers` is non-empty.
     more_waiters: Cell<bool>,
+    /// `data_read_event` and `data_written_event`, once asked for.
+    events: OnceCell<Rc<FifoEvents>>,
     occupancy: Probe,
+}
+
+/// A FIFO's `data_read_event` and `data_written_event`: the first read (write) of an
+/// evaluation phase requests an update, which notifies them for the next delta cycle, as
+/// `sc_fifo::update` does after a phase with reads (writes).
+struct FifoEvents {
+    read: EventId,
+    written: EventId,
+    read_now: Cell<bool>,
+    written_now: Cell<bool>,
+}
+
+impl FifoEvents {
+    fn operated(self: &Rc<Self>, k: &Kernel, read: bool) {
+        if !self.read_now.get() && !self.written_now.get() {
+            k.request_update(self.clone());
+        }
+        if read {
+            self.read_now.set(true);
+        } else {
+            self.written_now.set(true);
+        }
+    }
+}
+
+impl Update for FifoEvents {
+    fn update(&self, k: &Kernel) {
+        if self.read_now.replace(false) {
+            k.notify_delta(self.read);
+        }
+        if self.written_now.replace(false) {
+            k.notify_delta(self.written);
+        }
+    }
 }
 
 impl<T> Waiters for FifoInner<T> {
@@ -127,16 +164,35 @@ impl<T: 'static> FifoInner<T> {
     fn free(&self, epoch: u64) -> usize {
         self.capacity - self.len.get() - self.read_now(epoch)
     }
+    /// After a read (`read`) or write: record the occupancy, schedule the data events.
     #[inline(always)]
-    fn record(&self, k: &Kernel) {
-        if k.trace.is_on() {
-            self.record_occupancy();
+    fn record(&self, k: &Kernel, read: bool) {
+        if k.trace.fifo_hook() {
+            if read {
+                self.hook_read();
+            } else {
+                self.hook_write();
+            }
         }
     }
     #[cold]
     #[inline(never)]
-    fn record_occupancy(&self) {
-        self.occupancy.set(Value::Int(self.len.get() as i64));
+    fn hook_read(&self) {
+        self.hook(true);
+    }
+    #[cold]
+    #[inline(never)]
+    fn hook_write(&self) {
+        self.hook(false);
+    }
+    fn hook(&self, read: bool) {
+        let k: &Kernel = &self.h.k;
+        if k.trace.is_on() {
+            self.occupancy.set(Value::Int(self.len.get() as i64));
+        }
+        if let Some(ev) = self.events.get() {
+            ev.operated(k, read);
+        }
     }
     /// Wake every process registered in `first` / `more` in the next delta cycle.
     #[inline(always)]
@@ -201,6 +257,23 @@ impl<T: 'static> FifoInner<T> {
             count.set(1);
         }
     }
+    /// The data-read (`read`) or data-written event, created on first use.
+    fn event(&self, read: bool) -> Event {
+        let ev = self.events.get_or_init(|| {
+            self.h.k.trace.enable_fifo_events();
+            let name = self.h.k.channel_name(self.id);
+            Rc::new(FifoEvents {
+                read: self.h.k.new_event(&format!("{name}.data_read_event")),
+                written: self.h.k.new_event(&format!("{name}.data_written_event")),
+                read_now: Cell::new(false),
+                written_now: Cell::new(false),
+            })
+        });
+        Event {
+            h: self.h.clone(),
+            id: if read { ev.read } else { ev.written },
+        }
+    }
     /// Pop a value; the caller checked `available(epoch) > 0` in this evaluation phase
     /// (`k` and `epoch` are loaded once per operation and passed down).
     #[inline(always)]
@@ -214,7 +287,7 @@ impl<T: 'static> FifoInner<T> {
         self.head.set(if h == self.slots.len() { 0 } else { h });
         self.len.set(self.len.get() - 1);
         self.wake(k, &self.writer, &self.more_writers);
-        self.record(k);
+        self.record(k, true);
         v
     }
     /// Push a value; the caller checked `free(epoch) > 0` in this evaluation phase.
@@ -227,7 +300,7 @@ impl<T: 'static> FifoInner<T> {
         self.tail.set(if t == self.slots.len() { 0 } else { t });
         self.len.set(self.len.get() + 1);
         self.wake(k, &self.reader, &self.more_readers);
-        self.record(k);
+        self.record(k, false);
     }
 }
 
@@ -256,6 +329,7 @@ impl<T: 'static> Fifo<T> {
             writer: Cell::new(NO_PROC),
             more_writers: RefCell::default(),
             more_waiters: Cell::new(false),
+            events: OnceCell::new(),
             occupancy,
         });
         let weak: std::rc::Weak<dyn Waiters> = Rc::downgrade(&inner) as _;
@@ -265,6 +339,37 @@ impl<T: 'static> Fifo<T> {
     /// The FIFO's hierarchical name.
     pub fn name(&self) -> String {
         self.inner.h.k.channel_name(self.inner.id).to_string()
+    }
+    /// The event notified in the delta cycle after one in which values were read (SystemC
+    /// `sc_fifo::data_read_event`).
+    ///
+    /// ```
+    /// use tlm::{Fifo, SimTime, Simulation};
+    /// let mut sim = Simulation::new();
+    /// let h = sim.handle();
+    /// let f: Fifo<u8> = Fifo::new(&h, "top.f", 1);
+    /// let (tx, hh) = (f.clone(), h.clone());
+    /// sim.spawn("top.writer", async move {
+    ///     tx.try_write(1).unwrap();
+    ///     while tx.try_write(2).is_err() {
+    ///         tx.data_read_event().wait().await; // space freed by a read
+    ///     }
+    ///     assert_eq!(hh.now(), SimTime::from_ns(5));
+    /// });
+    /// let (rx, hh) = (f.clone(), h.clone());
+    /// sim.spawn("top.reader", async move {
+    ///     hh.wait(SimTime::from_ns(5)).await;
+    ///     assert_eq!((rx.read().await, rx.read().await), (1, 2));
+    /// });
+    /// sim.run().unwrap();
+    /// ```
+    pub fn data_read_event(&self) -> Event {
+        self.inner.event(true)
+    }
+    /// The event notified in the delta cycle after one in which values were written
+    /// (SystemC `sc_fifo::data_written_event`).
+    pub fn data_written_event(&self) -> Event {
+        self.inner.event(false)
     }
     /// Write `v`, waiting for free space if the FIFO is full.
     pub fn write(&self, v: T) -> FifoWrite<'_, T> {

@@ -115,7 +115,11 @@
 //!
 //! [`tlm`](mod@tlm) has TLM-2.0-style transactions, sockets, `b_transport` with delay
 //! annotation, a quantum keeper for temporal decoupling and `nb_transport` with the four
-//! base-protocol phases and a payload event queue. The examples `lt_initiator` and
+//! base-protocol phases and a payload event queue; multi-passthrough sockets
+//! ([`tlm::MultiTargetSocket`], [`tlm::MultiInitiatorSocket`]: one socket, many links, the
+//! owner told the index of the link each call comes through) for interconnects, and the
+//! nb-to-b adapter ([`tlm::Nb2bAdapter`]) that serves the non-blocking protocol for a
+//! blocking-only target. The examples `lt_initiator` and
 //! `at_backpressure` are the classic LT (with and without temporal decoupling) and AT
 //! (with back-pressure) initiators, run as tests.
 //!
@@ -133,10 +137,12 @@
 //! - **Process control** ([`SimHandle::kill`], `reset`, `suspend`, `resume`, `disable`,
 //!   `enable`, `sync_reset_on`, [`SimHandle::suspend_self`], [`SimHandle::yield_now`]), resettable threads with
 //!   synchronous and asynchronous reset signals ([`ProcessBuilder::resettable`],
-//!   [`ProcessBuilder::reset_signal`], [`ProcessBuilder::async_reset_signal`]), termination
-//!   events and joins ([`SimHandle::terminated_event`], [`SimHandle::join`], [`JoinAll`]),
+//!   [`ProcessBuilder::resettable_method`], [`ProcessBuilder::reset_signal`],
+//!   [`ProcessBuilder::async_reset_signal`]), reset events ([`SimHandle::reset_event`]),
+//!   termination events and joins ([`SimHandle::terminated_event`], [`SimHandle::join`], [`JoinAll`]),
 //!   [`Barrier`].
 //! - **Channels**: [`ClockSignal`] (`sc_clock`), `bool` [`Signal`] edge events,
+//!   [`Fifo::data_read_event`] and [`Fifo::data_written_event`],
 //!   [`Signal::new_buffer`] (`sc_buffer`), [`WriterPolicy`], [`EventQueue`]
 //!   (`sc_event_queue`), [`Mutex`] (`sc_mutex`), [`Semaphore`] (`sc_semaphore`).
 //! - **Reports**: [`Simulation::set_report_handler`] receives the kernel's warnings
@@ -161,7 +167,9 @@
 //!   waiters runnable in this same phase, except the notifying process itself.
 //! - **Update**: channels that requested it apply their writes, in request order
 //!   ([`Signal`] values); a [`Fifo`] applies its reads and writes on its first access after
-//!   the update phase, with the same effect as `sc_fifo::update`.
+//!   the update phase, with the same effect as `sc_fifo::update` (a FIFO whose data events
+//!   were asked for also joins the update list, to notify them; the check for that shares
+//!   the FIFO's recording flag, so FIFOs cost nothing more without them).
 //! - **Delta notification**: delta notifications made in the evaluate and update phases, in
 //!   the order they were made, make processes runnable for the next delta cycle (a FIFO read
 //!   or write that unblocks a waiting peer is such a notification, made at the moment of the
@@ -210,28 +218,29 @@
 //! errors from what the runs return and the kernel reports ([`Report`],
 //! [`SimError::MultipleDrivers`]), deprecation notes where the C++ test calls a deprecated
 //! function. Of the 287 upstream tests with a golden log in `systemc/kernel`,
-//! `systemc/communication`, `systemc/1666-2011-compliance` and `tlm`, 80 are ported, and all
-//! 80 pass:
+//! `systemc/communication`, `systemc/1666-2011-compliance` and `tlm`, 92 are ported, and all
+//! 92 pass:
 //!
 //! | upstream folder | tests | ported | passing | left out, and why |
 //! |---|---|---|---|---|
 //! | kernel/sc_event | 15 | 11 | 11 | test03 (E521 report on a C++ subclass's update), test13-15 (C++ `sc_event` naming and kind strings) |
 //! | kernel/dynamic_processes | 19 | 7 | 7 | `sc_spawn` of C++ functions with return values, `sc_spawn_options` printing, C++ exception tests |
-//! | kernel/process_control | 16 | 3 | 3 | `throw_it` (C++ exceptions), method resets, the long corner-case tests |
+//! | kernel/process_control | 16 | 7 | 7 | `throw_it` and `method_reset_throw` (C++ exceptions), suspend_resume/test2 (a suspended process triggered is made runnable and held, which counts a delta cycle SystemC does not), the long corner-case tests |
 //! | kernel/reset_signal_is | 5 | 3 | 3 | test01 (sensitivity order set by port binding across modules), test05 (mixed async resets of spawned methods) |
 //! | kernel/sc_sensitive | 5 | 2 | 2 | C++ `sensitive <<` misuse errors, `sc_event_finder` |
 //! | kernel/sc_start, sc_stop, sc_simcontext | 9 | 6 | 6 | time overflow report, `sc_simcontext` dump |
 //! | kernel (sc_time, sc_module, sc_object, names, callbacks, ...) | 62 | 0 | 0 | C++-only APIs: time formatting variants, module and object hierarchy, name generation, attributes, phase callbacks, version macros |
 //! | communication/sc_prim_channel | 20 | 16 | 16 | test05, 08, 15, 16: and-lists with a time-out whose log depends on the order the reference's timed-event heap returns notifications due at the same time |
 //! | communication/sc_signal | 24 | 6 | 6 | data-type signals (`sc_logic`, `sc_lv`, big integers), port registration errors |
-//! | communication/sc_fifo | 6 | 3 | 3 | test04-06 (`data_read_event`/`data_written_event`, FIFO ports) |
+//! | communication/sc_fifo | 6 | 6 | 6 | |
 //! | communication/sc_clock | 4 | 2 | 2 | test01-02 (deprecated C++ constructor overloads) |
 //! | communication/sc_buffer, sc_event_queue | 3 | 2 | 2 | sc_buffer test02 (`sc_buffer` with edge events in a reset) |
 //! | communication/sc_mutex, sc_semaphore | 6 | 5 | 5 | sc_semaphore test03 (a multi-file C++ module) |
 //! | communication (ports, exports, resolved signals, policies, ...) | 31 | 0 | 0 | C++ port/export binding, resolved and `sc_lv` signals, `sc_vector` |
-//! | 1666-2011-compliance | 41 | 8 | 8 | ported: event_list, immed_self_notif, suspend_resume, disable_enable, kill_reset, proc_ctrl_timeout, sc_delta_count (with `sc_pause`), stepwise_simulation; left out: `sc_vector`, verbosity, version macros, `sc_process_handle` ordering, elaboration-phase callbacks and simulation status (`sc_pause` test), the other process-control tests (`proc_ctrl`, `proc_ctrl_elab`, `proc_ctrl_immed`, `proc_ctrl_priority`, `sync_reset`, `async_reset`, the `*_bug` tests: method resets and kills, `throw_it`, `reset_event`), which need C++ exceptions or process-control forms this crate does not model |
+//! | 1666-2011-compliance | 41 | 12 | 12 | ported: event_list, immed_self_notif, suspend_resume, disable_enable, kill_reset, proc_ctrl, proc_ctrl_priority, proc_ctrl_timeout, sc_delta_count (with `sc_pause`), stepwise_simulation, sync_reset, async_reset; left out: `sc_vector`, verbosity, version macros, `sc_process_handle` ordering, elaboration-phase callbacks and simulation status (`sc_pause` test), the other process-control tests (`proc_ctrl_elab`, `proc_ctrl_immed`, the `*_bug` tests: method kills, `throw_it`, `reset_event`), which need C++ exceptions or process-control forms this crate does not model |
 //! | tlm/p2p | 7 | 6 | 6 | HierarchicalSocket (socket binding through the module hierarchy, C++ wrapper modules) |
-//! | tlm (bus, multi_sockets, nb2b_adapter, extensions, ...) | 14 | 0 | 0 | multi-passthrough sockets, the simple sockets' nb-to-b adapter, generic-payload extensions, DMI, endianness conversion |
+//! | tlm/nb2b_adapter | 1 | 1 | 1 | |
+//! | tlm (bus, multi_sockets, extensions, ...) | 13 | 0 | 0 | multi_sockets (an AT crossbar switch of multi-passthrough sockets between twelve initiator and target models of the upstream test library, wrapping `b_transport` with a memory manager: not yet ported), generic-payload extensions, DMI, endianness conversion |
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
