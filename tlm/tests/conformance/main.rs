@@ -19,5 +19,6 @@ mod kernel_sc_event;
 mod kernel_sc_sensitive;
 mod kernel_sc_start;
 mod kernel_sc_stop;
+mod table;
 mod tlm_nb2b_adapter;
 mod tlm_p2p;
