@@ -1,4 +1,4 @@
-//! Determinism across thread counts (issue 8): the same render job gives byte-identical PNG,
+//! Determinism across thread counts: the same render job gives byte-identical PNG,
 //! VCD, Perfetto trace and stats JSON (without the wall section) when it runs alone on the
 //! main thread and when it runs beside other jobs on rayon pools of 1 and 3 threads (no global
 //! or thread-local state leaks between simulations).

@@ -65,7 +65,7 @@ pub struct Point {
 }
 
 impl Sweep {
-    /// The full sweep of issue 7 on `scene` at `width` x `height`: formats f64, f32, q8.24,
+    /// The full sweep on `scene` at `width` x `height`: formats f64, f32, q8.24,
     /// q16.16, q24.8, q32.32, auto; textbook and robust; seed-shared, seed-parallel, pipelined;
     /// at and lt; the Sce-Mi link and a blocking host (the seed's).
     pub fn new(scene: &str, width: u32, height: u32) -> Sweep {
