@@ -47,10 +47,10 @@ use std::path::{Path, PathBuf};
 
 use modules::accel::{AccelConfig, Accelerator, Elaboration, Fidelity};
 use serde_json::Value as Json;
-use tlm::trace::{PerfettoLayout, Recorder};
+use tlm::trace::{PerfettoLayout, Recorder, VcdStart};
 
-use crate::output::write_atomic;
-use crate::render::Render;
+use crate::output::Staged;
+use crate::render::{Render, RenderSummary};
 
 /// The rays a [`WaveOptions`] traces by default: the first four the accelerator answers.
 /// (`rtaccel render` defaults to [`centre_row_rays`] instead: the first rays of an image are
@@ -82,9 +82,28 @@ pub const DEFAULT_TRACE_RAY_COUNT: u64 = 4;
 /// assert!(r.row_first_ray[3] > 3 * 8, "the sphere's hits above sent shadow rays");
 /// ```
 pub fn centre_row_rays(reference: &Render, count: u64) -> Range<u64> {
-    let width = u64::from(reference.width);
-    let row = (reference.height / 2) as usize;
-    let first = reference.row_first_ray.get(row).copied().unwrap_or(0);
+    centre_rays(
+        reference.width,
+        reference.height,
+        &reference.row_first_ray,
+        count,
+    )
+}
+
+/// [`centre_row_rays`] from the figures of a render made row by row.
+pub fn centre_row_rays_in(reference: &RenderSummary, count: u64) -> Range<u64> {
+    centre_rays(
+        reference.width,
+        reference.height,
+        &reference.row_first_ray,
+        count,
+    )
+}
+
+fn centre_rays(width: u32, height: u32, row_first_ray: &[u64], count: u64) -> Range<u64> {
+    let width = u64::from(width);
+    let row = (height / 2) as usize;
+    let first = row_first_ray.get(row).copied().unwrap_or(0);
     let count = count.min(width).max(1);
     let start = first + width.saturating_sub(count) / 2;
     start..start + count
@@ -219,11 +238,22 @@ impl WaveOptions {
 
     /// Take the accelerator's trace and write the files asked for; returns their paths.
     pub fn write(&self, acc: &Accelerator) -> Result<Vec<PathBuf>, WaveError> {
+        let mut staged = Staged::default();
+        self.stage(acc, &mut staged)?;
+        self.commit(staged)
+    }
+
+    /// [`write`](Self::write) into `staged`: the files appear when it is committed.
+    pub fn stage(&self, acc: &Accelerator, staged: &mut Staged) -> Result<(), WaveError> {
         if !self.is_active() {
-            return Ok(Vec::new());
+            return Ok(());
         }
         let rec = acc.take_recorder().ok_or(WaveError::NoRecorder)?;
-        self.write_recorder(&rec, acc.elaboration())
+        self.stage_recorder(
+            into_module_view(rec, acc.elaboration()),
+            acc.elaboration(),
+            staged,
+        )
     }
 
     /// Write the files asked for from a recorded trace of `elab`'s modules.
@@ -232,32 +262,50 @@ impl WaveOptions {
         rec: &Recorder,
         elab: &Elaboration,
     ) -> Result<Vec<PathBuf>, WaveError> {
-        let view = module_view(rec, elab);
-        let mut written = Vec::new();
+        let mut staged = Staged::default();
+        self.stage_recorder(module_view(rec, elab), elab, &mut staged)?;
+        self.commit(staged)
+    }
+
+    fn commit(&self, staged: Staged) -> Result<Vec<PathBuf>, WaveError> {
+        staged.commit().map_err(|source| WaveError::Io {
+            path: self
+                .vcd
+                .clone()
+                .or_else(|| self.perfetto.clone())
+                .unwrap_or_default(),
+            source,
+        })
+    }
+
+    /// Stage the files of the module view `view` (see [`module_view`]).
+    fn stage_recorder(
+        &self,
+        view: Recorder,
+        elab: &Elaboration,
+        staged: &mut Staged,
+    ) -> Result<(), WaveError> {
         let io = |path: &Path| {
             let path = path.to_path_buf();
             move |source| WaveError::Io { path, source }
         };
         if let Some(p) = &self.vcd {
-            let text = with_reset_values(&view.to_vcd());
-            write_atomic(p, |w| w.write_all(text.as_bytes())).map_err(io(p))?;
-            written.push(p.clone());
+            staged
+                .stage(p, |w| view.write_vcd_with(w, VcdStart::Zero))
+                .map_err(io(p))?;
         }
         if let (Some(g), Some(v)) = (&self.gtkw, &self.vcd) {
             let text = gtkw_text(&view, g, v).map_err(io(g))?;
-            write_atomic(g, |w| w.write_all(text.as_bytes())).map_err(io(g))?;
-            written.push(g.clone());
+            staged
+                .stage(g, |w| w.write_all(text.as_bytes()))
+                .map_err(io(g))?;
         }
         if let Some(p) = &self.perfetto {
-            let doc = perfetto_json(&view, elab);
-            write_atomic(p, |w| {
-                serde_json::to_writer_pretty(&mut *w, &doc).map_err(io::Error::other)?;
-                w.write_all(b"\n")
-            })
-            .map_err(io(p))?;
-            written.push(p.clone());
+            staged
+                .stage(p, |w| write_perfetto(&view, elab, w))
+                .map_err(io(p))?;
         }
-        Ok(written)
+        Ok(())
     }
 }
 
@@ -313,7 +361,11 @@ fn gtkw_view(view: &Recorder, vcd_path: &str) -> String {
 /// The trace with FIFOs named as modules given their own scope: `top.accel.idfifo` becomes
 /// `top.accel.idfifo.occupancy`; port FIFOs and every other probe keep their names.
 pub fn module_view(rec: &Recorder, elab: &Elaboration) -> Recorder {
-    let mut view = rec.clone();
+    into_module_view(rec.clone(), elab)
+}
+
+/// [`module_view`] of a trace taken by value (no copy of its records).
+fn into_module_view(mut view: Recorder, elab: &Elaboration) -> Recorder {
     for p in &mut view.probes {
         let is_module_fifo = elab.fifos.iter().any(|(n, _)| *n == p.name)
             && !p
@@ -372,10 +424,15 @@ pub fn gtkw(rec: &Recorder, elab: &Elaboration, vcd_path: &str) -> String {
 
 /// The trace as Perfetto / Chrome trace-event JSON (see [`perfetto_json`]).
 pub fn perfetto(rec: &Recorder, elab: &Elaboration) -> String {
-    let mut s = serde_json::to_string_pretty(&perfetto_json(&module_view(rec, elab), elab))
-        .expect("a JSON value serialises");
-    s.push('\n');
-    s
+    let mut buf = Vec::new();
+    write_perfetto(&module_view(rec, elab), elab, &mut buf).expect("writing to a Vec cannot fail");
+    String::from_utf8(buf).expect("serde_json emits UTF-8")
+}
+
+/// [`perfetto_json`] of the module view `view`, pretty-printed, and a newline.
+fn write_perfetto(view: &Recorder, elab: &Elaboration, w: &mut dyn io::Write) -> io::Result<()> {
+    serde_json::to_writer_pretty(&mut *w, &perfetto_json(view, elab)).map_err(io::Error::other)?;
+    w.write_all(b"\n")
 }
 
 /// Chrome trace-event JSON in simulated time (opens in ui.perfetto.dev), tlm's

@@ -20,6 +20,7 @@ mod perfetto;
 mod vcd_sink;
 
 pub use perfetto::PerfettoLayout;
+pub use vcd_sink::VcdStart;
 
 use crate::kernel::{Kernel, SimHandle};
 use crate::time::SimTime;

@@ -229,6 +229,27 @@ where
     s.trim().parse::<T>().map_err(|e| format!("`{s}`: {e}"))
 }
 
+/// `--jobs N`: worker threads, 1 to this machine's cores. `0` is refused; more than the cores
+/// is clamped to the cores (more threads than cores would only share them).
+pub fn parse_jobs(s: &str) -> Result<usize, String> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    jobs_within(s, cores)
+}
+
+/// [`parse_jobs`] on a machine with `cores` cores.
+pub fn jobs_within(s: &str, cores: usize) -> Result<usize, String> {
+    let n: usize = s
+        .trim()
+        .parse()
+        .map_err(|e| format!("`{s}` is not a thread count ({e}); expected 1 to {cores}"))?;
+    if n == 0 {
+        return Err(format!(
+            "0 threads would run nothing; expected 1 to {cores} (this machine's cores)"
+        ));
+    }
+    Ok(n.min(cores))
+}
+
 /// `--shard I/N`.
 pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     let (i, n) = s
@@ -250,6 +271,19 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn jobs_are_one_to_the_cores() {
+        assert_eq!(jobs_within("1", 2), Ok(1));
+        assert_eq!(jobs_within("2", 2), Ok(2));
+        assert_eq!(jobs_within("64", 2), Ok(2));
+        assert!(jobs_within("0", 2).unwrap_err().contains("1 to 2"));
+        assert!(jobs_within("x", 4)
+            .unwrap_err()
+            .contains("not a thread count"));
+        assert!(parse_jobs("1").is_ok());
+    }
+
     use super::*;
 
     #[test]

@@ -1,5 +1,5 @@
-//! Why a command failed, its message and its exit status: 2 for bad input or usage, 1 for
-//! any other failure.
+//! Why a command failed, its message and its exit status: 2 for bad input or usage, 130 when
+//! interrupted (SIGINT, SIGTERM), 1 for any other failure.
 
 use std::path::Path;
 
@@ -24,6 +24,9 @@ pub enum CliError {
     /// Anything else (exit 1).
     #[error("{0}")]
     Failure(String),
+    /// Stopped by SIGINT or SIGTERM before its outputs were written (exit 130, 128 + SIGINT).
+    #[error("interrupted: no output was written")]
+    Interrupted,
 }
 
 impl CliError {
@@ -32,6 +35,7 @@ impl CliError {
         match self {
             CliError::Scene(_) | CliError::Usage(_) => 2,
             CliError::Failure(_) => 1,
+            CliError::Interrupted => 130,
         }
     }
 }

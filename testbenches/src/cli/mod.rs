@@ -1,7 +1,7 @@
 //! The `rtaccel` command line. Exit status: 0 success, 2 bad input or usage
 //! (scene errors name file, line and column; too many objects for the cache names the file, the
 //! limit and the option), 1 other failure (a deadlocked or bounded-out model run, an unwritable
-//! output).
+//! output), 130 interrupted by SIGINT or SIGTERM (nothing written, no temporary file left).
 //!
 //! `rtaccel render` runs a [`crate::job`]: the f64 software path, then the accelerator model
 //! (every primary and shadow ray through `Accelerator::find_intersections`), the comparison,
@@ -25,6 +25,7 @@
 mod args;
 mod check;
 mod error;
+mod interrupt;
 mod intersect;
 mod presets;
 mod progress;

@@ -1,5 +1,6 @@
 //! `rtaccel render`: the arguments, the job they describe, the files it writes and the summary.
 
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use modules::accel::{Fault, Fidelity};
@@ -7,15 +8,16 @@ use tlm::{Limits, SimTime};
 
 use super::args::{job_config, parse_sim_time, parse_stall_fifo, parse_stuck_unit, ModelArgs};
 use super::error::{io_error, job_error, wave_error, CliError};
+use super::interrupt;
 use super::progress::RowProgress;
 use super::stdout::stdout;
 use super::summary::summary;
 use crate::job::{self, Pass};
-use crate::output;
-use crate::render::Render;
+use crate::output::{self, Staged};
+use crate::render::RenderSummary;
 use crate::scene::parse_file;
 use crate::waves::{
-    centre_row_rays, parse_ray_range, WaveOptions, DEFAULT_TRACE_RAYS, DEFAULT_TRACE_RAY_COUNT,
+    centre_row_rays_in, parse_ray_range, WaveOptions, DEFAULT_TRACE_RAYS, DEFAULT_TRACE_RAY_COUNT,
 };
 
 /// Default scene, relative to the working directory.
@@ -128,6 +130,9 @@ pub fn run_render(args: &RenderArgs) -> Result<(), CliError> {
                 .to_string(),
         ));
     }
+    let estimate = memory_estimate(config.width, config.height);
+    check_memory(config.width, config.height, estimate, mem_available())?;
+    interrupt::install().map_err(CliError::Failure)?;
     let mut progress = RowProgress::new(config.height)?;
     let mut current: Option<Pass> = None;
     let mut on_row = |pass: Pass, done: u32, _| {
@@ -137,14 +142,20 @@ pub fn run_render(args: &RenderArgs) -> Result<(), CliError> {
         }
         progress.tick(done);
     };
-    let outcome = if waves.is_active() && args.trace_rays.is_none() {
-        let window = |reference: &Render| centre_row_rays(reference, DEFAULT_TRACE_RAY_COUNT);
-        job::run_job_with_trace_window(&scene, &config, &window, &mut on_row)
-    } else {
-        job::run_job_with_progress(&scene, &config, &mut on_row)
-    };
+    let window = |reference: &RenderSummary| centre_row_rays_in(reference, DEFAULT_TRACE_RAY_COUNT);
+    let window: Option<&dyn Fn(&RenderSummary) -> Range<u64>> =
+        (waves.is_active() && args.trace_rays.is_none()).then_some(&window);
+    let outcome = job::run_job_streamed(
+        &scene,
+        &config,
+        window,
+        &mut on_row,
+        &interrupt::interrupted,
+    );
     progress.finish();
-    let outcome = outcome.map_err(|e| job_error(&path, &config, e))?;
+    let outcome = outcome
+        .map_err(|e| job_error(&path, &config, e))?
+        .ok_or(CliError::Interrupted)?;
     let out = args
         .out
         .clone()
@@ -157,15 +168,90 @@ pub fn run_render(args: &RenderArgs) -> Result<(), CliError> {
         .stats
         .clone()
         .unwrap_or_else(|| default_output(&path, ".json"));
-    output::write_png(&out, &outcome.render.to_rgb8()).map_err(|e| io_error(&out, e))?;
-    output::write_png(&err_map, &outcome.error_map).map_err(|e| io_error(&err_map, e))?;
-    output::write_json(&stats_path, &outcome.stats).map_err(|e| io_error(&stats_path, e))?;
-    let mut wrote = vec![out, err_map, stats_path];
-    wrote.extend(waves.write(&outcome.accelerator).map_err(wave_error)?);
+    let mut staged = Staged::default();
+    staged
+        .stage(&out, |w| output::png(w, &outcome.image))
+        .map_err(|e| io_error(&out, e))?;
+    staged
+        .stage(&err_map, |w| output::png(w, &outcome.error_map))
+        .map_err(|e| io_error(&err_map, e))?;
+    staged
+        .stage(&stats_path, |w| output::json(w, &outcome.stats))
+        .map_err(|e| io_error(&stats_path, e))?;
+    waves
+        .stage(&outcome.accelerator, &mut staged)
+        .map_err(wave_error)?;
+    if interrupt::interrupted() {
+        return Err(CliError::Interrupted);
+    }
+    let wrote = staged
+        .commit()
+        .map_err(|e| CliError::Failure(format!("cannot write the outputs: {e}")))?;
     let wrote: Vec<String> = wrote.iter().map(|p| p.display().to_string()).collect();
     stdout(&format!(
         "{}wrote {}\n",
         summary(&outcome.stats),
         wrote.join(", ")
     ))
+}
+
+/// Bytes `rtaccel render` keeps for a `width` x `height` image: the image and the error map
+/// (the rows it works on and the tables per row are small beside them).
+pub fn memory_estimate(width: u32, height: u32) -> u64 {
+    u64::from(width) * u64::from(height) * job::STREAMED_BYTES_PER_PIXEL
+}
+
+/// The memory available to a new process (`MemAvailable` of `/proc/meminfo`), in bytes; `None`
+/// where there is no such file (other systems than Linux: the check is skipped).
+pub fn mem_available() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u64 = line
+        .trim_start_matches("MemAvailable:")
+        .trim()
+        .trim_end_matches("kB")
+        .trim()
+        .parse()
+        .ok()?;
+    kb.checked_mul(1024)
+}
+
+/// Refuses (exit 2) a render whose `estimate` exceeds the `available` memory.
+pub fn check_memory(
+    width: u32,
+    height: u32,
+    estimate: u64,
+    available: Option<u64>,
+) -> Result<(), CliError> {
+    const MIB: u64 = 1024 * 1024;
+    match available {
+        Some(avail) if estimate > avail => Err(CliError::Usage(format!(
+            "--size {width}x{height} needs an estimated {} MiB ({} bytes a pixel: the image and \
+             the error map), more than the {} MiB this machine has available (MemAvailable); \
+             choose a smaller --size",
+            estimate.div_ceil(MIB),
+            job::STREAMED_BYTES_PER_PIXEL,
+            avail / MIB
+        ))),
+        _ => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_render_larger_than_memory_is_refused_with_the_figure() {
+        let estimate = memory_estimate(8192, 8192);
+        assert_eq!(estimate, 8192 * 8192 * 6);
+        let err = check_memory(8192, 8192, estimate, Some(100 * 1024 * 1024)).unwrap_err();
+        assert_eq!(err.exit_code(), 2);
+        let msg = err.to_string();
+        assert!(msg.contains("384 MiB") && msg.contains("100 MiB"), "{msg}");
+        assert!(check_memory(8192, 8192, estimate, Some(estimate)).is_ok());
+        assert!(check_memory(8192, 8192, estimate, None).is_ok());
+        #[cfg(target_os = "linux")]
+        assert!(mem_available().is_some_and(|m| m > 0));
+    }
 }

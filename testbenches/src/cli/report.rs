@@ -46,8 +46,9 @@ pub struct ReportArgs {
     /// Rays the host may have unanswered.
     #[arg(long, default_value_t = 1)]
     pub rays_in_flight: usize,
-    /// Worker threads (default: all cores); the files do not depend on it.
-    #[arg(long)]
+    /// Worker threads, 1 to the machine's cores (default: all cores; more is clamped to the
+    /// cores, 0 is refused); the files do not depend on it.
+    #[arg(long, value_parser = super::args::parse_jobs)]
     pub jobs: Option<usize>,
     /// Run slice I of N (rows with index mod N = I) and write DIR/shard-I-of-N.json only.
     #[arg(long, value_parser = parse_shard)]

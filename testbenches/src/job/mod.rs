@@ -41,7 +41,10 @@ use std::time::{Duration, Instant};
 use image::RgbImage;
 use modules::accel::{AccelStats, Accelerator, Elaboration};
 
-use crate::render::{compare, render, Comparison, Render, SoftwareIntersector};
+use crate::render::{
+    compare, encode_row, render, Comparison, Render, RenderCounts, RenderError, RenderSummary,
+    RowComparison, RowRenderer, SoftwareIntersector,
+};
 use crate::scene::Scene;
 
 pub use config::{JobConfig, JobError, Pass, DEFAULT_FORMAT};
@@ -190,19 +193,211 @@ fn run_model(
     let sim_wall = ai.wall();
     let accelerator = ai.into_accelerator();
     let (comparison, error_map) = compare(&test, &reference).map_err(JobError::Render)?;
-    let a = accelerator.stats();
-    let e: &Elaboration = accelerator.elaboration();
-    let counts = test.counts;
-    let software_tests = reference.counts.intersection_tests;
     let wall = WallStats {
         sim_wall_s: sim_wall.as_secs_f64(),
         elaborate_wall_s: elaborate_wall.as_secs_f64(),
         software_wall_s: software_wall.as_secs_f64(),
-        software_ns_per_test: (software_tests > 0)
-            .then(|| software_wall.as_secs_f64() * 1e9 / software_tests as f64),
+        software_ns_per_test: software_ns_per_test(software_wall, &reference.counts),
         total_wall_s: started.elapsed().as_secs_f64(),
     };
-    let stats = JobStats {
+    let a = accelerator.stats();
+    let stats = job_stats(
+        config,
+        &accelerator,
+        &a,
+        &test.counts,
+        test.max_abs_ray_origin,
+        &comparison,
+        wall,
+    );
+    Ok(JobOutcome {
+        render: test,
+        reference,
+        comparison,
+        error_map,
+        stats,
+        accel_stats: a,
+        accelerator,
+    })
+}
+
+/// What [`run_job_streamed`] produced: the images and the figures, no per-pixel render.
+pub struct StreamedJob {
+    /// The model's render as the 8-bit sRGB image written to the PNG.
+    pub image: RgbImage,
+    /// Per-pixel error map (see [`crate::render::compare`]).
+    pub error_map: RgbImage,
+    /// The comparison with the f64 path.
+    pub comparison: Comparison,
+    /// The f64 path's figures (counts, ray numbering).
+    pub reference: RenderSummary,
+    /// The figures.
+    pub stats: JobStats,
+    /// The accelerator's own figures.
+    pub accel_stats: AccelStats,
+    /// The accelerator after the run (elaboration, recorder for waveforms).
+    pub accelerator: Accelerator,
+}
+
+/// Bytes a pixel that [`run_job_streamed`] keeps for the whole run: the model's 8-bit image
+/// and the error map (3 bytes each). Everything else is a row or a table per row.
+pub const STREAMED_BYTES_PER_PIXEL: u64 = 6;
+
+/// [`run_job_with_trace_window`] (or [`run_job_with_progress`] when `window` is `None`) in
+/// bounded memory: the images are made a row at a time and no render is kept whole.
+///
+/// The f64 path runs twice: once ahead of the model, for the ray-origin bound `auto` needs,
+/// the ray numbering a window needs and its wall time, then row by row beside the model, each
+/// row compared as it is made. The figures are [`run_job`]'s, bit for bit (the wall-clock
+/// ones apart; `software_wall_s` is the first f64 pass's). `stop()` is asked after every row;
+/// when it answers `true` the job ends early with `Ok(None)`.
+///
+/// ```
+/// use testbenches::job::{run_job, run_job_streamed, JobConfig};
+/// use testbenches::scene::parse_str;
+/// let scene = parse_str("s.pov", "camera { location <0,1,-4> look_at 0 }
+///     light_source { <3,5,-4> color rgb 1 } sphere { 0, 1 }").unwrap();
+/// let config = JobConfig { width: 16, height: 12, ..JobConfig::default() };
+/// let whole = run_job(&scene, &config).unwrap();
+/// let streamed = run_job_streamed(&scene, &config, None, &mut |_, _, _| {}, &|| false)
+///     .unwrap()
+///     .unwrap();
+/// assert_eq!(streamed.image, whole.render.to_rgb8());
+/// assert_eq!(streamed.stats.deterministic_json(), whole.stats.deterministic_json());
+/// ```
+pub fn run_job_streamed(
+    scene: &Scene,
+    config: &JobConfig,
+    window: Option<&dyn Fn(&RenderSummary) -> Range<u64>>,
+    progress: &mut dyn FnMut(Pass, u32, u32),
+    stop: &dyn Fn() -> bool,
+) -> Result<Option<StreamedJob>, JobError> {
+    let started = Instant::now();
+    let opts = config.render_options();
+    let (width, height) = (opts.width, opts.height);
+    let mut sw = SoftwareIntersector::with_algorithm(config.algorithm);
+    let mut timed = Timed {
+        inner: &mut sw,
+        wall: Duration::ZERO,
+    };
+    let mut rows = RowRenderer::new(scene, &mut timed, &opts).map_err(JobError::Render)?;
+    while let Some(row) = rows.next_row().map_err(JobError::Render)? {
+        progress(Pass::Reference, row.index + 1, height);
+        if stop() {
+            return Ok(None);
+        }
+    }
+    let reference = rows.finish();
+    let software_wall = timed.wall;
+    let windowed;
+    let config = match window {
+        Some(window) => {
+            windowed = JobConfig {
+                trace_rays: Some(window(&reference)),
+                ..config.clone()
+            };
+            &windowed
+        }
+        None => config,
+    };
+    let bound = reference
+        .max_abs_ray_origin
+        .max(scene.needs().ray_origin_max_abs_coordinate);
+    let t = Instant::now();
+    let acc = elaborate(scene, config, bound)?;
+    let elaborate_wall = t.elapsed();
+    let shapes = scene.shapes();
+    let mut ai = AcceleratorIntersector::new(acc, &shapes)?;
+    let mut image = RgbImage::new(width, height);
+    let mut cmp = RowComparison::new(width, height);
+    let row_bytes = width as usize * 3;
+    let mut reference_row = vec![0u8; row_bytes];
+    let mut sw = SoftwareIntersector::with_algorithm(config.algorithm);
+    let mut reference_rows = RowRenderer::new(scene, &mut sw, &opts).map_err(JobError::Render)?;
+    let gamma = scene.assumed_gamma;
+    let mut stopped = false;
+    let rendered: Result<RenderSummary, RenderError> = (|| {
+        let mut test_rows = RowRenderer::new(scene, &mut ai, &opts)?;
+        while let Some(t) = test_rows.next_row()? {
+            let Some(r) = reference_rows.next_row()? else {
+                return Err(RenderError::SizeMismatch(width, height, width, t.index));
+            };
+            let at = t.index as usize * row_bytes;
+            let test_row = &mut image.as_mut()[at..at + row_bytes];
+            encode_row(t.color, gamma, test_row);
+            encode_row(r.color, gamma, &mut reference_row);
+            cmp.add_row(
+                test_row,
+                t.object,
+                t.depth,
+                &reference_row,
+                r.object,
+                r.depth,
+            );
+            progress(Pass::Accelerator, t.index + 1, height);
+            if stop() {
+                stopped = true;
+                break;
+            }
+        }
+        Ok(test_rows.finish())
+    })();
+    if let Some(e) = ai.take_error() {
+        return Err(e);
+    }
+    let test = rendered.map_err(JobError::Render)?;
+    if stopped {
+        return Ok(None);
+    }
+    let sim_wall = ai.wall();
+    let accelerator = ai.into_accelerator();
+    let (comparison, error_map) = cmp.finish();
+    let wall = WallStats {
+        sim_wall_s: sim_wall.as_secs_f64(),
+        elaborate_wall_s: elaborate_wall.as_secs_f64(),
+        software_wall_s: software_wall.as_secs_f64(),
+        software_ns_per_test: software_ns_per_test(software_wall, &reference.counts),
+        total_wall_s: started.elapsed().as_secs_f64(),
+    };
+    let a = accelerator.stats();
+    let stats = job_stats(
+        config,
+        &accelerator,
+        &a,
+        &test.counts,
+        test.max_abs_ray_origin,
+        &comparison,
+        wall,
+    );
+    Ok(Some(StreamedJob {
+        image,
+        error_map,
+        comparison,
+        reference,
+        stats,
+        accel_stats: a,
+        accelerator,
+    }))
+}
+
+/// The f64 path's wall time per intersection test.
+fn software_ns_per_test(wall: Duration, reference: &RenderCounts) -> Option<f64> {
+    let tests = reference.intersection_tests;
+    (tests > 0).then(|| wall.as_secs_f64() * 1e9 / tests as f64)
+}
+
+/// The `--stats` figures of a job whose model render counted `counts`.
+fn job_stats(
+    config: &JobConfig,
+    accelerator: &Accelerator,
+    a: &AccelStats,
+    counts: &RenderCounts,
+    max_abs_ray_origin: f64,
+    comparison: &Comparison,
+    wall: WallStats,
+) -> JobStats {
+    let e: &Elaboration = accelerator.elaboration();
+    JobStats {
         scene: config.scene.clone(),
         width: config.width,
         height: config.height,
@@ -249,19 +444,10 @@ fn run_model(
         link_messages: a.link_messages,
         link_bytes: a.link_bytes,
         kernel_activations: a.kernel_activations,
-        max_abs_ray_origin: test.max_abs_ray_origin,
+        max_abs_ray_origin,
         seed: SeedFigures::default(),
         wall,
-    };
-    Ok(JobOutcome {
-        render: test,
-        reference,
-        comparison,
-        error_map,
-        stats,
-        accel_stats: a,
-        accelerator,
-    })
+    }
 }
 
 #[cfg(test)]

@@ -57,36 +57,106 @@ pub fn compare(test: &Render, reference: &Render) -> Result<(Comparison, RgbImag
         ));
     }
     let (a, b) = (test.to_rgb8(), reference.to_rgb8());
-    let mut map = RgbImage::new(test.width, test.height);
-    let mut cmp = Comparison {
-        psnr_db: psnr(&a, &b)?,
-        pixels_differing: 0,
-        hit_mismatches: 0,
-        max_abs_depth_error: 0.0,
-        mean_abs_depth_error: None,
-        pixels_hit_by_both: 0,
-    };
-    let mut depth_error_sum = 0.0;
-    for (k, ((pa, pb), out)) in a.pixels().zip(b.pixels()).zip(map.pixels_mut()).enumerate() {
-        let diff = (0..3).map(|c| pa[c].abs_diff(pb[c])).max().unwrap_or(0);
-        if test.object[k] != reference.object[k] {
-            cmp.hit_mismatches += 1;
-            *out = image::Rgb([255, 255, 255]);
-        } else {
-            if let (Some(t), Some(r)) = (test.depth[k], reference.depth[k]) {
-                cmp.max_abs_depth_error = cmp.max_abs_depth_error.max((t - r).abs());
-                depth_error_sum += (t - r).abs();
-                cmp.pixels_hit_by_both += 1;
-            }
-            if diff > 0 {
-                *out = image::Rgb([(96 + 16 * u32::from(diff)).min(255) as u8, 0, 0]);
-            }
-        }
-        if diff > 0 {
-            cmp.pixels_differing += 1;
+    let mut cmp = RowComparison::new(test.width, test.height);
+    let w = test.width as usize;
+    for j in 0..test.height as usize {
+        let (px, bytes) = (j * w..(j + 1) * w, j * w * 3..(j + 1) * w * 3);
+        cmp.add_row(
+            &a.as_raw()[bytes.clone()],
+            &test.object[px.clone()],
+            &test.depth[px.clone()],
+            &b.as_raw()[bytes],
+            &reference.object[px.clone()],
+            &reference.depth[px],
+        );
+    }
+    Ok(cmp.finish())
+}
+
+/// [`compare`] a row at a time, from the top: each row's 8-bit colours, objects and depths of
+/// the test render and of the reference. Keeps only the error map.
+pub struct RowComparison {
+    map: RgbImage,
+    row: usize,
+    sum_sq: u64,
+    cmp: Comparison,
+    depth_error_sum: f64,
+}
+
+impl RowComparison {
+    /// A comparison of two `width` x `height` renders.
+    pub fn new(width: u32, height: u32) -> Self {
+        RowComparison {
+            map: RgbImage::new(width, height),
+            row: 0,
+            sum_sq: 0,
+            cmp: Comparison {
+                psnr_db: None,
+                pixels_differing: 0,
+                hit_mismatches: 0,
+                max_abs_depth_error: 0.0,
+                mean_abs_depth_error: None,
+                pixels_hit_by_both: 0,
+            },
+            depth_error_sum: 0.0,
         }
     }
-    cmp.mean_abs_depth_error =
-        (cmp.pixels_hit_by_both > 0).then(|| depth_error_sum / cmp.pixels_hit_by_both as f64);
-    Ok((cmp, map))
+
+    /// Adds the next row: `a`, `b` the 8-bit RGB bytes of the test and reference rows.
+    pub fn add_row(
+        &mut self,
+        a: &[u8],
+        test_object: &[Option<u32>],
+        test_depth: &[Option<f64>],
+        b: &[u8],
+        reference_object: &[Option<u32>],
+        reference_depth: &[Option<f64>],
+    ) {
+        let w = self.map.width() as usize;
+        let start = self.row * w * 3;
+        self.row += 1;
+        let out_row = &mut self.map.as_mut()[start..start + w * 3];
+        let cmp = &mut self.cmp;
+        for (p, q) in a.iter().zip(b) {
+            let d = i64::from(*p) - i64::from(*q);
+            self.sum_sq += (d * d) as u64;
+        }
+        for (k, ((pa, pb), out)) in a
+            .chunks_exact(3)
+            .zip(b.chunks_exact(3))
+            .zip(out_row.chunks_exact_mut(3))
+            .enumerate()
+        {
+            let diff = (0..3).map(|c| pa[c].abs_diff(pb[c])).max().unwrap_or(0);
+            if test_object[k] != reference_object[k] {
+                cmp.hit_mismatches += 1;
+                out.copy_from_slice(&[255, 255, 255]);
+            } else {
+                if let (Some(t), Some(r)) = (test_depth[k], reference_depth[k]) {
+                    cmp.max_abs_depth_error = cmp.max_abs_depth_error.max((t - r).abs());
+                    self.depth_error_sum += (t - r).abs();
+                    cmp.pixels_hit_by_both += 1;
+                }
+                if diff > 0 {
+                    out.copy_from_slice(&[(96 + 16 * u32::from(diff)).min(255) as u8, 0, 0]);
+                }
+            }
+            if diff > 0 {
+                cmp.pixels_differing += 1;
+            }
+        }
+    }
+
+    /// The comparison and the error map.
+    pub fn finish(self) -> (Comparison, RgbImage) {
+        let mut cmp = self.cmp;
+        let len = self.map.as_raw().len();
+        cmp.psnr_db = (self.sum_sq > 0).then(|| {
+            let mse = self.sum_sq as f64 / len as f64;
+            10.0 * (255.0f64 * 255.0 / mse).log10()
+        });
+        cmp.mean_abs_depth_error = (cmp.pixels_hit_by_both > 0)
+            .then(|| self.depth_error_sum / cmp.pixels_hit_by_both as f64);
+        (cmp, self.map)
+    }
 }

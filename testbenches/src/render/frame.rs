@@ -145,20 +145,31 @@ pub fn srgb_encode(linear: f64) -> f64 {
     }
 }
 
+/// The 8-bit sRGB colour POV-Ray 3.7 writes for the working-space colour `c` of a scene with
+/// working gamma `assumed_gamma`: each channel clipped to [0, 1], raised to `assumed_gamma`
+/// (working space to linear), sRGB-encoded, rounded to nearest.
+pub fn encode_rgb8(c: DVec3, assumed_gamma: f64) -> [u8; 3] {
+    let g = assumed_gamma;
+    let enc = |v: f64| -> u8 {
+        let c = if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) };
+        let lin = if g == 1.0 { c } else { c.powf(g) };
+        (srgb_encode(lin) * 255.0 + 0.5).floor().clamp(0.0, 255.0) as u8
+    };
+    [enc(c.x), enc(c.y), enc(c.z)]
+}
+
+/// [`encode_rgb8`] of each colour of `colors` into `out` (3 bytes a pixel).
+pub fn encode_row(colors: &[DVec3], assumed_gamma: f64, out: &mut [u8]) {
+    for (px, c) in out.chunks_exact_mut(3).zip(colors) {
+        px.copy_from_slice(&encode_rgb8(*c, assumed_gamma));
+    }
+}
+
 impl Render {
-    /// The 8-bit sRGB image POV-Ray 3.7 would write: each channel clipped to [0, 1], raised to
-    /// `assumed_gamma` (working space to linear), sRGB-encoded, rounded to nearest.
+    /// The 8-bit sRGB image POV-Ray 3.7 would write ([`encode_rgb8`] of each pixel).
     pub fn to_rgb8(&self) -> RgbImage {
-        let g = self.assumed_gamma;
-        let enc = |v: f64| -> u8 {
-            let c = if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) };
-            let lin = if g == 1.0 { c } else { c.powf(g) };
-            (srgb_encode(lin) * 255.0 + 0.5).floor().clamp(0.0, 255.0) as u8
-        };
         let mut img = RgbImage::new(self.width, self.height);
-        for (px, c) in img.pixels_mut().zip(&self.color) {
-            *px = image::Rgb([enc(c.x), enc(c.y), enc(c.z)]);
-        }
+        encode_row(&self.color, self.assumed_gamma, &mut img);
         img
     }
 }

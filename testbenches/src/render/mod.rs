@@ -24,16 +24,18 @@ mod camera;
 mod compare;
 mod frame;
 mod intersector;
-
-use glam::DVec3;
-use modules::geom::{Ray, Shape};
+mod rows;
 
 use crate::scene::Scene;
 
 pub use camera::primary_ray;
+pub use compare::RowComparison;
 pub use compare::{compare, psnr, Comparison};
-pub use frame::{srgb_encode, PixelExceptions, Render, RenderCounts, RenderError};
+pub use frame::{
+    encode_rgb8, encode_row, srgb_encode, PixelExceptions, Render, RenderCounts, RenderError,
+};
 pub use intersector::{BestHit, DatapathIntersector, Intersector, SoftwareIntersector};
+pub use rows::{RenderSummary, Row, RowRenderer};
 
 /// POV-Ray's `SMALL_TOLERANCE`: a shadow ray ignores hits nearer than this to its surface point.
 /// The renderer starts shadow rays this far along the light direction instead, so that an
@@ -62,177 +64,39 @@ impl Default for RenderOptions {
     }
 }
 
-/// A shading step waiting for its shadow ray's answer.
-struct PendingLight {
-    pixel: usize,
-    light: usize,
-    distance: f64,
-    diffuse: DVec3,
-    phong: DVec3,
-}
-
 /// Renders `scene` through `intersector`; `progress(rows_done, rows)` is called after each row.
+/// The whole frame is kept; [`RowRenderer`] gives the rows one at a time instead.
 pub fn render(
     scene: &Scene,
     intersector: &mut dyn Intersector,
     opts: &RenderOptions,
     progress: &mut dyn FnMut(u32, u32),
 ) -> Result<Render, RenderError> {
-    let (width, height) = (opts.width, opts.height);
-    if width == 0 || height == 0 {
-        return Err(RenderError::EmptyImage { width, height });
-    }
-    let shapes = scene.shapes();
-    let objects = shapes.len();
-    intersector
-        .load(&shapes)
-        .map_err(|reason| RenderError::Load { objects, reason })?;
-    let pixels = width as usize * height as usize;
+    let mut rows = RowRenderer::new(scene, intersector, opts)?;
+    let pixels = opts.width as usize * opts.height as usize;
     let mut out = Render {
-        width,
-        height,
-        color: vec![scene.background; pixels],
-        depth: vec![None; pixels],
-        object: vec![None; pixels],
-        exceptions: vec![PixelExceptions::default(); pixels],
+        width: opts.width,
+        height: opts.height,
+        color: Vec::with_capacity(pixels),
+        depth: Vec::with_capacity(pixels),
+        object: Vec::with_capacity(pixels),
+        exceptions: Vec::with_capacity(pixels),
         assumed_gamma: scene.assumed_gamma,
         max_abs_ray_origin: 0.0,
         counts: RenderCounts::default(),
-        row_first_ray: Vec::with_capacity(height as usize),
+        row_first_ray: Vec::new(),
     };
-    let mut max_abs_ray_origin = 0.0f64;
-    let mut counts = RenderCounts::default();
-    let mut exceptions = vec![PixelExceptions::default(); pixels];
-    // Traces a batch; `pixel_of(k)` is the pixel ray `k` belongs to.
-    let mut trace = |rays: &[Ray],
-                     counts: &mut RenderCounts,
-                     pixel_of: &dyn Fn(usize) -> usize|
-     -> Result<Vec<Option<BestHit>>, RenderError> {
-        for r in rays {
-            max_abs_ray_origin = max_abs_ray_origin.max(r.origin.abs().max_element());
-        }
-        let answers = intersector.find_intersections(rays);
-        if answers.len() != rays.len() {
-            return Err(RenderError::AnswerCount {
-                sent: rays.len(),
-                got: answers.len(),
-            });
-        }
-        if let Some(per_ray) = intersector.take_ray_exceptions() {
-            if per_ray.len() != rays.len() {
-                return Err(RenderError::AnswerCount {
-                    sent: rays.len(),
-                    got: per_ray.len(),
-                });
-            }
-            for (k, c) in per_ray.iter().enumerate() {
-                if c.any() {
-                    exceptions[pixel_of(k)].add(c);
-                }
-            }
-        }
-        counts.rays += rays.len() as u64;
-        counts.intersection_tests += rays.len() as u64 * objects as u64;
-        answers
-            .into_iter()
-            .map(|a| match a {
-                Some(b) if b.object as usize >= objects => Err(RenderError::BadObject {
-                    object: b.object,
-                    objects,
-                }),
-                Some(b) if !(b.hit.t.is_finite() && b.hit.point.is_finite()) => {
-                    counts.non_finite_hits += 1;
-                    Ok(None)
-                }
-                other => Ok(other),
-            })
-            .collect()
-    };
-
-    let mut rays = Vec::with_capacity(width as usize);
-    let mut pending: Vec<PendingLight> = Vec::new();
-    let mut shadow_rays = Vec::new();
-    for j in 0..height {
-        out.row_first_ray.push(counts.rays);
-        rays.clear();
-        rays.extend((0..width).map(|i| primary_ray(&scene.camera, i, j, width, height)));
-        let row = j as usize * width as usize;
-        let hits = trace(&rays, &mut counts, &|k| row + k)?;
-        counts.primary_rays += rays.len() as u64;
-        pending.clear();
-        shadow_rays.clear();
-        for (i, (ray, hit)) in rays.iter().zip(&hits).enumerate() {
-            let Some(best) = hit else { continue };
-            let pixel = j as usize * width as usize + i;
-            counts.primary_hits += 1;
-            let obj = &scene.objects[best.object as usize];
-            let p = best.hit.point;
-            let mut n = match obj.shape {
-                Shape::Sphere { center, radius } => (p - center) / radius,
-                Shape::Plane { normal, .. } => normal,
-            };
-            if n.dot(ray.dir) > 0.0 {
-                n = -n;
-            }
-            out.depth[pixel] = Some(best.hit.t);
-            out.object[pixel] = Some(best.object);
-            out.color[pixel] = obj.finish.ambient * obj.pigment;
-            let reflected = ray.dir - 2.0 * ray.dir.dot(n) * n;
-            for (li, light) in scene.lights.iter().enumerate() {
-                let to_light = light.position - p;
-                let distance = to_light.length();
-                if distance <= SHADOW_TOLERANCE {
-                    continue;
-                }
-                let l = to_light / distance;
-                let cos = n.dot(l);
-                if cos < POV_EPSILON {
-                    continue;
-                }
-                let diffuse = obj.finish.diffuse * cos * obj.pigment * light.color;
-                let mut phong = DVec3::ZERO;
-                let rl = reflected.dot(l);
-                if obj.finish.phong > 0.0
-                    && rl > 0.0
-                    && (obj.finish.phong_size < 60.0 || rl > 0.0008)
-                {
-                    phong = obj.finish.phong * rl.powf(obj.finish.phong_size) * light.color;
-                }
-                shadow_rays.push(Ray {
-                    origin: p + SHADOW_TOLERANCE * l,
-                    dir: l,
-                });
-                pending.push(PendingLight {
-                    pixel,
-                    light: li,
-                    distance,
-                    diffuse,
-                    phong,
-                });
-            }
-        }
-        if !shadow_rays.is_empty() {
-            let blocks = trace(&shadow_rays, &mut counts, &|k| pending[k].pixel)?;
-            counts.shadow_rays += shadow_rays.len() as u64;
-            for (pl, block) in pending.iter().zip(&blocks) {
-                let blocked = block.is_some_and(|b| b.hit.t < pl.distance - SHADOW_TOLERANCE);
-                if blocked {
-                    counts.shadow_rays_blocked += 1;
-                } else {
-                    debug_assert!(pl.light < scene.lights.len());
-                    out.color[pl.pixel] += pl.diffuse + pl.phong;
-                }
-            }
-        }
-        progress(j + 1, height);
+    while let Some(row) = rows.next_row()? {
+        out.color.extend_from_slice(row.color);
+        out.depth.extend_from_slice(row.depth);
+        out.object.extend_from_slice(row.object);
+        out.exceptions.extend_from_slice(row.exceptions);
+        progress(row.index + 1, opts.height);
     }
-    counts.pixels_touched_by_overflow = exceptions.iter().filter(|e| e.overflow()).count() as u64;
-    counts.pixels_touched_by_invalid = exceptions.iter().filter(|e| e.invalid()).count() as u64;
-    counts.pixels_touched_by_div_by_zero =
-        exceptions.iter().filter(|e| e.div_by_zero()).count() as u64;
-    out.exceptions = exceptions;
-    out.counts = counts;
-    out.max_abs_ray_origin = max_abs_ray_origin;
+    let summary = rows.finish();
+    out.max_abs_ray_origin = summary.max_abs_ray_origin;
+    out.counts = summary.counts;
+    out.row_first_ray = summary.row_first_ray;
     Ok(out)
 }
 
@@ -240,6 +104,9 @@ pub fn render(
 mod tests {
     use modules::datapath::{Counters, Datapath};
     use modules::Algorithm;
+
+    use glam::DVec3;
+    use modules::geom::{Ray, Shape};
 
     use super::*;
     use crate::scene::Camera;

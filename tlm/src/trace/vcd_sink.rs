@@ -33,6 +33,15 @@ fn vcd_string(s: &str) -> String {
         .collect()
 }
 
+/// The values a VCD's `$dumpvars` gives integer and bit variables before their first change.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VcdStart {
+    /// Unknown (`x`, `bx`).
+    Unknown,
+    /// Zero (`0`, `b0`): a defined reset value (text starts as `-`, reals at 0.0 either way).
+    Zero,
+}
+
 #[derive(Clone, PartialEq)]
 enum Change {
     Value(Value),
@@ -57,6 +66,16 @@ impl Recorder {
     /// (Int), `real` (Real), `wire` (Bool) and `string` (Str) variables; each slice track
     /// becomes an `integer` `open_slices` in the track's scope.
     pub fn write_vcd<W: Write>(&self, out: W) -> io::Result<()> {
+        self.write_vcd_with(out, VcdStart::Unknown)
+    }
+
+    /// [`write_vcd`](Self::write_vcd) with the `$dumpvars` values `start` gives the integer
+    /// and bit variables.
+    pub fn write_vcd_with<W: Write>(&self, out: W, start: VcdStart) -> io::Result<()> {
+        let (int0, bit0) = match start {
+            VcdStart::Unknown => (Bit::X, Bit::X),
+            VcdStart::Zero => (Bit::V0, Bit::V0),
+        };
         let vars = vcd_vars(self);
         let mut w = vcd::Writer::new(out);
         w.version("tlm")?;
@@ -86,8 +105,8 @@ impl Recorder {
         w.begin(SimulationCommand::Dumpvars)?;
         for (v, &id) in vars.iter().zip(&ids) {
             match v.kind {
-                VarKind::Probe(Kind::Int) => w.change_vector(id, [Bit::X])?,
-                VarKind::Probe(Kind::Bool) => w.change_scalar(id, Bit::X)?,
+                VarKind::Probe(Kind::Int) => w.change_vector(id, [int0])?,
+                VarKind::Probe(Kind::Bool) => w.change_scalar(id, bit0)?,
                 VarKind::Probe(Kind::Real) => w.change_real(id, 0.0)?,
                 VarKind::Probe(Kind::Str) => w.change_string(id, "-")?,
                 VarKind::SliceCount => w.change_vector(id, bits(0))?,
