@@ -41,15 +41,21 @@
 //! A FIFO named as a module (`top.accel.idfifo`) gets its own scope with an `occupancy`
 //! variable; a port FIFO (`.in`, `.out`, `.rx`, `.tx`) is a variable of its module.
 
-use std::io;
+use std::cell::Cell;
+use std::fs::File;
+use std::io::{self, BufWriter, Read, Seek, SeekFrom, Write};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+use std::rc::Rc;
 
 use modules::accel::{AccelConfig, Accelerator, Elaboration, Fidelity};
 use serde_json::Value as Json;
-use tlm::trace::{PerfettoLayout, Recorder, VcdStart};
+use tempfile::NamedTempFile;
+use tlm::trace::{
+    PerfettoLayout, PerfettoStream, Record, RecordSink, Recorder, VcdStart, VcdStream,
+};
 
-use crate::output::Staged;
+use crate::output::{temp_beside, Staged};
 use crate::render::{Render, RenderSummary};
 
 /// The rays a [`WaveOptions`] traces by default: the first four the accelerator answers.
@@ -309,13 +315,212 @@ impl WaveOptions {
     }
 }
 
+/// Wave files written while the accelerator runs ([`WaveOptions::start`]): the records go to
+/// the VCD and Perfetto files (temporary files beside their targets) as they are made, so the
+/// trace is never held in memory whatever the window. Dropped, the temporary files go.
+pub struct WaveStreams {
+    options: WaveOptions,
+    handle: tlm::SimHandle,
+    tables: Recorder,
+    vcd: Option<NamedTempFile>,
+    perfetto: Option<NamedTempFile>,
+    span: Rc<Cell<Option<(u64, u64)>>>,
+}
+
+/// The first and last record times, for the GTKWave view.
+struct Span(Rc<Cell<Option<(u64, u64)>>>);
+
+impl RecordSink for Span {
+    fn record(&mut self, r: &Record) -> io::Result<()> {
+        let t = r.time.as_ps();
+        let first = self.0.get().map_or(t, |(f, _)| f);
+        self.0.set(Some((first, t)));
+        Ok(())
+    }
+    fn finish(self: Box<Self>) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+/// A buffered spool file for the Perfetto slices (read back once at the end).
+struct Spool(BufWriter<File>);
+
+impl Write for Spool {
+    fn write(&mut self, b: &[u8]) -> io::Result<usize> {
+        self.0.write(b)
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        self.0.flush()
+    }
+}
+
+impl Seek for Spool {
+    fn seek(&mut self, pos: SeekFrom) -> io::Result<u64> {
+        self.0.seek(pos)
+    }
+}
+
+impl Read for Spool {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        self.0.flush()?;
+        self.0.get_mut().read(buf)
+    }
+}
+
+/// The accelerator's Perfetto document as a record sink.
+struct PerfettoSink {
+    stream: PerfettoStream<BufWriter<File>, Spool>,
+    fifos: Vec<String>,
+    process_name: String,
+}
+
+impl PerfettoSink {
+    fn with_layout<T>(
+        fifos: &[String],
+        process_name: &str,
+        f: impl FnOnce(&PerfettoLayout<'_>) -> T,
+    ) -> T {
+        let counter = fifo_counter(fifos);
+        f(&PerfettoLayout {
+            process_name: process_name.to_string(),
+            async_category: Some(&track_category),
+            module_states: true,
+            text_instants: false,
+            counter: &counter,
+        })
+    }
+}
+
+impl RecordSink for PerfettoSink {
+    fn record(&mut self, r: &Record) -> io::Result<()> {
+        let PerfettoSink {
+            stream,
+            fifos,
+            process_name,
+        } = self;
+        Self::with_layout(fifos, process_name, |layout| stream.record(r, layout))
+    }
+    fn finish(self: Box<Self>) -> io::Result<()> {
+        let PerfettoSink {
+            stream,
+            fifos,
+            process_name,
+        } = *self;
+        Self::with_layout(&fifos, &process_name, |layout| stream.finish(layout))
+    }
+}
+
+impl WaveOptions {
+    /// Starts writing the files asked for as `acc` runs (call it after elaboration, before
+    /// the first ray); [`WaveStreams::stage`] ends them.
+    pub fn start(&self, acc: &Accelerator) -> Result<WaveStreams, WaveError> {
+        let handle = acc.sim_handle().ok_or(WaveError::NoRecorder)?;
+        let elab = acc.elaboration();
+        let tables = into_module_view(handle.trace_tables(), elab);
+        let io = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source| WaveError::Io { path, source }
+        };
+        let span = Rc::new(Cell::new(None));
+        let mut sinks: Vec<Box<dyn RecordSink>> = vec![Box::new(Span(span.clone()))];
+        let vcd = match &self.vcd {
+            Some(p) => {
+                let tmp = temp_beside(p).map_err(io(p))?;
+                let file = BufWriter::new(tmp.as_file().try_clone().map_err(io(p))?);
+                let stream = VcdStream::new(&tables, file, VcdStart::Zero).map_err(io(p))?;
+                sinks.push(Box::new(stream));
+                Some(tmp)
+            }
+            None => None,
+        };
+        let perfetto = match &self.perfetto {
+            Some(p) => {
+                let tmp = temp_beside(p).map_err(io(p))?;
+                let file = BufWriter::new(tmp.as_file().try_clone().map_err(io(p))?);
+                let spool = Spool(BufWriter::new(tempfile::tempfile().map_err(io(p))?));
+                let fifos = fifo_names(elab);
+                let process_name = format!("rtaccel {} {}", elab.preset.name(), elab.format);
+                let stream = PerfettoSink::with_layout(&fifos, &process_name, |layout| {
+                    PerfettoStream::new(&tables, layout, file, spool)
+                })
+                .map_err(io(p))?;
+                sinks.push(Box::new(PerfettoSink {
+                    stream,
+                    fifos,
+                    process_name,
+                }));
+                Some(tmp)
+            }
+            None => None,
+        };
+        for sink in sinks {
+            handle.stream_records(sink);
+        }
+        Ok(WaveStreams {
+            options: self.clone(),
+            handle,
+            tables,
+            vcd,
+            perfetto,
+            span,
+        })
+    }
+}
+
+impl WaveStreams {
+    /// Ends the files (the last records, the Perfetto slices) and adds them, and the GTKWave
+    /// save file, to `staged`.
+    pub fn stage(self, staged: &mut Staged) -> Result<(), WaveError> {
+        let o = &self.options;
+        let path = o
+            .vcd
+            .clone()
+            .or_else(|| o.perfetto.clone())
+            .unwrap_or_default();
+        self.handle
+            .finish_streams()
+            .map_err(|source| WaveError::Io { path, source })?;
+        let io = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source| WaveError::Io { path, source }
+        };
+        if let (Some(p), Some(tmp)) = (&o.vcd, self.vcd) {
+            staged.add(p, tmp).map_err(io(p))?;
+        }
+        if let (Some(g), Some(v)) = (&o.gtkw, &o.vcd) {
+            let (start, end) = self.span.get().unwrap_or((0, 0));
+            let text = gtkw_text_of(&self.tables, start, end, g, v).map_err(io(g))?;
+            staged
+                .stage(g, |w| w.write_all(text.as_bytes()))
+                .map_err(io(g))?;
+        }
+        if let (Some(p), Some(tmp)) = (&o.perfetto, self.perfetto) {
+            staged.add(p, tmp).map_err(io(p))?;
+        }
+        Ok(())
+    }
+}
+
 /// The save file for `vcd` written at `gtkw`: GTKWave opens `[dumpfile]` from the working
 /// directory, so both paths are made absolute; `[savefile]` lets GTKWave find the VCD by its
 /// relative place when the pair is moved together.
 fn gtkw_text(view: &Recorder, gtkw: &Path, vcd: &Path) -> io::Result<String> {
+    let start = view.records.first().map_or(0, |r| r.time.as_ps());
+    let end = view.records.last().map_or(0, |r| r.time.as_ps());
+    gtkw_text_of(view, start, end, gtkw, vcd)
+}
+
+/// [`gtkw_text`] for records from `start` to `end` ps.
+fn gtkw_text_of(
+    view: &Recorder,
+    start: u64,
+    end: u64,
+    gtkw: &Path,
+    vcd: &Path,
+) -> io::Result<String> {
     let vcd_abs = std::path::absolute(vcd)?;
     let gtkw_abs = std::path::absolute(gtkw)?;
-    let text = gtkw_view(view, &vcd_abs.to_string_lossy());
+    let text = gtkw_view_of(view, start, end, &vcd_abs.to_string_lossy());
     let mut out = String::with_capacity(text.len() + 64);
     for line in text.lines() {
         out.push_str(line);
@@ -339,6 +544,11 @@ const GTKW_WAVE_PX: f64 = 1100.0;
 fn gtkw_view(view: &Recorder, vcd_path: &str) -> String {
     let start = view.records.first().map_or(0, |r| r.time.as_ps());
     let end = view.records.last().map_or(0, |r| r.time.as_ps());
+    gtkw_view_of(view, start, end, vcd_path)
+}
+
+/// [`gtkw_view`] of the probes of `view` for records from `start` to `end` ps.
+fn gtkw_view_of(view: &Recorder, start: u64, end: u64, vcd_path: &str) -> String {
     let span = (end - start).max(1) as f64;
     let zoom = -(span / (GTKW_WAVE_PX * GTKW_PS_PER_PX_AT_ZOOM_0))
         .log2()
@@ -445,23 +655,42 @@ fn write_perfetto(view: &Recorder, elab: &Elaboration, w: &mut dyn io::Write) ->
 /// - FIFO occupancies as counters (`<fifo>` with value `occupancy`), the other integer,
 ///   real and bit probes as counters (`value`); other text probes are left out.
 pub fn perfetto_json(view: &Recorder, elab: &Elaboration) -> Json {
-    let fifo_probe = |name: &str| {
-        elab.fifos
+    let fifos = fifo_names(elab);
+    let counter = fifo_counter(&fifos);
+    view.perfetto_json(&accel_layout(elab, &counter))
+}
+
+/// The FIFOs of the elaboration, by name.
+fn fifo_names(elab: &Elaboration) -> Vec<String> {
+    elab.fifos.iter().map(|(n, _)| n.to_string()).collect()
+}
+
+/// The counter naming of [`perfetto_json`]: a FIFO's occupancy under the FIFO's name.
+fn fifo_counter(fifos: &[String]) -> impl Fn(&str) -> (&str, &'static str) + '_ {
+    let fifo_probe = move |name: &str| {
+        fifos
             .iter()
-            .any(|(n, _)| n == name || format!("{n}.occupancy") == name)
+            .any(|n| n == name || name.strip_suffix(".occupancy") == Some(n.as_str()))
     };
-    let counter = counter_naming(|name| match name.strip_suffix(".occupancy") {
+    counter_naming(move |name| match name.strip_suffix(".occupancy") {
         Some(fifo) if fifo_probe(name) => (fifo, "occupancy"),
         _ if fifo_probe(name) => (name, "occupancy"),
         _ => (name, "value"),
-    });
-    view.perfetto_json(&PerfettoLayout {
+    })
+}
+
+/// The layout of [`perfetto_json`] with the counter naming `counter`.
+fn accel_layout<'a>(
+    elab: &Elaboration,
+    counter: &'a dyn Fn(&str) -> (&str, &'static str),
+) -> PerfettoLayout<'a> {
+    PerfettoLayout {
         process_name: format!("rtaccel {} {}", elab.preset.name(), elab.format),
         async_category: Some(&track_category),
         module_states: true,
         text_instants: false,
-        counter: &counter,
-    })
+        counter,
+    }
 }
 
 /// `f` as a counter naming of [`PerfettoLayout`] (the closure's signature, for any name).

@@ -12,6 +12,7 @@
 
 use std::cell::{Cell, RefCell};
 use std::fmt::Write as _;
+use std::io;
 use std::rc::Rc;
 
 mod gtkw;
@@ -19,8 +20,8 @@ mod names;
 mod perfetto;
 mod vcd_sink;
 
-pub use perfetto::PerfettoLayout;
-pub use vcd_sink::VcdStart;
+pub use perfetto::{PerfettoLayout, PerfettoStream};
+pub use vcd_sink::{VcdStart, VcdStream};
 
 use crate::kernel::{Kernel, SimHandle};
 use crate::time::SimTime;
@@ -220,11 +221,31 @@ fn emit(rec: &Recorder, r: &Record) {
     );
 }
 
+/// Where records go as they are made, instead of the recorder's memory (see
+/// [`SimHandle::stream_records`]): a VCD or Perfetto file written as the simulation runs.
+pub trait RecordSink {
+    /// Takes one record (in time order).
+    fn record(&mut self, r: &Record) -> io::Result<()>;
+    /// Takes the end of the run: writes what is still pending and flushes.
+    fn finish(self: Box<Self>) -> io::Result<()>;
+}
+
+impl<W: io::Write> RecordSink for VcdStream<W> {
+    fn record(&mut self, r: &Record) -> io::Result<()> {
+        VcdStream::record(self, r)
+    }
+    fn finish(self: Box<Self>) -> io::Result<()> {
+        VcdStream::finish(*self)
+    }
+}
+
 #[derive(Default)]
 pub(crate) struct TraceState {
     on: Cell<bool>,
     bridge: Cell<bool>,
     rec: RefCell<Recorder>,
+    sinks: RefCell<Vec<Box<dyn RecordSink>>>,
+    sink_error: RefCell<Option<io::Error>>,
 }
 
 impl TraceState {
@@ -236,12 +257,29 @@ impl TraceState {
         self.rec.borrow_mut().records.clear();
     }
     fn push(&self, k: &Kernel, kind: RecordKind) {
-        let mut rec = self.rec.borrow_mut();
-        rec.records.push(Record {
+        let record = Record {
             time: k.now(),
             delta: k.delta(),
             kind,
-        });
+        };
+        let mut sinks = self.sinks.borrow_mut();
+        if !sinks.is_empty() {
+            if self.bridge.get() {
+                emit(&self.rec.borrow(), &record);
+            }
+            for sink in sinks.iter_mut() {
+                if let Err(e) = sink.record(&record) {
+                    // The first failure stops the streams; finish_streams reports it.
+                    self.sink_error.borrow_mut().get_or_insert(e);
+                }
+            }
+            if self.sink_error.borrow().is_some() {
+                sinks.clear();
+            }
+            return;
+        }
+        let mut rec = self.rec.borrow_mut();
+        rec.records.push(record);
         if self.bridge.get() {
             let r = rec.records.last().expect("just pushed");
             emit(&rec, r);
@@ -350,6 +388,61 @@ impl SimHandle {
     /// A copy of everything recorded so far.
     pub fn recorder(&self) -> Recorder {
         self.k.trace.rec.borrow().clone()
+    }
+    /// The probe and track tables (no records): what a [`RecordSink`] names its variables by.
+    pub fn trace_tables(&self) -> Recorder {
+        let rec = self.k.trace.rec.borrow();
+        Recorder {
+            probes: rec.probes.clone(),
+            tracks: rec.tracks.clone(),
+            records: Vec::new(),
+        }
+    }
+    /// Send every record made from now on (while recording is on) to `sink` as it is made,
+    /// instead of keeping it: [`recorder`](Self::recorder) and
+    /// [`take_recorder`](Self::take_recorder) then see none. Several sinks each get every
+    /// record. End with [`finish_streams`](Self::finish_streams).
+    ///
+    /// ```
+    /// use tlm::trace::{Kind, Value, VcdStart, VcdStream};
+    /// use tlm::Simulation;
+    /// let sim = Simulation::new();
+    /// let h = sim.handle();
+    /// let p = h.probe("top.cache.index", Kind::Int);
+    /// let file = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
+    /// struct Shared(std::rc::Rc<std::cell::RefCell<Vec<u8>>>);
+    /// impl std::io::Write for Shared {
+    ///     fn write(&mut self, b: &[u8]) -> std::io::Result<usize> { self.0.borrow_mut().write(b) }
+    ///     fn flush(&mut self) -> std::io::Result<()> { Ok(()) }
+    /// }
+    /// let vcd = VcdStream::new(&h.trace_tables(), Shared(file.clone()), VcdStart::Unknown).unwrap();
+    /// h.stream_records(Box::new(vcd));
+    /// h.set_recording(true);
+    /// p.set(Value::Int(2));
+    /// h.finish_streams().unwrap();
+    /// assert!(h.recorder().records.is_empty());
+    /// // The same bytes as the VCD of the records kept in memory.
+    /// let sim2 = Simulation::new();
+    /// let h2 = sim2.handle();
+    /// let p2 = h2.probe("top.cache.index", Kind::Int);
+    /// h2.set_recording(true);
+    /// p2.set(Value::Int(2));
+    /// assert_eq!(String::from_utf8(file.borrow().clone()).unwrap(), h2.recorder().to_vcd());
+    /// ```
+    pub fn stream_records(&self, sink: Box<dyn RecordSink>) {
+        self.k.trace.sinks.borrow_mut().push(sink);
+    }
+    /// Finish and remove the sinks of [`stream_records`](Self::stream_records) (records are
+    /// kept in memory again); the first error a sink met, if any.
+    pub fn finish_streams(&self) -> io::Result<()> {
+        let sinks = std::mem::take(&mut *self.k.trace.sinks.borrow_mut());
+        let mut first = self.k.trace.sink_error.borrow_mut().take();
+        for sink in sinks {
+            if let Err(e) = sink.finish() {
+                first.get_or_insert(e);
+            }
+        }
+        first.map_or(Ok(()), Err)
     }
     /// Take the records made so far (the probe and track tables stay).
     pub fn take_recorder(&self) -> Recorder {

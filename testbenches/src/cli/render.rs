@@ -3,7 +3,7 @@
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-use modules::accel::{Fault, Fidelity};
+use modules::accel::{Accelerator, Fault, Fidelity};
 use tlm::{Limits, SimTime};
 
 use super::args::{job_config, parse_sim_time, parse_stall_fifo, parse_stuck_unit, ModelArgs};
@@ -17,7 +17,8 @@ use crate::output::{self, Staged};
 use crate::render::RenderSummary;
 use crate::scene::parse_file;
 use crate::waves::{
-    centre_row_rays_in, parse_ray_range, WaveOptions, DEFAULT_TRACE_RAYS, DEFAULT_TRACE_RAY_COUNT,
+    centre_row_rays_in, parse_ray_range, WaveError, WaveOptions, WaveStreams, DEFAULT_TRACE_RAYS,
+    DEFAULT_TRACE_RAY_COUNT,
 };
 
 /// Default scene, relative to the working directory.
@@ -145,10 +146,17 @@ pub fn run_render(args: &RenderArgs) -> Result<(), CliError> {
     let window = |reference: &RenderSummary| centre_row_rays_in(reference, DEFAULT_TRACE_RAY_COUNT);
     let window: Option<&dyn Fn(&RenderSummary) -> Range<u64>> =
         (waves.is_active() && args.trace_rays.is_none()).then_some(&window);
+    let mut streams: Option<Result<WaveStreams, WaveError>> = None;
+    let mut on_elaborated = |acc: &Accelerator| {
+        if waves.is_active() {
+            streams = Some(waves.start(acc));
+        }
+    };
     let outcome = job::run_job_streamed(
         &scene,
         &config,
         window,
+        &mut on_elaborated,
         &mut on_row,
         &interrupt::interrupted,
     );
@@ -178,9 +186,12 @@ pub fn run_render(args: &RenderArgs) -> Result<(), CliError> {
     staged
         .stage(&stats_path, |w| output::json(w, &outcome.stats))
         .map_err(|e| io_error(&stats_path, e))?;
-    waves
-        .stage(&outcome.accelerator, &mut staged)
-        .map_err(wave_error)?;
+    if let Some(streams) = streams {
+        streams
+            .map_err(wave_error)?
+            .stage(&mut staged)
+            .map_err(wave_error)?;
+    }
     if interrupt::interrupted() {
         return Err(CliError::Interrupted);
     }

@@ -249,7 +249,8 @@ pub const STREAMED_BYTES_PER_PIXEL: u64 = 6;
 /// The f64 path runs twice: once ahead of the model, for the ray-origin bound `auto` needs,
 /// the ray numbering a window needs and its wall time, then row by row beside the model, each
 /// row compared as it is made. The figures are [`run_job`]'s, bit for bit (the wall-clock
-/// ones apart; `software_wall_s` is the first f64 pass's). `stop()` is asked after every row;
+/// ones apart; `software_wall_s` is the first f64 pass's). `on_elaborated` sees the
+/// accelerator before its first ray (to stream its trace to files). `stop()` is asked after every row;
 /// when it answers `true` the job ends early with `Ok(None)`.
 ///
 /// ```
@@ -259,7 +260,7 @@ pub const STREAMED_BYTES_PER_PIXEL: u64 = 6;
 ///     light_source { <3,5,-4> color rgb 1 } sphere { 0, 1 }").unwrap();
 /// let config = JobConfig { width: 16, height: 12, ..JobConfig::default() };
 /// let whole = run_job(&scene, &config).unwrap();
-/// let streamed = run_job_streamed(&scene, &config, None, &mut |_, _, _| {}, &|| false)
+/// let streamed = run_job_streamed(&scene, &config, None, &mut |_| {}, &mut |_, _, _| {}, &|| false)
 ///     .unwrap()
 ///     .unwrap();
 /// assert_eq!(streamed.image, whole.render.to_rgb8());
@@ -269,6 +270,7 @@ pub fn run_job_streamed(
     scene: &Scene,
     config: &JobConfig,
     window: Option<&dyn Fn(&RenderSummary) -> Range<u64>>,
+    on_elaborated: &mut dyn FnMut(&Accelerator),
     progress: &mut dyn FnMut(Pass, u32, u32),
     stop: &dyn Fn() -> bool,
 ) -> Result<Option<StreamedJob>, JobError> {
@@ -306,6 +308,7 @@ pub fn run_job_streamed(
     let t = Instant::now();
     let acc = elaborate(scene, config, bound)?;
     let elaborate_wall = t.elapsed();
+    on_elaborated(&acc);
     let shapes = scene.shapes();
     let mut ai = AcceleratorIntersector::new(acc, &shapes)?;
     let mut image = RgbImage::new(width, height);

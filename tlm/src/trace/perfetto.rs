@@ -1,11 +1,11 @@
 //! Perfetto / Chrome trace-event JSON in simulated time.
 
 use std::collections::BTreeMap;
-use std::io::{self, Write};
+use std::io::{self, Read, Seek, SeekFrom, Write};
 
 use serde_json::{json, Value as Json};
 
-use super::{Kind, RecordKind, Recorder, Value};
+use super::{Kind, ProbeInfo, Record, RecordKind, Recorder, Value};
 
 /// Microseconds (the trace-event unit) from picoseconds.
 fn us(ps: u64) -> f64 {
@@ -96,124 +96,30 @@ impl Recorder {
     /// end (closed at the last record time with `"unfinished": true`), the slice rows'
     /// names, then the complete slices.
     pub fn perfetto_json(&self, layout: &PerfettoLayout<'_>) -> Json {
-        let mut events: Vec<Json> = vec![json!({
-            "ph": "M", "pid": 1, "name": "process_name", "args": {"name": layout.process_name}
-        })];
-        let module_tids = if layout.module_states {
-            self.module_threads()
-        } else {
-            BTreeMap::new()
-        };
-        let mut by_tid: Vec<(u64, &str)> = module_tids.iter().map(|(m, t)| (*t, *m)).collect();
-        by_tid.sort_unstable();
-        for (tid, m) in by_tid {
-            events.push(thread_name(tid, m));
-            events.push(thread_sort_index(tid));
-        }
-        let end_ps = self.records.last().map_or(0, |r| r.time.as_ps());
+        let mut events: Vec<Json> = Vec::new();
         let mut slices: Vec<Json> = Vec::new();
-        let mut rows = SliceRows::new(self.tracks.len(), module_tids.len() as u64 + 1);
-        // Async slices: (track, model id) -> unique id.
-        let mut async_ids: BTreeMap<(u32, u64), u64> = BTreeMap::new();
-        let mut next_id = 1u64;
-        // Open state slice per module thread: (name, begin ps).
-        let mut open_state: BTreeMap<u64, (String, u64)> = BTreeMap::new();
-        for r in &self.records {
-            let t = r.time.as_ps();
-            match (&r.kind, layout.async_category) {
-                (RecordKind::SliceBegin { track, name, id }, Some(category)) => {
-                    let uid = next_id;
-                    next_id += 1;
-                    async_ids.insert((*track, *id), uid);
-                    let cat = category(&self.tracks[*track as usize]);
-                    events.push(json!({"ph": "b", "pid": 1, "cat": cat, "name": name,
-                                       "id": uid, "ts": us(t), "args": {"id": id}}));
-                }
-                (RecordKind::SliceEnd { track, id }, Some(category)) => {
-                    if let Some(uid) = async_ids.remove(&(*track, *id)) {
-                        let cat = category(&self.tracks[*track as usize]);
-                        events.push(json!({"ph": "e", "pid": 1, "cat": cat, "id": uid,
-                                           "ts": us(t)}));
-                    }
-                }
-                (RecordKind::SliceBegin { track, name, id }, None) => {
-                    rows.begin(*track, *id, name, t);
-                }
-                (RecordKind::SliceEnd { track, id }, None) => {
-                    if let Some(s) = rows.end(*track, *id, t, false) {
-                        slices.push(s);
-                    }
-                }
-                (RecordKind::Value { probe, value }, _) => {
-                    let p = &self.probes[*probe as usize];
-                    let tid = module_tids.get(module_of(&p.name)).copied();
-                    if let (Some(tid), true) = (tid, is_state_probe(&p.name, p.kind)) {
-                        let next = match value {
-                            Value::Str(s) => (s != "idle" && s != "-").then(|| s.clone()),
-                            Value::Bool(b) => b.then(|| "busy".to_string()),
-                            _ => continue,
-                        };
-                        if let Some((name, begin)) = open_state.remove(&tid) {
-                            if next.as_deref() == Some(name.as_str()) {
-                                open_state.insert(tid, (name, begin));
-                                continue;
-                            }
-                            slices.extend(state_slice(tid, &name, begin, t));
-                        }
-                        if let Some(n) = next {
-                            open_state.insert(tid, (n, t));
-                        }
-                        continue;
-                    }
-                    let v = match value {
-                        Value::Int(n) => json!(n),
-                        Value::Real(x) => json!(x),
-                        Value::Bool(b) => json!(u8::from(*b)),
-                        Value::Str(s) => {
-                            if layout.text_instants {
-                                events.push(json!({"ph": "i", "s": "p", "pid": 1,
-                                                   "name": p.name, "ts": us(t),
-                                                   "args": {"value": s}}));
-                            }
-                            continue;
-                        }
-                    };
-                    let (name, key) = (layout.counter)(&p.name);
-                    events.push(json!({"ph": "C", "pid": 1, "name": name, "ts": us(t),
-                                       "args": {key: v}}));
-                }
+        let mut out = |part: Part, e: Json| -> io::Result<()> {
+            match part {
+                Part::Event => events.push(e),
+                Part::Slice => slices.push(e),
             }
-        }
-        for (tid, (name, begin)) in open_state {
-            slices.extend(state_slice(tid, &name, begin, end_ps));
-        }
-        slices.extend(rows.finish(end_ps));
-        if let Some(category) = layout.async_category {
-            let mut still_open: Vec<((u32, u64), u64)> = async_ids.into_iter().collect();
-            still_open.sort_by_key(|&(_, uid)| uid);
-            for ((track, _), uid) in still_open {
-                let cat = category(&self.tracks[track as usize]);
-                events.push(json!({"ph": "e", "pid": 1, "cat": cat, "id": uid,
-                                   "ts": us(end_ps), "args": {"unfinished": true}}));
+            Ok(())
+        };
+        let mut run = || -> io::Result<()> {
+            let mut m = PerfettoMachine::new(self, layout, &mut out)?;
+            for r in &self.records {
+                m.record(r, layout, &mut out)?;
             }
-        }
-        for (tid, track, row) in rows.threads() {
-            let base = &self.tracks[track as usize];
-            let name = if row == 0 {
-                base.clone()
-            } else {
-                format!("{base} [{row}]")
-            };
-            events.push(thread_name(tid, &name));
-            events.push(thread_sort_index(tid));
-        }
+            m.finish(layout, &mut out)
+        };
+        run().expect("collecting into vectors cannot fail");
         events.extend(slices);
         json!({"displayTimeUnit": "ns", "traceEvents": events})
     }
 
     /// Thread ids of the modules that have a state probe (see
     /// [`PerfettoLayout::module_states`]), from 1.
-    fn module_threads(&self) -> BTreeMap<&str, u64> {
+    fn module_threads(&self) -> BTreeMap<String, u64> {
         let mut order: Vec<(bool, usize, &str)> = Vec::new();
         for p in &self.probes {
             if is_state_probe(&p.name, p.kind) {
@@ -227,8 +133,257 @@ impl Recorder {
         order
             .into_iter()
             .enumerate()
-            .map(|(i, (_, _, m))| (m, i as u64 + 1))
+            .map(|(i, (_, _, m))| (m.to_string(), i as u64 + 1))
             .collect()
+    }
+}
+
+/// Where an event of the document goes: among the events in order, or among the complete
+/// slices written after them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Part {
+    Event,
+    Slice,
+}
+
+/// The document's events made as the records come (see [`Recorder::perfetto_json`]); holds
+/// the open slices and states, never the records.
+struct PerfettoMachine {
+    probes: Vec<ProbeInfo>,
+    tracks: Vec<String>,
+    module_tids: BTreeMap<String, u64>,
+    rows: SliceRows,
+    /// Async slices: (track, model id) -> unique id.
+    async_ids: BTreeMap<(u32, u64), u64>,
+    next_id: u64,
+    /// Open state slice per module thread: (name, begin ps).
+    open_state: BTreeMap<u64, (String, u64)>,
+    end_ps: u64,
+}
+
+type Out<'o> = dyn FnMut(Part, Json) -> io::Result<()> + 'o;
+
+impl PerfettoMachine {
+    /// Emits the process and module thread names of `tables`' probes (records not read).
+    fn new(tables: &Recorder, layout: &PerfettoLayout<'_>, out: &mut Out<'_>) -> io::Result<Self> {
+        out(
+            Part::Event,
+            json!({
+                "ph": "M", "pid": 1, "name": "process_name", "args": {"name": layout.process_name}
+            }),
+        )?;
+        let module_tids = if layout.module_states {
+            tables.module_threads()
+        } else {
+            BTreeMap::new()
+        };
+        let mut by_tid: Vec<(u64, &str)> =
+            module_tids.iter().map(|(m, t)| (*t, m.as_str())).collect();
+        by_tid.sort_unstable();
+        for (tid, m) in by_tid {
+            out(Part::Event, thread_name(tid, m))?;
+            out(Part::Event, thread_sort_index(tid))?;
+        }
+        let rows = SliceRows::new(tables.tracks.len(), module_tids.len() as u64 + 1);
+        Ok(PerfettoMachine {
+            probes: tables.probes.clone(),
+            tracks: tables.tracks.clone(),
+            module_tids,
+            rows,
+            async_ids: BTreeMap::new(),
+            next_id: 1,
+            open_state: BTreeMap::new(),
+            end_ps: 0,
+        })
+    }
+
+    fn record(
+        &mut self,
+        r: &Record,
+        layout: &PerfettoLayout<'_>,
+        out: &mut Out<'_>,
+    ) -> io::Result<()> {
+        let t = r.time.as_ps();
+        self.end_ps = t;
+        match (&r.kind, layout.async_category) {
+            (RecordKind::SliceBegin { track, name, id }, Some(category)) => {
+                let uid = self.next_id;
+                self.next_id += 1;
+                self.async_ids.insert((*track, *id), uid);
+                let cat = category(&self.tracks[*track as usize]);
+                out(
+                    Part::Event,
+                    json!({"ph": "b", "pid": 1, "cat": cat, "name": name,
+                           "id": uid, "ts": us(t), "args": {"id": id}}),
+                )?;
+            }
+            (RecordKind::SliceEnd { track, id }, Some(category)) => {
+                if let Some(uid) = self.async_ids.remove(&(*track, *id)) {
+                    let cat = category(&self.tracks[*track as usize]);
+                    out(
+                        Part::Event,
+                        json!({"ph": "e", "pid": 1, "cat": cat, "id": uid, "ts": us(t)}),
+                    )?;
+                }
+            }
+            (RecordKind::SliceBegin { track, name, id }, None) => {
+                self.rows.begin(*track, *id, name, t);
+            }
+            (RecordKind::SliceEnd { track, id }, None) => {
+                if let Some(s) = self.rows.end(*track, *id, t, false) {
+                    out(Part::Slice, s)?;
+                }
+            }
+            (RecordKind::Value { probe, value }, _) => {
+                let p = &self.probes[*probe as usize];
+                let tid = self.module_tids.get(module_of(&p.name)).copied();
+                if let (Some(tid), true) = (tid, is_state_probe(&p.name, p.kind)) {
+                    let next = match value {
+                        Value::Str(s) => (s != "idle" && s != "-").then(|| s.clone()),
+                        Value::Bool(b) => b.then(|| "busy".to_string()),
+                        _ => return Ok(()),
+                    };
+                    if let Some((name, begin)) = self.open_state.remove(&tid) {
+                        if next.as_deref() == Some(name.as_str()) {
+                            self.open_state.insert(tid, (name, begin));
+                            return Ok(());
+                        }
+                        if let Some(s) = state_slice(tid, &name, begin, t) {
+                            out(Part::Slice, s)?;
+                        }
+                    }
+                    if let Some(n) = next {
+                        self.open_state.insert(tid, (n, t));
+                    }
+                    return Ok(());
+                }
+                let v = match value {
+                    Value::Int(n) => json!(n),
+                    Value::Real(x) => json!(x),
+                    Value::Bool(b) => json!(u8::from(*b)),
+                    Value::Str(s) => {
+                        if layout.text_instants {
+                            out(
+                                Part::Event,
+                                json!({"ph": "i", "s": "p", "pid": 1, "name": p.name,
+                                       "ts": us(t), "args": {"value": s}}),
+                            )?;
+                        }
+                        return Ok(());
+                    }
+                };
+                let (name, key) = (layout.counter)(&p.name);
+                out(
+                    Part::Event,
+                    json!({"ph": "C", "pid": 1, "name": name, "ts": us(t), "args": {key: v}}),
+                )?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Closes what is still open at the last record's time and names the slice rows.
+    fn finish(mut self, layout: &PerfettoLayout<'_>, out: &mut Out<'_>) -> io::Result<()> {
+        let end_ps = self.end_ps;
+        for (tid, (name, begin)) in std::mem::take(&mut self.open_state) {
+            if let Some(s) = state_slice(tid, &name, begin, end_ps) {
+                out(Part::Slice, s)?;
+            }
+        }
+        for s in self.rows.finish(end_ps) {
+            out(Part::Slice, s)?;
+        }
+        if let Some(category) = layout.async_category {
+            let mut still_open: Vec<((u32, u64), u64)> =
+                std::mem::take(&mut self.async_ids).into_iter().collect();
+            still_open.sort_by_key(|&(_, uid)| uid);
+            for ((track, _), uid) in still_open {
+                let cat = category(&self.tracks[track as usize]);
+                out(
+                    Part::Event,
+                    json!({"ph": "e", "pid": 1, "cat": cat, "id": uid,
+                           "ts": us(end_ps), "args": {"unfinished": true}}),
+                )?;
+            }
+        }
+        for (tid, track, row) in self.rows.threads() {
+            let base = &self.tracks[track as usize];
+            let name = if row == 0 {
+                base.clone()
+            } else {
+                format!("{base} [{row}]")
+            };
+            out(Part::Event, thread_name(tid, &name))?;
+            out(Part::Event, thread_sort_index(tid))?;
+        }
+        Ok(())
+    }
+}
+
+/// The Perfetto document of [`Recorder::write_perfetto_with`], written as the records come:
+/// the events go to the output at once, the complete slices (which the document lists after
+/// the events) to `spool`, copied after them by [`PerfettoStream::finish`]. The bytes are
+/// those of [`Recorder::write_perfetto_with`] on the same records.
+pub struct PerfettoStream<W: Write, S: Read + Write + Seek> {
+    out: W,
+    spool: S,
+    machine: PerfettoMachine,
+}
+
+/// Writes `e` as an element of the `traceEvents` array, as `serde_json`'s pretty printer
+/// lays it out there (4 spaces deep), after a comma unless `first`.
+fn write_element(w: &mut dyn Write, e: &Json, first: bool) -> io::Result<()> {
+    let text = serde_json::to_string_pretty(e)?;
+    w.write_all(if first { b"\n    " } else { b",\n    " })?;
+    // serde_json escapes newlines inside strings: every newline here is between tokens.
+    w.write_all(text.replace('\n', "\n    ").as_bytes())
+}
+
+impl<W: Write, S: Read + Write + Seek> PerfettoStream<W, S> {
+    /// Starts the document of `tables`' probes and tracks (records not read) in `layout`.
+    pub fn new(
+        tables: &Recorder,
+        layout: &PerfettoLayout<'_>,
+        mut out: W,
+        spool: S,
+    ) -> io::Result<Self> {
+        out.write_all(b"{\n  \"displayTimeUnit\": \"ns\",\n  \"traceEvents\": [")?;
+        let mut first = true;
+        let machine = PerfettoMachine::new(tables, layout, &mut |_, e| {
+            write_element(&mut out, &e, std::mem::take(&mut first))
+        })?;
+        Ok(PerfettoStream {
+            out,
+            spool,
+            machine,
+        })
+    }
+
+    /// Adds one record (records come in time order), in `layout` (the one given to `new`).
+    pub fn record(&mut self, r: &Record, layout: &PerfettoLayout<'_>) -> io::Result<()> {
+        let (out, spool) = (&mut self.out, &mut self.spool);
+        self.machine.record(r, layout, &mut |part, e| match part {
+            Part::Event => write_element(out, &e, false),
+            Part::Slice => write_element(spool, &e, false),
+        })
+    }
+
+    /// Writes the end of the document and the spooled slices, and flushes.
+    pub fn finish(self, layout: &PerfettoLayout<'_>) -> io::Result<()> {
+        let PerfettoStream {
+            mut out,
+            mut spool,
+            machine,
+        } = self;
+        machine.finish(layout, &mut |part, e| match part {
+            Part::Event => write_element(&mut out, &e, false),
+            Part::Slice => write_element(&mut spool, &e, false),
+        })?;
+        spool.flush()?;
+        spool.seek(SeekFrom::Start(0))?;
+        io::copy(&mut spool, &mut out)?;
+        out.write_all(b"\n  ]\n}\n")?;
+        out.flush()
     }
 }
 

@@ -6,7 +6,7 @@ use std::io::{self, Write};
 use vcd::{IdCode, SimulationCommand, TimescaleUnit, Value as Bit, VarType};
 
 use super::names::{scopes_in_order, vcd_vars, VarKind};
-use super::{Kind, RecordKind, Recorder, Value};
+use super::{Kind, Record, RecordKind, Recorder, Value};
 
 fn var_type(k: VarKind) -> VarType {
     match k {
@@ -58,25 +58,27 @@ fn write_change<W: Write>(w: &mut vcd::Writer<W>, id: IdCode, c: &Change) -> io:
     }
 }
 
-impl Recorder {
-    /// Write the records as VCD: one module scope per level of the hierarchical names,
-    /// `$timescale 1 ps` (the kernel's resolution), no `$date`, `#0` then `$dumpvars` with
-    /// unknown initial values, then for each time the last value of each changed variable
-    /// (delta cycles within one time collapse to their final value). Probes become `integer`
-    /// (Int), `real` (Real), `wire` (Bool) and `string` (Str) variables; each slice track
-    /// becomes an `integer` `open_slices` in the track's scope.
-    pub fn write_vcd<W: Write>(&self, out: W) -> io::Result<()> {
-        self.write_vcd_with(out, VcdStart::Unknown)
-    }
+/// A VCD written as the records come: the header and `$dumpvars` when made, then for each
+/// time the last value of each changed variable once a later time (or [`VcdStream::finish`])
+/// shows that time is over. Holds one pending change per variable, never the records.
+pub struct VcdStream<W: Write> {
+    w: vcd::Writer<W>,
+    ids: Vec<IdCode>,
+    n_probes: usize,
+    counts: Vec<i64>,
+    pending: BTreeMap<usize, Change>,
+    order: Vec<usize>,
+    now: u64,
+}
 
-    /// [`write_vcd`](Self::write_vcd) with the `$dumpvars` values `start` gives the integer
-    /// and bit variables.
-    pub fn write_vcd_with<W: Write>(&self, out: W, start: VcdStart) -> io::Result<()> {
+impl<W: Write> VcdStream<W> {
+    /// Writes the header of the VCD of `tables`' probes and tracks (its records are not read).
+    pub fn new(tables: &Recorder, out: W, start: VcdStart) -> io::Result<Self> {
         let (int0, bit0) = match start {
             VcdStart::Unknown => (Bit::X, Bit::X),
             VcdStart::Zero => (Bit::V0, Bit::V0),
         };
-        let vars = vcd_vars(self);
+        let vars = vcd_vars(tables);
         let mut w = vcd::Writer::new(out);
         w.version("tlm")?;
         w.timescale(1, TimescaleUnit::PS)?;
@@ -113,60 +115,88 @@ impl Recorder {
             }
         }
         w.end()?;
-        let n_probes = self.probes.len();
-        let mut counts = vec![0i64; self.tracks.len()];
-        let mut pending: BTreeMap<usize, Change> = BTreeMap::new();
-        let mut order: Vec<usize> = Vec::new();
-        let mut now = 0u64;
-        let flush = |w: &mut vcd::Writer<W>,
-                     pending: &mut BTreeMap<usize, Change>,
-                     order: &mut Vec<usize>,
-                     t: u64|
-         -> io::Result<()> {
-            if order.is_empty() {
-                return Ok(());
-            }
-            if t != 0 {
-                w.timestamp(t)?;
-            }
-            for i in order.drain(..) {
-                if let Some(c) = pending.remove(&i) {
-                    write_change(w, ids[i], &c)?;
-                }
-            }
-            Ok(())
-        };
-        for r in &self.records {
-            let t = r.time.as_ps();
-            if t != now {
-                flush(&mut w, &mut pending, &mut order, now)?;
-                now = t;
-            }
-            let (var, change) = match &r.kind {
-                RecordKind::Value { probe, value } => {
-                    (*probe as usize, Change::Value(value.clone()))
-                }
-                RecordKind::SliceBegin { track, .. } => {
-                    counts[*track as usize] += 1;
-                    (
-                        n_probes + *track as usize,
-                        Change::Count(counts[*track as usize]),
-                    )
-                }
-                RecordKind::SliceEnd { track, .. } => {
-                    counts[*track as usize] -= 1;
-                    (
-                        n_probes + *track as usize,
-                        Change::Count(counts[*track as usize]),
-                    )
-                }
-            };
-            if pending.insert(var, change).is_none() {
-                order.push(var);
+        Ok(VcdStream {
+            w,
+            ids,
+            n_probes: tables.probes.len(),
+            counts: vec![0; tables.tracks.len()],
+            pending: BTreeMap::new(),
+            order: Vec::new(),
+            now: 0,
+        })
+    }
+
+    fn flush_time(&mut self) -> io::Result<()> {
+        if self.order.is_empty() {
+            return Ok(());
+        }
+        if self.now != 0 {
+            self.w.timestamp(self.now)?;
+        }
+        for i in self.order.drain(..) {
+            if let Some(c) = self.pending.remove(&i) {
+                write_change(&mut self.w, self.ids[i], &c)?;
             }
         }
-        flush(&mut w, &mut pending, &mut order, now)?;
-        w.flush()
+        Ok(())
+    }
+
+    /// Adds one record (records come in time order).
+    pub fn record(&mut self, r: &Record) -> io::Result<()> {
+        let t = r.time.as_ps();
+        if t != self.now {
+            self.flush_time()?;
+            self.now = t;
+        }
+        let (var, change) = match &r.kind {
+            RecordKind::Value { probe, value } => (*probe as usize, Change::Value(value.clone())),
+            RecordKind::SliceBegin { track, .. } => {
+                self.counts[*track as usize] += 1;
+                (
+                    self.n_probes + *track as usize,
+                    Change::Count(self.counts[*track as usize]),
+                )
+            }
+            RecordKind::SliceEnd { track, .. } => {
+                self.counts[*track as usize] -= 1;
+                (
+                    self.n_probes + *track as usize,
+                    Change::Count(self.counts[*track as usize]),
+                )
+            }
+        };
+        if self.pending.insert(var, change).is_none() {
+            self.order.push(var);
+        }
+        Ok(())
+    }
+
+    /// Writes the last time's changes and flushes.
+    pub fn finish(mut self) -> io::Result<()> {
+        self.flush_time()?;
+        self.w.flush()
+    }
+}
+
+impl Recorder {
+    /// Write the records as VCD: one module scope per level of the hierarchical names,
+    /// `$timescale 1 ps` (the kernel's resolution), no `$date`, `#0` then `$dumpvars` with
+    /// unknown initial values, then for each time the last value of each changed variable
+    /// (delta cycles within one time collapse to their final value). Probes become `integer`
+    /// (Int), `real` (Real), `wire` (Bool) and `string` (Str) variables; each slice track
+    /// becomes an `integer` `open_slices` in the track's scope.
+    pub fn write_vcd<W: Write>(&self, out: W) -> io::Result<()> {
+        self.write_vcd_with(out, VcdStart::Unknown)
+    }
+
+    /// [`write_vcd`](Self::write_vcd) with the `$dumpvars` values `start` gives the integer
+    /// and bit variables.
+    pub fn write_vcd_with<W: Write>(&self, out: W, start: VcdStart) -> io::Result<()> {
+        let mut s = VcdStream::new(self, out, start)?;
+        for r in &self.records {
+            s.record(r)?;
+        }
+        s.finish()
     }
 
     /// [`write_vcd`](Self::write_vcd) into a string.
