@@ -500,6 +500,79 @@ mod tests {
     }
 
     #[test]
+    fn the_streamed_job_gives_the_whole_job_s_images_and_figures() {
+        let scene = parse_str("s.pov", SCENE).unwrap();
+        for (fidelity, format) in [
+            (Fidelity::At, "q16.16"),
+            (Fidelity::Lt, "q8.24"),
+            (Fidelity::Untimed, "q8.24"),
+            (Fidelity::Untimed, "auto"),
+        ] {
+            let config = JobConfig {
+                fidelity,
+                format: format.parse().unwrap(),
+                ..small()
+            };
+            let whole = run_job(&scene, &config).unwrap();
+            let mut elaborated = 0;
+            let mut rows = 0;
+            let streamed = run_job_streamed(
+                &scene,
+                &config,
+                None,
+                &mut |_| elaborated += 1,
+                &mut |_, _, _| rows += 1,
+                &|| false,
+            )
+            .unwrap()
+            .unwrap();
+            let ctx = format!("{fidelity} {format}");
+            assert_eq!((elaborated, rows), (1, 2 * 9), "{ctx}");
+            assert_eq!(streamed.image, whole.render.to_rgb8(), "{ctx}");
+            assert_eq!(streamed.error_map, whole.error_map, "{ctx}");
+            assert_eq!(streamed.comparison, whole.comparison, "{ctx}");
+            assert_eq!(
+                streamed.stats.deterministic_json(),
+                whole.stats.deterministic_json(),
+                "{ctx}"
+            );
+        }
+        // Overflow pixels counted row by row as over the whole frame.
+        let config = JobConfig {
+            format: "q8.24".parse().unwrap(),
+            ..small()
+        };
+        let streamed = run_job_streamed(
+            &scene,
+            &config,
+            None,
+            &mut |_| {},
+            &mut |_, _, _| {},
+            &|| false,
+        )
+        .unwrap()
+        .unwrap();
+        assert!(streamed.stats.pixels_touched_by_overflow > 0);
+    }
+
+    #[test]
+    fn a_stopped_streamed_job_ends_early_with_nothing() {
+        let scene = parse_str("s.pov", SCENE).unwrap();
+        let rows = std::cell::Cell::new(0);
+        let out = run_job_streamed(
+            &scene,
+            &small(),
+            None,
+            &mut |_| {},
+            &mut |_, _, _| rows.set(rows.get() + 1),
+            &|| rows.get() >= 12,
+        )
+        .unwrap();
+        assert!(out.is_none());
+        assert_eq!(rows.get(), 12, "stopped at the row it was asked to");
+    }
+
+    #[test]
     fn a_reused_reference_gives_the_same_figures() {
         let scene = parse_str("s.pov", SCENE).unwrap();
         let config = small();

@@ -475,3 +475,74 @@ impl SliceRows {
             .collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::io::Cursor;
+
+    use super::*;
+    use crate::trace::Kind;
+    use crate::Simulation;
+
+    /// Overlapping and unfinished slices, counters, text instants, module states.
+    fn recorder() -> Recorder {
+        let sim = Simulation::new();
+        let h = sim.handle();
+        let n = h.probe("top.fifo", Kind::Int);
+        let x = h.probe("top.x", Kind::Real);
+        let state = h.probe("top.stage.state", Kind::Str);
+        let busy = h.probe("top.unit.busy", Kind::Bool);
+        let note = h.probe("top.note", Kind::Str);
+        let t = h.track("top.rays");
+        h.set_recording(true);
+        t.begin("ray 0", 0);
+        t.begin("ray 1", 1);
+        n.set(Value::Int(2));
+        x.set(Value::Real(0.5));
+        state.set(Value::Str("busy".into()));
+        busy.set(Value::Bool(true));
+        note.set(Value::Str("a \"quoted\"\nline".into()));
+        t.end(0);
+        t.begin("ray 2", 2);
+        state.set(Value::Str("idle".into()));
+        busy.set(Value::Bool(false));
+        let mut rec = h.recorder();
+        // Spread the records over time (the kernel did not advance).
+        for (k, r) in rec.records.iter_mut().enumerate() {
+            r.time = crate::time::SimTime::from_ps(1000 * k as u64);
+        }
+        rec
+    }
+
+    #[test]
+    fn the_stream_writes_the_bytes_of_the_document() {
+        let rec = recorder();
+        fn async_cat(_: &str) -> &str {
+            "ray"
+        }
+        for layout in [
+            PerfettoLayout::default(),
+            PerfettoLayout {
+                process_name: "p".to_string(),
+                async_category: Some(&async_cat),
+                module_states: true,
+                text_instants: false,
+                counter: &|name| (name, "occupancy"),
+            },
+        ] {
+            let mut whole = Vec::new();
+            rec.write_perfetto_with(&mut whole, &layout).unwrap();
+            let mut streamed = Vec::new();
+            let mut s =
+                PerfettoStream::new(&rec, &layout, &mut streamed, Cursor::new(Vec::new())).unwrap();
+            for r in &rec.records {
+                s.record(r, &layout).unwrap();
+            }
+            s.finish(&layout).unwrap();
+            assert_eq!(
+                String::from_utf8(streamed).unwrap(),
+                String::from_utf8(whole).unwrap()
+            );
+        }
+    }
+}
