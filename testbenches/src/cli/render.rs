@@ -1,6 +1,5 @@
 //! `rtaccel render`: the arguments, the job they describe, the files it writes and the summary.
 
-use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use modules::accel::{Accelerator, Fault, Fidelity};
@@ -144,7 +143,7 @@ pub fn run_render(args: &RenderArgs) -> Result<(), CliError> {
         progress.tick(done);
     };
     let window = |reference: &RenderSummary| centre_row_rays_in(reference, DEFAULT_TRACE_RAY_COUNT);
-    let window: Option<&dyn Fn(&RenderSummary) -> Range<u64>> =
+    let window: Option<&job::TraceWindow> =
         (waves.is_active() && args.trace_rays.is_none()).then_some(&window);
     let mut streams: Option<Result<WaveStreams, WaveError>> = None;
     let mut on_elaborated = |acc: &Accelerator| {

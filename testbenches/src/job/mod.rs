@@ -221,6 +221,9 @@ fn run_model(
     })
 }
 
+/// Which rays to trace, from the f64 pass's figures (see [`run_job_streamed`]).
+pub type TraceWindow = dyn Fn(&RenderSummary) -> Range<u64>;
+
 /// What [`run_job_streamed`] produced: the images and the figures, no per-pixel render.
 pub struct StreamedJob {
     /// The model's render as the 8-bit sRGB image written to the PNG.
@@ -269,7 +272,7 @@ pub const STREAMED_BYTES_PER_PIXEL: u64 = 6;
 pub fn run_job_streamed(
     scene: &Scene,
     config: &JobConfig,
-    window: Option<&dyn Fn(&RenderSummary) -> Range<u64>>,
+    window: Option<&TraceWindow>,
     on_elaborated: &mut dyn FnMut(&Accelerator),
     progress: &mut dyn FnMut(Pass, u32, u32),
     stop: &dyn Fn() -> bool,
