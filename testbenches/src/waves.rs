@@ -5,7 +5,9 @@
 //! (`AccelConfig::trace_rays`, the `At` fidelity). [`WaveOptions`] is what `rtaccel render
 //! --vcd FILE --gtkw FILE --perfetto FILE --trace-rays A..B` asks for: [`WaveOptions::apply`]
 //! sets the window before elaboration, [`WaveOptions::write`] writes the files after the
-//! render, each through a temporary file renamed into place.
+//! render from the trace kept in memory, each through a temporary file renamed into place;
+//! [`WaveOptions::start`] instead streams the records to the files as the model runs (no trace
+//! kept, the same bytes), as `rtaccel render` does.
 //!
 //! ```
 //! use glam::DVec3;

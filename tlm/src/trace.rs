@@ -8,7 +8,10 @@
 //! snapshots), [`Recorder::write_vcd`] (waveforms: GTKWave, Surfer), [`Recorder::write_gtkw`]
 //! (a GTKWave save file grouping signals per module), [`Recorder::write_perfetto`]
 //! (transactions as slices in Perfetto, in simulated time) and [`Recorder::emit_tracing`] /
-//! [`SimHandle::set_tracing_bridge`] (`tracing` events).
+//! [`SimHandle::set_tracing_bridge`] (`tracing` events). [`VcdStream`] and [`PerfettoStream`]
+//! write the same VCD and Perfetto bytes as the records are made: given to
+//! [`SimHandle::stream_records`] (as [`RecordSink`]s), they keep a trace of any length out of
+//! memory.
 
 use std::cell::{Cell, RefCell};
 use std::fmt::Write as _;

@@ -3,9 +3,14 @@
 //! limit and the option), 1 other failure (a deadlocked or bounded-out model run, an unwritable
 //! output), 130 interrupted by SIGINT or SIGTERM (nothing written, no temporary file left).
 //!
-//! `rtaccel render` runs a [`crate::job`]: the f64 software path, then the accelerator model
-//! (every primary and shadow ray through `Accelerator::find_intersections`), the comparison,
-//! and writes the PNG, the error map and the stats JSON atomically.
+//! `rtaccel render` runs a [`crate::job`] ([`crate::job::run_job_streamed`]): the f64 software
+//! path, then the accelerator model (every primary and shadow ray through
+//! `Accelerator::find_intersections`) row by row beside the f64 path, each row compared as it is
+//! made, so memory is the image and the error map (6 bytes a pixel) plus a row; a size whose
+//! estimate exceeds the machine's available memory is refused (exit 2). Wave files stream to
+//! temporary files as the model runs. The PNG, the error map, the stats JSON and the wave files
+//! are renamed into place together at the end; SIGINT or SIGTERM before that removes the
+//! temporary files and exits 130 with no output written.
 //!
 //! # Default format: `q16.16`, algorithm `textbook`
 //! `--format` defaults to `q16.16`, the seed's 32-bit fixed point, not `auto`. Measured with

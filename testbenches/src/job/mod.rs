@@ -9,6 +9,9 @@
 //! per batch. It compares the two images and fills [`JobStats`] with the `--stats` JSON's
 //! required keys (listed in README.md) and the model's other figures.
 //!
+//! [`run_job_streamed`] gives the same figures and images without keeping either render
+//! whole (what `rtaccel render` runs): bounded memory at any size.
+//!
 //! It is pure: no printing, no files. The deterministic figures (everything in [`JobStats`]
 //! except `sim_wall_s` and the `wall` section) are the same, bit for bit, on every run of the
 //! same scene and configuration; the wall-clock figures are measured and kept apart in
