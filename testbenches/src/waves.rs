@@ -5,7 +5,9 @@
 //! (`AccelConfig::trace_rays`, the `At` fidelity). [`WaveOptions`] is what `rtaccel render
 //! --vcd FILE --gtkw FILE --perfetto FILE --trace-rays A..B` asks for: [`WaveOptions::apply`]
 //! sets the window before elaboration, [`WaveOptions::write`] writes the files after the
-//! render, each through a temporary file renamed into place.
+//! render from the trace kept in memory, each through a temporary file renamed into place;
+//! [`WaveOptions::start`] instead streams the records to the files as the model runs (no trace
+//! kept, the same bytes), as `rtaccel render` does.
 //!
 //! ```
 //! use glam::DVec3;
@@ -41,16 +43,22 @@
 //! A FIFO named as a module (`top.accel.idfifo`) gets its own scope with an `occupancy`
 //! variable; a port FIFO (`.in`, `.out`, `.rx`, `.tx`) is a variable of its module.
 
-use std::io;
+use std::cell::Cell;
+use std::fs::File;
+use std::io::{self, BufWriter, Read, Seek, SeekFrom, Write};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+use std::rc::Rc;
 
 use modules::accel::{AccelConfig, Accelerator, Elaboration, Fidelity};
 use serde_json::Value as Json;
-use tlm::trace::{PerfettoLayout, Recorder};
+use tempfile::NamedTempFile;
+use tlm::trace::{
+    PerfettoLayout, PerfettoStream, Record, RecordSink, Recorder, VcdStart, VcdStream,
+};
 
-use crate::output::write_atomic;
-use crate::render::Render;
+use crate::output::{temp_beside, Staged};
+use crate::render::{Render, RenderSummary};
 
 /// The rays a [`WaveOptions`] traces by default: the first four the accelerator answers.
 /// (`rtaccel render` defaults to [`centre_row_rays`] instead: the first rays of an image are
@@ -82,9 +90,28 @@ pub const DEFAULT_TRACE_RAY_COUNT: u64 = 4;
 /// assert!(r.row_first_ray[3] > 3 * 8, "the sphere's hits above sent shadow rays");
 /// ```
 pub fn centre_row_rays(reference: &Render, count: u64) -> Range<u64> {
-    let width = u64::from(reference.width);
-    let row = (reference.height / 2) as usize;
-    let first = reference.row_first_ray.get(row).copied().unwrap_or(0);
+    centre_rays(
+        reference.width,
+        reference.height,
+        &reference.row_first_ray,
+        count,
+    )
+}
+
+/// [`centre_row_rays`] from the figures of a render made row by row.
+pub fn centre_row_rays_in(reference: &RenderSummary, count: u64) -> Range<u64> {
+    centre_rays(
+        reference.width,
+        reference.height,
+        &reference.row_first_ray,
+        count,
+    )
+}
+
+fn centre_rays(width: u32, height: u32, row_first_ray: &[u64], count: u64) -> Range<u64> {
+    let width = u64::from(width);
+    let row = (height / 2) as usize;
+    let first = row_first_ray.get(row).copied().unwrap_or(0);
     let count = count.min(width).max(1);
     let start = first + width.saturating_sub(count) / 2;
     start..start + count
@@ -219,11 +246,22 @@ impl WaveOptions {
 
     /// Take the accelerator's trace and write the files asked for; returns their paths.
     pub fn write(&self, acc: &Accelerator) -> Result<Vec<PathBuf>, WaveError> {
+        let mut staged = Staged::default();
+        self.stage(acc, &mut staged)?;
+        self.commit(staged)
+    }
+
+    /// [`write`](Self::write) into `staged`: the files appear when it is committed.
+    pub fn stage(&self, acc: &Accelerator, staged: &mut Staged) -> Result<(), WaveError> {
         if !self.is_active() {
-            return Ok(Vec::new());
+            return Ok(());
         }
         let rec = acc.take_recorder().ok_or(WaveError::NoRecorder)?;
-        self.write_recorder(&rec, acc.elaboration())
+        self.stage_recorder(
+            into_module_view(rec, acc.elaboration()),
+            acc.elaboration(),
+            staged,
+        )
     }
 
     /// Write the files asked for from a recorded trace of `elab`'s modules.
@@ -232,32 +270,236 @@ impl WaveOptions {
         rec: &Recorder,
         elab: &Elaboration,
     ) -> Result<Vec<PathBuf>, WaveError> {
-        let view = module_view(rec, elab);
-        let mut written = Vec::new();
+        let mut staged = Staged::default();
+        self.stage_recorder(module_view(rec, elab), elab, &mut staged)?;
+        self.commit(staged)
+    }
+
+    fn commit(&self, staged: Staged) -> Result<Vec<PathBuf>, WaveError> {
+        staged.commit().map_err(|source| WaveError::Io {
+            path: self
+                .vcd
+                .clone()
+                .or_else(|| self.perfetto.clone())
+                .unwrap_or_default(),
+            source,
+        })
+    }
+
+    /// Stage the files of the module view `view` (see [`module_view`]).
+    fn stage_recorder(
+        &self,
+        view: Recorder,
+        elab: &Elaboration,
+        staged: &mut Staged,
+    ) -> Result<(), WaveError> {
         let io = |path: &Path| {
             let path = path.to_path_buf();
             move |source| WaveError::Io { path, source }
         };
         if let Some(p) = &self.vcd {
-            let text = with_reset_values(&view.to_vcd());
-            write_atomic(p, |w| w.write_all(text.as_bytes())).map_err(io(p))?;
-            written.push(p.clone());
+            staged
+                .stage(p, |w| view.write_vcd_with(w, VcdStart::Zero))
+                .map_err(io(p))?;
         }
         if let (Some(g), Some(v)) = (&self.gtkw, &self.vcd) {
             let text = gtkw_text(&view, g, v).map_err(io(g))?;
-            write_atomic(g, |w| w.write_all(text.as_bytes())).map_err(io(g))?;
-            written.push(g.clone());
+            staged
+                .stage(g, |w| w.write_all(text.as_bytes()))
+                .map_err(io(g))?;
         }
         if let Some(p) = &self.perfetto {
-            let doc = perfetto_json(&view, elab);
-            write_atomic(p, |w| {
-                serde_json::to_writer_pretty(&mut *w, &doc).map_err(io::Error::other)?;
-                w.write_all(b"\n")
-            })
-            .map_err(io(p))?;
-            written.push(p.clone());
+            staged
+                .stage(p, |w| write_perfetto(&view, elab, w))
+                .map_err(io(p))?;
         }
-        Ok(written)
+        Ok(())
+    }
+}
+
+/// Wave files written while the accelerator runs ([`WaveOptions::start`]): the records go to
+/// the VCD and Perfetto files (temporary files beside their targets) as they are made, so the
+/// trace is never held in memory whatever the window. Dropped, the temporary files go.
+pub struct WaveStreams {
+    options: WaveOptions,
+    handle: tlm::SimHandle,
+    tables: Recorder,
+    vcd: Option<NamedTempFile>,
+    perfetto: Option<NamedTempFile>,
+    span: Rc<Cell<Option<(u64, u64)>>>,
+}
+
+/// The first and last record times, for the GTKWave view.
+struct Span(Rc<Cell<Option<(u64, u64)>>>);
+
+impl RecordSink for Span {
+    fn record(&mut self, r: &Record) -> io::Result<()> {
+        let t = r.time.as_ps();
+        let first = self.0.get().map_or(t, |(f, _)| f);
+        self.0.set(Some((first, t)));
+        Ok(())
+    }
+    fn finish(self: Box<Self>) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+/// A buffered spool file for the Perfetto slices (read back once at the end).
+struct Spool(BufWriter<File>);
+
+impl Write for Spool {
+    fn write(&mut self, b: &[u8]) -> io::Result<usize> {
+        self.0.write(b)
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        self.0.flush()
+    }
+}
+
+impl Seek for Spool {
+    fn seek(&mut self, pos: SeekFrom) -> io::Result<u64> {
+        self.0.seek(pos)
+    }
+}
+
+impl Read for Spool {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        self.0.flush()?;
+        self.0.get_mut().read(buf)
+    }
+}
+
+/// The accelerator's Perfetto document as a record sink.
+struct PerfettoSink {
+    stream: PerfettoStream<BufWriter<File>, Spool>,
+    fifos: Vec<String>,
+    process_name: String,
+}
+
+impl PerfettoSink {
+    fn with_layout<T>(
+        fifos: &[String],
+        process_name: &str,
+        f: impl FnOnce(&PerfettoLayout<'_>) -> T,
+    ) -> T {
+        let counter = fifo_counter(fifos);
+        f(&PerfettoLayout {
+            process_name: process_name.to_string(),
+            async_category: Some(&track_category),
+            module_states: true,
+            text_instants: false,
+            counter: &counter,
+        })
+    }
+}
+
+impl RecordSink for PerfettoSink {
+    fn record(&mut self, r: &Record) -> io::Result<()> {
+        let PerfettoSink {
+            stream,
+            fifos,
+            process_name,
+        } = self;
+        Self::with_layout(fifos, process_name, |layout| stream.record(r, layout))
+    }
+    fn finish(self: Box<Self>) -> io::Result<()> {
+        let PerfettoSink {
+            stream,
+            fifos,
+            process_name,
+        } = *self;
+        Self::with_layout(&fifos, &process_name, |layout| stream.finish(layout))
+    }
+}
+
+impl WaveOptions {
+    /// Starts writing the files asked for as `acc` runs (call it after elaboration, before
+    /// the first ray); [`WaveStreams::stage`] ends them.
+    pub fn start(&self, acc: &Accelerator) -> Result<WaveStreams, WaveError> {
+        let handle = acc.sim_handle().ok_or(WaveError::NoRecorder)?;
+        let elab = acc.elaboration();
+        let tables = into_module_view(handle.trace_tables(), elab);
+        let io = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source| WaveError::Io { path, source }
+        };
+        let span = Rc::new(Cell::new(None));
+        let mut sinks: Vec<Box<dyn RecordSink>> = vec![Box::new(Span(span.clone()))];
+        let vcd = match &self.vcd {
+            Some(p) => {
+                let tmp = temp_beside(p).map_err(io(p))?;
+                let file = BufWriter::new(tmp.as_file().try_clone().map_err(io(p))?);
+                let stream = VcdStream::new(&tables, file, VcdStart::Zero).map_err(io(p))?;
+                sinks.push(Box::new(stream));
+                Some(tmp)
+            }
+            None => None,
+        };
+        let perfetto = match &self.perfetto {
+            Some(p) => {
+                let tmp = temp_beside(p).map_err(io(p))?;
+                let file = BufWriter::new(tmp.as_file().try_clone().map_err(io(p))?);
+                let spool = Spool(BufWriter::new(tempfile::tempfile().map_err(io(p))?));
+                let fifos = fifo_names(elab);
+                let process_name = format!("rtaccel {} {}", elab.preset.name(), elab.format);
+                let stream = PerfettoSink::with_layout(&fifos, &process_name, |layout| {
+                    PerfettoStream::new(&tables, layout, file, spool)
+                })
+                .map_err(io(p))?;
+                sinks.push(Box::new(PerfettoSink {
+                    stream,
+                    fifos,
+                    process_name,
+                }));
+                Some(tmp)
+            }
+            None => None,
+        };
+        for sink in sinks {
+            handle.stream_records(sink);
+        }
+        Ok(WaveStreams {
+            options: self.clone(),
+            handle,
+            tables,
+            vcd,
+            perfetto,
+            span,
+        })
+    }
+}
+
+impl WaveStreams {
+    /// Ends the files (the last records, the Perfetto slices) and adds them, and the GTKWave
+    /// save file, to `staged`.
+    pub fn stage(self, staged: &mut Staged) -> Result<(), WaveError> {
+        let o = &self.options;
+        let path = o
+            .vcd
+            .clone()
+            .or_else(|| o.perfetto.clone())
+            .unwrap_or_default();
+        self.handle
+            .finish_streams()
+            .map_err(|source| WaveError::Io { path, source })?;
+        let io = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source| WaveError::Io { path, source }
+        };
+        if let (Some(p), Some(tmp)) = (&o.vcd, self.vcd) {
+            staged.add(p, tmp).map_err(io(p))?;
+        }
+        if let (Some(g), Some(v)) = (&o.gtkw, &o.vcd) {
+            let (start, end) = self.span.get().unwrap_or((0, 0));
+            let text = gtkw_text_of(&self.tables, start, end, g, v).map_err(io(g))?;
+            staged
+                .stage(g, |w| w.write_all(text.as_bytes()))
+                .map_err(io(g))?;
+        }
+        if let (Some(p), Some(tmp)) = (&o.perfetto, self.perfetto) {
+            staged.add(p, tmp).map_err(io(p))?;
+        }
+        Ok(())
     }
 }
 
@@ -265,9 +507,22 @@ impl WaveOptions {
 /// directory, so both paths are made absolute; `[savefile]` lets GTKWave find the VCD by its
 /// relative place when the pair is moved together.
 fn gtkw_text(view: &Recorder, gtkw: &Path, vcd: &Path) -> io::Result<String> {
+    let start = view.records.first().map_or(0, |r| r.time.as_ps());
+    let end = view.records.last().map_or(0, |r| r.time.as_ps());
+    gtkw_text_of(view, start, end, gtkw, vcd)
+}
+
+/// [`gtkw_text`] for records from `start` to `end` ps.
+fn gtkw_text_of(
+    view: &Recorder,
+    start: u64,
+    end: u64,
+    gtkw: &Path,
+    vcd: &Path,
+) -> io::Result<String> {
     let vcd_abs = std::path::absolute(vcd)?;
     let gtkw_abs = std::path::absolute(gtkw)?;
-    let text = gtkw_view(view, &vcd_abs.to_string_lossy());
+    let text = gtkw_view_of(view, start, end, &vcd_abs.to_string_lossy());
     let mut out = String::with_capacity(text.len() + 64);
     for line in text.lines() {
         out.push_str(line);
@@ -291,6 +546,11 @@ const GTKW_WAVE_PX: f64 = 1100.0;
 fn gtkw_view(view: &Recorder, vcd_path: &str) -> String {
     let start = view.records.first().map_or(0, |r| r.time.as_ps());
     let end = view.records.last().map_or(0, |r| r.time.as_ps());
+    gtkw_view_of(view, start, end, vcd_path)
+}
+
+/// [`gtkw_view`] of the probes of `view` for records from `start` to `end` ps.
+fn gtkw_view_of(view: &Recorder, start: u64, end: u64, vcd_path: &str) -> String {
     let span = (end - start).max(1) as f64;
     let zoom = -(span / (GTKW_WAVE_PX * GTKW_PS_PER_PX_AT_ZOOM_0))
         .log2()
@@ -313,7 +573,11 @@ fn gtkw_view(view: &Recorder, vcd_path: &str) -> String {
 /// The trace with FIFOs named as modules given their own scope: `top.accel.idfifo` becomes
 /// `top.accel.idfifo.occupancy`; port FIFOs and every other probe keep their names.
 pub fn module_view(rec: &Recorder, elab: &Elaboration) -> Recorder {
-    let mut view = rec.clone();
+    into_module_view(rec.clone(), elab)
+}
+
+/// [`module_view`] of a trace taken by value (no copy of its records).
+fn into_module_view(mut view: Recorder, elab: &Elaboration) -> Recorder {
     for p in &mut view.probes {
         let is_module_fifo = elab.fifos.iter().any(|(n, _)| *n == p.name)
             && !p
@@ -372,10 +636,15 @@ pub fn gtkw(rec: &Recorder, elab: &Elaboration, vcd_path: &str) -> String {
 
 /// The trace as Perfetto / Chrome trace-event JSON (see [`perfetto_json`]).
 pub fn perfetto(rec: &Recorder, elab: &Elaboration) -> String {
-    let mut s = serde_json::to_string_pretty(&perfetto_json(&module_view(rec, elab), elab))
-        .expect("a JSON value serialises");
-    s.push('\n');
-    s
+    let mut buf = Vec::new();
+    write_perfetto(&module_view(rec, elab), elab, &mut buf).expect("writing to a Vec cannot fail");
+    String::from_utf8(buf).expect("serde_json emits UTF-8")
+}
+
+/// [`perfetto_json`] of the module view `view`, pretty-printed, and a newline.
+fn write_perfetto(view: &Recorder, elab: &Elaboration, w: &mut dyn io::Write) -> io::Result<()> {
+    serde_json::to_writer_pretty(&mut *w, &perfetto_json(view, elab)).map_err(io::Error::other)?;
+    w.write_all(b"\n")
 }
 
 /// Chrome trace-event JSON in simulated time (opens in ui.perfetto.dev), tlm's
@@ -388,23 +657,42 @@ pub fn perfetto(rec: &Recorder, elab: &Elaboration) -> String {
 /// - FIFO occupancies as counters (`<fifo>` with value `occupancy`), the other integer,
 ///   real and bit probes as counters (`value`); other text probes are left out.
 pub fn perfetto_json(view: &Recorder, elab: &Elaboration) -> Json {
-    let fifo_probe = |name: &str| {
-        elab.fifos
+    let fifos = fifo_names(elab);
+    let counter = fifo_counter(&fifos);
+    view.perfetto_json(&accel_layout(elab, &counter))
+}
+
+/// The FIFOs of the elaboration, by name.
+fn fifo_names(elab: &Elaboration) -> Vec<String> {
+    elab.fifos.iter().map(|(n, _)| n.to_string()).collect()
+}
+
+/// The counter naming of [`perfetto_json`]: a FIFO's occupancy under the FIFO's name.
+fn fifo_counter(fifos: &[String]) -> impl Fn(&str) -> (&str, &'static str) + '_ {
+    let fifo_probe = move |name: &str| {
+        fifos
             .iter()
-            .any(|(n, _)| n == name || format!("{n}.occupancy") == name)
+            .any(|n| n == name || name.strip_suffix(".occupancy") == Some(n.as_str()))
     };
-    let counter = counter_naming(|name| match name.strip_suffix(".occupancy") {
+    counter_naming(move |name| match name.strip_suffix(".occupancy") {
         Some(fifo) if fifo_probe(name) => (fifo, "occupancy"),
         _ if fifo_probe(name) => (name, "occupancy"),
         _ => (name, "value"),
-    });
-    view.perfetto_json(&PerfettoLayout {
+    })
+}
+
+/// The layout of [`perfetto_json`] with the counter naming `counter`.
+fn accel_layout<'a>(
+    elab: &Elaboration,
+    counter: &'a dyn Fn(&str) -> (&str, &'static str),
+) -> PerfettoLayout<'a> {
+    PerfettoLayout {
         process_name: format!("rtaccel {} {}", elab.preset.name(), elab.format),
         async_category: Some(&track_category),
         module_states: true,
         text_instants: false,
-        counter: &counter,
-    })
+        counter,
+    }
 }
 
 /// `f` as a counter naming of [`PerfettoLayout`] (the closure's signature, for any name).
