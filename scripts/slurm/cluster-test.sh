@@ -240,7 +240,7 @@ sweep=(seed.pov --size 128x96 "${axes[@]}")
 read -r array merge < <("$repo/scripts/slurm/submit.sh" -n 4 -k 1 resume "${sweep[@]}")
 [ -n "${merge:-}" ] || die "submit.sh submitted nothing"
 t0=$(date +%s)
-# Task 0 runs alone: its two references and a first configuration stored, kill it.
+# Task 0 runs alone: once the reference's timing and two configurations are stored, kill it.
 until [ -d resume/results ] && [ "$(results resume | wc -l)" -ge 3 ]; do
     [ $(($(date +%s) - t0)) -lt 60 ] || die "task 0 stored no result in 60 s"
     sleep 0.02

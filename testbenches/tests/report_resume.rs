@@ -97,11 +97,12 @@ fn a_rerun_computes_only_what_is_missing_or_incomplete() {
             skipped: 0
         }
     );
-    // One file per configuration and one per algorithm's reference, named by its key.
+    // One file per configuration and one for the f64 reference's timing (one reference for
+    // every algorithm), named by its key.
     let before = results(store.dir());
     assert_eq!(
         before.len(),
-        n + sweep.algorithms.len(),
+        n + 1,
         "{:?}",
         before.keys()
     );
@@ -260,14 +261,14 @@ fn a_killed_shard_resumes_without_recomputing_finished_configurations() {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    // Killed once three configurations are done (two references and three results).
+    // Killed once four results are stored (the reference's timing and three configurations).
     let started = Instant::now();
     loop {
         let n = results(&store)
             .keys()
             .filter(|k| k.ends_with(".json"))
             .count();
-        if n >= 5 {
+        if n >= 4 {
             break;
         }
         assert!(
@@ -287,7 +288,7 @@ fn a_killed_shard_resumes_without_recomputing_finished_configurations() {
         .into_iter()
         .filter(|(k, _)| k.ends_with(".json"))
         .collect();
-    assert!(kept.len() >= 5 && kept.len() < total + 2, "{}", kept.len());
+    assert!(kept.len() >= 4 && kept.len() < total + 1, "{}", kept.len());
     // A half-written result, as a write killed before its rename leaves it.
     std::fs::write(store.join(".rtaccel-half.tmp"), b"{\n  \"key\": {").unwrap();
 
@@ -296,8 +297,8 @@ fn a_killed_shard_resumes_without_recomputing_finished_configurations() {
     let o = c.output().unwrap();
     assert!(o.status.success(), "{}", text(&o));
     let (computed, skipped) = tally_of(&o);
-    // Results other than the two references' are configurations.
-    assert_eq!(skipped, kept.len() - 2, "{}", text(&o));
+    // Results other than the reference's timing are configurations.
+    assert_eq!(skipped, kept.len() - 1, "{}", text(&o));
     assert_eq!(computed + skipped, total, "{}", text(&o));
     let after = results(&store);
     for (name, bytes) in &kept {
