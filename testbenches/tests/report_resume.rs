@@ -100,12 +100,7 @@ fn a_rerun_computes_only_what_is_missing_or_incomplete() {
     // One file per configuration and one for the f64 reference's timing (one reference for
     // every algorithm), named by its key.
     let before = results(store.dir());
-    assert_eq!(
-        before.len(),
-        n + 1,
-        "{:?}",
-        before.keys()
-    );
+    assert_eq!(before.len(), n + 1, "{:?}", before.keys());
     for p in sweep.points() {
         let key = Key::of_point(&sweep, &p);
         assert!(before.contains_key(&key.file_name()), "{p:?}");
