@@ -154,9 +154,9 @@ pub fn run_job_with_trace_window(
     run_model(scene, &config, reference, software_wall, started, progress)
 }
 
-/// [`run_job`] with the f64 reference already rendered (a sweep renders it once per scene,
-/// size and algorithm): `reference` and its wall time `reference_wall` must come from
-/// [`render_reference`] with the same size and algorithm as `config`.
+/// [`run_job`] with the f64 reference already rendered (a sweep renders it once per scene and
+/// size, for every algorithm): `reference` and its wall time `reference_wall` must come from
+/// [`render_reference`] with the same size as `config`.
 pub fn run_job_with_reference(
     scene: &Scene,
     config: &JobConfig,
@@ -198,22 +198,19 @@ fn run_model(
     let sim_wall = ai.wall();
     let accelerator = ai.into_accelerator();
     let (comparison, error_map) = compare(&test, &reference).map_err(JobError::Render)?;
-    let wall = WallStats {
-        sim_wall_s: sim_wall.as_secs_f64(),
-        elaborate_wall_s: elaborate_wall.as_secs_f64(),
-        software_wall_s: software_wall.as_secs_f64(),
-        software_ns_per_test: software_ns_per_test(software_wall, &reference.counts),
-        total_wall_s: started.elapsed().as_secs_f64(),
+    let walls = Walls {
+        sim: sim_wall,
+        elaborate: elaborate_wall,
+        software: software_wall,
+        started,
     };
-    let a = accelerator.stats();
-    let stats = job_stats(
+    let (stats, a) = figures(
         config,
         &accelerator,
-        &a,
-        &test.counts,
-        test.max_abs_ray_origin,
+        (&test.counts, test.max_abs_ray_origin),
         &comparison,
-        wall,
+        &reference.counts,
+        walls,
     );
     Ok(JobOutcome {
         render: test,
@@ -285,7 +282,7 @@ pub fn run_job_streamed(
     let started = Instant::now();
     let opts = config.render_options();
     let (width, height) = (opts.width, opts.height);
-    let mut sw = SoftwareIntersector::with_algorithm(config.algorithm);
+    let mut sw = SoftwareIntersector::new();
     let mut timed = Timed {
         inner: &mut sw,
         wall: Duration::ZERO,
@@ -323,7 +320,7 @@ pub fn run_job_streamed(
     let mut cmp = RowComparison::new(width, height);
     let row_bytes = width as usize * 3;
     let mut reference_row = vec![0u8; row_bytes];
-    let mut sw = SoftwareIntersector::with_algorithm(config.algorithm);
+    let mut sw = SoftwareIntersector::new();
     let mut reference_rows = RowRenderer::new(scene, &mut sw, &opts).map_err(JobError::Render)?;
     let gamma = scene.assumed_gamma;
     let mut stopped = false;
@@ -363,22 +360,19 @@ pub fn run_job_streamed(
     let sim_wall = ai.wall();
     let accelerator = ai.into_accelerator();
     let (comparison, error_map) = cmp.finish();
-    let wall = WallStats {
-        sim_wall_s: sim_wall.as_secs_f64(),
-        elaborate_wall_s: elaborate_wall.as_secs_f64(),
-        software_wall_s: software_wall.as_secs_f64(),
-        software_ns_per_test: software_ns_per_test(software_wall, &reference.counts),
-        total_wall_s: started.elapsed().as_secs_f64(),
+    let walls = Walls {
+        sim: sim_wall,
+        elaborate: elaborate_wall,
+        software: software_wall,
+        started,
     };
-    let a = accelerator.stats();
-    let stats = job_stats(
+    let (stats, a) = figures(
         config,
         &accelerator,
-        &a,
-        &test.counts,
-        test.max_abs_ray_origin,
+        (&test.counts, test.max_abs_ray_origin),
         &comparison,
-        wall,
+        &reference.counts,
+        walls,
     );
     Ok(Some(StreamedJob {
         image,
@@ -395,6 +389,36 @@ pub fn run_job_streamed(
 fn software_ns_per_test(wall: Duration, reference: &RenderCounts) -> Option<f64> {
     let tests = reference.intersection_tests;
     (tests > 0).then(|| wall.as_secs_f64() * 1e9 / tests as f64)
+}
+
+/// The wall times of a job's passes.
+struct Walls {
+    sim: Duration,
+    elaborate: Duration,
+    software: Duration,
+    started: Instant,
+}
+
+/// The `--stats` figures and the accelerator's own of a finished job: `test` is the model
+/// render's counts and largest ray-origin coordinate, `reference_counts` the f64 pass's.
+fn figures(
+    config: &JobConfig,
+    accelerator: &Accelerator,
+    test: (&RenderCounts, f64),
+    comparison: &Comparison,
+    reference_counts: &RenderCounts,
+    w: Walls,
+) -> (JobStats, AccelStats) {
+    let wall = WallStats {
+        sim_wall_s: w.sim.as_secs_f64(),
+        elaborate_wall_s: w.elaborate.as_secs_f64(),
+        software_wall_s: w.software.as_secs_f64(),
+        software_ns_per_test: software_ns_per_test(w.software, reference_counts),
+        total_wall_s: w.started.elapsed().as_secs_f64(),
+    };
+    let a = accelerator.stats();
+    let stats = job_stats(config, accelerator, &a, test.0, test.1, comparison, wall);
+    (stats, a)
 }
 
 /// The `--stats` figures of a job whose model render counted `counts`.
