@@ -135,13 +135,15 @@ pub mod provenance;
 mod stats;
 mod test_class;
 pub mod timing;
+pub mod traversal;
 pub mod workload;
 
 pub use accelerator::Accelerator;
 pub use cache::{CacheEntry, CacheFull, ObjectCache};
 pub use config::{AccelConfig, Fault, Fidelity};
 pub use design::{
-    CameraSpec, Design, DesignError, DesignSpec, LocatedDesignError, RayGeneration, UnitBuild,
+    CameraSpec, Design, DesignError, DesignSpec, DramSpec, LocatedDesignError, RayGeneration,
+    TraversalSpec, UnitBuild,
 };
 pub use elaboration::Elaboration;
 pub use error::{does_not_fit, ElabError, RunError};
@@ -150,5 +152,5 @@ pub use link::{LinkParams, LinkPreset, MessageSizes};
 pub use microarch::{design_info, presets, Device, PresetInfo, UnitInfo, UnitKind};
 pub use mutant::Mutant;
 pub use nearest::{keep_nearest, BestHit};
-pub use stats::{AccelStats, UnitStats};
+pub use stats::{AccelStats, TraversalStats, UnitStats};
 pub use test_class::TestClass;

@@ -67,7 +67,9 @@ mod traverse;
 
 use crate::geom::Shape;
 
-pub use node::{f32_down, f32_up, next_down, next_up, Aabb, Node, NODE_BYTES, OBJECT_ENTRY_BYTES};
+pub use node::{
+    f32_down, f32_up, next_down, next_up, Aabb, Node, LINE_BYTES, NODE_BYTES, OBJECT_ENTRY_BYTES,
+};
 pub use traverse::TraversalCounts;
 
 /// Centroid bins per split.

@@ -25,7 +25,8 @@ use super::microarch::{self, Micro};
 use super::mutant::Mutant;
 use super::nearest::{keep_nearest, BestHit};
 use super::pipe::Units;
-use super::stats::{AccelStats, UnitStats};
+use super::stats::{AccelStats, TraversalStats, UnitStats};
+use super::traversal::engine::{self as trav, TravBatch, TravEngine, TravParams};
 
 pub(crate) enum Engine {
     Untimed {
@@ -42,6 +43,8 @@ pub(crate) enum Engine {
         sim: Simulation,
         ctx: Rc<lt::LtCtx>,
     },
+    /// A design with a BVH traversal unit, at any fidelity.
+    Traversal(Box<TravEngine>),
 }
 
 /// The accelerator: one simulation, its modules, and its figures.
@@ -88,11 +91,18 @@ impl Accelerator {
                 )));
             }
         }
-        if shapes.len() > config.cache_capacity {
+        let traversal = config.preset.traversal.is_some();
+        if !traversal && shapes.len() > config.cache_capacity {
             return Err(ElabError::TooManyObjects {
                 objects: shapes.len(),
                 capacity: config.cache_capacity,
             });
+        }
+        if traversal && config.fault.is_some() {
+            return Err(ElabError::Config(
+                "fault injection is modeled on the ObjectCache designs, not the traversal unit"
+                    .into(),
+            ));
         }
         if config.fault.is_some() && config.fidelity != Fidelity::At {
             return Err(ElabError::Config(
@@ -107,7 +117,11 @@ impl Accelerator {
         let micro = Micro::new(config.preset, format, config.algorithm, paths);
         let device = config.preset.device();
         let resources = micro.resources();
-        let fits = resources.fits(device);
+        let fits = resources.fits(device)
+            && micro
+                .traversal
+                .as_ref()
+                .is_none_or(|t| t.block_ram_kbits() <= u64::from(device.block_ram_kbits));
         if !fits && config.check_device {
             return Err(ElabError::DoesNotFit {
                 preset: config.preset,
@@ -143,6 +157,32 @@ impl Accelerator {
         let link = link::Link::new(config.link, sizes);
         let mut load = SimTime::ZERO;
         let (engine, fifos, processes) = match config.fidelity {
+            _ if traversal => {
+                let mut c = Counters::default();
+                let (e, l) = trav::elaborate(
+                    &micro,
+                    shapes,
+                    TravParams {
+                        fidelity: config.fidelity,
+                        limits: config.limits,
+                        dp,
+                        t_min: config.t_min,
+                        period_ps,
+                        link,
+                        window: config.rays_in_flight,
+                        quantum: config.lt_quantum,
+                    },
+                    &mut c,
+                )?;
+                e.shared.counts.add(c);
+                load = l;
+                let (fifos, processes) = if config.fidelity == Fidelity::At {
+                    e.netlist(config.rays_in_flight)
+                } else {
+                    (Vec::new(), Vec::new())
+                };
+                (Engine::Traversal(Box::new(e)), fifos, processes)
+            }
             Fidelity::Untimed => {
                 let mut counts = Counts::default();
                 let shapes = load_untimed(&dp, shapes, &mut counts);
@@ -343,6 +383,11 @@ impl Accelerator {
                 *ctx.shapes.borrow_mut() = load_untimed(&self.dp, shapes, &mut counts);
                 ctx.counts.add(counts.counters.get());
             }
+            Engine::Traversal(e) => {
+                let mut c = Counters::default();
+                self.load += e.reload(&self.micro, shapes, self.config.t_min, &mut c)?;
+                e.shared.counts.add(c);
+            }
         }
         self.set_scene_figures(shapes);
         Ok(())
@@ -360,7 +405,7 @@ impl Accelerator {
 
     /// Whether a new scene fits the ObjectCache and uses only instantiated paths.
     pub(crate) fn check_scene(&self, shapes: &[Shape]) -> Result<(), ElabError> {
-        if shapes.len() > self.config.cache_capacity {
+        if self.micro.traversal.is_none() && shapes.len() > self.config.cache_capacity {
             return Err(ElabError::TooManyObjects {
                 objects: shapes.len(),
                 capacity: self.config.cache_capacity,
@@ -442,7 +487,80 @@ impl Accelerator {
                 }
                 Ok(results.take())
             }
+            Engine::Traversal(_) => self.traverse(rays, None),
         }
+    }
+
+    /// For each shadow ray, a hit nearer than its bound in `t_max`, if any. The traversal
+    /// unit stops at the first such hit (the tree near child first, then the unbounded
+    /// objects), so the object may differ from the nearest; the other designs answer the
+    /// nearest hit, which the caller compares with the bound. Simulated time advances.
+    pub fn find_shadow_intersections(
+        &mut self,
+        rays: &[Ray],
+        t_max: &[f64],
+    ) -> Result<Vec<Option<BestHit>>, RunError> {
+        match &self.engine {
+            Engine::Traversal(_) => {
+                if t_max.len() != rays.len() {
+                    return Err(RunError::Model(format!(
+                        "{} rays but {} depth bounds",
+                        rays.len(),
+                        t_max.len()
+                    )));
+                }
+                self.traverse(rays, Some(t_max))
+            }
+            _ => self.find_intersections(rays),
+        }
+    }
+
+    /// A batch through the traversal unit.
+    fn traverse(
+        &mut self,
+        rays: &[Ray],
+        shadow: Option<&[f64]>,
+    ) -> Result<Vec<Option<BestHit>>, RunError> {
+        if u32::try_from(rays.len()).is_err() {
+            return Err(RunError::TooManyRays(rays.len()));
+        }
+        let Engine::Traversal(e) = &mut self.engine else {
+            return Err(RunError::Model("the design has no traversal unit".into()));
+        };
+        self.next_seq += rays.len() as u64;
+        let t0 = e.sim().map_or(SimTime::ZERO, Simulation::now);
+        let (out, activations) = e.run(TravBatch {
+            rays: rays.to_vec(),
+            shadow: shadow.map(<[f64]>::to_vec),
+            window: self.config.rays_in_flight,
+            host_per_ray: self.config.link.host_per_ray(),
+        })?;
+        self.activations += activations;
+        self.e2e += e.sim().map_or(SimTime::ZERO, Simulation::now) - t0;
+        Ok(out)
+    }
+
+    /// Whether the design has a BVH traversal unit (`[traversal]`).
+    pub fn has_traversal(&self) -> bool {
+        matches!(self.engine, Engine::Traversal(_))
+    }
+
+    /// The exceptions the traversal unit counts for `ray` (its conversion, slab tests and
+    /// object tests), by a replay of its walk that counts nothing else; `shadow`: the shadow
+    /// ray's bound. `None` without a traversal unit.
+    pub fn traversal_ray_counters(&self, ray: &Ray, shadow: Option<f64>) -> Option<Counters> {
+        let Engine::Traversal(e) = &self.engine else {
+            return None;
+        };
+        let mut c = Counters::default();
+        let mut work = super::traversal::walk::RayWork::default();
+        let mut w = super::traversal::WalkCounts::default();
+        let _ = e
+            .shared
+            .loaded
+            .borrow()
+            .walk(ray, shadow, &mut work, &mut w, &mut c);
+        Some(c)
     }
 
     /// Whether the design generates primary rays on the accelerator (a camera unit).
@@ -514,6 +632,9 @@ impl Accelerator {
                 )?;
                 Ok(results.take())
             }
+            Engine::Traversal(_) => Err(RunError::RayGeneration(
+                "the traversal unit takes its rays from the host".into(),
+            )),
             Engine::Lt { sim, ctx } => {
                 let results: Results = Rc::new(RefCell::new(vec![None; n]));
                 let t0 = sim.now();
@@ -557,6 +678,11 @@ impl Accelerator {
                     return Err(RunError::Model("the camera message failed".into()));
                 }
             }
+            Engine::Traversal(_) => {
+                return Err(RunError::RayGeneration(
+                    "the traversal unit has no camera unit".into(),
+                ))
+            }
             Engine::Lt { sim, ctx } => {
                 let t0 = sim.now();
                 let Some(t) = lt::load_camera(ctx, t0, camera) else {
@@ -581,6 +707,11 @@ impl Accelerator {
             Engine::Untimed { counts, .. } => (counts, None, SimTime::ZERO),
             Engine::At { sim, top } => (&top.env.counts, Some(&top.link), sim.now()),
             Engine::Lt { sim, ctx } => (&ctx.counts, Some(&ctx.link), sim.now()),
+            Engine::Traversal(e) => (
+                &e.shared.counts,
+                e.timed().then_some(&e.shared.link),
+                e.sim().map_or(SimTime::ZERO, Simulation::now),
+            ),
         };
         let tests = counts.tests.get();
         let cycles = counts.busy_cycles.get();
@@ -611,6 +742,14 @@ impl Accelerator {
                         let c = ctx.model.borrow().units.counts(i);
                         (c.ops, c.wait_cycles)
                     }
+                    // Operations per unit; waits are the lanes', not tracked per unit.
+                    Engine::Traversal(e) => (
+                        e.timed()
+                            .then(|| e.shared.machine.borrow().unit_ops.get(i).copied())
+                            .flatten()
+                            .unwrap_or(0),
+                        0,
+                    ),
                     Engine::Untimed { .. } => (0, 0),
                 };
                 UnitStats {
@@ -620,13 +759,59 @@ impl Accelerator {
                 }
             })
             .collect::<Vec<_>>();
+        let trav = match &self.engine {
+            Engine::Traversal(e) => {
+                let w = e.shared.walk.get();
+                let m = e.shared.machine.borrow();
+                let timed = e.timed();
+                Some((
+                    w.box_tests,
+                    w.node_fetches,
+                    if timed { m.cache.hit_rate() } else { None },
+                    m.dram.bytes,
+                    TraversalStats {
+                        unbounded_tests: w.unbounded_tests,
+                        stack_spills: w.spills,
+                        max_stack: w.max_stack,
+                        node_cache_hits: m.cache.hits,
+                        node_cache_misses: m.cache.misses,
+                        dram_requests: m.dram.requests,
+                        dram_max_queue: m.dram.max_queue,
+                        block_ram_kbits: self
+                            .micro
+                            .traversal
+                            .as_ref()
+                            .map_or(0, |t| t.block_ram_kbits()),
+                        image_bytes: m.t.image_bytes(),
+                    },
+                ))
+            }
+            _ => None,
+        };
         let mut units = units;
+        if let (true, Engine::Traversal(t)) = (timed, &self.engine) {
+            let m = t.shared.machine.borrow();
+            if let Some(tm) = &self.micro.traversal {
+                for (k, u) in tm.units.iter().enumerate() {
+                    let ops = if k == 0 {
+                        m.recip_ops
+                    } else {
+                        m.slab_ops.get(k - 1).copied().unwrap_or(0)
+                    };
+                    units.push(UnitStats {
+                        name: u.name.clone(),
+                        ops,
+                        contention_cycles: 0,
+                    });
+                }
+            }
+        }
         if let Some(cm) = &self.micro.camera {
             for (i, u) in cm.units.iter().enumerate() {
                 let c = match &self.engine {
                     Engine::At { top, .. } => top.camera_units.as_ref().map(|x| x.counts(i)),
                     Engine::Lt { ctx, .. } => ctx.camera.as_ref().map(|x| x.units.counts(i)),
-                    Engine::Untimed { .. } => None,
+                    Engine::Untimed { .. } | Engine::Traversal(_) => None,
                 }
                 .unwrap_or_default();
                 units.push(UnitStats {
@@ -674,6 +859,13 @@ impl Accelerator {
             device: self.elab.device,
             fits: self.elab.fits,
             sim_time_ns: now_ns,
+            box_tests: trav.as_ref().map_or(0, |t| t.0),
+            node_fetches: trav.as_ref().map_or(0, |t| t.1),
+            node_cache_hit_rate: trav.as_ref().and_then(|t| t.2),
+            dram_bytes: trav.as_ref().map_or(0, |t| t.3),
+            ns_per_ray: (timed && counts.rays.get() > 0)
+                .then(|| cycles as f64 * period_ns / counts.rays.get() as f64),
+            traversal: trav.map(|t| t.4),
         }
     }
 
@@ -681,6 +873,7 @@ impl Accelerator {
     pub fn take_recorder(&self) -> Option<tlm::trace::Recorder> {
         match &self.engine {
             Engine::At { sim, .. } | Engine::Lt { sim, .. } => Some(sim.handle().take_recorder()),
+            Engine::Traversal(e) => e.sim().map(|s| s.handle().take_recorder()),
             Engine::Untimed { .. } => None,
         }
     }
@@ -689,6 +882,7 @@ impl Accelerator {
     pub fn sim_handle(&self) -> Option<tlm::SimHandle> {
         match &self.engine {
             Engine::At { sim, .. } | Engine::Lt { sim, .. } => Some(sim.handle()),
+            Engine::Traversal(e) => e.sim().map(Simulation::handle),
             Engine::Untimed { .. } => None,
         }
     }

@@ -185,6 +185,67 @@ pub struct CameraSpec {
     pub sqrt: UnitBuild,
 }
 
+/// The BVH traversal unit of a design (`[traversal]`, see [`crate::accel::traversal`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TraversalSpec {
+    /// Rays the unit holds at once (the ray queue's slots), each with its own stack.
+    pub ray_slots: usize,
+    /// Entries of each ray's on-chip stack; a deeper walk spills entries to memory.
+    pub stack_depth: usize,
+    /// Slab test units (1 or 2: an interior node's two child boxes in one cycle).
+    pub slab_units: usize,
+    /// On-chip registers for unbounded objects (planes), tested with every ray.
+    pub unbounded_slots: usize,
+    /// Node cache capacity in bytes (BRAM), a power of two.
+    pub node_cache_bytes: usize,
+    /// Node cache associativity (ways per set, LRU replacement).
+    pub node_cache_ways: usize,
+    /// Cycles from a node cache lookup to its data on a hit.
+    pub node_cache_hit_cycles: u64,
+    /// The memory behind the node cache and holding the objects.
+    pub dram: DramSpec,
+}
+
+/// A DRAM channel as the traversal unit sees it (see [`crate::accel::traversal`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct DramSpec {
+    /// Where the figures come from: `"xupv5-ddr2"` (the preset) or `"custom"`.
+    pub name: &'static str,
+    /// Memory clock, MHz (data moves on both edges).
+    pub clock_mhz: f64,
+    /// Data bus width, bytes.
+    pub bus_bytes: u64,
+    /// Beats per burst (two a clock).
+    pub burst_beats: u64,
+    /// Memory clocks from a request's command to its first data beat (controller, row
+    /// activate, CAS latency; closed-page).
+    pub access_cycles: u64,
+}
+
+impl DramSpec {
+    /// The seed board's memory: the XUPV5-LX110T's 64-bit DDR2 SODIMM run as DDR2-400
+    /// (200 MHz, 3.2 GB/s peak), bursts of 4 beats (32 bytes), closed page: tRCD 3 + CL 3
+    /// memory clocks (15 ns each, the JEDEC DDR2-400 3-3-3 bin) plus 12 clocks assumed for the
+    /// memory controller's command and read-data pipeline, 18 clocks (90 ns) to the first beat.
+    pub const XUPV5_DDR2: DramSpec = DramSpec {
+        name: "xupv5-ddr2",
+        clock_mhz: 200.0,
+        bus_bytes: 8,
+        burst_beats: 4,
+        access_cycles: 18,
+    };
+
+    /// Bytes per burst.
+    pub fn burst_bytes(&self) -> u64 {
+        self.bus_bytes * self.burst_beats
+    }
+
+    /// Peak bandwidth, bytes per second.
+    pub fn peak_bytes_per_s(&self) -> f64 {
+        self.clock_mhz * 1e6 * 2.0 * self.bus_bytes as f64
+    }
+}
+
 /// Where three of a design's figures come from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DesignProvenance {
@@ -257,6 +318,9 @@ pub struct DesignSpec {
     pub provenance: DesignProvenance,
     /// Its units.
     pub units: Vec<UnitSpec>,
+    /// The BVH traversal unit (`[traversal]`): objects in memory behind a node cache instead
+    /// of the ObjectCache.
+    pub traversal: Option<TraversalSpec>,
 }
 
 impl DesignSpec {

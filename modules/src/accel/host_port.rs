@@ -166,6 +166,11 @@ impl Accelerator {
             Engine::Untimed { .. } => {
                 return Err(RunError::Model("the untimed fidelity has no kernel".into()))
             }
+            Engine::Traversal(_) => {
+                return Err(RunError::Model(
+                    "testbench processes drive the ObjectCache designs' host link".into(),
+                ))
+            }
         };
         let t0 = sim.now();
         let stats = sim.run()?;

@@ -22,6 +22,8 @@
 //! | `seed-parallel` | 64 MHz | the sphere path's own (two dots, two multipliers), the plane path's one dot unit | a plane and a sphere test per stage (two lanes); s3 split in two | same |
 //! | `pipelined` | 200 MHz (stated) | one unit per operation | a new test every cycle per lane | registered DSP48E, pipelined divider and root |
 
+mod traversal;
+
 use std::fmt;
 
 use serde::Serialize;
@@ -33,6 +35,8 @@ use crate::algorithm::Algorithm;
 use crate::arith::format::Format;
 use crate::arith::resources::{self, Build, DspKind, Part, Resources};
 use crate::geom::ShapeTag;
+
+pub(crate) use traversal::{record_bytes, TraversalMicro};
 
 /// A part of the device library ([`crate::arith::resources::PARTS`]).
 pub type Device = &'static Part;
@@ -365,6 +369,8 @@ pub(crate) struct Micro {
     /// Per path (index `path_index`): stages s1..s5.
     pub stages: [Vec<StageT>; 2],
     pub paths: [bool; 2],
+    /// The BVH traversal unit, for a design with a `[traversal]` table.
+    pub traversal: Option<TraversalMicro>,
 }
 
 /// Index of a path in per-path arrays.
@@ -500,6 +506,7 @@ impl Micro {
             camera: spec.camera.map(|c| CameraMicro::new(c, format, dsp)),
             stages,
             paths,
+            traversal: spec.traversal.map(|t| TraversalMicro::new(t, format, dsp)),
         }
     }
 
@@ -545,11 +552,12 @@ impl Micro {
         2 + depth as usize
     }
 
-    /// Every unit: the pipeline's, then the camera unit's.
+    /// Every unit: the pipeline's, then the camera unit's, then the traversal unit's.
     pub fn all_units(&self) -> impl Iterator<Item = &UnitInfo> {
         self.units
             .iter()
             .chain(self.camera.iter().flat_map(|c| c.units.iter()))
+            .chain(self.traversal.iter().flat_map(|t| t.units.iter()))
     }
 
     /// Multipliers instantiated (sum over units).

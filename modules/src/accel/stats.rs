@@ -74,6 +74,18 @@ pub struct AccelStats {
     pub sim_time_ns: f64,
     /// Per unit: operations and cycles lost waiting for it (contention).
     pub units: Vec<UnitStats>,
+    /// Ray-box tests (the traversal unit; 0 for the ObjectCache designs).
+    pub box_tests: u64,
+    /// Node reads by the traversal unit.
+    pub node_fetches: u64,
+    /// Node cache hits over lookups (`null` without a traversal unit or untimed).
+    pub node_cache_hit_rate: Option<f64>,
+    /// Bytes moved between the traversal unit and its memory (bursts, reads and writes).
+    pub dram_bytes: u64,
+    /// Accelerator time per ray: busy cycles x clock period / rays, ns (`null` untimed).
+    pub ns_per_ray: Option<f64>,
+    /// The traversal unit's other figures (`None` without one).
+    pub traversal: Option<TraversalStats>,
     /// Kernel process activations in the batches (simulation cost).
     pub kernel_activations: u64,
 }
@@ -87,4 +99,27 @@ pub struct UnitStats {
     pub ops: u64,
     /// Cycles operations waited for the unit to be free (contention, initiation interval).
     pub contention_cycles: u64,
+}
+
+/// The traversal unit's figures beyond the common keys.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TraversalStats {
+    /// Ray-object tests of unbounded objects (planes), of `intersection_tests`.
+    pub unbounded_tests: u64,
+    /// Stack entries spilled to memory.
+    pub stack_spills: u64,
+    /// Deepest stack occupancy of any ray.
+    pub max_stack: u64,
+    /// Node cache hits and misses (timed fidelities).
+    pub node_cache_hits: u64,
+    /// Node cache misses.
+    pub node_cache_misses: u64,
+    /// Memory requests.
+    pub dram_requests: u64,
+    /// Most memory requests outstanding at once.
+    pub dram_max_queue: u64,
+    /// Block RAM of the node cache, stacks and ray queue, Kb.
+    pub block_ram_kbits: u64,
+    /// Bytes of the memory image the host sent (nodes and object records).
+    pub image_bytes: u64,
 }

@@ -56,6 +56,14 @@ impl Accelerator {
                 .collect(),
             Engine::Lt { ctx, .. } => ctx.shapes.borrow().clone(),
             Engine::Untimed { shapes, .. } => shapes.clone(),
+            // The objects in the traversal unit's memory; a ray tests only some of them.
+            Engine::Traversal(e) => {
+                let l = e.shared.loaded.borrow();
+                let mut v: Vec<(u32, DpShape)> =
+                    l.records.iter().chain(&l.unbounded).copied().collect();
+                v.sort_by_key(|(id, _)| *id);
+                v
+            }
         };
         let mut c = Counters::default();
         let dray = self.dp.load_ray(ray, &mut c);
@@ -118,7 +126,7 @@ impl Accelerator {
 
 /// A stage's least cycles: its steps in sequence (each its slowest operation), at least its
 /// base cycles.
-fn stage_cycles(st: &StageT) -> u64 {
+pub(crate) fn stage_cycles(st: &StageT) -> u64 {
     let ops: u64 = st
         .steps
         .iter()

@@ -7,6 +7,9 @@ use crate::datapath::bounds::round_to_format;
 /// Bytes per node in memory: two nodes per 64-byte burst or cache line.
 pub const NODE_BYTES: usize = 32;
 
+/// Bytes of a node cache line and of the memory's unit of transfer: two nodes.
+pub const LINE_BYTES: u64 = 64;
+
 /// Bytes per entry of the leaf object list (a little-endian `u32` object index).
 pub const OBJECT_ENTRY_BYTES: usize = 4;
 

@@ -130,8 +130,20 @@ impl AcceleratorIntersector {
         true
     }
 
-    /// Per-ray exceptions of `rays`, by the datapath replica.
-    fn attribute(&self, rays: &[Ray]) -> Vec<Counters> {
+    /// Per-ray exceptions of `rays`, by the datapath replica (the traversal unit's own replay
+    /// of each walk for a design with one; `shadow`: the shadow rays' bounds).
+    fn attribute(&self, rays: &[Ray], shadow: Option<&[f64]>) -> Vec<Counters> {
+        if self.acc.has_traversal() {
+            return rays
+                .iter()
+                .enumerate()
+                .map(|(i, r)| {
+                    self.acc
+                        .traversal_ray_counters(r, shadow.map(|s| s[i]))
+                        .unwrap_or_default()
+                })
+                .collect();
+        }
         rays.iter()
             .map(|r| {
                 let mut c = Counters::default();
@@ -179,7 +191,7 @@ impl Intersector for AcceleratorIntersector {
             }
         };
         let delta = self.take_delta();
-        if !self.keep_exceptions(rays.len(), delta, |me| me.attribute(rays)) {
+        if !self.keep_exceptions(rays.len(), delta, |me| me.attribute(rays, None)) {
             return Vec::new();
         }
         answers
@@ -191,6 +203,33 @@ impl Intersector for AcceleratorIntersector {
                 })
             })
             .collect()
+    }
+
+    /// Shadow rays with their bounds: the traversal unit stops at a first hit below the
+    /// bound; the other designs answer the nearest hit.
+    fn find_shadow_intersections(&mut self, rays: &[Ray], t_max: &[f64]) -> Vec<Option<BestHit>> {
+        if !self.acc.has_traversal() {
+            return self.find_intersections(rays);
+        }
+        self.last.clear();
+        if self.error.is_some() {
+            return Vec::new();
+        }
+        let t = Instant::now();
+        let answers = self.acc.find_shadow_intersections(rays, t_max);
+        self.wall += t.elapsed();
+        let answers = match answers {
+            Ok(a) => a,
+            Err(e) => {
+                self.error = Some(JobError::Run(e));
+                return Vec::new();
+            }
+        };
+        let delta = self.take_delta();
+        if !self.keep_exceptions(rays.len(), delta, |me| me.attribute(rays, Some(t_max))) {
+            return Vec::new();
+        }
+        answers
     }
 
     /// With ray generation on the accelerator, the camera unit's rays (the camera sent once,
@@ -281,6 +320,12 @@ impl Intersector for Timed<'_> {
     fn find_intersections(&mut self, rays: &[Ray]) -> Vec<Option<BestHit>> {
         let t = Instant::now();
         let out = self.inner.find_intersections(rays);
+        self.wall += t.elapsed();
+        out
+    }
+    fn find_shadow_intersections(&mut self, rays: &[Ray], t_max: &[f64]) -> Vec<Option<BestHit>> {
+        let t = Instant::now();
+        let out = self.inner.find_shadow_intersections(rays, t_max);
         self.wall += t.elapsed();
         out
     }

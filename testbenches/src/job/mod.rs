@@ -45,8 +45,8 @@ use image::RgbImage;
 use modules::accel::{AccelStats, Accelerator, Elaboration};
 
 use crate::render::{
-    compare, encode_row, render, Comparison, Render, RenderCounts, RenderError, RenderSummary,
-    RowComparison, RowRenderer, SoftwareIntersector,
+    compare, encode_row, render, BvhIntersector, Comparison, Intersector, Render, RenderCounts,
+    RenderError, RenderSummary, RowComparison, RowRenderer, SoftwareIntersector,
 };
 use crate::scene::Scene;
 
@@ -92,9 +92,9 @@ pub fn render_reference(
     config: &JobConfig,
     progress: &mut dyn FnMut(Pass, u32, u32),
 ) -> Result<(Render, Duration), JobError> {
-    let mut sw = SoftwareIntersector::new();
+    let mut sw = reference_intersector(config);
     let mut timed = Timed {
-        inner: &mut sw,
+        inner: sw.as_mut(),
         wall: Duration::ZERO,
     };
     let r = render(scene, &mut timed, &config.render_options(), &mut |d, n| {
@@ -102,6 +102,18 @@ pub fn render_reference(
     })
     .map_err(JobError::Render)?;
     Ok((r, timed.wall))
+}
+
+/// The f64 reference's engine: the brute-force software path, or for a design with a
+/// traversal unit the same `f64` test through the host's hierarchy ([`BvhIntersector`]),
+/// whose answers are the brute force's (`modules::bvh`) at a scene size the brute force
+/// cannot reach.
+fn reference_intersector(config: &JobConfig) -> Box<dyn Intersector> {
+    if config.preset.traversal.is_some() {
+        Box::new(BvhIntersector::new())
+    } else {
+        Box::new(SoftwareIntersector::new())
+    }
 }
 
 /// Elaborates the accelerator for `scene` (objects loaded through the ShapeLoader).
@@ -282,9 +294,9 @@ pub fn run_job_streamed(
     let started = Instant::now();
     let opts = config.render_options();
     let (width, height) = (opts.width, opts.height);
-    let mut sw = SoftwareIntersector::new();
+    let mut sw = reference_intersector(config);
     let mut timed = Timed {
-        inner: &mut sw,
+        inner: sw.as_mut(),
         wall: Duration::ZERO,
     };
     let mut rows = RowRenderer::new(scene, &mut timed, &opts).map_err(JobError::Render)?;
@@ -320,8 +332,9 @@ pub fn run_job_streamed(
     let mut cmp = RowComparison::new(width, height);
     let row_bytes = width as usize * 3;
     let mut reference_row = vec![0u8; row_bytes];
-    let mut sw = SoftwareIntersector::new();
-    let mut reference_rows = RowRenderer::new(scene, &mut sw, &opts).map_err(JobError::Render)?;
+    let mut sw = reference_intersector(config);
+    let mut reference_rows =
+        RowRenderer::new(scene, sw.as_mut(), &opts).map_err(JobError::Render)?;
     let gamma = scene.assumed_gamma;
     let mut stopped = false;
     let rendered: Result<RenderSummary, RenderError> = (|| {

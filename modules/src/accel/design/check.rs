@@ -6,8 +6,11 @@ use std::sync::Arc;
 use toml::Spanned;
 
 use super::error::{DesignError, LocatedDesignError};
-use super::file::{CameraFile, DesignFile, LinkFile, UnitFile};
-use super::{CameraSpec, DesignProvenance, DesignSpec, RayGeneration, UnitBuild, UnitSpec};
+use super::file::{CameraFile, DesignFile, DramFile, LinkFile, TraversalFile, UnitFile};
+use super::{
+    CameraSpec, DesignProvenance, DesignSpec, DramSpec, RayGeneration, TraversalSpec, UnitBuild,
+    UnitSpec,
+};
 use crate::accel::link::{LinkParams, LinkPreset};
 use crate::accel::microarch::{device_named, device_names, Op, UnitKind};
 use crate::accel::provenance::Provenance;
@@ -196,6 +199,10 @@ pub(crate) fn check(file: &str, text: &Arc<str>, f: DesignFile) -> Result<Design
         )?,
     };
     let units = units(&cx, &f.unit)?;
+    let traversal = match &f.traversal {
+        Some(t) => Some(traversal(&cx, t, ray_generation)?),
+        None => None,
+    };
     Ok(DesignSpec {
         name,
         description: f.description.unwrap_or_default(),
@@ -217,7 +224,141 @@ pub(crate) fn check(file: &str, text: &Arc<str>, f: DesignFile) -> Result<Design
         link,
         provenance,
         units,
+        traversal,
     })
+}
+
+/// `[traversal]`: counts in range, a power-of-two cache of whole sets of 64-byte lines.
+fn traversal(
+    cx: &Ctx<'_>,
+    t: &Spanned<TraversalFile>,
+    generation: RayGeneration,
+) -> Result<TraversalSpec, DesignError> {
+    if generation != RayGeneration::Host {
+        return Err(cx.err(
+            t.span(),
+            "traversal",
+            "the traversal unit takes its rays from the host (ray_generation = \"host\")",
+        ));
+    }
+    let f = t.get_ref();
+    let ray_slots = cx.count(&f.ray_slots, "traversal.ray_slots", 1, 4096)? as usize;
+    let stack_depth = cx.count(&f.stack_depth, "traversal.stack_depth", 1, 4096)? as usize;
+    let slab_units = cx.opt_count(&f.slab_units, "traversal.slab_units", 1, 2, 2)? as usize;
+    let unbounded_slots =
+        cx.opt_count(&f.unbounded_slots, "traversal.unbounded_slots", 0, 1024, 16)? as usize;
+    let line = crate::bvh::LINE_BYTES as i64;
+    let node_cache_bytes = cx.count(
+        &f.node_cache_bytes,
+        "traversal.node_cache_bytes",
+        line,
+        1 << 30,
+    )?;
+    let node_cache_ways = cx.count(&f.node_cache_ways, "traversal.node_cache_ways", 1, 64)?;
+    if !node_cache_bytes.is_power_of_two()
+        || node_cache_bytes % (node_cache_ways * line as u64) != 0
+    {
+        return Err(cx.err(
+            f.node_cache_bytes.span(),
+            "traversal.node_cache_bytes",
+            format!(
+                "{node_cache_bytes} bytes is not a power of two holding whole sets of \
+                 {node_cache_ways} lines of {line} bytes"
+            ),
+        ));
+    }
+    let node_cache_hit_cycles = cx.opt_count(
+        &f.node_cache_hit_cycles,
+        "traversal.node_cache_hit_cycles",
+        1,
+        64,
+        2,
+    )?;
+    let dram = match &f.dram {
+        None => DramSpec::XUPV5_DDR2,
+        Some(d) => dram(cx, d)?,
+    };
+    Ok(TraversalSpec {
+        ray_slots,
+        stack_depth,
+        slab_units,
+        unbounded_slots,
+        node_cache_bytes: node_cache_bytes as usize,
+        node_cache_ways: node_cache_ways as usize,
+        node_cache_hit_cycles,
+        dram,
+    })
+}
+
+/// `[traversal.dram]`: `preset = "xupv5-ddr2"` (its figures may be overridden) or every figure.
+fn dram(cx: &Ctx<'_>, d: &Spanned<DramFile>) -> Result<DramSpec, DesignError> {
+    let f = d.get_ref();
+    let base = match &f.preset {
+        Some(p) if p.get_ref() == DramSpec::XUPV5_DDR2.name => Some(DramSpec::XUPV5_DDR2),
+        Some(p) => {
+            return Err(cx.err(
+                p.span(),
+                "traversal.dram.preset",
+                format!(
+                    "unknown memory `{}` (expected `{}`)",
+                    p.get_ref(),
+                    DramSpec::XUPV5_DDR2.name
+                ),
+            ))
+        }
+        None => None,
+    };
+    let all = f.clock_mhz.is_some()
+        && f.bus_bytes.is_some()
+        && f.burst_beats.is_some()
+        && f.access_cycles.is_some();
+    if base.is_none() && !all {
+        return Err(cx.err(
+            d.span(),
+            "traversal.dram",
+            "a memory is `preset = \"xupv5-ddr2\"` (its figures may be overridden), or all of \
+             clock_mhz, bus_bytes, burst_beats and access_cycles",
+        ));
+    }
+    let mut m = base.unwrap_or(DramSpec {
+        name: "custom",
+        ..DramSpec::XUPV5_DDR2
+    });
+    if let Some(v) = &f.clock_mhz {
+        let c = *v.get_ref();
+        if !(c.is_finite() && c > 0.0 && c <= MAX_CLOCK_MHZ) {
+            return Err(cx.err(
+                v.span(),
+                "traversal.dram.clock_mhz",
+                format!("{c} is not a clock (expected more than 0, at most {MAX_CLOCK_MHZ} MHz)"),
+            ));
+        }
+        m.clock_mhz = c;
+        m.name = "custom";
+    }
+    if let Some(v) = &f.bus_bytes {
+        m.bus_bytes = cx.count(v, "traversal.dram.bus_bytes", 1, 1024)?;
+        m.name = "custom";
+    }
+    if let Some(v) = &f.burst_beats {
+        m.burst_beats = cx.count(v, "traversal.dram.burst_beats", 1, 64)?;
+        if m.burst_beats % 2 != 0 {
+            return Err(cx.err(
+                v.span(),
+                "traversal.dram.burst_beats",
+                format!(
+                    "{} beats: a burst is a whole number of clocks (even)",
+                    m.burst_beats
+                ),
+            ));
+        }
+        m.name = "custom";
+    }
+    if let Some(v) = &f.access_cycles {
+        m.access_cycles = cx.count(v, "traversal.dram.access_cycles", 0, 10_000)?;
+        m.name = "custom";
+    }
+    Ok(m)
 }
 
 /// The camera unit's builds: `[camera]` only with ray generation on the accelerator; absent,

@@ -41,6 +41,8 @@ pub(crate) struct DesignFile {
     pub provenance: Option<ProvenanceFile>,
     #[serde(default)]
     pub unit: Vec<Spanned<UnitFile>>,
+    #[serde(default)]
+    pub traversal: Option<Spanned<TraversalFile>>,
 }
 
 /// `[link]`: a preset, or custom figures (over a preset's, or all three).
@@ -93,4 +95,38 @@ pub(crate) struct CameraFile {
     pub divider: Option<Spanned<String>>,
     #[serde(default)]
     pub sqrt: Option<Spanned<String>>,
+}
+
+/// `[traversal]`: the BVH traversal unit, its node cache and its memory.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct TraversalFile {
+    pub ray_slots: Spanned<i64>,
+    pub stack_depth: Spanned<i64>,
+    #[serde(default)]
+    pub slab_units: Option<Spanned<i64>>,
+    #[serde(default)]
+    pub unbounded_slots: Option<Spanned<i64>>,
+    pub node_cache_bytes: Spanned<i64>,
+    pub node_cache_ways: Spanned<i64>,
+    #[serde(default)]
+    pub node_cache_hit_cycles: Option<Spanned<i64>>,
+    #[serde(default)]
+    pub dram: Option<Spanned<DramFile>>,
+}
+
+/// `[traversal.dram]`: the memory behind the node cache (a preset, or its figures).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct DramFile {
+    #[serde(default)]
+    pub preset: Option<Spanned<String>>,
+    #[serde(default)]
+    pub clock_mhz: Option<Spanned<f64>>,
+    #[serde(default)]
+    pub bus_bytes: Option<Spanned<i64>>,
+    #[serde(default)]
+    pub burst_beats: Option<Spanned<i64>>,
+    #[serde(default)]
+    pub access_cycles: Option<Spanned<i64>>,
 }

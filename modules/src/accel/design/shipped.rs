@@ -21,4 +21,5 @@ pub(crate) const FILES: &[(&str, &str)] = &[
     design!("seed-lean-link.toml"),
     design!("seed-in-flight.toml"),
     design!("seed-raygen.toml"),
+    design!("bvh.toml"),
 ];

@@ -1,0 +1,312 @@
+//! The BVH traversal unit (`top.accel.trav`): a design with a `[traversal]` table keeps the
+//! scene in memory behind a node cache instead of testing every ray against its ObjectCache,
+//! and walks the hierarchy [`crate::bvh`] builds on the host.
+//!
+//! # Modules
+//! - **Memory image.** The host builds the hierarchy and sends it through the link once (load
+//!   time modeled as the link's transfer of every byte): the nodes (32 bytes each,
+//!   [`crate::bvh::Node`]) from address 0, then the object records in the object list's order
+//!   (each object's four words in the format and its 32-bit id, padded to a multiple of 16
+//!   bytes: 32 bytes in 32-bit formats), then each ray slot's stack spill area. Unbounded
+//!   objects (planes) go to on-chip registers (`unbounded_slots` of them).
+//! - **Ray queue** (`top.accel.trav.rayq`): rays from the link wait here for one of
+//!   `ray_slots` slots; each slot walks one ray, so up to `ray_slots` rays hide each other's
+//!   memory latency.
+//! - **Walk** (per slot, bit-true in the datapath's format): the divider forms the direction's
+//!   reciprocals once per ray (a pipelined divider of the unit's own,
+//!   `top.accel.trav.recip`); the unbounded objects are tested first (a primary ray) or last
+//!   (a shadow ray); the root's box is tested; at an interior node both children are read
+//!   (the node cache's two BRAM ports) and their boxes tested by the slab units
+//!   (`top.accel.trav.slab0`, `slab1`: [`crate::datapath::slab`], bounds rounded outwards so
+//!   no hit is lost); the nearer child is entered, the farther pushed with its entry depth
+//!   (and dropped when popped beyond the nearest hit so far); a leaf's object records are read
+//!   from memory and its objects tested through the IntersectTest pipeline (the design's
+//!   stages, its lanes' reservation tables). A shadow ray stops at its first hit below its
+//!   light. Ties go to the lower object index, so the nearest hit is the brute-force loop's
+//!   whenever the box tests keep every object the datapath would hit.
+//! - **Stack**: `stack_depth` entries per slot on chip; a push onto a full stack spills its
+//!   oldest entry to the slot's area in memory (a write), and a pop that leaves a spilled
+//!   entry behind reads one back (a read): the answer never changes, only the time.
+//! - **Node cache**: `node_cache_bytes` of 64-byte lines (two nodes), `node_cache_ways` ways,
+//!   LRU; a hit costs `node_cache_hit_cycles`; a miss reads the line from memory; a second
+//!   miss on a line already requested waits for the same data.
+//! - **Memory** ([`crate::accel::DramSpec`]): one channel, requests in arrival order, a
+//!   closed-page access latency to the first beat, bursts back to back on the data bus.
+//!
+//! # Timing (the rule both timed fidelities apply)
+//! A ray taken by a slot at cycle `a`: `Setup` issues its reciprocals on the divider (one per
+//! cycle from `a`, its initiation interval) and is done at the last one's result; `Root` and
+//! `Children` look their lines up at the step's cycle (`hit_cycles` on a hit, else the memory's
+//! answer, rounded up to a cycle, plus one to write the line), then reserve a slab unit per box
+//! (one box per unit per cycle) and are done `slab latency` after the last issue; `Leaf` reads
+//! its records (one memory request for the leaf's run) and issues one test per record on its
+//! lane from the cycle the data is in, done when the slowest test's result is (each test's
+//! least latency through the design's stages up to the stage that decided it, as
+//! [`crate::accel::TestClass::min_cycles`]), plus the compare; `Unbounded` issues its tests at
+//! once; `Pop` is a cycle (with `refill`, the memory's answer); `Spill` writes without waiting.
+//! The answer goes up the link when the last step is done; the slot takes its next ray the
+//! cycle after. `At` runs every slot as a process, so units, cache and memory see requests in
+//! time order; `Lt` schedules each ray's steps whole, in arrival order (a later ray cannot take a
+//! unit cycle before an earlier ray's later step), with the host's quantum keeper.
+
+pub(crate) mod at;
+pub(crate) mod dram;
+pub(crate) mod engine;
+pub(crate) mod lt;
+pub(crate) mod node_cache;
+pub(crate) mod walk;
+
+use crate::accel::design::TraversalSpec;
+use crate::accel::microarch::{record_bytes, Micro, TraversalMicro};
+use crate::accel::pipe::Reservations;
+use crate::arith::format::Format;
+use crate::bvh::LINE_BYTES;
+
+use dram::Dram;
+use node_cache::{Lookup, NodeCache};
+use walk::Step;
+
+pub use walk::WalkCounts;
+
+/// Figures the timing rule needs, fixed at elaboration.
+#[derive(Clone, Debug)]
+pub(crate) struct Timing {
+    pub period_ps: u64,
+    pub recip_latency: u64,
+    pub recip_ii: u64,
+    pub slab_latency: u64,
+    pub hit_cycles: u64,
+    /// Least cycles of a test, by path and deciding stage (0: a hit, else 3 or 4).
+    pub test_cycles: [[u64; 5]; 2],
+    /// Lane of each path (0, or 1 for planes with a lane per path).
+    pub lane_of: [usize; 2],
+    /// A lane's initiation interval (1 with pipelined stages).
+    pub lane_ii: u64,
+    pub record_bytes: u64,
+    pub objects_base: u64,
+    pub stacks_base: u64,
+    /// The pipeline units (indices into the design's units) a test of each path and deciding
+    /// stage uses, one entry per operation.
+    pub test_units: [[Vec<u8>; 5]; 2],
+}
+
+impl Timing {
+    /// For `micro`'s stages and lanes, `tm`'s units, in `format`, over `nodes` nodes and
+    /// `records` object records.
+    pub fn new(
+        micro: &Micro,
+        tm: &TraversalMicro,
+        format: Format,
+        period_ps: u64,
+        nodes: u64,
+        records: u64,
+    ) -> Timing {
+        let cycles = |path: usize, last: usize| -> u64 {
+            micro.stages[path]
+                .iter()
+                .take(last)
+                .map(crate::accel::test_class::stage_cycles)
+                .sum()
+        };
+        let mut test_cycles = [[0u64; 5]; 2];
+        let mut test_units: [[Vec<u8>; 5]; 2] = Default::default();
+        for p in 0..2 {
+            for m in 0..5 {
+                let last = if m == 0 { 5 } else { m };
+                test_cycles[p][m] = cycles(p, last);
+                test_units[p][m] = micro.stages[p]
+                    .iter()
+                    .take(last)
+                    .flat_map(|st| st.steps.iter().flatten().map(|o| o.unit))
+                    .collect();
+            }
+        }
+        let lane_ii = if micro.spec.pipelined_stages {
+            1
+        } else {
+            (0..2)
+                .flat_map(|p| micro.stages[p].iter())
+                .map(crate::accel::test_class::stage_cycles)
+                .max()
+                .unwrap_or(1)
+        };
+        let record = record_bytes(format);
+        let objects_base = (nodes * 32).next_multiple_of(LINE_BYTES);
+        let stacks_base = (objects_base + records * record).next_multiple_of(LINE_BYTES);
+        Timing {
+            period_ps,
+            recip_latency: u64::from(tm.units[0].latency_cycles),
+            recip_ii: u64::from(tm.units[0].initiation_interval_cycles),
+            slab_latency: tm.slab_latency,
+            hit_cycles: tm.spec.node_cache_hit_cycles,
+            test_cycles,
+            lane_of: [0, usize::from(micro.spec.lane_per_path())],
+            lane_ii,
+            record_bytes: record,
+            objects_base,
+            stacks_base,
+            test_units,
+        }
+    }
+
+    /// Bytes of the memory image (nodes and records; the stacks' areas are not sent).
+    pub fn image_bytes(&self) -> u64 {
+        self.stacks_base
+    }
+}
+
+/// The shared state the timing rule books: units, lanes, node cache, memory.
+#[derive(Clone, Debug)]
+pub(crate) struct Machine {
+    pub t: Timing,
+    recip: Reservations,
+    slabs: Vec<Reservations>,
+    lanes: [Reservations; 2],
+    pub cache: NodeCache,
+    pub dram: Dram,
+    /// Operations per pipeline unit (the design's units, in order).
+    pub unit_ops: Vec<u64>,
+    /// Reciprocals formed, and box tests per slab unit.
+    pub recip_ops: u64,
+    pub slab_ops: Vec<u64>,
+}
+
+impl Machine {
+    pub fn new(t: Timing, spec: &TraversalSpec, units: usize) -> Machine {
+        Machine {
+            unit_ops: vec![0; units],
+            recip_ops: 0,
+            slab_ops: vec![0; spec.slab_units],
+            t,
+            recip: Reservations::default(),
+            slabs: vec![Reservations::default(); spec.slab_units],
+            lanes: [Reservations::default(), Reservations::default()],
+            cache: NodeCache::new(
+                spec.node_cache_bytes,
+                LINE_BYTES as usize,
+                spec.node_cache_ways,
+            ),
+            dram: Dram::new(&spec.dram),
+        }
+    }
+
+    /// Forget unit reservations ending by cycle `before` (no step starts before it).
+    pub fn prune(&mut self, before: u64) {
+        self.recip.prune(before);
+        for s in &mut self.slabs {
+            s.prune(before);
+        }
+        for l in &mut self.lanes {
+            l.prune(before);
+        }
+    }
+
+    /// The first cycle at or after `ps`.
+    fn cycle_of(&self, ps: u64) -> u64 {
+        ps.div_ceil(self.t.period_ps)
+    }
+
+    /// Reads node `index`'s line at cycle `c`: the cycle its data is in.
+    fn read_node(&mut self, index: u32, c: u64) -> u64 {
+        let line = walk::node_line(index);
+        match self.cache.lookup(line) {
+            Lookup::Hit { ready_ps } => (c + self.t.hit_cycles).max(self.cycle_of(ready_ps)),
+            Lookup::Miss => {
+                let done = self
+                    .dram
+                    .request(c * self.t.period_ps, line * LINE_BYTES, LINE_BYTES);
+                self.cache.filled(line, done);
+                self.cycle_of(done) + 1
+            }
+        }
+    }
+
+    /// Box tests on the slab units from cycle `c`: the cycle their results are in.
+    fn boxes(&mut self, n: usize, c: u64) -> u64 {
+        let mut last = c;
+        for k in 0..n {
+            let unit = k % self.slabs.len();
+            self.slab_ops[unit] += 1;
+            last = last.max(self.slabs[unit].reserve(c, 1));
+        }
+        last + self.t.slab_latency
+    }
+
+    /// `tests` issued on their lanes from cycle `c`: the cycle the last result is compared.
+    fn tests(&mut self, tests: &[(usize, u8)], c: u64) -> u64 {
+        let mut done = c;
+        for &(path, miss) in tests {
+            let lane = self.t.lane_of[path];
+            let s = self.lanes[lane].reserve(c, self.t.lane_ii);
+            let m = usize::from(miss).min(4);
+            done = done.max(s + self.t.test_cycles[path][m]);
+            for &u in &self.t.test_units[path][m] {
+                if let Some(n) = self.unit_ops.get_mut(usize::from(u)) {
+                    *n += 1;
+                }
+            }
+        }
+        done + 1
+    }
+
+    /// Runs `step` of slot `slot` from cycle `c`; `tests` is the ray's remaining tests (the
+    /// step's are taken from its front). Returns the cycle the step is done.
+    pub fn step(&mut self, step: Step, slot: usize, tests: &mut &[(usize, u8)], c: u64) -> u64 {
+        let mut take = |n: usize| {
+            let (now, rest) = tests.split_at(n.min(tests.len()));
+            *tests = rest;
+            now
+        };
+        match step {
+            Step::Setup { reciprocals } => {
+                let mut last = c;
+                self.recip_ops += u64::from(reciprocals);
+                for _ in 0..reciprocals {
+                    last = self.recip.reserve(c, self.t.recip_ii);
+                }
+                if reciprocals == 0 {
+                    c + 1
+                } else {
+                    last + self.t.recip_latency
+                }
+            }
+            Step::Unbounded { count } => {
+                let now = take(usize::from(count));
+                self.tests(now, c)
+            }
+            Step::Root => {
+                let d = self.read_node(0, c);
+                self.boxes(1, d)
+            }
+            Step::Children { a, b } => {
+                let d = self.read_node(a, c).max(self.read_node(b, c));
+                self.boxes(2, d)
+            }
+            Step::Leaf { entry, count } => {
+                let now = take(usize::from(count));
+                let addr = self.t.objects_base + u64::from(entry) * self.t.record_bytes;
+                let done = self.dram.request(
+                    c * self.t.period_ps,
+                    addr,
+                    u64::from(count) * self.t.record_bytes,
+                );
+                let d = self.cycle_of(done);
+                self.tests(now, d)
+            }
+            Step::Spill => {
+                let addr = self.t.stacks_base + slot as u64 * 4096;
+                self.dram.request(c * self.t.period_ps, addr, 8);
+                c + 1
+            }
+            Step::Pop { refill } => {
+                if refill {
+                    let addr = self.t.stacks_base + slot as u64 * 4096;
+                    let done = self.dram.request(c * self.t.period_ps, addr, 8);
+                    self.cycle_of(done).max(c + 1)
+                } else {
+                    c + 1
+                }
+            }
+        }
+    }
+}

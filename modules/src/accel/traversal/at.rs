@@ -1,0 +1,226 @@
+//! The traversal unit at `At`: the host's send and receive processes, the link's receive end
+//! (`top.accel.trav.rx`), the ray queue (`top.accel.trav.rayq`) and one process per ray slot
+//! (`top.accel.trav.slotK`), each walking its ray step by step through the timing rule at
+//! the simulated time, so units, node cache and memory see requests in time order.
+
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use tlm::trace::{Kind, Probe, Value};
+use tlm::{Fifo, SimHandle, SimTime};
+
+use crate::accel::nearest::BestHit;
+use crate::geom::Ray;
+
+use super::engine::{Shared, TravBatch};
+use super::walk::{RayWork, Step};
+
+/// A ray message: its batch index, the ray, its shadow bound, when it is delivered.
+#[derive(Clone)]
+struct RayMsg {
+    seq: u64,
+    index: usize,
+    ray: Ray,
+    shadow: Option<f64>,
+    delivered: SimTime,
+}
+
+/// An answer on its way up: batch index, answer, when it is delivered to the host.
+type AnswerMsg = (usize, Option<BestHit>, SimTime);
+
+/// A slot's probes.
+struct SlotProbes {
+    state: Probe,
+    stack: Probe,
+}
+
+/// The netlist's channels and probes.
+pub(crate) struct TravAt {
+    h: SimHandle,
+    link_in: Fifo<RayMsg>,
+    answers: Fifo<AnswerMsg>,
+    credits: Fifo<()>,
+    next_seq: RefCell<u64>,
+}
+
+impl TravAt {
+    /// Builds the processes and channels for `slots` ray slots.
+    pub fn build(h: &SimHandle, shared: &Rc<Shared>, period_ps: u64, window: usize) -> TravAt {
+        let slots = shared.slots;
+        let link_in: Fifo<RayMsg> = Fifo::new(h, "top.accel.trav.link", window.max(1));
+        let rayq: Fifo<RayMsg> = Fifo::new(h, "top.accel.trav.rayq", slots);
+        let answers: Fifo<AnswerMsg> = Fifo::new(h, "top.host.rx", window.max(1));
+        let credits: Fifo<()> = Fifo::new(h, "top.host.window", window.max(1));
+        let hits = h.probe("top.accel.trav.cache.hits", Kind::Int);
+        let misses = h.probe("top.accel.trav.cache.misses", Kind::Int);
+        let queue = h.probe("top.accel.dram.queue", Kind::Int);
+        let rays = h.track("top.accel.trav.rays");
+        // The link's receive end: a delivered message enters the ray queue at the next cycle.
+        {
+            let (h2, link_in, rayq) = (h.clone(), link_in.clone(), rayq.clone());
+            h.spawn_daemon("top.accel.trav.rx", async move {
+                loop {
+                    let m = link_in.read().await;
+                    let at = m.delivered.as_ps().div_ceil(period_ps) * period_ps;
+                    let now = h2.now().as_ps();
+                    if at > now {
+                        h2.wait(SimTime::from_ps(at - now)).await;
+                    }
+                    rayq.write(m).await;
+                }
+            });
+        }
+        for k in 0..slots {
+            let name = format!("top.accel.trav.slot{k}");
+            let probes = SlotProbes {
+                state: h.probe(&format!("{name}.state"), Kind::Str),
+                stack: h.probe(&format!("{name}.stack"), Kind::Int),
+            };
+            let (h2, shared, rayq, answers) =
+                (h.clone(), shared.clone(), rayq.clone(), answers.clone());
+            let (hits, misses, queue, rays) =
+                (hits.clone(), misses.clone(), queue.clone(), rays.clone());
+            h.spawn_daemon(&name, async move {
+                let mut work = RayWork::default();
+                let until = |c: u64| {
+                    let t = c * period_ps;
+                    let now = h2.now().as_ps();
+                    SimTime::from_ps(t.saturating_sub(now))
+                };
+                loop {
+                    set(&probes.state, "idle");
+                    let m = rayq.read().await;
+                    let c0 = h2.now().as_ps().div_ceil(period_ps);
+                    shared.counts.enter(c0);
+                    if h2.is_recording() {
+                        rays.begin(&format!("ray {}", m.seq), m.seq);
+                    }
+                    let best = shared.walk(&m.ray, m.shadow, &mut work);
+                    let mut tests: &[(usize, u8)] = &work.tests;
+                    for (&step, &depth) in work.steps.iter().zip(&work.depths) {
+                        let c = h2.now().as_ps().div_ceil(period_ps);
+                        let done = {
+                            let mut machine = shared.machine.borrow_mut();
+                            machine.prune(c.saturating_sub(1));
+                            let done = machine.step(step, k, &mut tests, c);
+                            if hits.is_recording() {
+                                hits.set(Value::Int(machine.cache.hits as i64));
+                                misses.set(Value::Int(machine.cache.misses as i64));
+                                let q = machine.dram.queue_at(c * period_ps);
+                                queue.set(Value::Int(q as i64));
+                            }
+                            done
+                        };
+                        if probes.state.is_recording() {
+                            set(&probes.state, state_of(step));
+                            probes.stack.set(Value::Int(i64::from(depth)));
+                        }
+                        let dt = until(done);
+                        if dt > SimTime::ZERO {
+                            h2.wait(dt).await;
+                        }
+                    }
+                    let c = h2.now().as_ps().div_ceil(period_ps);
+                    shared.counts.leave(c);
+                    if h2.is_recording() {
+                        rays.end(m.seq);
+                    }
+                    let (_, delivered) =
+                        shared.link.up.send(h2.now(), shared.link.sizes.result_bits);
+                    answers.write((m.index, best, delivered)).await;
+                    // The slot takes its next ray the cycle after.
+                    h2.wait(SimTime::from_ps(period_ps)).await;
+                }
+            });
+        }
+        TravAt {
+            h: h.clone(),
+            link_in,
+            answers,
+            credits,
+            next_seq: RefCell::new(0),
+        }
+    }
+
+    /// The host's processes for one batch: `top.host.send` (a ray per window credit, the
+    /// host's time per ray, the link's serialisation) and `top.host.recv` (each answer at its
+    /// delivery, a credit back).
+    pub fn spawn_batch(
+        &self,
+        shared: &Rc<Shared>,
+        b: TravBatch,
+        results: Rc<RefCell<Vec<Option<BestHit>>>>,
+    ) {
+        let n = b.rays.len();
+        let base = *self.next_seq.borrow();
+        *self.next_seq.borrow_mut() += n as u64;
+        {
+            let (h2, shared, link_in, credits) = (
+                self.h.clone(),
+                shared.clone(),
+                self.link_in.clone(),
+                self.credits.clone(),
+            );
+            self.h.spawn("top.host.send", async move {
+                for (i, ray) in b.rays.into_iter().enumerate() {
+                    credits.write(()).await;
+                    if b.host_per_ray > SimTime::ZERO {
+                        h2.wait(b.host_per_ray).await;
+                    }
+                    let shadow = b.shadow.as_ref().map(|s| s[i]);
+                    let bits = if shadow.is_some() {
+                        shared.shadow_ray_bits
+                    } else {
+                        shared.link.sizes.ray_bits
+                    };
+                    let (sent, delivered) = shared.link.down.send(h2.now(), bits);
+                    link_in
+                        .write(RayMsg {
+                            seq: base + i as u64,
+                            index: i,
+                            ray,
+                            shadow,
+                            delivered,
+                        })
+                        .await;
+                    let now = h2.now();
+                    if sent > now {
+                        h2.wait(sent - now).await;
+                    }
+                }
+            });
+        }
+        let (h2, answers, credits) = (self.h.clone(), self.answers.clone(), self.credits.clone());
+        self.h.spawn("top.host.recv", async move {
+            for _ in 0..n {
+                let (i, best, delivered) = answers.read().await;
+                let now = h2.now();
+                if delivered > now {
+                    h2.wait(delivered - now).await;
+                }
+                if let Some(slot) = results.borrow_mut().get_mut(i) {
+                    *slot = best;
+                }
+                credits.read().await;
+            }
+        });
+    }
+}
+
+fn set(p: &Probe, s: &'static str) {
+    if p.is_recording() {
+        p.set(Value::Str(s.to_string()));
+    }
+}
+
+/// A step's name on the slot's `.state` probe.
+fn state_of(step: Step) -> &'static str {
+    match step {
+        Step::Setup { .. } => "setup",
+        Step::Unbounded { .. } => "planes",
+        Step::Root | Step::Children { .. } => "node",
+        Step::Leaf { .. } => "leaf",
+        Step::Spill => "spill",
+        Step::Pop { .. } => "pop",
+    }
+}
