@@ -100,7 +100,7 @@ pub(crate) fn elaborate(
     let (loaded, machine) = load(micro, shapes, p.dp, p.t_min, p.period_ps, c)?;
     let slots = micro.traversal.as_ref().map_or(1, |t| t.spec.ray_slots);
     let unbounded = loaded.unbounded.len();
-    let w = u32::from(p.dp.format().total_bits());
+    let w = p.dp.format().total_bits();
     let shadow_ray_bits = (7 * w).div_ceil(32) * 32;
     let shared = Rc::new(Shared {
         loaded: RefCell::new(loaded),

@@ -85,6 +85,10 @@ pub(crate) struct LoadedBvh {
     pub stack_depth: usize,
 }
 
+/// One object test of a walk: the test, its record in the work, its counts.
+type TestFn<'a> =
+    dyn FnMut(u32, &DpShape, &mut RayWork, &mut WalkCounts, &mut Counters) -> Option<BestHit> + 'a;
+
 /// The nearer of two hits, the lower object index on equal depths (the brute-force loop's
 /// choice whatever the visiting order).
 fn keep_nearest_any_order(best: &mut Option<BestHit>, candidate: BestHit) {
@@ -174,13 +178,7 @@ impl LoadedBvh {
                          work: &mut RayWork,
                          counts: &mut WalkCounts,
                          c: &mut Counters,
-                         test: &mut dyn FnMut(
-            u32,
-            &DpShape,
-            &mut RayWork,
-            &mut WalkCounts,
-            &mut Counters,
-        ) -> Option<BestHit>| {
+                         test: &mut TestFn<'_>| {
             let mut n = 0u16;
             for (id, s) in &self.unbounded {
                 n += 1;
