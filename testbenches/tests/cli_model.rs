@@ -117,8 +117,15 @@ fn more_objects_than_the_cache_holds_exits_2_naming_file_limit_and_option() {
         assert!(e.contains(&format!("{objects} objects")), "{e}");
         assert!(e.contains("holds 256"), "{e}");
         assert!(e.contains(&format!("--cache-capacity {objects}")), "{e}");
+        assert!(e.contains("--preset bvh"), "{e}");
     }
     assert!(!dir.path().join("out").exists(), "no output on failure");
+    // The traversal unit renders it as it is.
+    let o = rtaccel(
+        dir.path(),
+        &["render", &big, "--size", "8x6", "--preset", "bvh"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     // Raising the limit as the message says works.
     let o = rtaccel(
         dir.path(),

@@ -47,7 +47,8 @@ pub fn job_error(scene: &Path, config: &JobConfig, e: JobError) -> CliError {
         JobError::Elab(ElabError::TooManyObjects { objects, capacity }) => {
             CliError::Usage(format!(
                 "{file}: the scene has {objects} objects but the ObjectCache holds {capacity} \
-             (the limit, --cache-capacity {capacity}); raise it with --cache-capacity {objects}"
+             (the limit, --cache-capacity {capacity}); raise it with --cache-capacity {objects}, \
+             or use --preset bvh (a BVH traversal unit with the scene in memory)"
             ))
         }
         JobError::Elab(ElabError::DoesNotFit {

@@ -54,7 +54,7 @@ impl TravAt {
         let hits = h.probe("top.accel.trav.cache.hits", Kind::Int);
         let misses = h.probe("top.accel.trav.cache.misses", Kind::Int);
         let queue = h.probe("top.accel.dram.queue", Kind::Int);
-        let rays = h.track("top.accel.trav.rays");
+        let rays = h.track("top.accel.rays");
         // The link's receive end: a delivered message enters the ray queue at the next cycle.
         {
             let (h2, link_in, rayq) = (h.clone(), link_in.clone(), rayq.clone());
