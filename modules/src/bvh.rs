@@ -8,8 +8,9 @@
 //! the largest centroid extent (the lowest axis on ties) is cut into [`BINS`] equal bins and
 //! the [`BINS`]` − 1` planes between them are costed as
 //! `COST_TRAVERSAL + COST_OBJECT · (A_L·N_L + A_R·N_R) / A` (`A` surface areas, `N` object
-//! counts; [`COST_TRAVERSAL`] = [`COST_OBJECT`] = 1: a ray-box test and a ray-sphere test are
-//! about the same few multiply-adds). The cheapest plane wins (the lowest on equal costs); a
+//! counts; [`COST_TRAVERSAL`] = 2, [`COST_OBJECT`] = 1: a visited interior node costs a ray-box
+//! test of each child, and a ray-box test and a ray-sphere test are about the same few
+//! multiply-adds, so the cost counts tests). The cheapest plane wins (the lowest on equal costs); a
 //! node of at most [`MAX_LEAF`] objects becomes a leaf when `COST_OBJECT · N` is no more than
 //! that. A node whose centroids all coincide is a leaf if it fits, else split at the median
 //! in object order; below depth [`SAH_DEPTH`] every split is an object median, so no leaf is
@@ -73,11 +74,11 @@ pub use node::{
 pub use traverse::TraversalCounts;
 
 /// Centroid bins per split.
-pub const BINS: usize = 16;
+pub const BINS: usize = 32;
 /// Most objects in a leaf.
 pub const MAX_LEAF: usize = 4;
-/// SAH cost of one ray-box test (a node visit).
-pub const COST_TRAVERSAL: f64 = 1.0;
+/// SAH cost of visiting an interior node: its two children's ray-box tests.
+pub const COST_TRAVERSAL: f64 = 2.0;
 /// SAH cost of one ray-object test.
 pub const COST_OBJECT: f64 = 1.0;
 /// Depth from which splits are object medians (see the module docs).

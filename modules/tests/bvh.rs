@@ -202,24 +202,29 @@ fn node_array_is_well_formed_and_deterministic() {
     }
 }
 
-/// Two unit spheres ten apart: a root and two leaves, the bytes of the layout.
+/// A pair is one leaf (splitting it costs two box tests and saves at most one object test);
+/// a far third sphere is split off: a root and two leaves, the bytes of the layout.
 #[test]
-fn two_spheres_make_a_root_and_two_leaves() {
+fn a_pair_is_a_leaf_and_a_far_third_sphere_makes_a_root_and_two_leaves() {
     let s = |x: f64| Shape::Sphere {
         center: DVec3::new(x, 0.0, 0.0),
         radius: 1.0,
     };
-    let bvh = Bvh::build(&[s(10.0), s(0.0)]).unwrap();
+    let pair = Bvh::build(&[s(10.0), s(0.0)]).unwrap();
+    assert_eq!(pair.nodes().len(), 1);
+    assert_eq!((pair.nodes()[0].count, pair.objects()), (2, &[0u32, 1][..]));
+    let bvh = Bvh::build(&[s(100.0), s(0.0), s(2.5)]).unwrap();
     let n = bvh.nodes();
     assert_eq!(n.len(), 3);
     assert_eq!((n[0].count, n[0].index, n[0].axis), (0, 2, 0));
-    // Centroid order: the sphere at x = 0 (object 1) goes left.
-    assert_eq!((n[1].count, bvh.objects()[n[1].index as usize]), (1, 1));
-    assert_eq!((n[2].count, bvh.objects()[n[2].index as usize]), (1, 0));
+    // Centroid order: the spheres at x = 0 and 2.5 (objects 1, 2) go left, in object order.
+    let objects = |k: usize| &bvh.objects()[n[k].index as usize..][..n[k].count as usize];
+    assert_eq!(objects(1), &[1, 2]);
+    assert_eq!(objects(2), &[0]);
     let below = |v: f32| f32::from_bits(v.to_bits() + 1); // one step away from zero
     let b = bvh.node_bytes();
     assert_eq!(&b[0..4], &below(-1.0).to_le_bytes());
-    assert_eq!(&b[12..16], &below(11.0).to_le_bytes());
+    assert_eq!(&b[12..16], &below(101.0).to_le_bytes());
     assert_eq!(&b[24..32], &[2, 0, 0, 0, 0, 0, 0, 0]);
 }
 

@@ -1,10 +1,10 @@
 //! Generated scenes. `scenes/many.pov` (near the seed's 256-slot object cache) is the output of
 //! [`many_spheres`] with [`MANY_SPHERES`] and [`MANY_SEED`]; a test checks the committed file.
-//! The scenes beyond the cache, for a bounding volume hierarchy ([`FIELDS`]: 1,000, 10,000 and
-//! 100,000 spheres), are [`field_of_spheres`]: the same spheres at the same spacing as
+//! The scenes beyond the cache, for a bounding volume hierarchy ([`FIELDS`]: 1,000, 10,000,
+//! 20,000 and 100,000 spheres), are [`field_of_spheres`]: the same spheres at the same spacing as
 //! `many.pov`, on a square field that grows with the count and runs to the horizon.
 //! `scenes/many-1k.pov` and `scenes/many-10k.pov` are committed (tests check them); the
-//! 100,000-sphere scene (13 MB) is generated when needed
+//! 20,000- and 100,000-sphere scenes (2.5 and 13 MB) are generated when needed
 //! (`cargo run -p testbenches --example gen_many -- 100k > many-100k.pov`).
 //!
 //! ```
@@ -40,9 +40,10 @@ impl SplitMix64 {
 
 /// The large generated scenes: name (`scenes/NAME.pov`), sphere count, and whether the file is
 /// committed (the 100,000-sphere one, 13 MB, is not).
-pub const FIELDS: [(&str, usize, bool); 3] = [
+pub const FIELDS: [(&str, usize, bool); 4] = [
     ("many-1k", 1_000, true),
     ("many-10k", 10_000, true),
+    ("many-20k", 20_000, false),
     ("many-100k", 100_000, false),
 ];
 /// Generator seed of the [`FIELDS`] scenes.

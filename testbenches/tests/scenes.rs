@@ -54,7 +54,7 @@ fn many_pov_is_the_generators_output_and_fits_the_cache() {
 }
 
 /// `scenes/many-1k.pov` and `scenes/many-10k.pov` are the generator's output, byte for byte;
-/// the 100,000-sphere scene (not committed) is generated here and parses into 100,001 objects.
+/// the 20,000- and 100,000-sphere scenes (not committed) are generated here and parse.
 #[test]
 fn field_scenes_are_the_generators_output_and_parse() {
     for (name, count, committed) in FIELDS {
@@ -69,7 +69,7 @@ fn field_scenes_are_the_generators_output_and_parse() {
             );
         } else {
             assert!(
-                text.len() > 6_000_000,
+                text.len() > 2_000_000,
                 "{name}: {} bytes, small enough to commit",
                 text.len()
             );
@@ -78,7 +78,7 @@ fn field_scenes_are_the_generators_output_and_parse() {
         assert_eq!(scene.objects.len(), count + 1, "{name}");
         assert_eq!(scene.needs().planes, 1, "{name}: one floor plane");
     }
-    assert_eq!(FIELDS[2].1, 100_000);
+    assert_eq!(FIELDS[3].1, 100_000);
     assert!(field("many-2k").is_none());
 }
 

@@ -1,5 +1,6 @@
-//! A directed traversal: two spheres far apart make a two-level tree (the root and two
-//! leaves); one ray toward the second. Its walk, step by step on `top.accel.trav.slot0`
+//! A directed traversal: two spheres close together and a third far from them make a
+//! two-level tree (the root, a leaf of the pair, a leaf of the third); one ray toward the
+//! third. Its walk, step by step on `top.accel.trav.slot0`
 //! (setup, the plane list, the root, both children, the leaf), the node cache's first
 //! misses, the memory queue and the ray's slice are the snapshot; the VCD too.
 //!
@@ -22,6 +23,10 @@ fn one_ray_through_a_two_level_tree() {
             radius: 1.0,
         },
         Shape::Sphere {
+            center: DVec3::new(-7.5, 0.0, 20.0),
+            radius: 1.0,
+        },
+        Shape::Sphere {
             center: DVec3::new(10.0, 0.0, 20.0),
             radius: 1.0,
         },
@@ -37,7 +42,7 @@ fn one_ray_through_a_two_level_tree() {
         .unwrap();
     let dir = (DVec3::new(10.0, 0.0, 20.0) - DVec3::ZERO).normalize();
     let r = tb.drive_ray(Ray::new(DVec3::ZERO, dir)).unwrap();
-    r.assert_hit(1);
+    r.assert_hit(2);
     let s = tb.stats();
     // The root's box, then both children's; one sphere and the plane tested.
     assert_eq!(

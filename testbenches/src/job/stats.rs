@@ -168,6 +168,16 @@ pub struct JobStats {
     pub kernel_activations: u64,
     /// Largest |coordinate| of a ray origin sent, scene units (what `auto` must hold).
     pub max_abs_ray_origin: f64,
+    /// Ray-box tests of the traversal unit (0 for the ObjectCache designs).
+    pub box_tests: u64,
+    /// Node reads of the traversal unit.
+    pub node_fetches: u64,
+    /// Node cache hits over lookups (`null` without a traversal unit, or untimed).
+    pub node_cache_hit_rate: Option<f64>,
+    /// Bytes between the traversal unit and its memory.
+    pub dram_bytes: u64,
+    /// Accelerator time per ray: busy cycles x clock period / rays, ns (`null` untimed).
+    pub ns_per_ray: Option<f64>,
     /// The seed's figures.
     pub seed: SeedFigures,
     /// Wall-clock figures (not deterministic).
