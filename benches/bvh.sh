@@ -51,20 +51,29 @@ print(f'| \`$n\` | {$objects:,} | {r:,} | {p / r:.2f} | {o / r:.2f} | {100 * (o 
   done
   echo
   echo "## BVH: modeled throughput at 200 MHz"
+  echo
+  # The unit's own rate: the same design with a host link that cannot bind (rays read from host
+  # memory by DMA at 4 GB/s, no host time per ray).
+  sed -e 's/^name = "bvh"/name = "bvh-unit"/' -e 's/^preset = "pcie"/bytes_per_s = 4000000000\nlatency_ns = 500\nhost_per_ray_ns = 0/' designs/bvh.toml >"$work/bvh-unit.toml"
   for s in $scenes; do
     n=$(name "$s")
     "$bin/rtaccel" render "$s" --preset bvh --size $size --fidelity at --stats "$work/$n-at.json" --out "$work/$n-at.png" --error-map "$work/$n-e.png" >/dev/null
+    "$bin/rtaccel" render "$s" --design "$work/bvh-unit.toml" --rays-in-flight 1024 --size 640x480 --fidelity at --stats "$work/$n-unit.json" --out "$work/$n-unit.png" --error-map "$work/$n-e.png" >/dev/null
+    "$bin/rtaccel" render "$s" --preset bvh --format f32 --size $size --fidelity untimed --stats "$work/$n-f32.json" --out "$work/$n-f32.png" --error-map "$work/$n-e.png" >/dev/null
     povray +W$w +H$h -D +WT1 "+I$s" "+O$work/$n-pov.png" >"$work/$n-pov.log" 2>&1
   done
+  header "rtaccel render SCENE --preset bvh --size $size --fidelity at; rtaccel render SCENE --design bvh-unit.toml --rays-in-flight 1024 --size 640x480 --fidelity at (bvh.toml with its link replaced by bytes_per_s = 4000000000, latency_ns = 500, host_per_ray_ns = 0)"
+  echo "\`ns_per_ray\` is the accelerator's busy cycles (a ray inside) over its rays, so with the shipped PCIe x1 link (200 MB/s, 0.1 us of host time per ray) it is the link's pace: the \`bvh\` columns. The \`unit\` columns replace the link with one that cannot bind and keep 1,024 rays in flight at 640x480 (rows of 640 rays: less of each batch's fill and drain), so the traversal unit sets the pace: its throughput. Mrays/s = 1000 / \`ns_per_ray\`. Published figures per MHz and per unit: PowerVR GR6500, 300 Mrays/s at 600 MHz: 0.50 Mrays/s/MHz; RayCore, 760 Mrays/s ideal on 16 cores at 190 MHz: 0.25 Mrays/s/MHz per core. PSNR against the f64 render in q16.16 (textbook: \`c = m·m − r²\` overflows far from the origin on these fields) and f32."
   echo
-  header "rtaccel render SCENE --preset bvh --size $size --fidelity at"
-  echo "\`ns_per_ray\`: the accelerator's busy cycles over its rays (the host link is not counted; \`e2e ns/ray\` adds it: PCIe, 64 rays in flight); Mrays/s = 1000 / \`ns_per_ray\`. Published figures are per MHz and per unit: PowerVR GR6500, 300 Mrays/s at 600 MHz (one ray tracing unit): 0.50 Mrays/s/MHz; RayCore, 760 Mrays/s ideal on 16 cores at 190 MHz: 0.25 Mrays/s/MHz per core."
-  echo
-  echo "| scene | node cache hit rate | DRAM bytes / ray | ns / ray | Mrays/s | Mrays/s/MHz | e2e ns / ray | PSNR vs f64 (q16.16) |"
-  echo "|---|---:|---:|---:|---:|---:|---:|---:|"
+  echo "| scene | bvh ns / ray | bvh Mrays/s | unit ns / ray | unit Mrays/s | unit Mrays/s/MHz | node cache hit rate | DRAM bytes / ray | PSNR q16.16 | PSNR f32 |"
+  echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
   for s in $scenes; do
     n=$(name "$s")
-    json "$work/$n-at.json" "'| \`$n\` | %.3f | %.0f | %.1f | %.2f | %.4f | %.1f | %s |' % (d['node_cache_hit_rate'], d['dram_bytes']/d['rays'], d['ns_per_ray'], 1000/d['ns_per_ray'], 1000/d['ns_per_ray']/200, d['end_to_end_ns']/d['rays'], 'identical' if d['psnr_db_vs_f64'] is None else '%.1f dB' % d['psnr_db_vs_f64'])"
+    a=$(json "$work/$n-at.json" "'%.1f | %.2f' % (d['ns_per_ray'], 1000/d['ns_per_ray'])")
+    u=$(json "$work/$n-unit.json" "'%.1f | %.2f | %.4f | %.3f | %.0f' % (d['ns_per_ray'], 1000/d['ns_per_ray'], 1000/d['ns_per_ray']/200, d['node_cache_hit_rate'], d['dram_bytes']/d['rays'])")
+    p=$(json "$work/$n-at.json" "'identical' if d['psnr_db_vs_f64'] is None else '%.1f dB' % d['psnr_db_vs_f64']")
+    f=$(json "$work/$n-f32.json" "'identical' if d['psnr_db_vs_f64'] is None else '%.1f dB' % d['psnr_db_vs_f64']")
+    echo "| \`$n\` | $a | $u | $p | $f |"
   done
   echo
   echo "## BVH: f64 image against POV-Ray's"

@@ -181,7 +181,7 @@ fn more_ray_slots_hide_memory_latency() {
     let mut rng = Rng::new(seed);
     let shapes = field(&mut rng, 1000);
     let rays = rays(&mut rng, 400);
-    let one = design_with(&[("ray_slots = 32 ", "ray_slots = 1 ")]).unwrap();
+    let one = design_with(&[("ray_slots = 64 ", "ray_slots = 1 ")]).unwrap();
     let mut a = accel(one, "q16.16", Fidelity::At, &shapes);
     let mut b = accel(bvh(), "q16.16", Fidelity::At, &shapes);
     a.find_intersections(&rays).unwrap();
@@ -206,7 +206,7 @@ fn the_traversal_table_is_checked_with_line_and_column() {
     assert!(e.line_column().is_some(), "{m}");
     let e = design_with(&[("preset = \"xupv5-ddr2\"", "preset = \"hbm\"")]).unwrap_err();
     assert!(e.to_string().contains("unknown memory `hbm`"), "{e}");
-    let e = design_with(&[("ray_slots = 32 ", "ray_slots = 0 ")]).unwrap_err();
+    let e = design_with(&[("ray_slots = 64 ", "ray_slots = 0 ")]).unwrap_err();
     assert!(
         e.to_string()
             .contains("traversal.ray_slots: 0 is out of range"),
@@ -218,7 +218,7 @@ fn the_traversal_table_is_checked_with_line_and_column() {
     let t = bvh().traversal.unwrap();
     assert_eq!(
         (t.ray_slots, t.stack_depth, t.node_cache_bytes),
-        (32, 32, 32768)
+        (64, 32, 32768)
     );
     assert_eq!(t.dram.peak_bytes_per_s(), 3.2e9);
 }

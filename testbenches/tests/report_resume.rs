@@ -517,6 +517,11 @@ fn a_row_read_back_from_json_is_the_row_written() {
             invalid: 11,
             pixels_touched_by_overflow: 12,
             kernel_activations: 13,
+            box_tests: 16,
+            node_fetches: 17,
+            node_cache_hit_rate: Some(figure()),
+            dram_bytes: 18,
+            ns_per_ray: Some(figure()),
         };
         let row = Row {
             index: 0,
@@ -602,6 +607,11 @@ fn the_pareto_front_counts_only_designs_that_fit_their_device() {
             invalid: 0,
             pixels_touched_by_overflow: 0,
             kernel_activations: 0,
+            box_tests: 0,
+            node_fetches: 0,
+            node_cache_hit_rate: None,
+            dram_bytes: 0,
+            ns_per_ray: None,
         }),
     };
     // Row 0 dominates row 1 but does not fit: row 1 is the front.

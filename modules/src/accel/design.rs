@@ -192,7 +192,7 @@ pub struct TraversalSpec {
     pub ray_slots: usize,
     /// Entries of each ray's on-chip stack; a deeper walk spills entries to memory.
     pub stack_depth: usize,
-    /// Slab test units (1 or 2: an interior node's two child boxes in one cycle).
+    /// Slab test units (1 to 16; each tests one box a cycle, an interior node has two).
     pub slab_units: usize,
     /// On-chip registers for unbounded objects (planes), tested with every ray.
     pub unbounded_slots: usize,

@@ -312,6 +312,19 @@ impl Reservations {
         }
         s
     }
+    /// The cycle [`Reservations::reserve`] would give, without reserving it.
+    #[inline]
+    pub fn earliest(&self, t: u64, ii: u64) -> u64 {
+        let first = self.0.partition_point(|&(_, b)| b <= t);
+        let mut s = t;
+        for &(a, b) in &self.0[first..] {
+            if a >= s + ii {
+                break;
+            }
+            s = b;
+        }
+        s
+    }
     /// Forget slots that end at or before `before` (no request can reach them).
     #[inline]
     pub fn prune(&mut self, before: u64) {
@@ -346,6 +359,7 @@ mod tests {
                 for c in want..want + ii {
                     busy[c as usize] = true;
                 }
+                assert_eq!(table.earliest(t, ii), want, "seed {seed}, request {i}");
                 assert_eq!(table.reserve(t, ii), want, "seed {seed}, request {i}");
                 assert!(
                     table.0.windows(2).all(|w| w[0].1 < w[1].0),

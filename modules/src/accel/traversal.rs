@@ -17,7 +17,8 @@
 //!   `top.accel.trav.recip`); the unbounded objects are tested first (a primary ray) or last
 //!   (a shadow ray); the root's box is tested; at an interior node both children are read
 //!   (the node cache's two BRAM ports) and their boxes tested by the slab units
-//!   (`top.accel.trav.slab0`, `slab1`: [`crate::datapath::slab`], bounds rounded outwards so
+//!   (`top.accel.trav.slab0`, `slab1`, ...: [`crate::datapath::slab`], each box on the unit
+//!   free first; bounds rounded outwards so
 //!   no hit is lost); the nearer child is entered, the farther pushed with its entry depth
 //!   (and dropped when popped beyond the nearest hit so far); a leaf's object records are read
 //!   from memory and its objects tested through the IntersectTest pipeline (the design's
@@ -37,7 +38,7 @@
 //! A ray taken by a slot at cycle `a`: `Setup` issues its reciprocals on the divider (one per
 //! cycle from `a`, its initiation interval) and is done at the last one's result; `Root` and
 //! `Children` look their lines up at the step's cycle (`hit_cycles` on a hit, else the memory's
-//! answer, rounded up to a cycle, plus one to write the line), then reserve a slab unit per box
+//! answer, rounded up to a cycle, plus one to write the line), then reserve a slab unit per box (the one free first)
 //! (one box per unit per cycle) and are done `slab latency` after the last issue; `Leaf` reads
 //! its records (one memory request for the leaf's run) and issues one test per record on its
 //! lane from the cycle the data is in, done when the slowest test's result is (each test's
@@ -221,11 +222,14 @@ impl Machine {
         }
     }
 
-    /// Box tests on the slab units from cycle `c`: the cycle their results are in.
+    /// Box tests on the slab units from cycle `c`, each on the unit free first (the lowest
+    /// on ties): the cycle their results are in.
     fn boxes(&mut self, n: usize, c: u64) -> u64 {
         let mut last = c;
-        for k in 0..n {
-            let unit = k % self.slabs.len();
+        for _ in 0..n {
+            let unit = (0..self.slabs.len())
+                .min_by_key(|&u| (self.slabs[u].earliest(c, 1), u))
+                .unwrap_or(0);
             self.slab_ops[unit] += 1;
             last = last.max(self.slabs[unit].reserve(c, 1));
         }

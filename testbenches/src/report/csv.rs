@@ -98,6 +98,16 @@ pub struct CsvRecord {
     pub lt_cycle_error_vs_at_pct: Option<Fixed<4>>,
     /// Kernel process activations.
     pub kernel_activations: Option<u64>,
+    /// Ray-box tests (traversal unit).
+    pub box_tests: Option<u64>,
+    /// Node reads (traversal unit).
+    pub node_fetches: Option<u64>,
+    /// Node cache hit rate (traversal unit, timed).
+    pub node_cache_hit_rate: Option<Fixed<6>>,
+    /// Bytes to and from the traversal unit's memory.
+    pub dram_bytes: Option<u64>,
+    /// Accelerator ns per ray.
+    pub ns_per_ray: Option<Fixed<3>>,
     /// On the Pareto front.
     pub pareto: Option<bool>,
 }
@@ -143,6 +153,11 @@ pub fn csv_records(rows: &[Row], pareto: &[usize], lt: &BTreeMap<usize, f64>) ->
                     pixels_touched_by_overflow: Some(f.pixels_touched_by_overflow),
                     lt_cycle_error_vs_at_pct: lt.get(&r.index).copied().map(Fixed),
                     kernel_activations: Some(f.kernel_activations),
+                    box_tests: Some(f.box_tests),
+                    node_fetches: Some(f.node_fetches),
+                    node_cache_hit_rate: f.node_cache_hit_rate.map(Fixed),
+                    dram_bytes: Some(f.dram_bytes),
+                    ns_per_ray: f.ns_per_ray.map(Fixed),
                     pareto: Some(pareto.contains(&r.index)),
                     ..config
                 },

@@ -69,6 +69,21 @@ pub struct Figures {
     pub pixels_touched_by_overflow: u64,
     /// Kernel process activations (the simulation's cost, deterministic).
     pub kernel_activations: u64,
+    /// Ray-box tests of the traversal unit (0 for the ObjectCache designs).
+    #[serde(default)]
+    pub box_tests: u64,
+    /// Node reads of the traversal unit.
+    #[serde(default)]
+    pub node_fetches: u64,
+    /// Node cache hits over lookups (`None`: no traversal unit, or untimed).
+    #[serde(default, deserialize_with = "exact::opt_f64")]
+    pub node_cache_hit_rate: Option<f64>,
+    /// Bytes between the traversal unit and its memory.
+    #[serde(default)]
+    pub dram_bytes: u64,
+    /// Accelerator ns per ray (`None`: untimed).
+    #[serde(default, deserialize_with = "exact::opt_f64")]
+    pub ns_per_ray: Option<f64>,
 }
 
 /// One row of the sweep: the configuration and its figures, or why it could not run.
@@ -143,6 +158,11 @@ impl Figures {
             invalid: s.invalid,
             pixels_touched_by_overflow: s.pixels_touched_by_overflow,
             kernel_activations: s.kernel_activations,
+            box_tests: s.box_tests,
+            node_fetches: s.node_fetches,
+            node_cache_hit_rate: s.node_cache_hit_rate,
+            dram_bytes: s.dram_bytes,
+            ns_per_ray: s.ns_per_ray,
         }
     }
 

@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use super::metrics::error_pct;
-use super::rows::Row;
+use super::rows::{Figures, Row};
 use super::seed::seed_rows;
 use super::sweep::Sweep;
 use crate::numbers::{fixed as opt, group_digits, sci};
@@ -133,6 +133,44 @@ pub fn render_markdown(
             opt(ns, 1),
             dsp.map_or(String::new(), |d| d.to_string()),
         );
+    }
+    let traversal: Vec<(&Row, &Figures)> = rows
+        .iter()
+        .filter_map(|r| r.result.as_ref().ok().map(|f| (r, f)))
+        .filter(|(_, f)| f.box_tests > 0)
+        .collect();
+    if !traversal.is_empty() {
+        s.push_str(
+            "\nTraversal unit (rows of designs with one): tests and node reads per ray, the node \
+             cache's hit rate, memory bytes per ray and the accelerator's ns per ray.\n\n",
+        );
+        s.push_str("| preset | format | algorithm | fid. | rays | box tests / ray | object tests / ray | node reads / ray | node cache hits | DRAM bytes / ray | ns/ray |\n");
+        s.push_str("|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|\n");
+        for (r, f) in traversal {
+            let per = |n: u64| {
+                if f.rays == 0 {
+                    "-".to_string()
+                } else {
+                    format!("{:.2}", n as f64 / f.rays as f64)
+                }
+            };
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                r.preset,
+                r.format,
+                r.algorithm,
+                r.fidelity,
+                group_digits(f.rays),
+                per(f.box_tests),
+                per(f.intersection_tests),
+                per(f.node_fetches),
+                f.node_cache_hit_rate
+                    .map_or("-".into(), |v| format!("{:.1}%", v * 100.0)),
+                per(f.dram_bytes),
+                opt(f.ns_per_ray, 1),
+            );
+        }
     }
     s.push_str("\nPareto front (at, fastest first):\n\n");
     let mut front: Vec<&Row> = rows.iter().filter(|r| pareto.contains(&r.index)).collect();

@@ -244,7 +244,7 @@ fn traversal(
     let f = t.get_ref();
     let ray_slots = cx.count(&f.ray_slots, "traversal.ray_slots", 1, 4096)? as usize;
     let stack_depth = cx.count(&f.stack_depth, "traversal.stack_depth", 1, 4096)? as usize;
-    let slab_units = cx.opt_count(&f.slab_units, "traversal.slab_units", 1, 2, 2)? as usize;
+    let slab_units = cx.opt_count(&f.slab_units, "traversal.slab_units", 1, 16, 2)? as usize;
     let unbounded_slots =
         cx.opt_count(&f.unbounded_slots, "traversal.unbounded_slots", 0, 1024, 16)? as usize;
     let line = crate::bvh::LINE_BYTES as i64;
