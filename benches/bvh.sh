@@ -59,7 +59,7 @@ print(f'| \`$n\` | {$objects:,} | {r:,} | {p / r:.2f} | {o / r:.2f} | {100 * (o 
     n=$(name "$s")
     "$bin/rtaccel" render "$s" --preset bvh --size $size --fidelity at --stats "$work/$n-at.json" --out "$work/$n-at.png" --error-map "$work/$n-e.png" >/dev/null
     "$bin/rtaccel" render "$s" --design "$work/bvh-unit.toml" --rays-in-flight 1024 --size 640x480 --fidelity at --stats "$work/$n-unit.json" --out "$work/$n-unit.png" --error-map "$work/$n-e.png" >/dev/null
-    "$bin/rtaccel" render "$s" --preset bvh --format f32 --size $size --fidelity untimed --stats "$work/$n-f32.json" --out "$work/$n-f32.png" --error-map "$work/$n-e.png" >/dev/null
+    "$bin/rtaccel" render "$s" --preset bvh --format f32 --allow-unfit --size $size --fidelity untimed --stats "$work/$n-f32.json" --out "$work/$n-f32.png" --error-map "$work/$n-e.png" >/dev/null
     povray +W$w +H$h -D +WT1 "+I$s" "+O$work/$n-pov.png" >"$work/$n-pov.log" 2>&1
   done
   header "rtaccel render SCENE --preset bvh --size $size --fidelity at; rtaccel render SCENE --design bvh-unit.toml --rays-in-flight 1024 --size 640x480 --fidelity at (bvh.toml with its link replaced by bytes_per_s = 4000000000, latency_ns = 500, host_per_ray_ns = 0)"
@@ -83,7 +83,7 @@ print(f'| \`$n\` | {$objects:,} | {r:,} | {p / r:.2f} | {o / r:.2f} | {100 * (o 
   echo "|---|---:|---:|"
   for s in $scenes; do
     n=$(name "$s")
-    "$bin/rtaccel" render "$s" --preset bvh --format f64 --fidelity untimed --size $size --stats "$work/$n-f.json" --out "$work/$n-f.png" --error-map "$work/$n-e.png" >/dev/null
+    "$bin/rtaccel" render "$s" --preset bvh --format f64 --allow-unfit --fidelity untimed --size $size --stats "$work/$n-f.json" --out "$work/$n-f.png" --error-map "$work/$n-e.png" >/dev/null
     r=$("$bin/examples/psnr" "$work/$n-f.png" "$work/$n-pov.png")
     echo "$r" | sed -E "s/psnr_db=([^ ]*) pixels_differing=(.*)/| \`$n\` | \1 dB | \2 |/"
   done

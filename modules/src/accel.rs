@@ -145,7 +145,7 @@ pub use design::{
     CameraSpec, Design, DesignError, DesignSpec, DramSpec, LocatedDesignError, RayGeneration,
     TraversalSpec, UnitBuild,
 };
-pub use elaboration::Elaboration;
+pub use elaboration::{Elaboration, TraversalInfo};
 pub use error::{does_not_fit, ElabError, RunError};
 pub use host_port::{Answer, HostPort};
 pub use link::{LinkParams, LinkPreset, MessageSizes};

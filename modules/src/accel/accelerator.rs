@@ -16,7 +16,7 @@ use super::at::host::HostBatch;
 use super::at::netlist::{self, AtTop, NetlistParams};
 use super::config::{AccelConfig, Fault, Fidelity};
 use super::counts::Counts;
-use super::elaboration::Elaboration;
+use super::elaboration::{Elaboration, TraversalInfo};
 use super::error::{ElabError, RunError};
 use super::link::{self, MessageSizes};
 use super::lt;
@@ -323,6 +323,15 @@ impl Accelerator {
             fits,
             fifos,
             processes,
+            traversal: match (&engine, &micro.traversal) {
+                (Engine::Traversal(e), Some(t)) => Some(TraversalInfo {
+                    spec: t.spec,
+                    nodes: e.shared.loaded.borrow().nodes.len(),
+                    image_bytes: e.shared.machine.borrow().t.image_bytes(),
+                    block_ram_kbits: t.block_ram_kbits(),
+                }),
+                _ => None,
+            },
         };
         Ok(Accelerator {
             config,
@@ -387,6 +396,10 @@ impl Accelerator {
                 let mut c = Counters::default();
                 self.load += e.reload(&self.micro, shapes, self.config.t_min, &mut c)?;
                 e.shared.counts.add(c);
+                if let Some(t) = &mut self.elab.traversal {
+                    t.nodes = e.shared.loaded.borrow().nodes.len();
+                    t.image_bytes = e.shared.machine.borrow().t.image_bytes();
+                }
             }
         }
         self.set_scene_figures(shapes);
@@ -425,6 +438,9 @@ impl Accelerator {
     pub fn find_intersections(&mut self, rays: &[Ray]) -> Result<Vec<Option<BestHit>>, RunError> {
         if u32::try_from(rays.len()).is_err() {
             return Err(RunError::TooManyRays(rays.len()));
+        }
+        if matches!(self.engine, Engine::Traversal(_)) {
+            return self.traverse(rays, None);
         }
         let base = self.next_seq;
         self.next_seq += rays.len() as u64;
@@ -487,7 +503,7 @@ impl Accelerator {
                 }
                 Ok(results.take())
             }
-            Engine::Traversal(_) => self.traverse(rays, None),
+            Engine::Traversal(_) => Err(RunError::Model("answered by the traversal unit".into())),
         }
     }
 
@@ -527,9 +543,12 @@ impl Accelerator {
         let Engine::Traversal(e) = &mut self.engine else {
             return Err(RunError::Model("the design has no traversal unit".into()));
         };
+        let base_seq = self.next_seq;
         self.next_seq += rays.len() as u64;
         let t0 = e.sim().map_or(SimTime::ZERO, Simulation::now);
         let (out, activations) = e.run(TravBatch {
+            base_seq,
+            trace: self.config.trace_rays.clone(),
             rays: rays.to_vec(),
             shadow: shadow.map(<[f64]>::to_vec),
             window: self.config.rays_in_flight,

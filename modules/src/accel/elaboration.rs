@@ -5,7 +5,7 @@ use std::fmt;
 use serde::Serialize;
 
 use super::config::Fidelity;
-use super::design::Design;
+use super::design::{Design, TraversalSpec};
 use super::link::{LinkParams, MessageSizes};
 use super::microarch::{Device, UnitInfo};
 use crate::arith::resources::Resources;
@@ -61,6 +61,21 @@ pub struct Elaboration {
     pub fifos: Vec<(String, usize)>,
     /// Processes, `At` only.
     pub processes: Vec<String>,
+    /// The traversal unit, for a design with one.
+    pub traversal: Option<TraversalInfo>,
+}
+
+/// The traversal unit as elaborated for the scene.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TraversalInfo {
+    /// The design's `[traversal]` table.
+    pub spec: TraversalSpec,
+    /// Nodes of the scene's hierarchy.
+    pub nodes: usize,
+    /// Bytes of the memory image (nodes and object records).
+    pub image_bytes: u64,
+    /// Block RAM of the node cache, stacks and ray queue, Kb.
+    pub block_ram_kbits: u64,
 }
 
 impl fmt::Display for Elaboration {
@@ -108,11 +123,44 @@ impl fmt::Display for Elaboration {
                 "camera unit top.accel.camera: camera message {camera} bits (sent once), row request {row} bits; no ray messages or host time for primary rays"
             )?;
         }
-        writeln!(
-            f,
-            "objects {} ({} spheres, {} planes) in top.accel.cache ({} slots); top.accel.idfifo depth {}",
-            self.objects, self.spheres, self.planes, self.cache_capacity, self.id_fifo_capacity
-        )?;
+        match &self.traversal {
+            None => writeln!(
+                f,
+                "objects {} ({} spheres, {} planes) in top.accel.cache ({} slots); top.accel.idfifo depth {}",
+                self.objects, self.spheres, self.planes, self.cache_capacity, self.id_fifo_capacity
+            )?,
+            Some(t) => {
+                let s = &t.spec;
+                let d = &s.dram;
+                writeln!(
+                    f,
+                    "objects {} ({} spheres, {} planes) in memory behind top.accel.trav: {} nodes, image {} bytes",
+                    self.objects, self.spheres, self.planes, t.nodes, t.image_bytes
+                )?;
+                writeln!(
+                    f,
+                    "traversal: {} ray slots, stack {} entries, {} slab units, {} plane registers; node cache {} bytes, {}-way LRU, hit {} cycles; block RAM {} Kb",
+                    s.ray_slots,
+                    s.stack_depth,
+                    s.slab_units,
+                    s.unbounded_slots,
+                    s.node_cache_bytes,
+                    s.node_cache_ways,
+                    s.node_cache_hit_cycles,
+                    t.block_ram_kbits
+                )?;
+                writeln!(
+                    f,
+                    "memory {}: {} MHz, {}-byte bus, {}-byte bursts, {} clocks to the first beat, {:.1} GB/s peak",
+                    d.name,
+                    d.clock_mhz,
+                    d.bus_bytes,
+                    d.burst_bytes(),
+                    d.access_cycles,
+                    d.peak_bytes_per_s() / 1e9
+                )?;
+            }
+        }
         writeln!(f, "paths: {}", self.paths.join(", "))?;
         writeln!(f, "units:")?;
         for u in &self.units {
@@ -133,9 +181,15 @@ impl fmt::Display for Elaboration {
         }
         writeln!(f, "fit on the device library:")?;
         for (p, r, fits) in &self.fit_per_device {
+            let bram = self.traversal.as_ref().map_or(String::new(), |t| {
+                format!(
+                    ", {} of {} Kb block RAM",
+                    t.block_ram_kbits, p.block_ram_kbits
+                )
+            });
             writeln!(
                 f,
-                "  {:<11} {} of {} {}, {} of {} LUTs, {} of {} flip-flops: {}",
+                "  {:<11} {} of {} {}, {} of {} LUTs, {} of {} flip-flops{bram}: {}",
                 p.name,
                 r.dsp,
                 p.dsp_slices,

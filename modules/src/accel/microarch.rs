@@ -700,8 +700,13 @@ pub fn fit_per_device(
     resources::PARTS
         .iter()
         .map(|p| {
-            let r = Micro::on(d, format, algorithm, paths, p.dsp_kind).resources();
-            (p, r, r.fits(p))
+            let m = Micro::on(d, format, algorithm, paths, p.dsp_kind);
+            let r = m.resources();
+            let bram = m
+                .traversal
+                .as_ref()
+                .is_none_or(|t| t.block_ram_kbits() <= u64::from(p.block_ram_kbits));
+            (p, r, r.fits(p) && bram)
         })
         .collect()
 }

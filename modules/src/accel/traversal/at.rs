@@ -25,8 +25,9 @@ struct RayMsg {
     delivered: SimTime,
 }
 
-/// An answer on its way up: batch index, answer, when it is delivered to the host.
-type AnswerMsg = (usize, Option<BestHit>, SimTime);
+/// An answer on its way up: global index, batch index, answer, when it is delivered to the
+/// host.
+type AnswerMsg = (u64, usize, Option<BestHit>, SimTime);
 
 /// A slot's probes.
 struct SlotProbes {
@@ -40,7 +41,8 @@ pub(crate) struct TravAt {
     link_in: Fifo<RayMsg>,
     answers: Fifo<AnswerMsg>,
     credits: Fifo<()>,
-    next_seq: RefCell<u64>,
+    /// Rays of the trace window answered so far.
+    traced: Rc<std::cell::Cell<u64>>,
 }
 
 impl TravAt {
@@ -127,7 +129,7 @@ impl TravAt {
                     }
                     let (_, delivered) =
                         shared.link.up.send(h2.now(), shared.link.sizes.result_bits);
-                    answers.write((m.index, best, delivered)).await;
+                    answers.write((m.seq, m.index, best, delivered)).await;
                     // The slot takes its next ray the cycle after.
                     h2.wait(SimTime::from_ps(period_ps)).await;
                 }
@@ -138,7 +140,7 @@ impl TravAt {
             link_in,
             answers,
             credits,
-            next_seq: RefCell::new(0),
+            traced: Rc::new(std::cell::Cell::new(0)),
         }
     }
 
@@ -152,8 +154,8 @@ impl TravAt {
         results: Rc<RefCell<Vec<Option<BestHit>>>>,
     ) {
         let n = b.rays.len();
-        let base = *self.next_seq.borrow();
-        *self.next_seq.borrow_mut() += n as u64;
+        let base = b.base_seq;
+        let trace = b.trace.clone();
         {
             let (h2, shared, link_in, credits) = (
                 self.h.clone(),
@@ -164,6 +166,9 @@ impl TravAt {
             self.h.spawn("top.host.send", async move {
                 for (i, ray) in b.rays.into_iter().enumerate() {
                     credits.write(()).await;
+                    if b.trace.as_ref().is_some_and(|r| r.start == base + i as u64) {
+                        h2.set_recording(true);
+                    }
                     if b.host_per_ray > SimTime::ZERO {
                         h2.wait(b.host_per_ray).await;
                     }
@@ -191,9 +196,18 @@ impl TravAt {
             });
         }
         let (h2, answers, credits) = (self.h.clone(), self.answers.clone(), self.credits.clone());
+        let traced = self.traced.clone();
         self.h.spawn("top.host.recv", async move {
             for _ in 0..n {
-                let (i, best, delivered) = answers.read().await;
+                let (seq, i, best, delivered) = answers.read().await;
+                // Recording stops when the window's last ray is answered (answers come back
+                // out of order: counted).
+                if let Some(r) = trace.as_ref().filter(|r| r.contains(&seq)) {
+                    traced.set(traced.get() + 1);
+                    if traced.get() == r.end - r.start {
+                        h2.set_recording(false);
+                    }
+                }
                 let now = h2.now();
                 if delivered > now {
                     h2.wait(delivered - now).await;

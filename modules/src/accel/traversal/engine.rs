@@ -180,6 +180,10 @@ pub(crate) struct TravEngine {
 
 /// One batch of rays: each with its shadow bound (`None`: the nearest hit).
 pub(crate) struct TravBatch {
+    /// Global index of the first ray.
+    pub base_seq: u64,
+    /// Record traces only while rays of this global range are in flight (`At`).
+    pub trace: Option<std::ops::Range<u64>>,
     pub rays: Vec<Ray>,
     pub shadow: Option<Vec<f64>>,
     pub window: usize,
