@@ -343,3 +343,52 @@ fn wave_files_cover_the_traced_rays() {
     assert!(trace.is_object() || trace.is_array(), "Perfetto JSON");
     assert!(stdout(&o).contains("w.vcd"), "{}", stdout(&o));
 }
+
+#[test]
+fn the_traversal_design_renders_at_every_fidelity_and_verify_refuses_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let big = dir.path().join("big.pov");
+    std::fs::write(&big, testbenches::scenes::many_spheres(400, 3)).unwrap();
+    let big = big.display().to_string();
+    let mut images = Vec::new();
+    for f in ["untimed", "lt", "at"] {
+        let png = dir.path().join(format!("{f}.png"));
+        let json = dir.path().join(format!("{f}.json"));
+        let o = rtaccel(
+            dir.path(),
+            &[
+                "render",
+                &big,
+                "--preset",
+                "bvh",
+                "--size",
+                "24x18",
+                "--fidelity",
+                f,
+                "--out",
+                &png.display().to_string(),
+                "--stats",
+                &json.display().to_string(),
+            ],
+        );
+        assert_eq!(o.status.code(), Some(0), "{f}: {}", stderr(&o));
+        images.push(std::fs::read(&png).unwrap());
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert!(s["box_tests"].as_u64().unwrap() > 0, "{f}: {s}");
+        assert!(s["node_fetches"].as_u64().unwrap() > 0, "{f}: {s}");
+        assert_eq!(s["ns_per_ray"].is_null(), f == "untimed", "{f}: {s}");
+        assert_eq!(
+            s["node_cache_hit_rate"].is_null(),
+            f == "untimed",
+            "{f}: {s}"
+        );
+    }
+    assert!(
+        images.windows(2).all(|w| w[0] == w[1]),
+        "same image at every fidelity"
+    );
+    let o = rtaccel(dir.path(), &["verify", "--preset", "bvh", "--rays", "4"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("traversal unit"), "{}", stderr(&o));
+}

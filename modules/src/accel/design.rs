@@ -54,6 +54,12 @@
 //! | `sphere.sqrt` | `√Δ` | square root |
 //! | `sphere.div` | `c / q` (robust) | divider |
 //!
+//! # The traversal unit
+//! A `[traversal]` table (with `[traversal.dram]`) gives the design a BVH traversal unit
+//! ([`TraversalSpec`], [`DramSpec`]; what it does: [`crate::accel::traversal`]): the scene is
+//! held in memory behind a node cache, not in the ObjectCache, so its size is not bounded by
+//! `object_cache_slots`. `designs/bvh.toml` is the shipped one.
+//!
 //! # Ray generation on the accelerator
 //! With `ray_generation = "accelerator"` (the seed's section 6 proposal) the design gains a
 //! camera unit, `top.accel.camera`, with three units of its own (`[camera]`):

@@ -63,6 +63,14 @@ pub fn run_verify(args: &VerifyArgs) -> Result<(), CliError> {
             "--format auto picks a format per scene; verify one format (f64, f32, qI.F)".into(),
         ));
     };
+    let design = args.design.unwrap_or(args.preset);
+    if design.traversal.is_some() {
+        return Err(CliError::Usage(format!(
+            "design {design} has a traversal unit: verify's monitors and checks are written for \
+             the ObjectCache designs' IdFifo and collector; render the design (its answers are \
+             checked against the f64 reference) or verify an ObjectCache design"
+        )));
+    }
     let cfg = VerifyConfig {
         algorithm: args.algorithm,
         fidelity: args.fidelity,
