@@ -93,12 +93,13 @@ print(f'| \`$n\` | {$objects:,} | {r:,} | {p / r:.2f} | {o / r:.2f} | {100 * (o 
   header "rtaccel render many-20k.pov --preset bvh --size $size --fidelity F (/usr/bin/time -f %M for the peak)"
   echo "Goals: \`lt\` under 60 s, \`at\` under 5 minutes, peak memory under 2 GB on the 2-core machine."
   echo
-  echo "| fidelity | sim_wall_s | whole run, s | peak MB | kernel activations |"
-  echo "|---|---:|---:|---:|---:|"
+  echo "| fidelity | sim_wall_s | whole run, s | peak MB | kernel activations | image |"
+  echo "|---|---:|---:|---:|---:|---|"
   for f in untimed lt at; do
-    /usr/bin/time -f "%e %M" -o "$work/time" "$bin/rtaccel" render "$work/many-20k.pov" --preset bvh --size $size --fidelity $f --stats "$work/t.json" --out "$work/t.png" --error-map "$work/e.png" >/dev/null
+    /usr/bin/time -f "%e %M" -o "$work/time" "$bin/rtaccel" render "$work/many-20k.pov" --preset bvh --size $size --fidelity $f --stats "$work/t.json" --out "$work/t-$f.png" --error-map "$work/e.png" >/dev/null
     read -r wall kb <"$work/time"
-    json "$work/t.json" "'| $f | %.3f | $wall | %.0f | %s |' % (d['sim_wall_s'], $kb / 1024, format(d['kernel_activations'], ','))"
+    same=$(cmp -s "$work/t-untimed.png" "$work/t-$f.png" && echo "the untimed image, byte for byte" || echo "differs from the untimed image")
+    json "$work/t.json" "'| $f | %.3f | $wall | %.0f | %s | $same |' % (d['sim_wall_s'], $kb / 1024, format(d['kernel_activations'], ','))"
   done
 } >"$work/tables.md"
 cat "$work/tables.md"
