@@ -222,3 +222,24 @@ fn the_traversal_table_is_checked_with_line_and_column() {
     );
     assert_eq!(t.dram.peak_bytes_per_s(), 3.2e9);
 }
+
+#[test]
+fn records_through_the_node_cache_change_memory_traffic_not_answers() {
+    let seed = 0x7A5E_4000;
+    let mut rng = Rng::new(seed);
+    let shapes = field(&mut rng, 500);
+    let rays = rays(&mut rng, 400);
+    let direct = design_with(&[("cache_records = true ", "cache_records = false ")]).unwrap();
+    let mut a = accel(bvh(), "q16.16", Fidelity::At, &shapes);
+    let mut b = accel(direct, "q16.16", Fidelity::At, &shapes);
+    let x = a.find_intersections(&rays).unwrap();
+    let y = b.find_intersections(&rays).unwrap();
+    assert!(x.iter().zip(&y).all(|(x, y)| same(x, y)), "seed {seed:#x}");
+    let (sa, sb) = (a.stats(), b.stats());
+    println!(
+        "DRAM bytes: cached {}, direct {}",
+        sa.dram_bytes, sb.dram_bytes
+    );
+    assert!(sa.dram_bytes * 2 < sb.dram_bytes, "seed {seed:#x}");
+    assert_eq!(sa.box_tests, sb.box_tests);
+}

@@ -6,8 +6,9 @@
 //!
 //! Cycle figures (bvh, q16.16, 200 MHz): the reciprocals' divider takes 36 cycles and
 //! issues one a cycle; a node read that misses waits for the DDR2 model (90 ns to the first
-//! beat, 10 ns a 32-byte burst: 22 cycles for a 64-byte line, and one to write it); a slab
-//! test takes 10 cycles; the sphere's test takes its stages' least cycles.
+//! beat, 10 ns a 32-byte burst: 22 cycles for a 64-byte line, and one to write it), and so
+//! does the leaf's object record (through the same cache); a slab test takes 10 cycles; the
+//! sphere's test takes its stages' least cycles.
 
 use glam::DVec3;
 use modules::accel::Design;
@@ -50,8 +51,9 @@ fn one_ray_through_a_two_level_tree() {
         (3, 3, 2)
     );
     let t = s.traversal.unwrap();
-    // Node 0 (the root) and node 1 share line 0; node 2 is on line 1.
-    assert_eq!((t.node_cache_misses, t.node_cache_hits), (2, 1));
+    // Node 0 (the root) and node 1 share line 0; node 2 is on line 1; the leaf's record is
+    // on a line of its own.
+    assert_eq!((t.node_cache_misses, t.node_cache_hits), (3, 1));
     assert_eq!(
         t.max_stack, 0,
         "the far child's box is missed: nothing pushed"

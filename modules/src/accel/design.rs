@@ -208,6 +208,8 @@ pub struct TraversalSpec {
     pub node_cache_ways: usize,
     /// Cycles from a node cache lookup to its data on a hit.
     pub node_cache_hit_cycles: u64,
+    /// Object records are read through the node cache (else straight from memory).
+    pub cache_records: bool,
     /// The memory behind the node cache and holding the objects.
     pub dram: DramSpec,
 }

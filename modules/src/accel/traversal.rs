@@ -28,9 +28,11 @@
 //! - **Stack**: `stack_depth` entries per slot on chip; a push onto a full stack spills its
 //!   oldest entry to the slot's area in memory (a write), and a pop that leaves a spilled
 //!   entry behind reads one back (a read): the answer never changes, only the time.
-//! - **Node cache**: `node_cache_bytes` of 64-byte lines (two nodes), `node_cache_ways` ways,
-//!   LRU; a hit costs `node_cache_hit_cycles`; a miss reads the line from memory; a second
-//!   miss on a line already requested waits for the same data.
+//! - **Node cache**: `node_cache_bytes` of 64-byte lines (two nodes, or two 32-byte object
+//!   records), `node_cache_ways` ways, LRU; a hit costs `node_cache_hit_cycles`; a miss reads
+//!   the line from memory; a second miss on a line already requested waits for the same data.
+//!   With `cache_records` (the default) a leaf's records are read through it too, line by
+//!   line; without, straight from memory in one request.
 //! - **Memory** ([`crate::accel::DramSpec`]): one channel, requests in arrival order, a
 //!   closed-page access latency to the first beat, bursts back to back on the data bus.
 //!
@@ -40,7 +42,8 @@
 //! `Children` look their lines up at the step's cycle (`hit_cycles` on a hit, else the memory's
 //! answer, rounded up to a cycle, plus one to write the line), then reserve a slab unit per box (the one free first)
 //! (one box per unit per cycle) and are done `slab latency` after the last issue; `Leaf` reads
-//! its records (one memory request for the leaf's run) and issues one test per record on its
+//! its records (through the cache line by line, or one memory request for the leaf's run)
+//! and issues one test per record on its
 //! lane from the cycle the data is in, done when the slowest test's result is (each test's
 //! least latency through the design's stages up to the stage that decided it, as
 //! [`crate::accel::TestClass::min_cycles`]), plus the compare; `Unbounded` issues its tests at
@@ -84,6 +87,8 @@ pub(crate) struct Timing {
     /// A lane's initiation interval (1 with pipelined stages).
     pub lane_ii: u64,
     pub record_bytes: u64,
+    /// Object records are read through the node cache (else straight from memory).
+    pub cache_records: bool,
     pub objects_base: u64,
     pub stacks_base: u64,
     /// The pipeline units (indices into the design's units) a test of each path and deciding
@@ -144,6 +149,7 @@ impl Timing {
             lane_of: [0, usize::from(micro.spec.lane_per_path())],
             lane_ii,
             record_bytes: record,
+            cache_records: tm.spec.cache_records,
             objects_base,
             stacks_base,
             test_units,
@@ -209,7 +215,11 @@ impl Machine {
 
     /// Reads node `index`'s line at cycle `c`: the cycle its data is in.
     fn read_node(&mut self, index: u32, c: u64) -> u64 {
-        let line = walk::node_line(index);
+        self.read_line(walk::node_line(index), c)
+    }
+
+    /// Reads memory line `line` through the cache at cycle `c`: the cycle its data is in.
+    fn read_line(&mut self, line: u64, c: u64) -> u64 {
         match self.cache.lookup(line) {
             Lookup::Hit { ready_ps } => (c + self.t.hit_cycles).max(self.cycle_of(ready_ps)),
             Lookup::Miss => {
@@ -289,12 +299,17 @@ impl Machine {
             Step::Leaf { entry, count } => {
                 let now = take(usize::from(count));
                 let addr = self.t.objects_base + u64::from(entry) * self.t.record_bytes;
-                let done = self.dram.request(
-                    c * self.t.period_ps,
-                    addr,
-                    u64::from(count) * self.t.record_bytes,
-                );
-                let d = self.cycle_of(done);
+                let bytes = u64::from(count) * self.t.record_bytes;
+                let d = if self.t.cache_records {
+                    let (first, last) = (addr / LINE_BYTES, (addr + bytes - 1) / LINE_BYTES);
+                    (first..=last)
+                        .map(|line| self.read_line(line, c))
+                        .max()
+                        .unwrap_or(c)
+                } else {
+                    let done = self.dram.request(c * self.t.period_ps, addr, bytes);
+                    self.cycle_of(done)
+                };
                 self.tests(now, d)
             }
             Step::Spill => {

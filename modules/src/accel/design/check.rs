@@ -286,6 +286,7 @@ fn traversal(
         node_cache_bytes: node_cache_bytes as usize,
         node_cache_ways: node_cache_ways as usize,
         node_cache_hit_cycles,
+        cache_records: f.cache_records.unwrap_or(true),
         dram,
     })
 }

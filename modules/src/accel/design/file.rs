@@ -112,6 +112,8 @@ pub(crate) struct TraversalFile {
     #[serde(default)]
     pub node_cache_hit_cycles: Option<Spanned<i64>>,
     #[serde(default)]
+    pub cache_records: Option<bool>,
+    #[serde(default)]
     pub dram: Option<Spanned<DramFile>>,
 }
 
