@@ -13,7 +13,7 @@ if [ "${1:-}" = "--write" ]; then write=1; fi
 command -v povray >/dev/null || { echo "benches/bvh.sh needs povray (apt-get install povray)" >&2; exit 2; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-cargo build --release -q -p testbenches --bin rtaccel --example gen_many --example psnr
+cargo build --release -q -p testbenches --bin rtaccel --example gen_many --example psnr --example parse_bench
 bin=target/release
 size=160x120
 w=160
@@ -87,6 +87,13 @@ print(f'| \`$n\` | {$objects:,} | {r:,} | {p / r:.2f} | {o / r:.2f} | {100 * (o 
     r=$("$bin/examples/psnr" "$work/$n-f.png" "$work/$n-pov.png")
     echo "$r" | sed -E "s/psnr_db=([^ ]*) pixels_differing=(.*)/| \`$n\` | \1 dB | \2 |/"
   done
+  echo
+  echo "## BVH: parsing 100,000 spheres"
+  echo
+  header "cargo run --release -p testbenches --example parse_bench -- 5"
+  echo "Goal: under a second."
+  echo
+  echo "\`$("$bin/examples/parse_bench" 5)\`"
   echo
   echo "## BVH: simulation speed and memory, 20,000 spheres"
   echo
