@@ -111,15 +111,6 @@ print(f'| \`$n\` | {$objects:,} | {r:,} | {p / r:.2f} | {o / r:.2f} | {100 * (o 
 } >"$work/tables.md"
 cat "$work/tables.md"
 if [ "$write" = 1 ]; then
-  begin='<!-- benches/bvh.sh output -->'
-  end='<!-- end benches/bvh.sh output -->'
-  grep -qF "$begin" BENCHMARKS.md && grep -qF "$end" BENCHMARKS.md || {
-    printf '\n%s\n%s\n' "$begin" "$end" >>BENCHMARKS.md
-  }
-  awk -v b="$begin" -v e="$end" -v f="$work/tables.md" '
-    $0 == b { print; while ((getline l < f) > 0) print l; skip = 1; next }
-    $0 == e { skip = 0 }
-    !skip { print }' BENCHMARKS.md >"$work/B.md"
-  cp "$work/B.md" BENCHMARKS.md
-  echo "wrote BENCHMARKS.md" >&2
+  . benches/block.sh
+  write_block benches/bvh.sh "$work/tables.md"
 fi

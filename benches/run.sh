@@ -276,16 +276,6 @@ contention_table() {
 
 cat "$work/tables.md"
 if [ "$write" = 1 ]; then
-  begin='<!-- benches/run.sh output -->'
-  end='<!-- end benches/run.sh output -->'
-  grep -qF "$begin" BENCHMARKS.md && grep -qF "$end" BENCHMARKS.md || {
-    echo "BENCHMARKS.md has no $begin ... $end block" >&2
-    exit 1
-  }
-  awk -v b="$begin" -v e="$end" -v f="$work/tables.md" '
-    $0 == b { print; while ((getline l < f) > 0) print l; skip = 1; next }
-    $0 == e { skip = 0 }
-    !skip { print }' BENCHMARKS.md >"$work/B.md"
-  cp "$work/B.md" BENCHMARKS.md
-  echo "wrote BENCHMARKS.md" >&2
+  . benches/block.sh
+  write_block benches/run.sh "$work/tables.md"
 fi

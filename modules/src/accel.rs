@@ -151,6 +151,6 @@ pub use host_port::{Answer, HostPort};
 pub use link::{LinkParams, LinkPreset, MessageSizes};
 pub use microarch::{design_info, presets, Device, PresetInfo, UnitInfo, UnitKind};
 pub use mutant::Mutant;
-pub use nearest::{keep_nearest, BestHit};
+pub use nearest::{keep_nearest, keep_nearest_any_order, BestHit};
 pub use stats::{AccelStats, TraversalStats, UnitStats};
 pub use test_class::TestClass;

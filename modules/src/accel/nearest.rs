@@ -36,3 +36,31 @@ pub fn keep_nearest(best: &mut Option<BestHit>, object: u32, hit: Hit) {
         *best = Some(BestHit { object, hit });
     }
 }
+
+/// The nearer of two hits whatever order they come in: the lower object index on equal
+/// depths, so the result is [`keep_nearest`]'s over the objects in index order (the
+/// hierarchy's walks visit objects out of order).
+///
+/// ```
+/// use glam::DVec3;
+/// use modules::accel::{keep_nearest_any_order, BestHit};
+/// use modules::geom::{Hit, ShapeTag};
+///
+/// let hit = |object, t| BestHit { object, hit: Hit { t, point: DVec3::ZERO, shape: ShapeTag::Sphere } };
+/// let mut best = None;
+/// keep_nearest_any_order(&mut best, hit(3, 5.0));
+/// keep_nearest_any_order(&mut best, hit(1, 5.0)); // a tie: the lower index wins
+/// assert_eq!(best.map(|b| b.object), Some(1));
+/// ```
+#[inline]
+pub fn keep_nearest_any_order(best: &mut Option<BestHit>, candidate: BestHit) {
+    let better = match best {
+        None => true,
+        Some(b) => {
+            candidate.hit.t < b.hit.t || (candidate.hit.t == b.hit.t && candidate.object < b.object)
+        }
+    };
+    if better {
+        *best = Some(candidate);
+    }
+}

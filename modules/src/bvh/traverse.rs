@@ -1,7 +1,7 @@
 //! The software `f64` traversal: nearest hit (near child first) and first hit below a depth
 //! (shadow rays), counting ray-box and ray-object tests.
 
-use crate::accel::BestHit;
+use crate::accel::{keep_nearest_any_order, BestHit};
 use crate::algorithm::Algorithm;
 use crate::datapath::reference;
 use crate::geom::Ray;
@@ -69,20 +69,6 @@ impl SlabRay {
             }
         }
         (near <= far).then_some(near)
-    }
-}
-
-/// The nearest of two hits, the lower object index on equal depths: the brute-force loop's
-/// result ([`crate::accel::keep_nearest`] in index order) whatever the visiting order.
-fn keep_nearest_any_order(best: &mut Option<BestHit>, candidate: BestHit) {
-    let better = match best {
-        None => true,
-        Some(b) => {
-            candidate.hit.t < b.hit.t || (candidate.hit.t == b.hit.t && candidate.object < b.object)
-        }
-    };
-    if better {
-        *best = Some(candidate);
     }
 }
 

@@ -130,6 +130,34 @@ impl AcceleratorIntersector {
         true
     }
 
+    /// A batch through the accelerator (`shadow`: the shadow rays' bounds, for the traversal
+    /// unit), its exceptions attributed to its rays; a failed run keeps the error and answers
+    /// nothing.
+    fn answer(&mut self, rays: &[Ray], shadow: Option<&[f64]>) -> Vec<Option<BestHit>> {
+        self.last.clear();
+        if self.error.is_some() {
+            return Vec::new();
+        }
+        let t = Instant::now();
+        let answers = match shadow {
+            None => self.acc.find_intersections(rays),
+            Some(t_max) => self.acc.find_shadow_intersections(rays, t_max),
+        };
+        self.wall += t.elapsed();
+        let answers = match answers {
+            Ok(a) => a,
+            Err(e) => {
+                self.error = Some(JobError::Run(e));
+                return Vec::new();
+            }
+        };
+        let delta = self.take_delta();
+        if !self.keep_exceptions(rays.len(), delta, |me| me.attribute(rays, shadow)) {
+            return Vec::new();
+        }
+        answers
+    }
+
     /// Per-ray exceptions of `rays`, by the datapath replica (the traversal unit's own replay
     /// of each walk for a design with one; `shadow`: the shadow rays' bounds).
     fn attribute(&self, rays: &[Ray], shadow: Option<&[f64]>) -> Vec<Counters> {
@@ -176,60 +204,14 @@ impl Intersector for AcceleratorIntersector {
     /// Answers the batch; on a failed run (deadlock, limit) keeps the error and answers
     /// nothing, which stops the render.
     fn find_intersections(&mut self, rays: &[Ray]) -> Vec<Option<BestHit>> {
-        self.last.clear();
-        if self.error.is_some() {
-            return Vec::new();
-        }
-        let t = Instant::now();
-        let answers = self.acc.find_intersections(rays);
-        self.wall += t.elapsed();
-        let answers = match answers {
-            Ok(a) => a,
-            Err(e) => {
-                self.error = Some(JobError::Run(e));
-                return Vec::new();
-            }
-        };
-        let delta = self.take_delta();
-        if !self.keep_exceptions(rays.len(), delta, |me| me.attribute(rays, None)) {
-            return Vec::new();
-        }
-        answers
-            .into_iter()
-            .map(|a| {
-                a.map(|b| BestHit {
-                    object: b.object,
-                    hit: b.hit,
-                })
-            })
-            .collect()
+        self.answer(rays, None)
     }
 
     /// Shadow rays with their bounds: the traversal unit stops at a first hit below the
     /// bound; the other designs answer the nearest hit.
     fn find_shadow_intersections(&mut self, rays: &[Ray], t_max: &[f64]) -> Vec<Option<BestHit>> {
-        if !self.acc.has_traversal() {
-            return self.find_intersections(rays);
-        }
-        self.last.clear();
-        if self.error.is_some() {
-            return Vec::new();
-        }
-        let t = Instant::now();
-        let answers = self.acc.find_shadow_intersections(rays, t_max);
-        self.wall += t.elapsed();
-        let answers = match answers {
-            Ok(a) => a,
-            Err(e) => {
-                self.error = Some(JobError::Run(e));
-                return Vec::new();
-            }
-        };
-        let delta = self.take_delta();
-        if !self.keep_exceptions(rays.len(), delta, |me| me.attribute(rays, Some(t_max))) {
-            return Vec::new();
-        }
-        answers
+        let shadow = self.acc.has_traversal().then_some(t_max);
+        self.answer(rays, shadow)
     }
 
     /// With ray generation on the accelerator, the camera unit's rays (the camera sent once,

@@ -2,7 +2,7 @@
 //! the hierarchy as loaded ([`LoadedBvh`]), its answer, and the list of its steps
 //! ([`Step`]) that the timing rule turns into cycles.
 
-use crate::accel::nearest::BestHit;
+use crate::accel::nearest::{keep_nearest_any_order, BestHit};
 use crate::arith::counters::Counters;
 use crate::bvh::{Bvh, Node, LINE_BYTES, NODE_BYTES};
 use crate::datapath::slab::{SlabBox, SlabCounts, SlabUnit};
@@ -88,20 +88,6 @@ pub(crate) struct LoadedBvh {
 /// One object test of a walk: the test, its record in the work, its counts.
 type TestFn<'a> =
     dyn FnMut(u32, &DpShape, &mut RayWork, &mut WalkCounts, &mut Counters) -> Option<BestHit> + 'a;
-
-/// The nearer of two hits, the lower object index on equal depths (the brute-force loop's
-/// choice whatever the visiting order).
-fn keep_nearest_any_order(best: &mut Option<BestHit>, candidate: BestHit) {
-    let better = match best {
-        None => true,
-        Some(b) => {
-            candidate.hit.t < b.hit.t || (candidate.hit.t == b.hit.t && candidate.object < b.object)
-        }
-    };
-    if better {
-        *best = Some(candidate);
-    }
-}
 
 impl LoadedBvh {
     /// Loads `bvh` (built over `shapes`) for `dp` and `slab`; conversions counted in `c`.
@@ -206,7 +192,7 @@ impl LoadedBvh {
             None => b.map_or(f64::INFINITY, |b| b.hit.t),
         };
         let mut found = false;
-        if let Some(_root) = self.nodes.first() {
+        if !self.nodes.is_empty() {
             work.push(Step::Root, 0);
             counts.node_fetches += 1;
             counts.box_tests += 1;
