@@ -82,6 +82,7 @@ pub mod arith;
 pub mod bvh;
 pub mod datapath;
 pub mod geom;
+pub mod tuning;
 
 pub use algorithm::Algorithm;
 pub use arith::{counters, format, scalar, units};

@@ -474,9 +474,9 @@ fn term_counter() -> Resources {
     adder(2) + register(2)
 }
 
-/// Whether the post-adder and P cascade absorb sums of `bits x bits` products.
-fn absorbed(kind: DspKind, bits: u32) -> bool {
-    tiling(kind, bits, bits).0 == 1 && 2 * bits <= POST_ADDER_BITS
+/// Whether the post-adder and P cascade absorb sums of `a x b` products.
+fn absorbed(kind: DspKind, a: u32, b: u32) -> bool {
+    tiling(kind, a, b).0 == 1 && a + b <= POST_ADDER_BITS
 }
 
 /// A fabric adder of `bits`, with its output register when `build` registers.
@@ -491,10 +491,16 @@ fn fabric_adder(bits: u32, build: Build) -> Resources {
 
 /// One signed `bits x bits` product with the full `2·bits` result (module docs' rules).
 pub fn fixed_multiplier(bits: u32, dsp: DspKind, build: Build) -> Resources {
-    let (columns, rows) = tiling(dsp, bits, bits);
+    fixed_multiplier_ab(bits, bits, dsp, build)
+}
+
+/// One signed `a x b` product with the full `a + b`-bit result: [`fixed_multiplier`]'s rules
+/// with each operand's own width (the wider on the wider port).
+pub fn fixed_multiplier_ab(a: u32, b: u32, dsp: DspKind, build: Build) -> Resources {
+    let (columns, rows) = tiling(dsp, a, b);
     let (wide, narrow) = dsp.ports();
     let column_sums = (0..columns.saturating_sub(1))
-        .map(|_| fabric_adder(2 * bits, build))
+        .map(|_| fabric_adder(a + b, build))
         .sum::<Resources>();
     let alignment = if build.registered() {
         // Slice k of a column waits k cycles; the two-deep A/B registers hold one of them.
@@ -512,54 +518,67 @@ pub fn fixed_multiplier(bits: u32, dsp: DspKind, build: Build) -> Resources {
 
 /// The three-term dot product of `bits`-bit operands (module docs' rules).
 pub fn fixed_dot_product(bits: u32, dsp: DspKind, build: Build) -> Resources {
-    let sum_bits = 2 * bits + 2;
+    fixed_dot_product_ab(bits, bits, dsp, build)
+}
+
+/// The three-term dot product of `a`-bit by `b`-bit operands ([`fixed_dot_product`]'s rules,
+/// sums `a + b + 2` bits).
+pub fn fixed_dot_product_ab(a: u32, b: u32, dsp: DspKind, build: Build) -> Resources {
+    let sum_bits = a + b + 2;
     match build {
         Build::Iterative => {
-            let sum = if absorbed(dsp, bits) {
+            let sum = if absorbed(dsp, a, b) {
                 Resources::default()
             } else {
                 adder(sum_bits)
             };
-            fixed_multiplier(bits, dsp, Build::Registered)
+            fixed_multiplier_ab(a, b, dsp, Build::Registered)
                 + sum
                 + register(sum_bits)
-                + mux3(bits).times(2)
+                + mux3(a)
+                + mux3(b)
                 + term_counter()
         }
         _ => {
-            let tree = if absorbed(dsp, bits) {
+            let tree = if absorbed(dsp, a, b) {
                 Resources::default()
             } else {
                 fabric_adder(sum_bits, build).times(2)
             };
-            fixed_multiplier(bits, dsp, build).times(3) + tree
+            fixed_multiplier_ab(a, b, dsp, build).times(3) + tree
         }
     }
 }
 
 /// `O + t·D` for `bits`-bit operands: three products and three additions at product width.
 pub fn fixed_scale3(bits: u32, dsp: DspKind, build: Build) -> Resources {
-    let product_bits = 2 * bits;
+    fixed_scale3_ab(bits, bits, dsp, build)
+}
+
+/// `O + t·D` for `a`-bit by `b`-bit products ([`fixed_scale3`]'s rules, sums `a + b` bits).
+pub fn fixed_scale3_ab(a: u32, b: u32, dsp: DspKind, build: Build) -> Resources {
+    let product_bits = a + b;
     match build {
         Build::Iterative => {
-            let sum = if absorbed(dsp, bits) {
+            let sum = if absorbed(dsp, a, b) {
                 Resources::default()
             } else {
                 adder(product_bits)
             };
-            fixed_multiplier(bits, dsp, Build::Registered)
+            fixed_multiplier_ab(a, b, dsp, Build::Registered)
                 + sum
                 + register(product_bits)
-                + mux3(bits).times(2)
+                + mux3(a)
+                + mux3(b)
                 + term_counter()
         }
         _ => {
-            let sums = if absorbed(dsp, bits) {
+            let sums = if absorbed(dsp, a, b) {
                 Resources::default()
             } else {
                 fabric_adder(product_bits, build).times(3)
             };
-            fixed_multiplier(bits, dsp, build).times(3) + sums
+            fixed_multiplier_ab(a, b, dsp, build).times(3) + sums
         }
     }
 }
@@ -605,12 +624,19 @@ impl Recurrence {
 
 /// The signed `2W / W` divider of a `bits`-wide fixed format (module docs' rules).
 pub fn fixed_divider(bits: u32, build: Build) -> Resources {
+    fixed_divider_ab(bits, bits, build)
+}
+
+/// The signed divider of a `q_bits + d_bits`-bit dividend by a `d_bits`-bit divisor with a
+/// `q_bits` quotient ([`fixed_divider`]'s rules: `q_bits` stages of a `d_bits + 1` adder,
+/// stage state `(d + 1) + d + q`, input and output `2q + 2d`, sign handling `2q + 2d` LUTs).
+pub fn fixed_divider_ab(q_bits: u32, d_bits: u32, build: Build) -> Resources {
     Recurrence {
-        steps: bits,
-        stage_bits: bits + 1,
-        stage_state_bits: 3 * bits + 1,
-        io_bits: 4 * bits,
-        extra_luts: 4 * bits,
+        steps: q_bits,
+        stage_bits: d_bits + 1,
+        stage_state_bits: (d_bits + 1) + d_bits + q_bits,
+        io_bits: 2 * q_bits + 2 * d_bits,
+        extra_luts: 2 * q_bits + 2 * d_bits,
     }
     .resources(build)
 }

@@ -1,0 +1,40 @@
+//! Per-signal word lengths: the intersect test with a fixed-point format per signal group,
+//! what it costs, and the range analysis that sizes the integer bits (`rtaccel tune` searches
+//! the fraction bits; docs/tuning.md).
+//!
+//! - [`signals`]: the groups ([`Signal`]), a format per group ([`SignalFormats`]), the
+//!   `tuned.toml` file ([`TunedFormat`], [`parse_tuned`]).
+//! - [`mixed`]: the bit-true datapath with those formats ([`MixedDatapath`]), exceptions
+//!   counted per group ([`SignalCounters`]); a uniform description is the uniform datapath.
+//! - [`cost`]: DSP slices, LUTs and flip-flops of a design from each unit's operand widths.
+//! - [`ranges`]: observed and static ranges per group, integer bits with a one-bit margin.
+//!
+//! ```
+//! use glam::DVec3;
+//! use modules::format::FixedFormat;
+//! use modules::geom::{Ray, Shape};
+//! use modules::tuning::{MixedDatapath, Signal, SignalCounters, SignalFormat, SignalFormats};
+//! use modules::Algorithm;
+//!
+//! let mut f = SignalFormats::uniform(FixedFormat::Q16_16);
+//! f.set(Signal::Dir, SignalFormat::new(2, 16).unwrap());
+//! let dp = MixedDatapath::new(f, Algorithm::Robust);
+//! let mut c = SignalCounters::default();
+//! let ray = dp.load_ray(&Ray::new(DVec3::ZERO, DVec3::Z), &mut c);
+//! let ball = dp.load_shape(&Shape::Sphere { center: DVec3::new(0.0, 0.0, 10.0), radius: 2.0 }, &mut c);
+//! assert_eq!(dp.intersect(&ray, &ball, &mut c).unwrap().t, 8.0);
+//! assert!(!c.total().any());
+//! ```
+
+pub mod cost;
+pub mod mixed;
+pub mod ranges;
+pub mod signals;
+
+pub use cost::{tuned_resources, tuned_units, UnitCost};
+pub use mixed::{MixedDatapath, MixedRay, MixedShape, SignalCounters};
+pub use ranges::{int_bits, static_bounds, Ranges};
+pub use signals::{
+    parse_tuned, read_tuned, Signal, SignalFormat, SignalFormatError, SignalFormats,
+    TunedFileError, TunedFormat, SIGNALS,
+};

@@ -1,0 +1,701 @@
+//! [`MixedDatapath`]: the intersect test of [`crate::datapath`] with a fixed-point format per
+//! signal group ([`SignalFormats`]), bit-true, with exceptions counted per group.
+//!
+//! # Emulation
+//! The `fixed` crate has whole-container types only, so a group of `W` bits with `F` fraction
+//! bits is held in an `i128` raw value with its fraction bits alongside. Every operation is
+//! exact in the container, and each value is brought to its group's format where the hardware
+//! has that group's register:
+//! - **Host conversion** (ray and shape registers): round to nearest, ties to even, as the
+//!   uniform datapath's `checked_from_num`; out of range saturates and counts `overflows`,
+//!   NaN counts `invalid` and gives 0.
+//! - **Products** are exact (`Wa x Wb` bits, `Fa + Fb` fraction bits); sums and differences
+//!   align their operands to the larger fraction (a left shift, exact) and add exactly.
+//! - **A register of group `g`** (`qI.F`): drop fraction bits beyond `F` (arithmetic shift:
+//!   round toward −∞, the uniform datapath's truncation), then saturate to `I + F` bits,
+//!   counting `overflows` in `g`. A value with fewer fraction bits is shifted left (exact).
+//!   A wide group (`c`, `disc` with `robust`, `num`) keeps `2F` fraction bits in
+//!   `2(I + F) + 2` bits.
+//! - **Divider** into group `t`: the dividend is brought to `F_t + F_divisor` fraction bits
+//!   (floor), the magnitudes divided (truncation toward zero), the quotient saturated to
+//!   `t`'s width; `x/0` counts `div_by_zero` (±max, the dividend's sign), `0/0` `invalid`.
+//! - **Square root** into group `sqrt`: the radicand is brought to `2·F_sqrt` fraction bits
+//!   (floor); a negative radicand counts `invalid` and gives 0; the root is the floor of the
+//!   exact root, saturated to the group's width.
+//! - **Comparisons** are between values of one group (`t` against `t_min`, `t_max`; `|N·D|`
+//!   against the parallel tolerance `4·2^-F_den`, as [`crate::datapath::Bounds::for_format`]).
+//!   The robust root `t1 = q` is converted from `q` to `t` (a register of `t`, counted).
+//!
+//! With every group in one supported format `qI.F` these are exactly the uniform datapath's
+//! operations, so the results and the counters' totals are the same (test
+//! `uniform_is_the_uniform_datapath`).
+//!
+//! Where a depth is beyond `t`'s range (a plane almost parallel to the ray, robust's `c/q` for
+//! a small `q`) the divider's overflow is a miss (robust keeps `t1 = q`), as in the uniform
+//! datapath, and is counted apart ([`crate::datapath::Outcome::overflows_discarded`]).
+
+use glam::DVec3;
+
+use crate::algorithm::Algorithm;
+use crate::arith::counters::Counters;
+use crate::datapath::{Bounds, Miss, Outcome};
+use crate::geom::{Hit, Ray, Shape, ShapeTag};
+
+use super::signals::{Signal, SignalFormats, SIGNALS};
+
+/// Exceptions counted per signal group.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SignalCounters(pub [Counters; SIGNALS]);
+
+impl SignalCounters {
+    /// The group's counters.
+    pub fn get(&self, s: Signal) -> Counters {
+        self.0[s.index()]
+    }
+
+    /// All groups together.
+    pub fn total(&self) -> Counters {
+        let mut t = Counters::default();
+        for c in &self.0 {
+            t += *c;
+        }
+        t
+    }
+
+    /// Adds `o` group by group.
+    pub fn add(&mut self, o: &SignalCounters) {
+        for (a, b) in self.0.iter_mut().zip(o.0.iter()) {
+            *a += *b;
+        }
+    }
+}
+
+/// A register's shape: width and fraction bits (a group's, or its wide accumulator's).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Reg {
+    width: u32,
+    frac: u32,
+    signal: Signal,
+}
+
+impl Reg {
+    fn max(self) -> i128 {
+        if self.width >= 128 {
+            i128::MAX
+        } else {
+            (1i128 << (self.width - 1)) - 1
+        }
+    }
+    fn min(self) -> i128 {
+        if self.width >= 128 {
+            i128::MIN
+        } else {
+            -(1i128 << (self.width - 1))
+        }
+    }
+}
+
+/// A value in the container: raw bits and fraction bits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Fx {
+    raw: i128,
+    frac: u32,
+}
+
+impl Fx {
+    const fn zero(frac: u32) -> Fx {
+        Fx { raw: 0, frac }
+    }
+    fn to_host(self) -> f64 {
+        self.raw as f64 * (2f64).powi(-(self.frac as i32))
+    }
+}
+
+/// The counters of one test, per group.
+struct Ctx<'a> {
+    c: &'a mut SignalCounters,
+}
+
+impl Ctx<'_> {
+    fn of(&mut self, s: Signal) -> &mut Counters {
+        &mut self.c.0[s.index()]
+    }
+}
+
+/// `x` with `frac` fraction bits: exact left shift (saturating, counted in `s`), or floor.
+fn align(x: Fx, frac: u32, s: Signal, k: &mut Ctx) -> Fx {
+    if x.frac >= frac {
+        let sh = x.frac - frac;
+        let raw = if sh >= 127 {
+            if x.raw < 0 {
+                -1
+            } else {
+                0
+            }
+        } else {
+            x.raw >> sh
+        };
+        Fx { raw, frac }
+    } else {
+        let sh = frac - x.frac;
+        let limit = if sh >= 127 { 0 } else { i128::MAX >> sh };
+        let raw = if x.raw == 0 {
+            0
+        } else if x.raw.unsigned_abs() > limit as u128 {
+            k.of(s).overflows += 1;
+            if x.raw < 0 {
+                i128::MIN
+            } else {
+                i128::MAX
+            }
+        } else {
+            x.raw << sh
+        };
+        Fx { raw, frac }
+    }
+}
+
+/// `x` in register `r` (module docs: floor, saturate, counted).
+fn reg(x: Fx, r: Reg, k: &mut Ctx) -> Fx {
+    let a = align(x, r.frac, r.signal, k);
+    let raw = if a.raw > r.max() {
+        k.of(r.signal).overflows += 1;
+        r.max()
+    } else if a.raw < r.min() {
+        k.of(r.signal).overflows += 1;
+        r.min()
+    } else {
+        a.raw
+    };
+    Fx { raw, frac: r.frac }
+}
+
+fn mul(a: Fx, b: Fx) -> Fx {
+    // Both at most 64 bits: the product fits.
+    Fx {
+        raw: a.raw * b.raw,
+        frac: a.frac + b.frac,
+    }
+}
+
+/// `a + sign·b` exact at the larger fraction (overflow of the container counted in `s`).
+fn addsub(a: Fx, b: Fx, subtract: bool, s: Signal, k: &mut Ctx) -> Fx {
+    let frac = a.frac.max(b.frac);
+    let (a, b) = (align(a, frac, s, k), align(b, frac, s, k));
+    let r = if subtract {
+        a.raw.checked_sub(b.raw)
+    } else {
+        a.raw.checked_add(b.raw)
+    };
+    let raw = r.unwrap_or_else(|| {
+        k.of(s).overflows += 1;
+        if subtract {
+            a.raw.saturating_sub(b.raw)
+        } else {
+            a.raw.saturating_add(b.raw)
+        }
+    });
+    Fx { raw, frac }
+}
+
+fn dot_wide(a: [Fx; 3], b: [Fx; 3], s: Signal, k: &mut Ctx) -> Fx {
+    let p0 = mul(a[0], b[0]);
+    let p1 = mul(a[1], b[1]);
+    let p2 = mul(a[2], b[2]);
+    let x = addsub(p0, p1, false, s, k);
+    addsub(x, p2, false, s, k)
+}
+
+fn neg(x: Fx, r: Reg, k: &mut Ctx) -> Fx {
+    reg(
+        Fx {
+            raw: x.raw.checked_neg().unwrap_or(i128::MAX),
+            frac: x.frac,
+        },
+        r,
+        k,
+    )
+}
+
+fn from_host(x: f64, r: Reg, k: &mut Ctx) -> Fx {
+    if x.is_nan() {
+        k.of(r.signal).invalid += 1;
+        return Fx::zero(r.frac);
+    }
+    let scaled = (x * (2f64).powi(r.frac as i32)).round_ties_even();
+    let top = (2f64).powi(r.width as i32 - 1);
+    let raw = if scaled >= top {
+        k.of(r.signal).overflows += 1;
+        r.max()
+    } else if scaled < -top {
+        k.of(r.signal).overflows += 1;
+        r.min()
+    } else {
+        scaled as i128
+    };
+    Fx { raw, frac: r.frac }
+}
+
+/// `n / d` into register `q` (module docs).
+fn div(n: Fx, d: Fx, q: Reg, k: &mut Ctx) -> Fx {
+    if d.raw == 0 {
+        if n.raw == 0 {
+            k.of(q.signal).invalid += 1;
+            return Fx::zero(q.frac);
+        }
+        k.of(q.signal).div_by_zero += 1;
+        let raw = if n.raw < 0 { q.min() } else { q.max() };
+        return Fx { raw, frac: q.frac };
+    }
+    let n = align(n, q.frac + d.frac, q.signal, k);
+    let negative = (n.raw < 0) != (d.raw < 0);
+    let mag = n.raw.unsigned_abs() / d.raw.unsigned_abs();
+    let mag = i128::try_from(mag).unwrap_or(i128::MAX);
+    reg(
+        Fx {
+            raw: if negative { -mag } else { mag },
+            frac: q.frac,
+        },
+        q,
+        k,
+    )
+}
+
+/// `√a` into register `s` (module docs).
+fn sqrt(a: Fx, s: Reg, k: &mut Ctx) -> Fx {
+    let a = align(a, 2 * s.frac, s.signal, k);
+    if a.raw < 0 {
+        k.of(s.signal).invalid += 1;
+        return Fx::zero(s.frac);
+    }
+    let root = (a.raw as u128).isqrt() as i128;
+    let raw = if root > s.max() {
+        k.of(s.signal).overflows += 1;
+        s.max()
+    } else {
+        root
+    };
+    Fx { raw, frac: s.frac }
+}
+
+/// A shape in the datapath's registers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MixedShape {
+    kind: ShapeRegs,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum ShapeRegs {
+    Sphere { center: [Fx; 3], radius: Fx },
+    Plane { normal: [Fx; 3], distance: Fx },
+}
+
+/// A ray in the datapath's registers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MixedRay {
+    origin: [Fx; 3],
+    dir: [Fx; 3],
+}
+
+/// The intersect test with a format per signal group (module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MixedDatapath {
+    formats: SignalFormats,
+    algorithm: Algorithm,
+    regs: [Reg; SIGNALS],
+    t_min_sphere: Fx,
+    t_min_plane: Fx,
+    t_max: Fx,
+    tolerance: Fx,
+}
+
+impl MixedDatapath {
+    /// The datapath for `formats` and `algorithm`, with the default depth bounds
+    /// (`t_min` = [`crate::datapath::DEPTH_TOLERANCE`], `t_max = +inf`) and the parallel
+    /// tolerance `4·2^-F_den`.
+    pub fn new(formats: SignalFormats, algorithm: Algorithm) -> MixedDatapath {
+        let regs = Signal::ALL.map(|s| {
+            let f = formats.get(s);
+            if s.is_wide(algorithm) {
+                Reg {
+                    width: (2 * f.width() + 2).min(128),
+                    frac: 2 * f.frac_bits(),
+                    signal: s,
+                }
+            } else {
+                Reg {
+                    width: f.width(),
+                    frac: f.frac_bits(),
+                    signal: s,
+                }
+            }
+        });
+        let mut scratch = SignalCounters::default();
+        let mut k = Ctx { c: &mut scratch };
+        let t = regs[Signal::T.index()];
+        let den = regs[Signal::Den.index()];
+        let b = Bounds::for_format(crate::arith::format::Format::F64);
+        let res = (2f64).powi(-(t.frac as i32));
+        let round = |x: f64, up: bool| {
+            if !x.is_finite() {
+                x
+            } else {
+                let q = x / res;
+                (if up { q.ceil() } else { q.floor() }) * res
+            }
+        };
+        let tolerance = 4.0 * (2f64).powi(-(den.frac as i32));
+        MixedDatapath {
+            formats,
+            algorithm,
+            regs,
+            t_min_sphere: from_host(round(b.t_min, false), t, &mut k),
+            t_min_plane: from_host(round(b.t_min, true), t, &mut k),
+            t_max: from_host(round(b.t_max, false), t, &mut k),
+            tolerance: from_host(tolerance, den, &mut k),
+        }
+    }
+
+    /// The formats.
+    pub fn formats(&self) -> SignalFormats {
+        self.formats
+    }
+
+    /// The ray-sphere algorithm.
+    pub fn algorithm(&self) -> Algorithm {
+        self.algorithm
+    }
+
+    fn r(&self, s: Signal) -> Reg {
+        self.regs[s.index()]
+    }
+
+    /// Converts a host shape into its registers (`shape`, `normal`).
+    pub fn load_shape(&self, shape: &Shape, c: &mut SignalCounters) -> MixedShape {
+        let mut k = Ctx { c };
+        let sh = self.r(Signal::Shape);
+        let v3 = |v: DVec3, r: Reg, k: &mut Ctx| {
+            [
+                from_host(v.x, r, k),
+                from_host(v.y, r, k),
+                from_host(v.z, r, k),
+            ]
+        };
+        let kind = match *shape {
+            Shape::Sphere { center, radius } => ShapeRegs::Sphere {
+                center: v3(center, sh, &mut k),
+                radius: from_host(radius, sh, &mut k),
+            },
+            Shape::Plane { normal, distance } => ShapeRegs::Plane {
+                normal: v3(normal, self.r(Signal::Normal), &mut k),
+                distance: from_host(distance, sh, &mut k),
+            },
+        };
+        MixedShape { kind }
+    }
+
+    /// Converts a host ray into its registers (`origin`, `dir`).
+    pub fn load_ray(&self, ray: &Ray, c: &mut SignalCounters) -> MixedRay {
+        let mut k = Ctx { c };
+        let v3 = |v: DVec3, r: Reg, k: &mut Ctx| {
+            [
+                from_host(v.x, r, k),
+                from_host(v.y, r, k),
+                from_host(v.z, r, k),
+            ]
+        };
+        MixedRay {
+            origin: v3(ray.origin, self.r(Signal::Origin), &mut k),
+            dir: v3(ray.dir, self.r(Signal::Dir), &mut k),
+        }
+    }
+
+    /// The intersect test, with where it was decided.
+    pub fn intersect_outcome(
+        &self,
+        ray: &MixedRay,
+        shape: &MixedShape,
+        c: &mut SignalCounters,
+    ) -> Outcome {
+        let mut k = Ctx { c };
+        let mut discarded = 0;
+        let o = ray.origin;
+        let d = ray.dir;
+        let decided = match shape.kind {
+            ShapeRegs::Sphere { center, radius } => self
+                .sphere(o, d, center, radius, &mut k, &mut discarded)
+                .map(|t| (t, ShapeTag::Sphere)),
+            ShapeRegs::Plane { normal, distance } => self
+                .plane(o, d, normal, distance, &mut k, &mut discarded)
+                .map(|t| (t, ShapeTag::Plane)),
+        };
+        match decided {
+            Ok((t, tag)) => {
+                let pr = self.r(Signal::Point);
+                let p: [Fx; 3] = std::array::from_fn(|i| {
+                    let s = addsub(o[i], mul(t, d[i]), false, Signal::Point, &mut k);
+                    reg(s, pr, &mut k)
+                });
+                Outcome {
+                    hit: Some(Hit {
+                        t: t.to_host(),
+                        point: DVec3::new(p[0].to_host(), p[1].to_host(), p[2].to_host()),
+                        shape: tag,
+                    }),
+                    miss: None,
+                    overflows_discarded: discarded,
+                }
+            }
+            Err(miss) => Outcome {
+                hit: None,
+                miss: Some(miss),
+                overflows_discarded: discarded,
+            },
+        }
+    }
+
+    /// The intersect test's hit.
+    pub fn intersect(
+        &self,
+        ray: &MixedRay,
+        shape: &MixedShape,
+        c: &mut SignalCounters,
+    ) -> Option<Hit> {
+        self.intersect_outcome(ray, shape, c).hit
+    }
+
+    fn pick(&self, t0: Fx, t1: Fx) -> Result<Fx, Miss> {
+        let (lo, hi) = if t1.raw < t0.raw { (t1, t0) } else { (t0, t1) };
+        let (tmin, tmax) = (self.t_min_sphere.raw, self.t_max.raw);
+        if lo.raw > tmin && lo.raw <= tmax {
+            Ok(lo)
+        } else if hi.raw > tmin && hi.raw <= tmax {
+            Ok(hi)
+        } else {
+            Err(Miss::DepthOutOfRange)
+        }
+    }
+
+    fn sphere(
+        &self,
+        o: [Fx; 3],
+        d: [Fx; 3],
+        center: [Fx; 3],
+        r: Fx,
+        k: &mut Ctx,
+        discarded: &mut u32,
+    ) -> Result<Fx, Miss> {
+        use Signal as G;
+        let mr = self.r(G::M);
+        let m: [Fx; 3] = std::array::from_fn(|i| {
+            let x = addsub(o[i], center[i], true, G::M, k);
+            reg(x, mr, k)
+        });
+        let b = reg(dot_wide(m, d, G::B, k), self.r(G::B), k);
+        let r2 = mul(r, r);
+        let tr = self.r(G::T);
+        match self.algorithm {
+            Algorithm::Textbook => {
+                let mm = dot_wide(m, m, G::C, k);
+                let cc = reg(addsub(mm, r2, true, G::C, k), self.r(G::C), k);
+                if cc.raw > 0 && b.raw > 0 {
+                    return Err(Miss::OutsidePointingAway);
+                }
+                let disc = reg(addsub(mul(b, b), cc, true, G::Disc, k), self.r(G::Disc), k);
+                if disc.raw < 0 {
+                    return Err(Miss::NegativeDiscriminant);
+                }
+                let s = sqrt(disc, self.r(G::Sqrt), k);
+                let nb = neg(b, self.r(G::B), k);
+                let t0 = reg(addsub(nb, s, true, G::T, k), tr, k);
+                let t1 = reg(addsub(nb, s, false, G::T, k), tr, k);
+                self.pick(t0, t1)
+            }
+            Algorithm::Robust => {
+                let vr = self.r(G::V);
+                let v: [Fx; 3] = std::array::from_fn(|i| {
+                    let x = addsub(m[i], mul(b, d[i]), true, G::V, k);
+                    reg(x, vr, k)
+                });
+                let vv = dot_wide(v, v, G::Disc, k);
+                let disc = reg(addsub(r2, vv, true, G::Disc, k), self.r(G::Disc), k);
+                if disc.raw < 0 {
+                    return Err(Miss::NegativeDiscriminant);
+                }
+                let mm = dot_wide(m, m, G::C, k);
+                let cw = reg(addsub(mm, r2, true, G::C, k), self.r(G::C), k);
+                if cw.raw > 0 && b.raw > 0 {
+                    return Err(Miss::OutsidePointingAway);
+                }
+                let s = sqrt(disc, self.r(G::Sqrt), k);
+                let qr = self.r(G::Q);
+                let nb = neg(b, self.r(G::B), k);
+                let q = reg(addsub(nb, s, b.raw >= 0, G::Q, k), qr, k);
+                if q.raw == 0 {
+                    let z = Fx::zero(tr.frac);
+                    return self.pick(z, z);
+                }
+                let t1 = reg(q, tr, k);
+                let before = k.of(G::T).overflows;
+                let t0 = div(cw, q, tr, k);
+                if k.of(G::T).overflows != before {
+                    // As the uniform datapath: c/q beyond t's range, only t1 = q counts.
+                    k.of(G::T).overflows = before;
+                    *discarded += 1;
+                    return self.pick(t1, t1);
+                }
+                self.pick(t0, t1)
+            }
+        }
+    }
+
+    fn plane(
+        &self,
+        o: [Fx; 3],
+        d: [Fx; 3],
+        normal: [Fx; 3],
+        distance: Fx,
+        k: &mut Ctx,
+        discarded: &mut u32,
+    ) -> Result<Fx, Miss> {
+        use Signal as G;
+        let dr = self.r(G::Den);
+        let den = reg(dot_wide(normal, d, G::Den, k), dr, k);
+        let abs = if den.raw < 0 { neg(den, dr, k) } else { den };
+        if abs.raw < self.tolerance.raw {
+            return Err(Miss::Parallel);
+        }
+        let no = dot_wide(normal, o, G::Num, k);
+        let num = reg(addsub(distance, no, true, G::Num, k), self.r(G::Num), k);
+        let before = k.of(G::T).overflows;
+        let t = div(num, den, self.r(G::T), k);
+        if k.of(G::T).overflows != before {
+            k.of(G::T).overflows = before;
+            *discarded += 1;
+            return Err(Miss::DepthOutOfRange);
+        }
+        if t.raw >= self.t_min_plane.raw && t.raw <= self.t_max.raw {
+            Ok(t)
+        } else {
+            Err(Miss::DepthOutOfRange)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{RngExt, SeedableRng};
+    use rand_pcg::Pcg64;
+
+    use super::*;
+    use crate::arith::format::{FixedFormat, Format};
+    use crate::datapath::Datapath;
+
+    fn random_unit(rng: &mut Pcg64) -> DVec3 {
+        loop {
+            let v = DVec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
+            let l = v.length();
+            if l > 0.1 && l < 1.0 {
+                return v / l;
+            }
+        }
+    }
+
+    /// Every uniform fixed format, both algorithms, seeded random rays and shapes (near and
+    /// far, some overflowing the narrow formats): the same hits, misses and counter totals as
+    /// the uniform datapath.
+    #[test]
+    fn uniform_is_the_uniform_datapath() {
+        let seed = 0x7u64;
+        let mut rng = Pcg64::seed_from_u64(seed);
+        let mut with_exceptions = 0;
+        let mut hits = 0;
+        for ff in FixedFormat::ALL {
+            for alg in Algorithm::ALL {
+                let dp = Datapath::new(Format::Fixed(ff), alg);
+                let mx = MixedDatapath::new(SignalFormats::uniform(ff), alg);
+                for i in 0..400 {
+                    let scale: f64 = [1.0, 30.0, 300.0, 5000.0][i % 4];
+                    let ray = Ray::new(
+                        DVec3::new(
+                            rng.random_range(-scale..scale),
+                            rng.random_range(-scale..scale),
+                            rng.random_range(-scale..scale),
+                        ),
+                        random_unit(&mut rng),
+                    );
+                    let shape = if rng.random_bool(0.5) {
+                        let aim = ray.origin + ray.dir * rng.random_range(0.0..scale * 2.0);
+                        Shape::Sphere {
+                            center: aim
+                                + DVec3::new(
+                                    rng.random_range(-1.0..1.0),
+                                    rng.random_range(-1.0..1.0),
+                                    rng.random_range(-1.0..1.0),
+                                ),
+                            radius: rng.random_range(0.1..scale.max(2.0)),
+                        }
+                    } else {
+                        Shape::Plane {
+                            normal: random_unit(&mut rng),
+                            distance: rng.random_range(-scale..scale),
+                        }
+                    };
+                    let mut c = Counters::default();
+                    let want = dp.test_outcome(&ray, &shape, &mut c);
+                    let mut g = SignalCounters::default();
+                    let (r, s) = (mx.load_ray(&ray, &mut g), mx.load_shape(&shape, &mut g));
+                    let got = mx.intersect_outcome(&r, &s, &mut g);
+                    with_exceptions += usize::from(c.any());
+                    hits += usize::from(want.hit.is_some());
+                    assert_eq!(
+                        (got, g.total()),
+                        (want, c),
+                        "seed {seed:#x}, {ff} {alg}, case {i}: {ray:?} {shape:?}"
+                    );
+                }
+            }
+        }
+        // The cases reach both hits and counted exceptions.
+        assert!(
+            with_exceptions > 100 && hits > 1000,
+            "{with_exceptions} {hits}"
+        );
+    }
+
+    #[test]
+    fn narrow_groups_count_where_they_saturate() {
+        let mut f = SignalFormats::uniform(FixedFormat::Q16_16);
+        f.set(
+            Signal::M,
+            super::super::signals::SignalFormat::new(4, 12).unwrap(),
+        );
+        let mx = MixedDatapath::new(f, Algorithm::Robust);
+        let mut g = SignalCounters::default();
+        let ray = mx.load_ray(&Ray::new(DVec3::ZERO, DVec3::Z), &mut g);
+        let near = mx.load_shape(
+            &Shape::Sphere {
+                center: DVec3::new(0.0, 0.0, 5.0),
+                radius: 1.0,
+            },
+            &mut g,
+        );
+        assert_eq!(mx.intersect(&ray, &near, &mut g).unwrap().t, 4.0);
+        assert_eq!(g.total(), Counters::default());
+        // m = -20 does not fit q4.12 ([-8, 8)): counted in `m`, nowhere else.
+        let far = mx.load_shape(
+            &Shape::Sphere {
+                center: DVec3::new(0.0, 0.0, 20.0),
+                radius: 1.0,
+            },
+            &mut g,
+        );
+        let _ = mx.intersect(&ray, &far, &mut g);
+        assert_eq!(g.get(Signal::M).overflows, 1);
+        assert_eq!(g.total().overflows, 1);
+    }
+}
