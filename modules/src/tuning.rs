@@ -31,7 +31,7 @@ pub mod mixed;
 pub mod ranges;
 pub mod signals;
 
-pub use cost::{tuned_resources, tuned_units, UnitCost};
+pub use cost::{format_resources, tuned_resources, tuned_units, uniform_resources, UnitCost};
 pub use mixed::{MixedDatapath, MixedRay, MixedShape, SignalCounters};
 pub use ranges::{int_bits, static_bounds, Ranges};
 pub use signals::{

@@ -41,5 +41,6 @@ pub mod report;
 pub mod scene;
 pub mod scenes;
 pub mod testbench;
+pub mod tune;
 pub mod verify;
 pub mod waves;

@@ -30,7 +30,8 @@ use crate::arith::resources::{
     Build, DspKind, Resources,
 };
 
-use super::signals::{Signal, SignalFormats};
+use super::signals::{Signal, SignalFormats, TunedFormat};
+use crate::arith::format::Format;
 
 /// One unit's widths and resources.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
@@ -170,11 +171,35 @@ pub fn tuned_resources(
         .sum()
 }
 
+/// The design's resources in one format of [`Format`] (floating point included), for the paths
+/// in use: the elaborated design's own figures.
+pub fn uniform_resources(
+    design: Design,
+    format: Format,
+    algorithm: Algorithm,
+    paths: [bool; 2],
+) -> Resources {
+    crate::accel::microarch::Micro::new(design, format, algorithm, paths).resources()
+}
+
+/// The resources of a `tuned.toml` description.
+pub fn format_resources(
+    design: Design,
+    format: &TunedFormat,
+    algorithm: Algorithm,
+    paths: [bool; 2],
+) -> Resources {
+    match format {
+        TunedFormat::Uniform(f) => uniform_resources(design, *f, algorithm, paths),
+        TunedFormat::Signals(g) => tuned_resources(design, g, algorithm, paths),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::accel::microarch::Micro;
-    use crate::arith::format::{FixedFormat, Format};
+    use crate::arith::format::FixedFormat;
     use crate::arith::resources::dsp_slices;
 
     #[test]

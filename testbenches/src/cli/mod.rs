@@ -38,6 +38,7 @@ mod render;
 mod report;
 mod stdout;
 mod summary;
+mod tune;
 mod verify;
 
 use std::ffi::OsString;
@@ -57,6 +58,7 @@ pub use progress::RowProgress;
 pub use render::{RenderArgs, DEFAULT_SCENE};
 pub use report::ReportArgs;
 pub use summary::summary;
+pub use tune::{candidates_csv, parse_tuned_arg, TuneArgs};
 pub use verify::VerifyArgs;
 
 /// `rtaccel`: render POV-Ray scenes through the ray-tracing accelerator model.
@@ -85,6 +87,9 @@ pub enum Command {
     /// Constrained-random regression: scoreboard against the golden model, protocol checks,
     /// coverage; `--mutant` runs it on a deliberately broken model.
     Verify(VerifyArgs),
+    /// Per-signal word lengths for a scene: range analysis and an error-driven search under a
+    /// PSNR target; writes tuned.toml, tune.csv (the Pareto front) and tune.png.
+    Tune(TuneArgs),
 }
 
 /// Entry point of the binary: parses `args`, runs, prints errors with miette, returns the status.
@@ -122,6 +127,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Intersect(args)) => intersect::run_intersect(&args),
         Some(Command::Report(args)) => report::run_report(&args),
         Some(Command::Verify(args)) => verify::run_verify(&args),
+        Some(Command::Tune(args)) => tune::run_tune(&args),
     }
 }
 

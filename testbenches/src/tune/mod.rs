@@ -1,0 +1,509 @@
+//! The word-length search behind `rtaccel tune` (docs/tuning.md): integer bits per signal
+//! group from range analysis, fraction bits from measured error, DSP slices then LUTs
+//! minimised under a PSNR target (and a bound on misclassified pixels), checked against the
+//! uniform formats. A library: no printing, no files.
+//!
+//! # The search ([`tune`])
+//! 1. One f64 pass at the requested size renders the reference and observes every signal's
+//!    range over all primary and shadow rays ([`ObservingIntersector`]); with the static
+//!    bounds this gives each group's integer bits ([`modules::tuning::ranges`]).
+//! 2. Every group in use starts with [`START_FRAC_BITS`] fraction bits (fewer if 64 bits
+//!    would be exceeded). On the search image (default half the size in each direction, with
+//!    its own f64 reference) each group in the order of [`Signal::ALL`] gets the fewest
+//!    fraction bits (binary search) that keep the search image within the target plus
+//!    [`SEARCH_MARGIN_DB`], the others as they are; then groups are lowered one bit at a time
+//!    while that holds, until nothing changes (at most [`MAX_PASSES`] passes).
+//! 3. The result is confirmed on the full image; while it misses the target every group
+//!    gets one more fraction bit (at most [`MAX_CONFIRM_STEPS`] times). Then, on the full
+//!    image and against the target itself, groups are lowered one bit at a time while the
+//!    target holds (at most [`MAX_PASSES`] passes): the search image only narrows the start.
+//!    If even the start misses the target, the start (the most precise) is kept.
+//! 4. Candidates measured on the full image: the result (`tuned`), the search image's result
+//!    (`search`, if different), the result with every group's fraction bits moved by
+//!    [`LADDER`], and the uniform formats
+//!    [`UNIFORM_CANDIDATES`]. The choice is the cheapest that meets the target and fits the
+//!    device: fewest DSP slices, then LUTs, then flip-flops, then the higher PSNR. If none
+//!    meets the target, the most accurate that fits (else the most accurate), and
+//!    [`TuneOutcome::met`] is false.
+//!
+//! Every step is deterministic: same scene, size, design, algorithm and target, same result.
+
+mod intersector;
+pub mod plot;
+
+use modules::accel::Design;
+use modules::arith::resources::Resources;
+use modules::datapath::{Counters, Datapath};
+use modules::format::{coordinate_range, Format};
+use modules::geom::Shape;
+use modules::tuning::{
+    format_resources, int_bits, static_bounds, MixedDatapath, Ranges, Signal, SignalFormat,
+    SignalFormats, TunedFormat, SIGNALS,
+};
+use modules::Algorithm;
+
+use crate::render::{compare, render, DatapathIntersector, Intersector, Render, RenderOptions};
+use crate::scene::Scene;
+
+pub use intersector::{MixedIntersector, ObservingIntersector};
+
+/// Fraction bits every group starts the search with.
+pub const START_FRAC_BITS: u32 = 40;
+/// PSNR margin the search image must keep above the target, dB.
+pub const SEARCH_MARGIN_DB: f64 = 1.0;
+/// Passes of step 2.
+pub const MAX_PASSES: usize = 4;
+/// Extra fraction bits step 3 may add.
+pub const MAX_CONFIRM_STEPS: u32 = 8;
+/// Fraction-bit offsets of the Pareto ladder (step 4).
+pub const LADDER: [i32; 5] = [-3, -2, -1, 2, 4];
+/// The uniform formats every search is compared with.
+pub const UNIFORM_CANDIDATES: [&str; 6] = ["f32", "q8.24", "q12.20", "q16.16", "q20.12", "q24.8"];
+/// Default PSNR target against the f64 reference, dB.
+pub const DEFAULT_TARGET_PSNR_DB: f64 = 50.0;
+
+/// What to tune for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TuneConfig {
+    /// The image the result is confirmed on.
+    pub size: RenderOptions,
+    /// The image the search renders.
+    pub search_size: RenderOptions,
+    /// The design whose units are costed.
+    pub design: Design,
+    /// The ray-sphere algorithm.
+    pub algorithm: Algorithm,
+    /// PSNR target against the f64 reference, dB.
+    pub target_psnr_db: f64,
+    /// Most pixels whose primary ray may hit another object than the reference's (or miss);
+    /// `None`: no bound.
+    pub max_misclassified: Option<u64>,
+}
+
+impl TuneConfig {
+    /// Defaults for `size`: search at half the size (rounded up), `seed-parallel`, robust,
+    /// 50 dB, no bound on misclassified pixels.
+    pub fn new(size: RenderOptions) -> TuneConfig {
+        TuneConfig {
+            size,
+            search_size: RenderOptions {
+                width: size.width.div_ceil(2),
+                height: size.height.div_ceil(2),
+            },
+            design: Design::seed_parallel(),
+            algorithm: Algorithm::Robust,
+            target_psnr_db: DEFAULT_TARGET_PSNR_DB,
+            max_misclassified: None,
+        }
+    }
+}
+
+/// How one description did on one image.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measure {
+    /// PSNR against the f64 reference, dB (`+inf` when identical).
+    pub psnr_db: f64,
+    /// Pixels hit differently from the reference.
+    pub misclassified: u64,
+    /// Exceptions counted.
+    pub exceptions: Counters,
+}
+
+/// One measured description.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Candidate {
+    /// What it is (`tuned`, `tuned-2`, `q16.16`, ...).
+    pub label: String,
+    /// The description.
+    pub format: TunedFormat,
+    /// The design's resources with it.
+    pub resources: Resources,
+    /// On the full image.
+    pub measure: Measure,
+    /// Whether it meets the target.
+    pub meets: bool,
+    /// Whether the design fits its device with it.
+    pub fits: bool,
+    /// Whether it is on the Pareto front of the candidates (DSP slices, LUTs, PSNR).
+    pub pareto: bool,
+}
+
+/// What [`tune`] found.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TuneOutcome {
+    /// The candidates of step 4, in the order measured.
+    pub candidates: Vec<Candidate>,
+    /// Index of the choice in `candidates`.
+    pub choice: usize,
+    /// Whether the choice meets the target.
+    pub met: bool,
+    /// Observed ranges (full image).
+    pub ranges: Ranges,
+    /// Integer bits per group (the rule of [`modules::tuning::ranges`]).
+    pub int_bits: [u32; SIGNALS],
+    /// Groups the scene's paths use.
+    pub used: Vec<Signal>,
+    /// Renders of the search image.
+    pub search_evaluations: u32,
+    /// Renders of the full image in step 3.
+    pub full_evaluations: u32,
+}
+
+impl TuneOutcome {
+    /// The chosen candidate.
+    pub fn chosen(&self) -> &Candidate {
+        &self.candidates[self.choice]
+    }
+}
+
+/// Which shape paths `shapes` use (`[sphere, plane]`).
+pub fn paths_of(shapes: &[Shape]) -> [bool; 2] {
+    [
+        shapes.iter().any(|s| matches!(s, Shape::Sphere { .. })),
+        shapes.iter().any(|s| matches!(s, Shape::Plane { .. })),
+    ]
+}
+
+/// Renders `scene` at `size` with `format` and compares with `reference`.
+pub fn measure(
+    scene: &Scene,
+    format: &TunedFormat,
+    algorithm: Algorithm,
+    size: RenderOptions,
+    reference: &Render,
+) -> Result<Measure, String> {
+    let mut ix: Box<dyn Intersector> = match format.normalised() {
+        TunedFormat::Signals(g) => match g.as_uniform() {
+            // The uniform datapath (faster; the same bits, see `uniform_is_the_uniform_datapath`).
+            Some(ff) => Box::new(DatapathIntersector::new(Datapath::new(
+                Format::Fixed(ff),
+                algorithm,
+            ))),
+            None => Box::new(MixedIntersector::new(MixedDatapath::new(g, algorithm))),
+        },
+        TunedFormat::Uniform(f) => Box::new(DatapathIntersector::new(Datapath::new(f, algorithm))),
+    };
+    let test = render(scene, ix.as_mut(), &size, &mut |_, _| {}).map_err(|e| e.to_string())?;
+    let (cmp, _) = compare(&test, reference).map_err(|e| e.to_string())?;
+    Ok(Measure {
+        psnr_db: cmp.psnr_db.unwrap_or(f64::INFINITY),
+        misclassified: cmp.hit_mismatches,
+        exceptions: ix.counters().unwrap_or_default(),
+    })
+}
+
+/// The f64 reference of `scene` at `size` and the ranges it observed for `algorithm`.
+pub fn reference_and_ranges(
+    scene: &Scene,
+    algorithm: Algorithm,
+    size: RenderOptions,
+) -> Result<(Render, Ranges), String> {
+    let mut obs = ObservingIntersector::new(algorithm);
+    let r = render(scene, &mut obs, &size, &mut |_, _| {}).map_err(|e| e.to_string())?;
+    Ok((r, obs.ranges()))
+}
+
+fn pixels(s: RenderOptions) -> u64 {
+    u64::from(s.width) * u64::from(s.height)
+}
+
+/// The search's state: what it renders against and how it judges.
+/// Judges descriptions on the full image with the config's own target.
+struct Judge<'a> {
+    scene: &'a Scene,
+    config: &'a TuneConfig,
+    reference: &'a Render,
+    evaluations: u32,
+}
+
+impl Judge<'_> {
+    fn meets(&mut self, f: &SignalFormats) -> Result<bool, String> {
+        self.evaluations += 1;
+        let m = measure(
+            self.scene,
+            &TunedFormat::Signals(*f),
+            self.config.algorithm,
+            self.config.size,
+            self.reference,
+        )?;
+        Ok(meets(self.config, &m))
+    }
+}
+
+struct Search<'a> {
+    scene: &'a Scene,
+    config: &'a TuneConfig,
+    reference: Render,
+    misclassified_bound: Option<u64>,
+    evaluations: u32,
+}
+
+impl Search<'_> {
+    fn passes(&mut self, f: &SignalFormats) -> Result<bool, String> {
+        self.evaluations += 1;
+        let m = measure(
+            self.scene,
+            &TunedFormat::Signals(*f),
+            self.config.algorithm,
+            self.config.search_size,
+            &self.reference,
+        )?;
+        Ok(m.psnr_db >= self.config.target_psnr_db + SEARCH_MARGIN_DB
+            && self
+                .misclassified_bound
+                .is_none_or(|n| m.misclassified <= n))
+    }
+}
+
+fn with_frac(f: &SignalFormats, s: Signal, frac: u32) -> SignalFormats {
+    let mut g = *f;
+    g.set(s, f.get(s).with_frac(frac));
+    g
+}
+
+fn shifted(f: &SignalFormats, used: &[Signal], by: i32) -> SignalFormats {
+    let mut g = *f;
+    for &s in used {
+        let x = f.get(s);
+        let frac = (x.frac_bits() as i32 + by).max(0) as u32;
+        g.set(s, x.with_frac(frac));
+    }
+    g
+}
+
+/// Whether `m` meets the config's target.
+pub fn meets(config: &TuneConfig, m: &Measure) -> bool {
+    m.psnr_db >= config.target_psnr_db
+        && config
+            .max_misclassified
+            .is_none_or(|n| m.misclassified <= n)
+}
+
+/// Runs the search (module docs).
+pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
+    let shapes = scene.shapes();
+    let paths = paths_of(&shapes);
+    let alg = config.algorithm;
+    let (full_ref, ranges) = reference_and_ranges(scene, alg, config.size)?;
+    let (search_ref, _) = reference_and_ranges(scene, alg, config.search_size)?;
+    let rays_bound = full_ref
+        .max_abs_ray_origin
+        .max(scene.needs().ray_origin_max_abs_coordinate);
+    let range = coordinate_range(&shapes, rays_bound).map_err(|e| e.to_string())?;
+    let ib = int_bits(&ranges, &static_bounds(range, alg), alg);
+    let used: Vec<Signal> = Signal::ALL
+        .into_iter()
+        .filter(|s| s.is_used(alg, paths))
+        .collect();
+    let start = SignalFormats::from_array(Signal::ALL.map(|s| {
+        let i = ib[s.index()];
+        let frac = if used.contains(&s) {
+            START_FRAC_BITS.min(64 - i)
+        } else {
+            0
+        };
+        SignalFormat::new(i, frac).expect("integer bits within 1..=64")
+    }));
+    let bound = config.max_misclassified.map(|n| {
+        // The same share of the search image's pixels.
+        n * pixels(config.search_size) / pixels(config.size).max(1)
+    });
+    let mut search = Search {
+        scene,
+        config,
+        reference: search_ref,
+        misclassified_bound: bound,
+        evaluations: 0,
+    };
+    let mut cur = start;
+    if search.passes(&cur)? {
+        // Binary search per group, then single-bit steps until nothing changes.
+        for &s in &used {
+            let (mut lo, mut hi) = (0u32, cur.get(s).frac_bits());
+            while lo < hi {
+                let mid = (lo + hi) / 2;
+                if search.passes(&with_frac(&cur, s, mid))? {
+                    hi = mid;
+                } else {
+                    lo = mid + 1;
+                }
+            }
+            cur = with_frac(&cur, s, hi);
+        }
+        for _ in 1..MAX_PASSES {
+            let mut changed = false;
+            for &s in &used {
+                let f = cur.get(s).frac_bits();
+                if f > 0 && search.passes(&with_frac(&cur, s, f - 1))? {
+                    cur = with_frac(&cur, s, f - 1);
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+    }
+    let cost = |f: &TunedFormat| format_resources(config.design, f, alg, paths);
+    let device = config.design.device;
+    let mut candidates: Vec<Candidate> = Vec::new();
+    let add = |candidates: &mut Vec<Candidate>,
+               label: String,
+               format: TunedFormat|
+     -> Result<Measure, String> {
+        let m = measure(scene, &format, alg, config.size, &full_ref)?;
+        let resources = cost(&format);
+        candidates.push(Candidate {
+            label,
+            format,
+            resources,
+            measure: m,
+            meets: meets(config, &m),
+            fits: resources.fits(device),
+            pareto: false,
+        });
+        Ok(m)
+    };
+    // Step 3: confirm on the full image (adding bits while it misses), then lower groups
+    // one bit at a time while the full image still meets the target.
+    let mut full = Judge {
+        scene,
+        config,
+        reference: &full_ref,
+        evaluations: 0,
+    };
+    let mut confirmed = None;
+    for extra in 0..=MAX_CONFIRM_STEPS {
+        let f = shifted(&cur, &used, extra as i32);
+        if full.meets(&f)? {
+            confirmed = Some(f);
+            break;
+        }
+    }
+    let tuned = match confirmed {
+        Some(mut f) => {
+            for _ in 0..MAX_PASSES {
+                let mut changed = false;
+                for &s in &used {
+                    let b = f.get(s).frac_bits();
+                    if b > 0 && full.meets(&with_frac(&f, s, b - 1))? {
+                        f = with_frac(&f, s, b - 1);
+                        changed = true;
+                    }
+                }
+                if !changed {
+                    break;
+                }
+            }
+            f
+        }
+        // Nothing meets it: the most precise start.
+        None => start,
+    };
+    let full_evaluations = full.evaluations;
+    add(
+        &mut candidates,
+        "tuned".to_string(),
+        TunedFormat::Signals(tuned),
+    )?;
+    if cur != tuned {
+        add(
+            &mut candidates,
+            "search".to_string(),
+            TunedFormat::Signals(cur),
+        )?;
+    }
+    let confirmed = tuned;
+    for by in LADDER {
+        let f = shifted(&confirmed, &used, by);
+        if candidates
+            .iter()
+            .any(|c| c.format == TunedFormat::Signals(f))
+        {
+            continue;
+        }
+        let label = if by < 0 {
+            format!("ladder{by}")
+        } else {
+            format!("ladder+{by}")
+        };
+        add(&mut candidates, label, TunedFormat::Signals(f))?;
+    }
+    for name in UNIFORM_CANDIDATES {
+        let f: Format = name
+            .parse()
+            .map_err(|e: modules::format::FormatError| e.to_string())?;
+        add(&mut candidates, name.to_string(), TunedFormat::Uniform(f))?;
+    }
+    mark_pareto(&mut candidates);
+    let (choice, met) = choose(&candidates);
+    Ok(TuneOutcome {
+        candidates,
+        choice,
+        met,
+        ranges,
+        int_bits: ib,
+        used,
+        search_evaluations: search.evaluations,
+        full_evaluations,
+    })
+}
+
+fn key(c: &Candidate) -> (u32, u32, u32) {
+    (c.resources.dsp, c.resources.luts, c.resources.flip_flops)
+}
+
+/// Marks the candidates no other beats in DSP slices, LUTs and PSNR at once.
+fn mark_pareto(cs: &mut [Candidate]) {
+    let flags: Vec<bool> = cs
+        .iter()
+        .map(|a| {
+            !cs.iter().any(|b| {
+                let le = b.resources.dsp <= a.resources.dsp
+                    && b.resources.luts <= a.resources.luts
+                    && b.measure.psnr_db >= a.measure.psnr_db;
+                let lt = b.resources.dsp < a.resources.dsp
+                    || b.resources.luts < a.resources.luts
+                    || b.measure.psnr_db > a.measure.psnr_db;
+                le && lt
+            })
+        })
+        .collect();
+    for (c, f) in cs.iter_mut().zip(flags) {
+        c.pareto = f;
+    }
+}
+
+/// Step 4's choice (module docs) and whether it meets the target.
+fn choose(cs: &[Candidate]) -> (usize, bool) {
+    let best_meeting = cs
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.meets && c.fits)
+        .min_by(|(i, a), (j, b)| {
+            key(a)
+                .cmp(&key(b))
+                .then(b.measure.psnr_db.total_cmp(&a.measure.psnr_db))
+                .then(i.cmp(j))
+        });
+    if let Some((i, _)) = best_meeting {
+        return (i, true);
+    }
+    let most_accurate = |fit_only: bool| {
+        cs.iter()
+            .enumerate()
+            .filter(|(_, c)| c.fits || !fit_only)
+            .max_by(|(i, a), (j, b)| {
+                a.measure
+                    .psnr_db
+                    .total_cmp(&b.measure.psnr_db)
+                    .then(key(b).cmp(&key(a)))
+                    .then(j.cmp(i))
+            })
+            .map(|(i, _)| i)
+    };
+    (
+        most_accurate(true).or(most_accurate(false)).unwrap_or(0),
+        false,
+    )
+}
