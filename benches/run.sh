@@ -227,6 +227,33 @@ contention_table() {
   cat "$d/contention.md"
 }
 
+# --- the word-length search through rtaccel tune -------------------------------------------
+# Wall time of the whole search (range analysis, search image, full-image refinement, the
+# candidates), timed with date around the command; rounds repeat it.
+tune_table() {
+  local scene size walls w t0 t1 best each
+  echo "| scene | size | wall s, least of $rounds (each) | renders (search + full) | choice | DSP48E | PSNR dB |"
+  echo "|---|---|---:|---:|---|---:|---:|"
+  for scene in seed; do
+    size=320x240
+    walls=""
+    for _ in $(seq "$rounds"); do
+      t0=$(date +%s.%N)
+      "$rtaccel" tune "scenes/$scene.pov" --size "$size" --out "$work/tune" >"$work/tune.out" 2>"$work/tune.err"
+      t1=$(date +%s.%N)
+      walls+="$(awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.2f", b - a}') "
+    done
+    best=$(echo "$walls" | tr ' ' '\n' | grep . | least)
+    each="${walls% }"
+    local renders choice dsp psnr
+    renders=$(sed -n 's/^tune: \([0-9]*\) renders of [0-9x]* searched, \([0-9]*\) of .*/\1 + \2/p' "$work/tune.err")
+    choice=$(sed -n 's/^choice: \([^ ]*\) .*/\1/p' "$work/tune.out")
+    dsp=$(sed -n 's/^dsp48e = //p' "$work/tune/tuned.toml")
+    psnr=$(sed -n 's/^psnr_db = "\(.*\)"/\1/p' "$work/tune/tuned.toml")
+    echo "| $scene.pov | $size | $best ($each) | $renders | $choice | $dsp | $psnr |"
+  done
+}
+
 # --- output ---------------------------------------------------------------------------------
 {
   echo "## Kernel against SystemC 2.3"
@@ -272,6 +299,13 @@ contention_table() {
   echo "scenes/many.pov (251 objects) at 64x48, textbook q16.16, each workload once at each fidelity in turn; \`sim_wall_s\` of each run."
   echo
   contention_table
+  echo
+  echo "## Model: the word-length search (\`rtaccel tune\`)"
+  echo
+  header "rtaccel tune scenes/seed.pov --size 320x240 --out DIR"
+  echo "seed-parallel, robust, 50 dB target; the whole command (f64 pass and range analysis, the search on 160x120, the refinement on 320x240, the uniform formats measured). The issue's bound: under 30 s."
+  echo
+  tune_table
 } >"$work/tables.md"
 
 cat "$work/tables.md"
