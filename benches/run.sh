@@ -303,7 +303,7 @@ tune_table() {
   echo "## Model: the word-length search (\`rtaccel tune\`)"
   echo
   header "rtaccel tune scenes/seed.pov --size 320x240 --out DIR"
-  echo "seed-parallel, robust, 50 dB target; the whole command (f64 pass and range analysis, the search on 160x120, the refinement on 320x240, the uniform formats measured). The issue's bound: under 30 s."
+  echo "seed-parallel, robust, 50 dB target; the whole command (f64 pass and range analysis, the search on 160x120, the refinement on 320x240, the uniform formats measured). It must stay under 30 s."
   echo
   tune_table
 } >"$work/tables.md"

@@ -164,6 +164,16 @@ pub const REGISTRY: &[Generator] = &[
         what: "`rtaccel report --help`",
         make: Make::Section(|t| help(t, &["report"])),
     },
+    Generator {
+        name: "tune-scenes",
+        what: "`rtaccel tune` on the shipped scenes at 160x120 (seed-parallel, robust, 50 dB): q16.16, the cheapest uniform format meeting the target, the choice",
+        make: Make::Section(tune_scenes),
+    },
+    Generator {
+        name: "help-tune",
+        what: "`rtaccel tune --help`",
+        make: Make::Section(|t| help(t, &["tune"])),
+    },
 ];
 
 /// The generator named `name`.
@@ -644,6 +654,105 @@ fn design_exploration(t: &Tools) -> Result<String, Error> {
 fn presets(t: &Tools) -> Result<String, Error> {
     let stdout = t.rtaccel_ok(&["presets"])?;
     Ok(fenced("text", &format!("$ rtaccel presets\n{stdout}")))
+}
+
+/// The scenes of the tuning table (many.pov's 251 objects make its search a minute long in
+/// release: it is left out).
+const TUNE_SCENES: &[&str] = &["seed", "spheres", "far", "grazing", "features"];
+
+/// The uniform formats `rtaccel tune` measures.
+const TUNE_UNIFORM: &[&str] = &["f32", "q8.24", "q12.20", "q16.16", "q20.12", "q24.8"];
+
+/// The fields of one CSV line (double-quoted fields may hold commas; `""` is a quote).
+fn csv_fields(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut cur = String::new();
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut cur)),
+            (c, _) => cur.push(c),
+        }
+    }
+    out.push(cur);
+    out
+}
+
+fn tune_scenes(t: &Tools) -> Result<String, Error> {
+    let mut md = String::from(
+        "| scene | configuration | format | PSNR dB | misclassified | DSP48E | LUTs | flip-flops |\n\
+         |---|---|---|---:|---:|---:|---:|---:|\n",
+    );
+    for scene in TUNE_SCENES {
+        let dir = t.fresh_dir("tune")?;
+        let d = dir.to_string_lossy().into_owned();
+        let path = format!("scenes/{scene}.pov");
+        t.rtaccel_ok(&["tune", &path, "--size", "160x120", "--out", &d])?;
+        let csv_path = dir.join("tune.csv");
+        let text = std::fs::read_to_string(&csv_path)
+            .map_err(|e| format!("{}: {e}", csv_path.display()))?;
+        let mut lines = text.lines();
+        let head = csv_fields(lines.next().ok_or("tune.csv is empty")?);
+        let col = |name: &str| {
+            head.iter()
+                .position(|h| h == name)
+                .ok_or_else(|| format!("tune.csv has no column {name}"))
+        };
+        let (label, format, dsp, luts, ffs, psnr, miscl, meets, fits, chosen) = (
+            col("candidate")?,
+            col("format")?,
+            col("dsp48e")?,
+            col("luts")?,
+            col("flip_flops")?,
+            col("psnr_db")?,
+            col("misclassified")?,
+            col("meets")?,
+            col("fits")?,
+            col("chosen")?,
+        );
+        let rows: Vec<Vec<String>> = lines.map(csv_fields).collect();
+        let num = |r: &Vec<String>, i: usize| r[i].parse::<u64>().unwrap_or(u64::MAX);
+        let q16 = rows
+            .iter()
+            .find(|r| r[label] == "q16.16")
+            .ok_or("tune.csv has no q16.16 row")?;
+        let cheapest = rows
+            .iter()
+            .filter(|r| {
+                TUNE_UNIFORM.contains(&r[label].as_str()) && r[meets] == "true" && r[fits] == "true"
+            })
+            .min_by_key(|r| (num(r, dsp), num(r, luts)));
+        let choice = rows
+            .iter()
+            .find(|r| r[chosen] == "true")
+            .ok_or("tune.csv has no chosen row")?;
+        let line = |what: &str, r: &Vec<String>| {
+            let f = if r[format].contains('=') {
+                "per signal (tuned.toml)".to_string()
+            } else {
+                format!("`{}`", r[format])
+            };
+            format!(
+                "| {scene}.pov | {what} | {f} | {} | {} | {} | {} | {} |\n",
+                r[psnr], r[miscl], r[dsp], r[luts], r[ffs]
+            )
+        };
+        md.push_str(&line("q16.16", q16));
+        match cheapest {
+            Some(r) => md.push_str(&line("cheapest uniform meeting 50 dB", r)),
+            None => md.push_str(&format!(
+                "| {scene}.pov | cheapest uniform meeting 50 dB | none | | | | | |\n"
+            )),
+        }
+        md.push_str(&line("`rtaccel tune`'s choice", choice));
+    }
+    Ok(md)
 }
 
 fn help(t: &Tools, command: &[&str]) -> Result<String, Error> {

@@ -50,7 +50,7 @@ pub struct TuneArgs {
     /// no bound].
     #[arg(long)]
     pub max_misclassified: Option<u64>,
-    /// Output directory [default: out/tune-<scene>].
+    /// Output directory [default: out/tune-SCENE, SCENE the file name without .pov].
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Measure this tuned.toml (or a format name) on the scene instead of searching.

@@ -76,7 +76,7 @@ impl Intersector for MixedIntersector {
     }
 }
 
-/// The f64 reference path ([`modules::datapath::reference`] with
+/// The f64 reference path ([`reference`](fn@modules::datapath::reference) with
 /// [`REFERENCE_ALGORITHM`], as [`crate::render::SoftwareIntersector`]) that also observes each
 /// (ray, shape) test's signal ranges for `algorithm` ([`Ranges::observe`]): one pass gives the
 /// reference image and the range analysis.
