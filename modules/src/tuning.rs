@@ -29,11 +29,13 @@
 pub mod cost;
 pub mod mixed;
 pub mod ranges;
+pub mod report;
 pub mod signals;
 
 pub use cost::{format_resources, tuned_resources, tuned_units, uniform_resources, UnitCost};
 pub use mixed::{MixedDatapath, MixedRay, MixedShape, SignalCounters};
 pub use ranges::{int_bits, static_bounds, Ranges};
+pub use report::tuned_intersect_report;
 pub use signals::{
     parse_tuned, read_tuned, Signal, SignalFormat, SignalFormatError, SignalFormats,
     TunedFileError, TunedFormat, SIGNALS,

@@ -262,3 +262,71 @@ fn a_tuned_file_is_measured_and_a_run_writes_its_outputs() {
     );
     assert!(measured.contains("meets the 50 dB target"), "{measured}");
 }
+
+#[test]
+fn format_files_reach_intersect_and_render() {
+    let mut g = "[signals]\ndefault = \"q12.12\"\ndir = \"q2.16\"\n".to_string();
+    let (_d1, per_signal) = temp_file("tuned.toml", &g);
+    let p = per_signal.to_str().unwrap();
+    let out = rtaccel(&[
+        "intersect",
+        "--format",
+        p,
+        "--ray",
+        "0,0,0,0,0,1",
+        "--sphere",
+        "0,0,10,2",
+    ]);
+    let json = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(json.contains(r#""hit":true,"t":8.0"#), "{json}");
+    assert!(
+        json.contains(r#""format":"origin=q12.12,dir=q2.16,"#),
+        "{json}"
+    );
+    // A per-signal file is refused by the timed models, with what to run instead.
+    let out = rtaccel(&["check", "scenes/seed.pov", "--format", p]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("rtaccel tune SCENE --format"), "{err}");
+    // One format for every group is that format.
+    g = "[signals]\ndefault = \"q12.20\"\n".to_string();
+    let (_d2, uniform) = temp_file("tuned.toml", &g);
+    let out = rtaccel(&[
+        "check",
+        "scenes/seed.pov",
+        "--format",
+        uniform.to_str().unwrap(),
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("q12.20"), "{text}");
+    // A bad file: exit 2 at its place, for intersect too.
+    let (_d3, bad) = temp_file(
+        "tuned.toml",
+        "[signals]\ndefault = \"q12.12\"\nspeed = \"q2.16\"\n",
+    );
+    let out = rtaccel(&[
+        "intersect",
+        "--format",
+        bad.to_str().unwrap(),
+        "--ray",
+        "0,0,0,0,0,1",
+        "--sphere",
+        "0,0,10,2",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(":3:1:") && err.contains("unknown signal"),
+        "{err}"
+    );
+}

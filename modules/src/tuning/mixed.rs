@@ -356,6 +356,25 @@ impl MixedDatapath {
         }
     }
 
+    /// The same datapath accepting sphere roots beyond `t_min` and plane depths from it on
+    /// (rounded to `t`'s grid as [`crate::datapath::Datapath::with_t_range`] does).
+    pub fn with_t_min(self, t_min: f64) -> MixedDatapath {
+        let t = self.r(Signal::T);
+        let res = (2f64).powi(-(t.frac as i32));
+        let mut scratch = SignalCounters::default();
+        let mut k = Ctx { c: &mut scratch };
+        let (down, up) = if t_min.is_finite() {
+            ((t_min / res).floor() * res, (t_min / res).ceil() * res)
+        } else {
+            (t_min, t_min)
+        };
+        MixedDatapath {
+            t_min_sphere: from_host(down, t, &mut k),
+            t_min_plane: from_host(up, t, &mut k),
+            ..self
+        }
+    }
+
     /// The formats.
     pub fn formats(&self) -> SignalFormats {
         self.formats

@@ -29,7 +29,8 @@ pub struct ModelArgs {
     #[arg(long, value_name = "FILE", value_parser = parse_design_file, conflicts_with = "preset")]
     pub design: Option<Design>,
     /// Datapath number format: f64, f32, qI.F (q16.16, q8.24, q12.20, ...) or auto (from the
-    /// scene's coordinates and the ray origins an f64 pass measured).
+    /// scene's coordinates and the ray origins an f64 pass measured), or a tuned.toml file
+    /// giving one format.
     #[arg(long, default_value = "q16.16", value_parser = parse_format)]
     pub format: FormatChoice,
     /// Ray-sphere algorithm: textbook (the seed's) or robust.
@@ -55,7 +56,21 @@ pub struct ModelArgs {
 }
 
 pub fn parse_format(s: &str) -> Result<FormatChoice, String> {
-    s.parse::<FormatChoice>().map_err(|e| e.to_string())
+    match s.parse::<FormatChoice>() {
+        Ok(f) => Ok(f),
+        Err(e) if !Path::new(s).is_file() => Err(e.to_string()),
+        // A tuned.toml: the timed models take one format for every register.
+        Err(_) => {
+            let t = modules::tuning::read_tuned(Path::new(s)).map_err(|e| e.to_string())?;
+            t.as_uniform().map(FormatChoice::Exact).ok_or_else(|| {
+                format!(
+                    "{s} gives a format per signal group; the timed models take one format: \
+                     measure it with `rtaccel tune SCENE --format {s}` or \
+                     `rtaccel intersect --format {s}`"
+                )
+            })
+        }
+    }
 }
 
 pub fn parse_algorithm(s: &str) -> Result<Algorithm, String> {

@@ -3,9 +3,10 @@
 use modules::datapath::{intersect_report, IntersectReport, DEPTH_TOLERANCE};
 use modules::format::FormatChoice;
 use modules::geom::{Ray, Shape};
+use modules::tuning::{read_tuned, tuned_intersect_report, TunedFormat};
 use modules::Algorithm;
 
-use super::args::{parse_algorithm, parse_format, parse_numbers};
+use super::args::{parse_algorithm, parse_numbers};
 use super::error::CliError;
 use super::stdout::stdout;
 
@@ -13,9 +14,10 @@ use super::stdout::stdout;
 #[derive(Debug, Clone, clap::Args)]
 #[command(group(clap::ArgGroup::new("shape").required(true).args(["sphere", "plane"])))]
 pub struct IntersectArgs {
-    /// Number format (f64, f32, qI.F, or auto from the ray and shape).
-    #[arg(long, default_value = "f64", value_parser = parse_format)]
-    pub format: FormatChoice,
+    /// Number format (f64, f32, qI.F, auto from the ray and shape), or a tuned.toml file
+    /// (a format per signal group, as `rtaccel tune` writes).
+    #[arg(long, default_value = "f64", value_parser = parse_intersect_format)]
+    pub format: IntersectFormat,
     /// Ray-sphere algorithm: textbook or robust.
     #[arg(long, default_value = "robust", value_parser = parse_algorithm)]
     pub algorithm: Algorithm,
@@ -33,6 +35,26 @@ pub struct IntersectArgs {
     /// format so that the format accepts exactly the depths the host bound accepts.
     #[arg(long, default_value_t = DEPTH_TOLERANCE, value_parser = parse_t_min, allow_hyphen_values = true)]
     pub t_min: f64,
+}
+
+/// What `rtaccel intersect --format` names.
+#[derive(Debug, Clone, PartialEq)]
+pub enum IntersectFormat {
+    /// A format name or `auto`.
+    Choice(FormatChoice),
+    /// A `tuned.toml` description.
+    Tuned(TunedFormat),
+}
+
+/// `--format`: a format name, else a `tuned.toml` path (its errors at `file:line:column`).
+fn parse_intersect_format(s: &str) -> Result<IntersectFormat, String> {
+    match s.parse::<FormatChoice>() {
+        Ok(c) => Ok(IntersectFormat::Choice(c)),
+        Err(e) if !std::path::Path::new(s).is_file() => Err(e.to_string()),
+        Err(_) => read_tuned(std::path::Path::new(s))
+            .map(IntersectFormat::Tuned)
+            .map_err(|e| e.to_string()),
+    }
 }
 
 /// `--t-min`: a finite number of at least 0.
@@ -93,8 +115,16 @@ pub fn intersect_once(args: &IntersectArgs) -> Result<IntersectReport, CliError>
             ))
         }
     };
-    intersect_report(args.format, args.algorithm, &ray, &shape, args.t_min)
-        .map_err(|e| CliError::Usage(format!("--format {}: {e}", args.format)))
+    match &args.format {
+        IntersectFormat::Choice(f) => {
+            intersect_report(*f, args.algorithm, &ray, &shape, args.t_min)
+                .map_err(|e| CliError::Usage(format!("--format {f}: {e}")))
+        }
+        IntersectFormat::Tuned(f) => {
+            tuned_intersect_report(f, args.algorithm, &ray, &shape, args.t_min)
+                .map_err(|e| CliError::Usage(format!("--format {f}: {e}")))
+        }
+    }
 }
 
 pub fn run_intersect(args: &IntersectArgs) -> Result<(), CliError> {
