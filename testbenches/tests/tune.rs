@@ -73,7 +73,7 @@ fn check_requirement(what: &str, o: &TuneOutcome) -> (u32, Option<u32>) {
 #[test]
 fn search_is_deterministic_and_pinned_on_two_scenes() {
     for (name, format, dsp, luts) in [
-        ("seed.pov", "origin=q8.12,dir=q2.20,shape=q3.1,normal=q2.1,m=q9.12,b=q9.9,c=q7.4,disc=q4.7,sqrt=q2.11,v=q5.13,q=q5.11,den=q2.10,num=q1.4,t=q9.11,point=q9.11", 19, 240),
+        ("seed.pov", "origin=q8.12,dir=q2.14,shape=q3.1,normal=q2.1,m=q9.12,b=q9.9,c=q7.4,disc=q4.6,sqrt=q2.10,v=q5.12,q=q5.10,den=q2.10,num=q1.4,t=q9.9,point=q9.11", 13, 226),
         ("spheres.pov", "origin=q4.12,dir=q2.13,shape=q4.9,normal=q2.0,m=q5.12,b=q6.9,c=q4.4,disc=q3.6,sqrt=q3.11,v=q5.12,q=q6.11,den=q2.0,num=q2.0,t=q6.10,point=q4.11", 7, 143),
     ] {
         let s = scene(name);

@@ -15,8 +15,11 @@
 //!    while that holds, until nothing changes (at most [`MAX_PASSES`] passes).
 //! 3. The result is confirmed on the full image; while it misses the target every group
 //!    gets one more fraction bit (at most [`MAX_CONFIRM_STEPS`] times). Then, on the full
-//!    image and against the target itself, groups are lowered one bit at a time while the
-//!    target holds (at most [`MAX_PASSES`] passes): the search image only narrows the start.
+//!    image and against the target itself, passes (at most [`MAX_PASSES`]) of two moves
+//!    while anything changes: each group narrowed to the widest of [`DSP_EDGES`] below its
+//!    width where that takes fewer DSP slices and still meets the target; then each group
+//!    lowered by one fraction bit where the target holds. The search image only narrows the
+//!    start.
 //!    If even the start misses the target, the start (the most precise) is kept.
 //! 4. Candidates measured on the full image: the result (`tuned`), the search image's result
 //!    (`search`, if different), the result with every group's fraction bits moved by
@@ -55,6 +58,9 @@ pub const SEARCH_MARGIN_DB: f64 = 1.0;
 pub const MAX_PASSES: usize = 4;
 /// Extra fraction bits step 3 may add.
 pub const MAX_CONFIRM_STEPS: u32 = 8;
+/// Word lengths where a DSP48E or DSP48E2 tiling changes (the 25 / 27-bit and 18-bit signed
+/// ports and one more piece of each), widest first: step 3's DSP moves.
+pub const DSP_EDGES: [u32; 6] = [51, 42, 35, 27, 25, 18];
 /// Fraction-bit offsets of the Pareto ladder (step 4).
 pub const LADDER: [i32; 5] = [-3, -2, -1, 2, 4];
 /// The uniform formats every search is compared with.
@@ -380,10 +386,29 @@ pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
             break;
         }
     }
+    let dsp_of = |f: &SignalFormats| {
+        format_resources(config.design, &TunedFormat::Signals(*f), alg, paths).dsp
+    };
     let tuned = match confirmed {
         Some(mut f) => {
             for _ in 0..MAX_PASSES {
                 let mut changed = false;
+                // DSP slices first: a group narrowed to a port boundary, where that saves
+                // slices.
+                for &s in &used {
+                    let g = f.get(s);
+                    for &edge in &DSP_EDGES {
+                        if edge >= g.width() || edge <= g.int_bits() {
+                            continue;
+                        }
+                        let c = with_frac(&f, s, edge - g.int_bits());
+                        if dsp_of(&c) < dsp_of(&f) && full.meets(&c)? {
+                            f = c;
+                            changed = true;
+                            break;
+                        }
+                    }
+                }
                 for &s in &used {
                     let b = f.get(s).frac_bits();
                     if b > 0 && full.meets(&with_frac(&f, s, b - 1))? {
