@@ -686,6 +686,58 @@ mod tests {
         );
     }
 
+    /// Seeded random word lengths (1 to 64 bits) and random rays and shapes at any scale:
+    /// never a panic, every hit's depth and point finite and within `t`'s and `point`'s
+    /// ranges.
+    #[test]
+    fn random_word_lengths_are_safe() {
+        use super::super::signals::SignalFormat;
+        let seed = 0x51u64;
+        let mut rng = Pcg64::seed_from_u64(seed);
+        for case in 0..300 {
+            let f = SignalFormats::from_array(Signal::ALL.map(|_| {
+                let i = rng.random_range(1..=40u32);
+                let frac = rng.random_range(0..=64 - i);
+                SignalFormat::new(i, frac).unwrap()
+            }));
+            let alg = Algorithm::ALL[case % 2];
+            let mx = MixedDatapath::new(f, alg);
+            let scale = [1e-3, 1.0, 1e3, 1e9][case % 4];
+            let ray = Ray::new(
+                DVec3::new(
+                    rng.random_range(-scale..scale),
+                    rng.random_range(-scale..scale),
+                    rng.random_range(-scale..scale),
+                ),
+                random_unit(&mut rng),
+            );
+            let shape = if case % 3 == 0 {
+                Shape::Plane {
+                    normal: random_unit(&mut rng),
+                    distance: rng.random_range(-scale..scale),
+                }
+            } else {
+                Shape::Sphere {
+                    center: ray.origin + ray.dir * rng.random_range(0.0..2.0 * scale),
+                    radius: rng.random_range(0.0..scale),
+                }
+            };
+            let mut g = SignalCounters::default();
+            let (r, s) = (mx.load_ray(&ray, &mut g), mx.load_shape(&shape, &mut g));
+            if let Some(h) = mx.intersect(&r, &s, &mut g) {
+                let lim = |s: Signal| (2f64).powi(f.get(s).int_bits() as i32 - 1);
+                assert!(
+                    h.t.is_finite() && h.t.abs() <= lim(Signal::T),
+                    "seed {seed:#x}, case {case}: {f:?} {h:?}"
+                );
+                assert!(
+                    h.point.abs().max_element() <= lim(Signal::Point),
+                    "seed {seed:#x}, case {case}: {f:?} {h:?}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn narrow_groups_count_where_they_saturate() {
         let mut f = SignalFormats::uniform(FixedFormat::Q16_16);
