@@ -44,6 +44,7 @@ use modules::tuning::{
     SignalFormats, TunedFormat, SIGNALS,
 };
 use modules::Algorithm;
+use rayon::prelude::*;
 
 use crate::render::{compare, render, DatapathIntersector, Intersector, Render, RenderOptions};
 use crate::scene::Scene;
@@ -350,26 +351,6 @@ pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
             }
         }
     }
-    let cost = |f: &TunedFormat| format_resources(config.design, f, alg, paths);
-    let device = config.design.device;
-    let mut candidates: Vec<Candidate> = Vec::new();
-    let add = |candidates: &mut Vec<Candidate>,
-               label: String,
-               format: TunedFormat|
-     -> Result<Measure, String> {
-        let m = measure(scene, &format, alg, config.size, &full_ref)?;
-        let resources = cost(&format);
-        candidates.push(Candidate {
-            label,
-            format,
-            resources,
-            measure: m,
-            meets: meets(config, &m),
-            fits: resources.fits(device),
-            pareto: false,
-        });
-        Ok(m)
-    };
     // Step 3: confirm on the full image (adding bits while it misses), then lower groups
     // one bit at a time while the full image still meets the target.
     let mut full = Judge {
@@ -426,25 +407,16 @@ pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
         None => start,
     };
     let full_evaluations = full.evaluations;
-    add(
-        &mut candidates,
-        "tuned".to_string(),
-        TunedFormat::Signals(tuned),
-    )?;
+    // Step 4: the candidates, measured in parallel (each render is deterministic and the
+    // list keeps its order).
+    let mut list: Vec<(String, TunedFormat)> =
+        vec![("tuned".to_string(), TunedFormat::Signals(tuned))];
     if cur != tuned {
-        add(
-            &mut candidates,
-            "search".to_string(),
-            TunedFormat::Signals(cur),
-        )?;
+        list.push(("search".to_string(), TunedFormat::Signals(cur)));
     }
-    let confirmed = tuned;
     for by in LADDER {
-        let f = shifted(&confirmed, &used, by);
-        if candidates
-            .iter()
-            .any(|c| c.format == TunedFormat::Signals(f))
-        {
+        let f = TunedFormat::Signals(shifted(&tuned, &used, by));
+        if list.iter().any(|(_, g)| *g == f) {
             continue;
         }
         let label = if by < 0 {
@@ -452,14 +424,31 @@ pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
         } else {
             format!("ladder+{by}")
         };
-        add(&mut candidates, label, TunedFormat::Signals(f))?;
+        list.push((label, f));
     }
     for name in UNIFORM_CANDIDATES {
         let f: Format = name
             .parse()
             .map_err(|e: modules::format::FormatError| e.to_string())?;
-        add(&mut candidates, name.to_string(), TunedFormat::Uniform(f))?;
+        list.push((name.to_string(), TunedFormat::Uniform(f)));
     }
+    let device = config.design.device;
+    let mut candidates = list
+        .into_par_iter()
+        .map(|(label, format)| {
+            let m = measure(scene, &format, alg, config.size, &full_ref)?;
+            let resources = format_resources(config.design, &format, alg, paths);
+            Ok(Candidate {
+                label,
+                format,
+                resources,
+                measure: m,
+                meets: meets(config, &m),
+                fits: resources.fits(device),
+                pareto: false,
+            })
+        })
+        .collect::<Result<Vec<Candidate>, String>>()?;
     mark_pareto(&mut candidates);
     let (choice, met) = choose(&candidates);
     Ok(TuneOutcome {
