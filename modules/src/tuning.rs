@@ -8,6 +8,7 @@
 //!   counted per group ([`SignalCounters`]); a uniform description is the uniform datapath.
 //! - [`cost`]: DSP slices, LUTs and flip-flops of a design from each unit's operand widths.
 //! - [`ranges`]: observed and static ranges per group, integer bits with a one-bit margin.
+//! - [`report`](mod@report): one test with a description, as `rtaccel intersect` prints it.
 //!
 //! ```
 //! use glam::DVec3;
