@@ -330,3 +330,33 @@ fn format_files_reach_intersect_and_render() {
         "{err}"
     );
 }
+
+#[test]
+fn a_rerun_of_the_same_search_is_read_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["tune", "scenes/spheres.pov", "--size", "32x24", "--out", d];
+        args.extend_from_slice(extra);
+        let out = rtaccel(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        (
+            String::from_utf8_lossy(&out.stdout).into_owned(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let (first, e1) = run(&[]);
+    assert!(e1.contains("renders of"), "{e1}");
+    let (second, e2) = run(&[]);
+    assert_eq!(first, second);
+    assert!(e2.contains("holds this search's result"), "{e2}");
+    // Another target is another search; --rerun searches again.
+    let (_, e3) = run(&["--target-psnr", "40"]);
+    assert!(e3.contains("renders of"), "{e3}");
+    let (_, e4) = run(&["--target-psnr", "40", "--rerun"]);
+    assert!(e4.contains("renders of"), "{e4}");
+}

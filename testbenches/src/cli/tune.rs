@@ -56,6 +56,10 @@ pub struct TuneArgs {
     /// Measure this tuned.toml (or a format name) on the scene instead of searching.
     #[arg(long, value_name = "FILE")]
     pub format: Option<String>,
+    /// Search again even if the output directory holds this search's result (same scene
+    /// file, sizes, design, algorithm, target and rtaccel version: tune.key).
+    #[arg(long)]
+    pub rerun: bool,
 }
 
 fn size(s: Size) -> RenderOptions {
@@ -145,15 +149,26 @@ pub fn run_tune(args: &TuneArgs) -> Result<(), CliError> {
         )?;
         return stdout(&out);
     }
-    let started = Instant::now();
-    let outcome = tune::tune(&scene, &config).map_err(CliError::Failure)?;
-    let wall = started.elapsed();
     let dir = args.out.clone().unwrap_or_else(|| {
         let stem = path
             .file_stem()
             .map_or_else(|| "scene".into(), |s| s.to_string_lossy().into_owned());
         PathBuf::from("out").join(format!("tune-{stem}"))
     });
+    let key = cache_key(&path, &config)?;
+    if !args.rerun {
+        if let Some(text) = cached(&dir, &key) {
+            let _ = writeln!(
+                std::io::stderr(),
+                "tune: {} holds this search's result (tune.key); --rerun searches again",
+                dir.display()
+            );
+            return stdout(&text);
+        }
+    }
+    let started = Instant::now();
+    let outcome = tune::tune(&scene, &config).map_err(CliError::Failure)?;
+    let wall = started.elapsed();
     std::fs::create_dir_all(&dir)
         .map_err(|e| CliError::Failure(format!("{}: {e}", dir.display())))?;
     let chosen = outcome.chosen();
@@ -169,18 +184,6 @@ pub fn run_tune(args: &TuneArgs) -> Result<(), CliError> {
     let caption = format!("rtaccel tune: {what}");
     let png =
         tune::plot::plot_tune(&outcome, args.target_psnr, &caption).map_err(CliError::Failure)?;
-    let io = |e: std::io::Error| CliError::Failure(format!("{}: {e}", dir.display()));
-    let mut staged = Staged::default();
-    staged
-        .stage(&dir.join("tuned.toml"), |f| f.write_all(toml.as_bytes()))
-        .map_err(io)?;
-    staged
-        .stage(&dir.join("tune.csv"), |f| f.write_all(csv.as_bytes()))
-        .map_err(io)?;
-    staged
-        .stage(&dir.join("tune.png"), |f| output::png(f, &png))
-        .map_err(io)?;
-    staged.commit().map_err(io)?;
     w(
         &mut out,
         format!(
@@ -260,6 +263,24 @@ pub fn run_tune(args: &TuneArgs) -> Result<(), CliError> {
             dir.join("tune.png").display()
         ),
     )?;
+    let io = |e: std::io::Error| CliError::Failure(format!("{}: {e}", dir.display()));
+    let mut staged = Staged::default();
+    staged
+        .stage(&dir.join("tuned.toml"), |f| f.write_all(toml.as_bytes()))
+        .map_err(io)?;
+    staged
+        .stage(&dir.join("tune.csv"), |f| f.write_all(csv.as_bytes()))
+        .map_err(io)?;
+    staged
+        .stage(&dir.join("tune.png"), |f| output::png(f, &png))
+        .map_err(io)?;
+    staged
+        .stage(&dir.join("tune.txt"), |f| f.write_all(out.as_bytes()))
+        .map_err(io)?;
+    staged
+        .stage(&dir.join("tune.key"), |f| f.write_all(key.as_bytes()))
+        .map_err(io)?;
+    staged.commit().map_err(io)?;
     let _ = writeln!(
         std::io::stderr(),
         "tune: {} renders of {}x{} searched, {} of {}x{} refined, {:.2} s wall",
@@ -272,6 +293,44 @@ pub fn run_tune(args: &TuneArgs) -> Result<(), CliError> {
         wall.as_secs_f64()
     );
     stdout(&out)
+}
+
+/// What a search's result depends on, as the text of `tune.key`: the rtaccel version, the
+/// scene file's SHA-256, the sizes, the design file's SHA-256, the algorithm and the target.
+fn cache_key(scene: &Path, config: &TuneConfig) -> Result<String, CliError> {
+    let bytes =
+        std::fs::read(scene).map_err(|e| CliError::Usage(format!("{}: {e}", scene.display())))?;
+    let sha = crate::report::store::sha256_hex;
+    Ok(format!(
+        "rtaccel {}\nscene sha256 {}\nsize {}x{}\nsearch size {}x{}\ndesign {} sha256 {}\n\
+         algorithm {}\ntarget psnr db {:?}\nmax misclassified {:?}\n",
+        env!("CARGO_PKG_VERSION"),
+        sha(&bytes),
+        config.size.width,
+        config.size.height,
+        config.search_size.width,
+        config.search_size.height,
+        config.design.name(),
+        sha(config.design.spec().source_text.as_bytes()),
+        config.algorithm,
+        config.target_psnr_db,
+        config.max_misclassified,
+    ))
+}
+
+/// The stored summary when `dir` holds a complete result of the search `key` names.
+fn cached(dir: &Path, key: &str) -> Option<String> {
+    let stored = std::fs::read_to_string(dir.join("tune.key")).ok()?;
+    if stored != key {
+        return None;
+    }
+    if !["tuned.toml", "tune.csv", "tune.png"]
+        .iter()
+        .all(|f| dir.join(f).is_file())
+    {
+        return None;
+    }
+    std::fs::read_to_string(dir.join("tune.txt")).ok()
 }
 
 fn tuned_info(
