@@ -309,6 +309,27 @@ fn format_files_reach_intersect_and_render() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(text.contains("q12.20"), "{text}");
+    // Exceptions are reported per signal group: m = O − C overflows q4.12 on the seed scene.
+    let (_d4, narrow_m) = temp_file(
+        "tuned.toml",
+        "[signals]\ndefault = \"q12.12\"\nm = \"q4.12\"\n",
+    );
+    let out = rtaccel(&[
+        "tune",
+        "scenes/seed.pov",
+        "--size",
+        "32x24",
+        "--format",
+        narrow_m.to_str().unwrap(),
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("\n  m: overflows "), "{text}");
+    assert!(!text.contains("\n  t: "), "{text}");
     // A bad file: exit 2 at its place, for intersect too.
     let (_d3, bad) = temp_file(
         "tuned.toml",

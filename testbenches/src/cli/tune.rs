@@ -147,6 +147,20 @@ pub fn run_tune(args: &TuneArgs) -> Result<(), CliError> {
                 args.target_psnr
             ),
         )?;
+        if let Some(per) = &m.per_signal {
+            for sig in Signal::ALL {
+                let c = per.get(sig);
+                if c.any() {
+                    w(
+                        &mut out,
+                        format!(
+                            "  {sig}: overflows {}, div-by-zero {}, invalid {}",
+                            c.overflows, c.div_by_zero, c.invalid
+                        ),
+                    )?;
+                }
+            }
+        }
         return stdout(&out);
     }
     let dir = args.out.clone().unwrap_or_else(|| {

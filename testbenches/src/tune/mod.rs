@@ -40,13 +40,15 @@ use modules::datapath::{Counters, Datapath};
 use modules::format::{coordinate_range, Format};
 use modules::geom::Shape;
 use modules::tuning::{
-    format_resources, int_bits, static_bounds, MixedDatapath, Ranges, Signal, SignalFormat,
-    SignalFormats, TunedFormat, SIGNALS,
+    format_resources, int_bits, static_bounds, MixedDatapath, Ranges, Signal, SignalCounters,
+    SignalFormat, SignalFormats, TunedFormat, SIGNALS,
 };
 use modules::Algorithm;
 use rayon::prelude::*;
 
-use crate::render::{compare, render, DatapathIntersector, Intersector, Render, RenderOptions};
+use crate::render::{
+    compare, render, DatapathIntersector, Intersector as _, Render, RenderOptions,
+};
 use crate::scene::Scene;
 
 pub use intersector::{MixedIntersector, ObservingIntersector};
@@ -114,6 +116,8 @@ pub struct Measure {
     pub misclassified: u64,
     /// Exceptions counted.
     pub exceptions: Counters,
+    /// The same per signal group (per-signal descriptions only).
+    pub per_signal: Option<SignalCounters>,
 }
 
 /// One measured description.
@@ -179,23 +183,33 @@ pub fn measure(
     size: RenderOptions,
     reference: &Render,
 ) -> Result<Measure, String> {
-    let mut ix: Box<dyn Intersector> = match format.normalised() {
+    let uniform = match format.normalised() {
         TunedFormat::Signals(g) => match g.as_uniform() {
             // The uniform datapath (faster; the same bits, see `uniform_is_the_uniform_datapath`).
-            Some(ff) => Box::new(DatapathIntersector::new(Datapath::new(
-                Format::Fixed(ff),
-                algorithm,
-            ))),
-            None => Box::new(MixedIntersector::new(MixedDatapath::new(g, algorithm))),
+            Some(ff) => Format::Fixed(ff),
+            None => {
+                let mut ix = MixedIntersector::new(MixedDatapath::new(g, algorithm));
+                let test =
+                    render(scene, &mut ix, &size, &mut |_, _| {}).map_err(|e| e.to_string())?;
+                let (cmp, _) = compare(&test, reference).map_err(|e| e.to_string())?;
+                return Ok(Measure {
+                    psnr_db: cmp.psnr_db.unwrap_or(f64::INFINITY),
+                    misclassified: cmp.hit_mismatches,
+                    exceptions: ix.signal_counters().total(),
+                    per_signal: Some(ix.signal_counters()),
+                });
+            }
         },
-        TunedFormat::Uniform(f) => Box::new(DatapathIntersector::new(Datapath::new(f, algorithm))),
+        TunedFormat::Uniform(f) => f,
     };
-    let test = render(scene, ix.as_mut(), &size, &mut |_, _| {}).map_err(|e| e.to_string())?;
+    let mut ix = DatapathIntersector::new(Datapath::new(uniform, algorithm));
+    let test = render(scene, &mut ix, &size, &mut |_, _| {}).map_err(|e| e.to_string())?;
     let (cmp, _) = compare(&test, reference).map_err(|e| e.to_string())?;
     Ok(Measure {
         psnr_db: cmp.psnr_db.unwrap_or(f64::INFINITY),
         misclassified: cmp.hit_mismatches,
         exceptions: ix.counters().unwrap_or_default(),
+        per_signal: None,
     })
 }
 
