@@ -19,7 +19,9 @@
 //! [`crate::arith::resources`]' rules at those widths ([`fixed_multiplier_ab`],
 //! [`fixed_dot_product_ab`], [`fixed_scale3_ab`], [`fixed_divider_ab`], [`fixed_sqrt`]). A
 //! camera unit (designs generating rays on the accelerator) is built at the widest group's
-//! width. With every group in one format these are the design's figures for that format
+//! width; any other unit of the design beyond the stage programs (a traversal unit's) is
+//! counted as the design elaborates it in the narrowest supported fixed format holding every
+//! group (`q16.16` up to 32 bits, else `q32.32`). With every group in one format these are the design's figures for that format
 //! (test `uniform_costs_the_uniform_design`).
 
 use crate::accel::design::{Design, UnitBuild, UnitSpec};
@@ -31,7 +33,7 @@ use crate::arith::resources::{
 };
 
 use super::signals::{Signal, SignalFormats, TunedFormat};
-use crate::arith::format::Format;
+use crate::arith::format::{FixedFormat, Format};
 
 /// One unit's widths and resources.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
@@ -140,6 +142,33 @@ pub fn tuned_units(
             resources: unit_cost(u.kind, u.build, widths, dsp),
         })
         .collect();
+    // Units beyond the stage programs and the camera (a design's other units, such as a
+    // traversal unit's): the elaborated design's own figures in the narrowest supported
+    // fixed format holding every group (exact for a uniform description).
+    let bound = formats
+        .as_uniform()
+        .unwrap_or(if formats.max_width() <= 32 {
+            FixedFormat::Q16_16
+        } else {
+            FixedFormat::Q32_32
+        });
+    let micro = crate::accel::microarch::Micro::new(design, Format::Fixed(bound), algorithm, paths);
+    let others: Vec<UnitCost> = micro
+        .all_units()
+        .filter(|u| {
+            !u.name.starts_with("top.accel.camera.") && out.iter().all(|c| c.name != u.name)
+        })
+        .map(|u| UnitCost {
+            name: u.name.clone(),
+            kind: u.kind.id(),
+            widths: (bound.total_bits(), bound.total_bits()),
+            resources: Resources {
+                dsp: u.dsp48e,
+                luts: u.luts,
+                flip_flops: u.flip_flops,
+            },
+        })
+        .collect();
     if let Some(cam) = spec.camera {
         let w = formats.max_width();
         for (n, kind, build, widths) in [
@@ -155,6 +184,7 @@ pub fn tuned_units(
             });
         }
     }
+    out.extend(others);
     out
 }
 
@@ -199,7 +229,6 @@ pub fn format_resources(
 mod tests {
     use super::*;
     use crate::accel::microarch::Micro;
-    use crate::arith::format::FixedFormat;
     use crate::arith::resources::dsp_slices;
 
     #[test]
