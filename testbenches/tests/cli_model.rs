@@ -388,6 +388,41 @@ fn the_traversal_design_renders_at_every_fidelity_and_verify_refuses_it() {
         images.windows(2).all(|w| w[0] == w[1]),
         "same image at every fidelity"
     );
+    // The traversal unit's probes reach the wave files.
+    let (vcd, perfetto) = (dir.path().join("t.vcd"), dir.path().join("t.json"));
+    let o = rtaccel(
+        dir.path(),
+        &[
+            "render",
+            &big,
+            "--preset",
+            "bvh",
+            "--size",
+            "24x18",
+            "--vcd",
+            &vcd.display().to_string(),
+            "--perfetto",
+            &perfetto.display().to_string(),
+            "--trace-rays",
+            "0..8",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let vcd = std::fs::read_to_string(&vcd).unwrap();
+    let perfetto = std::fs::read_to_string(&perfetto).unwrap();
+    for name in ["slot0", "stack", "hits", "misses", "queue"] {
+        assert!(vcd.contains(name), "the VCD declares {name}");
+    }
+    let times = vcd.lines().filter(|l| l.starts_with('#')).count();
+    assert!(times > 20, "the traced rays change values at {times} times");
+    for name in [
+        "top.accel.trav.slot0",
+        "top.accel.trav.cache.misses",
+        "top.accel.dram.queue",
+        "top.accel.rays",
+    ] {
+        assert!(perfetto.contains(name), "the Perfetto trace names {name}");
+    }
     let o = rtaccel(dir.path(), &["verify", "--preset", "bvh", "--rays", "4"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("traversal unit"), "{}", stderr(&o));
