@@ -419,7 +419,7 @@ fn the_traversal_design_renders_at_every_fidelity_and_verify_refuses_it() {
         "top.accel.trav.slot0",
         "top.accel.trav.cache.misses",
         "top.accel.dram.queue",
-        "top.accel.rays",
+        "\"ray 0\"",
     ] {
         assert!(perfetto.contains(name), "the Perfetto trace names {name}");
     }
