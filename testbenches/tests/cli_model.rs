@@ -423,6 +423,27 @@ fn the_traversal_design_renders_at_every_fidelity_and_verify_refuses_it() {
     ] {
         assert!(perfetto.contains(name), "the Perfetto trace names {name}");
     }
+    // More planes than the traversal unit's registers: exit 2 naming the scene and the key.
+    let planes = dir.path().join("planes.pov");
+    let mut text = String::from(
+        "camera { location <0, 2, -5> look_at <0, 0, 0> }\n\
+         light_source { <5, 10, -5> color rgb <1, 1, 1> }\n",
+    );
+    for k in 0..20 {
+        text.push_str(&format!(
+            "plane {{ <0, 1, 0>, {} pigment {{ color rgb <1, 0, 0> }} }}\n",
+            -1 - k
+        ));
+    }
+    std::fs::write(&planes, text).unwrap();
+    let planes = planes.display().to_string();
+    let o = rtaccel(
+        dir.path(),
+        &["render", &planes, "--preset", "bvh", "--size", "8x6"],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("planes.pov"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("unbounded_slots"), "{}", stderr(&o));
     let o = rtaccel(dir.path(), &["verify", "--preset", "bvh", "--rays", "4"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("traversal unit"), "{}", stderr(&o));

@@ -22,6 +22,17 @@ pub enum ElabError {
         /// Slots.
         capacity: usize,
     },
+    /// More unbounded objects (planes) than the traversal unit's registers.
+    #[error(
+        "the scene has {objects} unbounded objects (planes) but the traversal unit holds \
+         {slots} (traversal.unbounded_slots in the design file)"
+    )]
+    TooManyUnbounded {
+        /// Unbounded objects in the scene.
+        objects: usize,
+        /// The design's `unbounded_slots`.
+        slots: usize,
+    },
     /// The design's DSP slices, LUTs or flip-flops exceed its device.
     #[error(
         "{} (set AccelConfig::check_device = false to simulate it anyway)",

@@ -51,6 +51,9 @@ pub fn job_error(scene: &Path, config: &JobConfig, e: JobError) -> CliError {
              or use --preset bvh (a BVH traversal unit with the scene in memory)"
             ))
         }
+        JobError::Elab(e @ ElabError::TooManyUnbounded { .. }) => {
+            CliError::Usage(format!("{file}: {e}"))
+        }
         JobError::Elab(ElabError::DoesNotFit {
             preset,
             multipliers,

@@ -50,12 +50,10 @@ fn load(
     };
     let bvh = Bvh::build(shapes).map_err(|e| ElabError::Config(format!("hierarchy: {e}")))?;
     if bvh.unbounded().len() > tm.spec.unbounded_slots {
-        return Err(ElabError::Config(format!(
-            "the scene has {} unbounded objects (planes) but the traversal unit holds {} \
-             (traversal.unbounded_slots)",
-            bvh.unbounded().len(),
-            tm.spec.unbounded_slots
-        )));
+        return Err(ElabError::TooManyUnbounded {
+            objects: bvh.unbounded().len(),
+            slots: tm.spec.unbounded_slots,
+        });
     }
     let format = dp.format();
     let slab = SlabUnit::with_t_range(format, t_min, f64::INFINITY);
