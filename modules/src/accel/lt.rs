@@ -6,6 +6,7 @@
 //! ahead of the kernel by up to a quantum (`tlm::tlm::QuantumKeeper`) and synchronises at
 //! batch ends. The host's sends wait for space in `top.accel.rx` (its depth), as in `At`.
 
+mod host;
 mod schedule;
 
 use std::cell::{Cell, RefCell};
@@ -26,6 +27,7 @@ use crate::arith::counters::Counters;
 use crate::datapath::{Datapath, DpCamera, DpRay, DpShape};
 use crate::geom::{Camera, Ray};
 
+pub(crate) use host::LtHost;
 pub(crate) use schedule::Schedule;
 
 /// One `Lt` batch.
@@ -159,22 +161,13 @@ pub(crate) fn spawn_host(h: &SimHandle, ctx: &Rc<LtCtx>, b: LtBatch) {
     h.spawn("top.host", async move {
         let p = ctx.period_ps;
         let n = b.rays.len();
-        let mut qk = QuantumKeeper::new(&h2, b.quantum);
-        let mut host_free = h2.now();
-        // Answer times of the last `window` rays.
-        let mut answered: VecDeque<SimTime> = VecDeque::new();
+        let mut host = LtHost::new(&h2, b.quantum, b.window);
         let mut tests: Vec<(usize, u8)> = Vec::new();
         let shapes = ctx.shapes.borrow().clone();
         let sizes = ctx.link.sizes;
         let mut rx_reads = ctx.rx_reads.take();
         for i in 0..n {
-            let mut t = host_free;
-            if answered.len() >= b.window {
-                if let Some(a) = answered.pop_front() {
-                    t = t.max(a);
-                }
-            }
-            t += b.host_per_ray;
+            let t = host.next_send(b.host_per_ray);
             // The link target's transport, called inline (the socket's boxed future would cost
             // as much as the rest of the ray; `At` goes through the sockets).
             let (_, arrival) = ctx.link.down.send(t, sizes.ray_bits);
@@ -184,7 +177,7 @@ pub(crate) fn spawn_host(h: &SimHandle, ctx: &Rc<LtCtx>, b: LtBatch) {
             } else {
                 t
             };
-            host_free = written;
+            host.free = written;
             let mut c = Counters::default();
             let ray = ctx.dp.load_ray(&b.rays[i], &mut c);
             let best = test_all(&ctx, &shapes, &ray, &mut tests, &mut c);
@@ -198,31 +191,16 @@ pub(crate) fn spawn_host(h: &SimHandle, ctx: &Rc<LtCtx>, b: LtBatch) {
                 sizes.result_bits,
                 p,
             );
-            answered.push_back(back);
+            host.answered(back);
             if let Some(slot) = b.results.borrow_mut().get_mut(i) {
                 *slot = best;
             }
-            if b.window <= 1 {
-                host_free = host_free.max(back);
-            }
             // Quantum keeper: run ahead of the kernel by at most one quantum.
-            qk.set(host_free - h2.now());
-            if qk.need_sync() {
-                qk.sync().await;
-            }
+            host.sync().await;
         }
         *ctx.rx_reads.borrow_mut() = rx_reads;
         // Synchronise: the batch ends when the last answer is back.
-        let end = answered
-            .iter()
-            .copied()
-            .max()
-            .unwrap_or(host_free)
-            .max(host_free);
-        let now = h2.now();
-        if end > now {
-            h2.wait(end - now).await;
-        }
+        host.finish().await;
     });
 }
 

@@ -3,12 +3,11 @@
 //! time), and the kernel is synchronised once per quantum.
 
 use std::cell::RefCell;
-use std::collections::VecDeque;
 use std::rc::Rc;
 
-use tlm::tlm::QuantumKeeper;
 use tlm::{SimHandle, SimTime};
 
+use crate::accel::lt::LtHost;
 use crate::accel::nearest::BestHit;
 
 use super::engine::{Shared, TravBatch};
@@ -25,19 +24,11 @@ pub(crate) fn spawn_host(
     let (h2, shared) = (h.clone(), shared.clone());
     h.spawn("top.host", async move {
         let p = shared.machine.borrow().t.period_ps;
-        let mut qk = QuantumKeeper::new(&h2, quantum);
-        let mut host_free = h2.now();
-        let mut answered: VecDeque<SimTime> = VecDeque::new();
+        let mut host = LtHost::new(&h2, quantum, b.window);
         let mut work = RayWork::default();
         let mut slot_free = shared.slot_free.take();
         for (i, ray) in b.rays.iter().enumerate() {
-            let mut t = host_free;
-            if answered.len() >= b.window {
-                if let Some(a) = answered.pop_front() {
-                    t = t.max(a);
-                }
-            }
-            t += b.host_per_ray;
+            let t = host.next_send(b.host_per_ray);
             let shadow = b.shadow.as_ref().map(|s| s[i]);
             let bits = if shadow.is_some() {
                 shared.shadow_ray_bits
@@ -45,7 +36,7 @@ pub(crate) fn spawn_host(
                 shared.link.sizes.ray_bits
             };
             let (sent, delivered) = shared.link.down.send(t, bits);
-            host_free = sent;
+            host.free = sent;
             // In the ray queue at the next cycle; the slot that frees first takes it.
             let a = delivered.as_ps().div_ceil(p) + 1;
             let (k, free) = slot_free
@@ -74,28 +65,13 @@ pub(crate) fn spawn_host(
                 .up
                 .send(SimTime::from_ps(c * p), shared.link.sizes.result_bits)
                 .1;
-            answered.push_back(back);
+            host.answered(back);
             if let Some(slot) = results.borrow_mut().get_mut(i) {
                 *slot = best;
             }
-            if b.window <= 1 {
-                host_free = host_free.max(back);
-            }
-            qk.set(host_free - h2.now());
-            if qk.need_sync() {
-                qk.sync().await;
-            }
+            host.sync().await;
         }
         *shared.slot_free.borrow_mut() = slot_free;
-        let end = answered
-            .iter()
-            .copied()
-            .max()
-            .unwrap_or(host_free)
-            .max(host_free);
-        let now = h2.now();
-        if end > now {
-            h2.wait(end - now).await;
-        }
+        host.finish().await;
     });
 }
