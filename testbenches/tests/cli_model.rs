@@ -344,6 +344,13 @@ fn wave_files_cover_the_traced_rays() {
     assert!(stdout(&o).contains("w.vcd"), "{}", stdout(&o));
 }
 
+/// `rtaccel render SCENE --preset bvh --size 24x18 EXTRA...` in `dir`.
+fn render_bvh(dir: &Path, scene: &str, extra: &[&str]) -> Output {
+    let mut args = vec!["render", scene, "--preset", "bvh", "--size", "24x18"];
+    args.extend_from_slice(extra);
+    rtaccel(dir, &args)
+}
+
 #[test]
 fn the_traversal_design_renders_at_every_fidelity_and_verify_refuses_it() {
     let dir = tempfile::tempdir().unwrap();
@@ -354,22 +361,11 @@ fn the_traversal_design_renders_at_every_fidelity_and_verify_refuses_it() {
     for f in ["untimed", "lt", "at"] {
         let png = dir.path().join(format!("{f}.png"));
         let json = dir.path().join(format!("{f}.json"));
-        let o = rtaccel(
+        let (png_arg, json_arg) = (png.display().to_string(), json.display().to_string());
+        let o = render_bvh(
             dir.path(),
-            &[
-                "render",
-                &big,
-                "--preset",
-                "bvh",
-                "--size",
-                "24x18",
-                "--fidelity",
-                f,
-                "--out",
-                &png.display().to_string(),
-                "--stats",
-                &json.display().to_string(),
-            ],
+            &big,
+            &["--fidelity", f, "--out", &png_arg, "--stats", &json_arg],
         );
         assert_eq!(o.status.code(), Some(0), "{f}: {}", stderr(&o));
         images.push(std::fs::read(&png).unwrap());
@@ -390,19 +386,15 @@ fn the_traversal_design_renders_at_every_fidelity_and_verify_refuses_it() {
     );
     // The traversal unit's probes reach the wave files.
     let (vcd, perfetto) = (dir.path().join("t.vcd"), dir.path().join("t.json"));
-    let o = rtaccel(
+    let (vcd_arg, perfetto_arg) = (vcd.display().to_string(), perfetto.display().to_string());
+    let o = render_bvh(
         dir.path(),
+        &big,
         &[
-            "render",
-            &big,
-            "--preset",
-            "bvh",
-            "--size",
-            "24x18",
             "--vcd",
-            &vcd.display().to_string(),
+            &vcd_arg,
             "--perfetto",
-            &perfetto.display().to_string(),
+            &perfetto_arg,
             "--trace-rays",
             "0..8",
         ],

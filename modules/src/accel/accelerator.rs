@@ -496,11 +496,7 @@ impl Accelerator {
                         results: results.clone(),
                     },
                 );
-                self.activations += sim.run()?.activations;
-                self.e2e += sim.now() - t0;
-                if ctx.counts.mismatches.get() > 0 {
-                    return Err(RunError::Model("a link transport failed".into()));
-                }
+                run_lt(sim, &ctx.counts, t0, &mut self.activations, &mut self.e2e)?;
                 Ok(results.take())
             }
             Engine::Traversal(_) => Err(RunError::Model("answered by the traversal unit".into())),
@@ -666,11 +662,7 @@ impl Accelerator {
                         results: results.clone(),
                     },
                 );
-                self.activations += sim.run()?.activations;
-                self.e2e += sim.now() - t0;
-                if ctx.counts.mismatches.get() > 0 {
-                    return Err(RunError::Model("a link transport failed".into()));
-                }
+                run_lt(sim, &ctx.counts, t0, &mut self.activations, &mut self.e2e)?;
                 Ok(results.take())
             }
         }
@@ -936,6 +928,23 @@ fn untimed_nearest(
         }
     }
     best
+}
+
+/// Runs the `Lt` simulation until the batch is answered: its activations and simulated time
+/// added to the accelerator's; a failed link transport is a model error.
+fn run_lt(
+    sim: &mut Simulation,
+    counts: &Counts,
+    t0: SimTime,
+    activations: &mut u64,
+    e2e: &mut SimTime,
+) -> Result<(), RunError> {
+    *activations += sim.run()?.activations;
+    *e2e += sim.now() - t0;
+    if counts.mismatches.get() > 0 {
+        return Err(RunError::Model("a link transport failed".into()));
+    }
+    Ok(())
 }
 
 /// Runs the `At` simulation until the batch is answered: its activations and simulated time

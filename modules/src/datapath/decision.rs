@@ -48,6 +48,23 @@ pub struct Outcome {
 }
 
 impl Outcome {
+    /// The outcome of a decided test: the hit, or the miss and where it was decided.
+    #[inline]
+    pub fn of(decided: Result<Hit, Miss>, overflows_discarded: u32) -> Outcome {
+        match decided {
+            Ok(hit) => Outcome {
+                hit: Some(hit),
+                miss: None,
+                overflows_discarded,
+            },
+            Err(miss) => Outcome {
+                hit: None,
+                miss: Some(miss),
+                overflows_discarded,
+            },
+        }
+    }
+
     /// The stage whose decision ends the test: 0 for a hit (it leaves after stage 5), else 3
     /// or 4.
     #[inline]

@@ -195,25 +195,15 @@ impl Datapath {
             )
             .map(|t| (t, ShapeTag::Plane)),
         };
-        match decided {
-            Ok((t, tag)) => {
-                let p = point_at(o, d, t, c);
-                Outcome {
-                    hit: Some(Hit {
-                        t: t.to_host(),
-                        point: DVec3::new(p[0].to_host(), p[1].to_host(), p[2].to_host()),
-                        shape: tag,
-                    }),
-                    miss: None,
-                    overflows_discarded: discarded,
-                }
+        let hit = decided.map(|(t, tag)| {
+            let p = point_at(o, d, t, c);
+            Hit {
+                t: t.to_host(),
+                point: DVec3::new(p[0].to_host(), p[1].to_host(), p[2].to_host()),
+                shape: tag,
             }
-            Err(miss) => Outcome {
-                hit: None,
-                miss: Some(miss),
-                overflows_discarded: discarded,
-            },
-        }
+        });
+        Outcome::of(hit, discarded)
     }
 }
 

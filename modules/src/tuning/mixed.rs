@@ -448,29 +448,19 @@ impl MixedDatapath {
                 .plane(o, d, normal, distance, &mut k, &mut discarded)
                 .map(|t| (t, ShapeTag::Plane)),
         };
-        match decided {
-            Ok((t, tag)) => {
-                let pr = self.r(Signal::Point);
-                let p: [Fx; 3] = std::array::from_fn(|i| {
-                    let s = addsub(o[i], mul(t, d[i]), false, Signal::Point, &mut k);
-                    reg(s, pr, &mut k)
-                });
-                Outcome {
-                    hit: Some(Hit {
-                        t: t.to_host(),
-                        point: DVec3::new(p[0].to_host(), p[1].to_host(), p[2].to_host()),
-                        shape: tag,
-                    }),
-                    miss: None,
-                    overflows_discarded: discarded,
-                }
+        let hit = decided.map(|(t, tag)| {
+            let pr = self.r(Signal::Point);
+            let p: [Fx; 3] = std::array::from_fn(|i| {
+                let s = addsub(o[i], mul(t, d[i]), false, Signal::Point, &mut k);
+                reg(s, pr, &mut k)
+            });
+            Hit {
+                t: t.to_host(),
+                point: DVec3::new(p[0].to_host(), p[1].to_host(), p[2].to_host()),
+                shape: tag,
             }
-            Err(miss) => Outcome {
-                hit: None,
-                miss: Some(miss),
-                overflows_discarded: discarded,
-            },
-        }
+        });
+        Outcome::of(hit, discarded)
     }
 
     /// The intersect test's hit.

@@ -9,6 +9,7 @@ use std::rc::Rc;
 use tlm::trace::{Kind, Probe, Value};
 use tlm::{Fifo, SimHandle, SimTime};
 
+use crate::accel::at::env::{set_state, state_probe};
 use crate::accel::nearest::BestHit;
 use crate::geom::Ray;
 
@@ -75,7 +76,7 @@ impl TravAt {
         for k in 0..slots {
             let name = format!("top.accel.trav.slot{k}");
             let probes = SlotProbes {
-                state: h.probe(&format!("{name}.state"), Kind::Str),
+                state: state_probe(h, &name),
                 stack: h.probe(&format!("{name}.stack"), Kind::Int),
             };
             let (h2, shared, rayq, answers) =
@@ -90,7 +91,7 @@ impl TravAt {
                     SimTime::from_ps(t.saturating_sub(now))
                 };
                 loop {
-                    set(&probes.state, "idle");
+                    set_state(&probes.state, "idle");
                     let m = rayq.read().await;
                     let c0 = h2.now().as_ps().div_ceil(period_ps);
                     shared.counts.enter(c0);
@@ -114,7 +115,7 @@ impl TravAt {
                             done
                         };
                         if probes.state.is_recording() {
-                            set(&probes.state, state_of(step));
+                            set_state(&probes.state, state_of(step));
                             probes.stack.set(Value::Int(i64::from(depth)));
                         }
                         let dt = until(done);
@@ -218,12 +219,6 @@ impl TravAt {
                 credits.read().await;
             }
         });
-    }
-}
-
-fn set(p: &Probe, s: &'static str) {
-    if p.is_recording() {
-        p.set(Value::Str(s.to_string()));
     }
 }
 
