@@ -2,9 +2,9 @@
 //! what it costs, and the range analysis that sizes the integer bits (`rtaccel tune` searches
 //! the fraction bits; docs/tuning.md).
 //!
-//! - [`signals`]: the groups ([`Signal`]), a format per group ([`SignalFormats`]), the
+//! - [`crate::arith::signals`]: the groups ([`Signal`]), a format per group ([`SignalFormats`]), the
 //!   `tuned.toml` file ([`TunedFormat`], [`parse_tuned`]).
-//! - [`mixed`]: the bit-true datapath with those formats ([`MixedDatapath`]), exceptions
+//! - [`crate::datapath::mixed`]: the bit-true datapath with those formats ([`MixedDatapath`]), exceptions
 //!   counted per group ([`SignalCounters`]); a uniform description is the uniform datapath.
 //! - [`cost`]: DSP slices, LUTs and flip-flops of a design from each unit's operand widths.
 //! - [`ranges`]: observed and static ranges per group, integer bits with a one-bit margin.
@@ -28,16 +28,14 @@
 //! ```
 
 pub mod cost;
-pub mod mixed;
 pub mod ranges;
 pub mod report;
-pub mod signals;
 
-pub use cost::{format_resources, tuned_resources, tuned_units, uniform_resources, UnitCost};
-pub use mixed::{MixedDatapath, MixedRay, MixedShape, SignalCounters};
-pub use ranges::{int_bits, static_bounds, Ranges};
-pub use report::tuned_intersect_report;
-pub use signals::{
+pub use crate::arith::signals::{
     parse_tuned, read_tuned, Signal, SignalFormat, SignalFormatError, SignalFormats,
     TunedFileError, TunedFormat, SIGNALS,
 };
+pub use crate::datapath::mixed::{MixedDatapath, MixedRay, MixedShape, SignalCounters};
+pub use cost::{format_resources, tuned_resources, tuned_units, uniform_resources, UnitCost};
+pub use ranges::{int_bits, static_bounds, Ranges};
+pub use report::tuned_intersect_report;

@@ -1,6 +1,7 @@
 //! [`Accelerator`]: elaboration for a scene (presets, fidelities, only the shape paths the
 //! scene uses), scene loads, batches of rays and the figures of the runs so far.
 
+use crate::arith::signals::TunedFormat;
 use std::cell::{Cell, RefCell};
 use std::collections::VecDeque;
 use std::rc::Rc;
@@ -112,10 +113,30 @@ impl Accelerator {
         let format = config
             .format
             .resolve(shapes, config.rays_bound, config.algorithm)?;
-        let dp = Datapath::new(format, config.algorithm).with_t_range(config.t_min, f64::INFINITY);
+        if let TunedFormat::Signals(_) = format {
+            if traversal || config.preset.spec().camera.is_some() {
+                return Err(ElabError::Config(format!(
+                    "{}: per-signal formats are modeled for the ObjectCache designs with rays \
+                     from the host (this design has a {}); give one format (f64, f32, qI.F)",
+                    config.preset.name(),
+                    if traversal {
+                        "traversal unit"
+                    } else {
+                        "camera unit"
+                    }
+                )));
+            }
+        }
+        let dp = Datapath::of(format, config.algorithm).with_t_range(config.t_min, f64::INFINITY);
         let paths = paths_of(shapes);
-        let micro = Micro::new(config.preset, format, config.algorithm, paths);
         let device = config.preset.device();
+        let micro = Micro::tuned(
+            config.preset,
+            format,
+            config.algorithm,
+            paths,
+            device.dsp_kind,
+        );
         let resources = micro.resources();
         let fits = resources.fits(device)
             && micro
@@ -132,9 +153,9 @@ impl Accelerator {
         }
         let clock = Clock::from_mhz(config.preset.nominal_clock_mhz());
         let id_bits = (usize::BITS - (config.cache_capacity - 1).leading_zeros()).max(1);
-        let sizes = MessageSizes::new(format, id_bits);
+        let sizes = MessageSizes::of(format, id_bits);
         let sizes = if micro.camera.is_some() {
-            sizes.with_camera(format)
+            sizes.with_camera(dp.format())
         } else {
             sizes
         };

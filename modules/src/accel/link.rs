@@ -9,6 +9,7 @@
 //! | `scemi` | 10 MB/s per direction | 2 us | 1 us | PCIe 1.1 x1 of the XUPV5 (250 MB/s per direction after 8b/10b); the seed: Sce-Mi used "under 5%" of it, taken as 4%; latency and host time (pipes, `lexical_cast`, packing) assumed |
 //! | `pcie` | 200 MB/s per direction | 0.5 us | 0.1 us | the same x1 link at 80% payload efficiency (TLP headers, assumed); latency and host time assumed |
 
+use crate::arith::signals::{Signal, SignalFormats, TunedFormat};
 use std::cell::Cell;
 use std::fmt;
 use std::rc::Rc;
@@ -147,6 +148,37 @@ impl MessageSizes {
             result_bits: pad(2 + id_bits + 4 * w),
             camera_bits: None,
             row_bits: None,
+        }
+    }
+
+    /// Sizes with a format per signal group: a shape's words are `shape` (a plane's normal
+    /// `normal`), a ray's `origin` and `dir`, a result's `t` and `point`.
+    ///
+    /// ```
+    /// use modules::accel::MessageSizes;
+    /// use modules::format::FixedFormat;
+    /// use modules::tuning::SignalFormats;
+    /// let s = MessageSizes::per_signal(&SignalFormats::uniform(FixedFormat::Q16_16), 8);
+    /// assert_eq!(s, MessageSizes::new("q16.16".parse().unwrap(), 8));
+    /// ```
+    pub fn per_signal(f: &SignalFormats, id_bits: u32) -> MessageSizes {
+        let w = |s: Signal| f.get(s).width();
+        let pad = |bits: u32| bits.div_ceil(32) * 32;
+        let shape = (4 * w(Signal::Shape)).max(3 * w(Signal::Normal) + w(Signal::Shape));
+        MessageSizes {
+            shape_bits: pad(1 + id_bits + shape),
+            ray_bits: pad(3 * w(Signal::Origin) + 3 * w(Signal::Dir)),
+            result_bits: pad(2 + id_bits + w(Signal::T) + 3 * w(Signal::Point)),
+            camera_bits: None,
+            row_bits: None,
+        }
+    }
+
+    /// Sizes for one format or a format per group.
+    pub fn of(format: TunedFormat, id_bits: u32) -> MessageSizes {
+        match format {
+            TunedFormat::Uniform(f) => MessageSizes::new(f, id_bits),
+            TunedFormat::Signals(s) => MessageSizes::per_signal(&s, id_bits),
         }
     }
 

@@ -33,7 +33,11 @@ use super::provenance::{preset_figures, Figure};
 use super::timing::{self, Implementation, MultiplierStyle, UnitTiming};
 use crate::algorithm::Algorithm;
 use crate::arith::format::Format;
-use crate::arith::resources::{self, Build, DspKind, Part, Resources};
+use crate::arith::resources::{
+    self, fixed_divider_ab, fixed_dot_product_ab, fixed_multiplier_ab, fixed_scale3_ab, fixed_sqrt,
+    Build, DspKind, Part, Resources,
+};
+use crate::arith::signals::{Signal, SignalFormats, TunedFormat};
 use crate::geom::ShapeTag;
 
 pub(crate) use traversal::{record_bytes, TraversalMicro};
@@ -413,14 +417,123 @@ fn kind_timing(kind: UnitKind, unit: &UnitSpec, format: Format) -> UnitTiming {
     }
 }
 
-/// A unit's DSP slices, LUTs and flip-flops in `format` on `dsp` slices.
-fn unit_resources(unit: &UnitSpec, format: Format, dsp: DspKind) -> Resources {
-    let build = match unit.build {
+fn build_of(b: UnitBuild) -> Build {
+    match b {
         UnitBuild::Combinational => Build::Combinational,
         UnitBuild::Registered => Build::Registered,
         UnitBuild::Iterative => Build::Iterative,
         UnitBuild::Pipelined => Build::Pipelined,
+    }
+}
+
+/// The operand widths of `op` with a format per signal group: a product's `(a, b)`, a
+/// divider's `(quotient, divisor)`, a root's `(root, 0)` (the table in
+/// [`crate::tuning::cost`]).
+pub(crate) fn operand_widths(op: Op, f: &SignalFormats) -> (u32, u32) {
+    use Signal as G;
+    let w = |s: Signal| f.get(s).width();
+    match op {
+        Op::PlaneDen => (w(G::Normal), w(G::Dir)),
+        Op::PlaneNum => (w(G::Normal), w(G::Origin)),
+        Op::PlaneDiv => (w(G::T), w(G::Den)),
+        Op::PlanePoint | Op::SpherePoint => (w(G::T), w(G::Dir)),
+        Op::SphereB => (w(G::M), w(G::Dir)),
+        Op::SphereMm => (w(G::M), w(G::M)),
+        Op::SphereR2 => (w(G::Shape), w(G::Shape)),
+        Op::SphereB2 => (w(G::B), w(G::B)),
+        Op::SphereV => (w(G::B), w(G::Dir)),
+        Op::SphereVv => (w(G::V), w(G::V)),
+        Op::SphereSqrt => (w(G::Sqrt), 0),
+        Op::SphereDiv => (w(G::T), w(G::Q)),
+    }
+}
+
+/// `op`'s widths as a unit of `kind` takes them: a product's wider operand on the wider
+/// (25- or 27-bit) port; a recurrence's as they are.
+pub(crate) fn port_widths(kind: UnitKind, op: Op, f: &SignalFormats) -> (u32, u32) {
+    let (a, b) = operand_widths(op, f);
+    if kind.is_recurrence() {
+        (a, b)
+    } else {
+        (a.max(b), a.min(b))
+    }
+}
+
+/// Each unit of the stage programs (for `algorithm` and `paths = [sphere, plane]`) with its
+/// port widths, the widest any of its operations puts there, in the order of first use.
+pub(crate) fn stage_unit_widths(
+    spec: &'static DesignSpec,
+    f: &SignalFormats,
+    algorithm: Algorithm,
+    paths: [bool; 2],
+) -> Vec<(&'static str, (u32, u32))> {
+    let mut widths: Vec<(&'static str, (u32, u32))> = Vec::new();
+    for tag in [ShapeTag::Sphere, ShapeTag::Plane] {
+        if !paths[path_index(tag)] {
+            continue;
+        }
+        for &op in program(tag, algorithm)
+            .iter()
+            .flat_map(|st| st.iter())
+            .flat_map(|step| step.iter())
+        {
+            let unit = spec.unit_of(op);
+            let ab = port_widths(unit.kind, op, f);
+            match widths.iter_mut().find(|(n, _)| *n == unit.name) {
+                Some((_, w)) => *w = (w.0.max(ab.0), w.1.max(ab.1)),
+                None => widths.push((unit.name.as_str(), ab)),
+            }
+        }
+    }
+    widths
+}
+
+/// A fixed-point unit's resources at port widths `(a, b)` ([`port_widths`]).
+pub(crate) fn fixed_unit_resources(
+    kind: UnitKind,
+    build: UnitBuild,
+    (a, b): (u32, u32),
+    dsp: DspKind,
+) -> Resources {
+    let build = build_of(build);
+    match kind {
+        UnitKind::DotProduct => fixed_dot_product_ab(a, b, dsp, build),
+        UnitKind::Multiplier => fixed_multiplier_ab(a, b, dsp, build),
+        UnitKind::Scale => fixed_scale3_ab(a, b, dsp, build),
+        UnitKind::Divider => fixed_divider_ab(a, b, build),
+        UnitKind::Sqrt => fixed_sqrt(a, build),
+    }
+}
+
+/// A fixed-point unit's timing at port widths `(a, b)`: the format rules at those widths
+/// (a recurrence steps once per result bit), unless the design file overrides it.
+fn fixed_unit_timing(unit: &UnitSpec, (a, b): (u32, u32)) -> UnitTiming {
+    let style = match unit.build {
+        UnitBuild::Registered => MultiplierStyle::Registered,
+        _ => MultiplierStyle::Combinational,
     };
+    let recurrence = match unit.build {
+        UnitBuild::Pipelined => Implementation::Pipelined,
+        _ => Implementation::Iterative,
+    };
+    let product = |p| timing::fixed_product_ab(p, a, b, style);
+    let t = match unit.kind {
+        UnitKind::DotProduct => product(timing::ProductUnit::DotProduct),
+        UnitKind::Multiplier => product(timing::ProductUnit::Multiplier),
+        UnitKind::Scale => product(timing::ProductUnit::Scale),
+        UnitKind::Divider | UnitKind::Sqrt => timing::fixed_recurrence(a, recurrence),
+    };
+    UnitTiming {
+        latency_cycles: unit.latency_cycles.unwrap_or(t.latency_cycles),
+        initiation_interval_cycles: unit
+            .initiation_interval_cycles
+            .unwrap_or(t.initiation_interval_cycles),
+    }
+}
+
+/// A unit's DSP slices, LUTs and flip-flops in `format` on `dsp` slices.
+fn unit_resources(unit: &UnitSpec, format: Format, dsp: DspKind) -> Resources {
+    let build = build_of(unit.build);
     match unit.kind {
         UnitKind::DotProduct => resources::dot_product(format, dsp, build),
         UnitKind::Multiplier => resources::multiplier(format, dsp, build),
@@ -444,7 +557,42 @@ impl Micro {
         paths: [bool; 2],
         dsp: DspKind,
     ) -> Micro {
+        Micro::tuned(design, TunedFormat::Uniform(format), algorithm, paths, dsp)
+    }
+
+    /// Elaborate `design` in one format or with a format per signal group. Per group, each
+    /// unit of the stage programs is built at the widest operands its operations put on its
+    /// ports ([`crate::tuning::cost`]), which sets its resources and its timing (a product's
+    /// DSP48E cascade, a recurrence's steps); the camera and traversal units, outside the
+    /// per-signal test, are built in [`SignalFormats::nominal`]. Every group in one fixed
+    /// format gives that format's figures (tests `uniform_costs_the_uniform_design`,
+    /// `uniform_times_the_uniform_design`).
+    pub fn tuned(
+        design: Design,
+        format: TunedFormat,
+        algorithm: Algorithm,
+        paths: [bool; 2],
+        dsp: DspKind,
+    ) -> Micro {
         let spec = design.spec();
+        let signals = match format {
+            TunedFormat::Signals(s) => Some(s),
+            TunedFormat::Uniform(_) => None,
+        };
+        let format = match format {
+            TunedFormat::Uniform(f) => f,
+            TunedFormat::Signals(s) => Format::Fixed(s.nominal()),
+        };
+        let widths = match &signals {
+            Some(s) => stage_unit_widths(spec, s, algorithm, paths),
+            None => Vec::new(),
+        };
+        let unit_widths = |unit: &UnitSpec| {
+            widths
+                .iter()
+                .find(|(n, _)| *n == unit.name)
+                .map(|(_, w)| *w)
+        };
         let mut units: Vec<UnitInfo> = Vec::new();
         let mut stages: [Vec<StageT>; 2] = [Vec::new(), Vec::new()];
         for tag in [ShapeTag::Sphere, ShapeTag::Plane] {
@@ -462,7 +610,11 @@ impl Micro {
                     let mut ops = Vec::new();
                     for &op in step.iter() {
                         let unit = spec.unit_of(op);
-                        let t = op_timing(op, unit, format);
+                        let at = unit_widths(unit);
+                        let t = match at {
+                            Some(w) => fixed_unit_timing(unit, w),
+                            None => op_timing(op, unit, format),
+                        };
                         let idx = match units.iter().position(|u| u.name == unit.name) {
                             Some(i) => i,
                             None => {
@@ -472,7 +624,10 @@ impl Micro {
                                 }
                                 .to_string();
                                 let multipliers = unit.kind.multipliers();
-                                let r = unit_resources(unit, format, dsp);
+                                let r = match at {
+                                    Some(w) => fixed_unit_resources(unit.kind, unit.build, w, dsp),
+                                    None => unit_resources(unit, format, dsp),
+                                };
                                 units.push(UnitInfo {
                                     name: unit.name.clone(),
                                     kind: unit.kind,
@@ -693,14 +848,14 @@ pub fn presets(format: Format, algorithm: Algorithm) -> Vec<PresetInfo> {
 /// The design's units counted on every part of the device library: `(part, resources, fits)`.
 pub fn fit_per_device(
     d: Design,
-    format: Format,
+    format: TunedFormat,
     algorithm: Algorithm,
     paths: [bool; 2],
 ) -> Vec<(Device, Resources, bool)> {
     resources::PARTS
         .iter()
         .map(|p| {
-            let m = Micro::on(d, format, algorithm, paths, p.dsp_kind);
+            let m = Micro::tuned(d, format, algorithm, paths, p.dsp_kind);
             let r = m.resources();
             let bram = m
                 .traversal

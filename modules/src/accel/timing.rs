@@ -81,6 +81,53 @@ pub fn scale3(format: Format, style: MultiplierStyle) -> UnitTiming {
     }
 }
 
+/// A fixed-point product unit with an `a`-bit and a `b`-bit operand (a per-signal datapath's
+/// multiplier, dot product or `O + t·D` unit): a `W x W` unit's rules at the DSP48E tiling of
+/// `a x b`, so `a = b = W` is [`multiplier`], [`dot_product`], [`scale3`] of `qI.F` with
+/// `I + F = W`.
+///
+/// ```
+/// use modules::accel::timing::{dot_product, fixed_product_ab, MultiplierStyle, ProductUnit};
+/// let q = "q16.16".parse().unwrap();
+/// let r = MultiplierStyle::Registered;
+/// assert_eq!(fixed_product_ab(ProductUnit::DotProduct, 32, 32, r), dot_product(q, r));
+/// assert_eq!(fixed_product_ab(ProductUnit::DotProduct, 24, 17, r).latency_cycles, 5);
+/// ```
+pub fn fixed_product_ab(unit: ProductUnit, a: u32, b: u32, style: MultiplierStyle) -> UnitTiming {
+    match style {
+        MultiplierStyle::Combinational => ONE_CYCLE,
+        MultiplierStyle::Registered => {
+            let mul = units::DSP48E_LATENCY_CYCLES + dsp48e_slices(a, b) - 1;
+            UnitTiming {
+                latency_cycles: mul
+                    + match unit {
+                        ProductUnit::Multiplier => 0,
+                        ProductUnit::DotProduct => 2,
+                        ProductUnit::Scale => 1,
+                    },
+                initiation_interval_cycles: 1,
+            }
+        }
+    }
+}
+
+/// Which product unit [`fixed_product_ab`] times.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ProductUnit {
+    /// One multiplier.
+    Multiplier,
+    /// Three multipliers and an adder tree.
+    DotProduct,
+    /// Three multipliers and one adder per component.
+    Scale,
+}
+
+/// A fixed-point recurrence (divider or square root) producing `bits` result bits, one per
+/// step: the divider and root of `qI.F` with `I + F = bits`.
+pub fn fixed_recurrence(bits: u32, implementation: Implementation) -> UnitTiming {
+    units::recurrence_timing(bits, implementation)
+}
+
 /// The divider.
 pub fn divider(format: Format, implementation: Implementation) -> UnitTiming {
     units::Divider::new(format, implementation).timing()

@@ -41,6 +41,7 @@
 //! assert_eq!(auto_format(&scene, 10.0, Algorithm::Robust).unwrap(), "q12.20".parse::<Format>().unwrap());
 //! ```
 
+use super::signals::{SignalFormats, TunedFormat};
 use std::fmt;
 use std::str::FromStr;
 
@@ -301,26 +302,46 @@ impl FromStr for Format {
     }
 }
 
-/// A format as the user names it: a format, or `auto` (resolved per scene by [`auto_format`]).
+/// A format as a library user names it: a format, a format per signal group, or `auto`
+/// (resolved per scene by the range rule [`auto_format`]; the CLI's `--format auto` is the
+/// measured search of `rtaccel tune` instead, which resolves to one of the other two).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum FormatChoice {
     /// A named format.
     Exact(Format),
+    /// A fixed-point format per signal group (a `tuned.toml`).
+    Signals(SignalFormats),
     /// Chosen from the scene by [`auto_format`].
     Auto,
 }
 
 impl FormatChoice {
-    /// The format to use for `shapes` (rays' origins bounded by `rays_bound`).
+    /// The format to use for `shapes` (rays' origins bounded by `rays_bound`): one format, or
+    /// a format per group (per-group formats that are all one supported format are that format).
     pub fn resolve(
         self,
         shapes: &[Shape],
         rays_bound: f64,
         algorithm: Algorithm,
-    ) -> Result<Format, FormatError> {
+    ) -> Result<TunedFormat, FormatError> {
         match self {
-            FormatChoice::Exact(f) => Ok(f),
-            FormatChoice::Auto => auto_format(shapes, rays_bound, algorithm),
+            FormatChoice::Exact(f) => Ok(TunedFormat::Uniform(f)),
+            FormatChoice::Signals(s) => Ok(match s.as_uniform() {
+                Some(u) => TunedFormat::Uniform(Format::Fixed(u)),
+                None => TunedFormat::Signals(s),
+            }),
+            FormatChoice::Auto => {
+                auto_format(shapes, rays_bound, algorithm).map(TunedFormat::Uniform)
+            }
+        }
+    }
+}
+
+impl From<TunedFormat> for FormatChoice {
+    fn from(t: TunedFormat) -> FormatChoice {
+        match t {
+            TunedFormat::Uniform(f) => FormatChoice::Exact(f),
+            TunedFormat::Signals(s) => FormatChoice::Signals(s),
         }
     }
 }
@@ -329,6 +350,7 @@ impl fmt::Display for FormatChoice {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             FormatChoice::Exact(x) => x.fmt(f),
+            FormatChoice::Signals(s) => TunedFormat::Signals(*s).fmt(f),
             FormatChoice::Auto => f.write_str("auto"),
         }
     }

@@ -270,7 +270,7 @@ fn float_add_latency_cycles(format: Format) -> u32 {
     }
 }
 
-fn recurrence_timing(steps: u32, implementation: Implementation) -> UnitTiming {
+pub(crate) fn recurrence_timing(steps: u32, implementation: Implementation) -> UnitTiming {
     let latency_cycles = steps + RECURRENCE_OVERHEAD_CYCLES;
     let initiation_interval_cycles = match implementation {
         Implementation::Pipelined => 1,

@@ -7,10 +7,12 @@ use crate::algorithm::Algorithm;
 use crate::arith::counters::Counters;
 use crate::arith::format::Format;
 use crate::arith::scalar::{with_scalar, Scalar};
+use crate::arith::signals::{SignalFormats, TunedFormat};
 use crate::geom::{Hit, Ray, Shape, ShapeTag};
 
 use super::bounds::{round_to_format, Bounds};
 use super::decision::Outcome;
+use super::mixed::{MixedDatapath, SignalCounters};
 use super::plane::plane_t;
 use super::point::point_at;
 use super::registers::{vec_of, words, DpRay, DpShape, DpShapeKind};
@@ -27,12 +29,42 @@ pub struct Datapath {
     t_min_plane: u64,
     t_max: u64,
     tolerance: u64,
+    /// A format per signal group instead (then `format` is only nominal: see
+    /// [`Datapath::per_signal`]).
+    signals: Option<MixedDatapath>,
 }
 
 impl Datapath {
     /// A datapath with [`Bounds::for_format`].
     pub fn new(format: Format, algorithm: Algorithm) -> Datapath {
         Datapath::with_bounds(format, algorithm, Bounds::for_format(format))
+    }
+
+    /// The datapath with a format per signal group ([`MixedDatapath`]), with
+    /// [`Datapath::format`] the narrowest supported uniform fixed format holding every group
+    /// (`q16.16` up to 32 bits, else `q32.32`), which only what the per-signal test does not
+    /// reach uses (nothing in the ObjectCache designs; the accelerator refuses a camera or a
+    /// traversal unit with per-signal formats). `t_max` is `+inf`.
+    pub fn per_signal(formats: SignalFormats, algorithm: Algorithm) -> Datapath {
+        let nominal = Format::Fixed(formats.nominal());
+        Datapath {
+            signals: Some(MixedDatapath::new(formats, algorithm)),
+            ..Datapath::new(nominal, algorithm)
+        }
+    }
+
+    /// The datapath for `format`: [`Datapath::new`] for one format, [`Datapath::per_signal`]
+    /// for per-group formats.
+    pub fn of(format: TunedFormat, algorithm: Algorithm) -> Datapath {
+        match format {
+            TunedFormat::Uniform(f) => Datapath::new(f, algorithm),
+            TunedFormat::Signals(s) => Datapath::per_signal(s, algorithm),
+        }
+    }
+
+    /// The per-signal formats, if this is a per-signal datapath.
+    pub fn signal_formats(&self) -> Option<SignalFormats> {
+        self.signals.map(|m| m.formats())
     }
 
     /// A datapath with explicit bounds. Depth bounds are rounded to the format so that its
@@ -57,12 +89,23 @@ impl Datapath {
             t_min_plane,
             t_max,
             tolerance,
+            signals: None,
         }
     }
 
     /// The same datapath accepting sphere roots in `(t_min, t_max]` and plane depths in
     /// `[t_min, t_max]`.
     pub fn with_t_range(self, t_min: f64, t_max: f64) -> Datapath {
+        if let Some(m) = self.signals {
+            return Datapath {
+                signals: Some(m.with_t_min(t_min)),
+                bounds: Bounds {
+                    t_min,
+                    ..self.bounds
+                },
+                ..self
+            };
+        }
         Datapath::with_bounds(
             self.format,
             self.algorithm,
@@ -104,6 +147,15 @@ impl Datapath {
     /// Convert a host shape (ShapeLoader): each value rounded to nearest, out-of-range values
     /// counted and saturated, NaN counted as invalid.
     pub fn load_shape(&self, shape: &Shape, c: &mut Counters) -> DpShape {
+        if let Some(m) = &self.signals {
+            let mut sc = SignalCounters::default();
+            let kind = DpShapeKind::Signals(m.load_shape(shape, &mut sc));
+            *c += sc.total();
+            return DpShape {
+                format: self.format,
+                kind,
+            };
+        }
         let kind = with_scalar!(self.format, S => match *shape {
             Shape::Sphere { center, radius } => DpShapeKind::Sphere {
                 center: words::<S>(center, c),
@@ -122,10 +174,22 @@ impl Datapath {
 
     /// Convert a host ray, rounding as [`Datapath::load_shape`] does.
     pub fn load_ray(&self, ray: &Ray, c: &mut Counters) -> DpRay {
+        if let Some(m) = &self.signals {
+            let mut sc = SignalCounters::default();
+            let r = m.load_ray(ray, &mut sc);
+            *c += sc.total();
+            return DpRay {
+                format: self.format,
+                origin: [0; 3],
+                dir: [0; 3],
+                signals: Some(r),
+            };
+        }
         with_scalar!(self.format, S => DpRay {
             format: self.format,
             origin: words::<S>(ray.origin, c),
             dir: words::<S>(ray.dir, c),
+            signals: None,
         })
     }
 
@@ -140,7 +204,19 @@ impl Datapath {
     /// The intersect test with the stage that decided it ([`Outcome`]): the branch the
     /// format's own values took, which is what times the test.
     pub fn intersect_outcome(&self, ray: &DpRay, shape: &DpShape, c: &mut Counters) -> Outcome {
-        if ray.format != self.format || shape.format != self.format {
+        if let Some(m) = &self.signals {
+            if let (Some(r), DpShapeKind::Signals(s)) = (&ray.signals, &shape.kind) {
+                let mut sc = SignalCounters::default();
+                let o = m.intersect_outcome(r, s, &mut sc);
+                *c += sc.total();
+                return o;
+            }
+        }
+        if ray.format != self.format
+            || shape.format != self.format
+            || self.signals.is_some()
+            || ray.signals.is_some()
+        {
             c.invalid += 1;
             return Outcome {
                 hit: None,
@@ -194,6 +270,10 @@ impl Datapath {
                 &mut discarded,
             )
             .map(|t| (t, ShapeTag::Plane)),
+            DpShapeKind::Signals(_) => {
+                c.invalid += 1;
+                Err(super::decision::Miss::DepthOutOfRange)
+            }
         };
         let hit = decided.map(|(t, tag)| {
             let p = point_at(o, d, t, c);

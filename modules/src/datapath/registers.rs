@@ -8,12 +8,16 @@ use crate::arith::format::Format;
 use crate::arith::scalar::{with_scalar, Scalar};
 use crate::geom::{Ray, Shape, ShapeTag};
 
-/// A ray in the datapath's format (raw register words).
+use super::mixed::{MixedRay, MixedShape};
+
+/// A ray in the datapath's format (raw register words), or in a format per signal group
+/// (a per-signal [`crate::datapath::Datapath`]: the words are then unused).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct DpRay {
     pub(crate) format: Format,
     pub(crate) origin: [u64; 3],
     pub(crate) dir: [u64; 3],
+    pub(crate) signals: Option<MixedRay>,
 }
 
 impl DpRay {
@@ -24,6 +28,9 @@ impl DpRay {
 
     /// The ray as the datapath holds it, back in host `f64` (exact).
     pub fn to_host(&self) -> Ray {
+        if let Some(m) = &self.signals {
+            return m.to_host();
+        }
         with_scalar!(self.format, S => Ray {
             origin: host3::<S>(self.origin),
             dir: host3::<S>(self.dir),
@@ -33,8 +40,16 @@ impl DpRay {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub(crate) enum DpShapeKind {
-    Sphere { center: [u64; 3], radius: u64 },
-    Plane { normal: [u64; 3], distance: u64 },
+    Sphere {
+        center: [u64; 3],
+        radius: u64,
+    },
+    Plane {
+        normal: [u64; 3],
+        distance: u64,
+    },
+    /// Loaded by a per-signal datapath.
+    Signals(MixedShape),
 }
 
 /// A shape in the datapath's format (an ObjectCache entry).
@@ -50,6 +65,7 @@ impl DpShape {
         match self.kind {
             DpShapeKind::Sphere { .. } => ShapeTag::Sphere,
             DpShapeKind::Plane { .. } => ShapeTag::Plane,
+            DpShapeKind::Signals(m) => m.tag(),
         }
     }
 
@@ -60,6 +76,9 @@ impl DpShape {
 
     /// The shape as the datapath holds it, back in host `f64` (exact).
     pub fn to_host(&self) -> Shape {
+        if let DpShapeKind::Signals(m) = &self.kind {
+            return m.to_host();
+        }
         with_scalar!(self.format, S => match self.kind {
             DpShapeKind::Sphere { center, radius } => Shape::Sphere {
                 center: host3::<S>(center),
@@ -69,6 +88,7 @@ impl DpShape {
                 normal: host3::<S>(normal),
                 distance: S::from_word(distance).to_host(),
             },
+            DpShapeKind::Signals(m) => m.to_host(),
         })
     }
 }

@@ -71,7 +71,7 @@ pub fn intersect_report(
         ray.origin.abs().max_element(),
         algorithm,
     )?;
-    let dp = Datapath::new(format, algorithm).with_t_range(t_min, f64::INFINITY);
+    let dp = Datapath::of(format, algorithm).with_t_range(t_min, f64::INFINITY);
     let mut c = Counters::default();
     let hit = dp.test(ray, shape, &mut c);
     Ok(IntersectReport {

@@ -32,7 +32,7 @@
 use crate::algorithm::Algorithm;
 use crate::geom::{Ray, Shape};
 
-use super::signals::{Signal, SIGNALS};
+use crate::arith::signals::{Signal, SIGNALS};
 
 /// The largest magnitude each group took (0 where never seen).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

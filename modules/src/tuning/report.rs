@@ -6,8 +6,8 @@ use crate::arith::format::{FormatChoice, FormatError};
 use crate::datapath::{intersect_report, IntersectReport};
 use crate::geom::{Ray, Shape};
 
-use super::mixed::{MixedDatapath, SignalCounters};
-use super::signals::TunedFormat;
+use crate::arith::signals::TunedFormat;
+use crate::datapath::mixed::{MixedDatapath, SignalCounters};
 
 /// Runs one test with `format` (a uniform description through the uniform datapath, as
 /// [`intersect_report`]); a hit counts beyond `t_min`.
@@ -67,8 +67,8 @@ mod tests {
 
     use super::*;
     use crate::arith::format::FixedFormat;
+    use crate::arith::signals::SignalFormats;
     use crate::datapath::DEPTH_TOLERANCE;
-    use crate::tuning::signals::SignalFormats;
 
     #[test]
     fn t_min_is_applied_and_uniform_is_the_uniform_report() {

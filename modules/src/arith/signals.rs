@@ -323,6 +323,17 @@ impl SignalFormats {
     pub fn max_width(&self) -> u32 {
         self.0.iter().map(|f| f.width()).max().unwrap_or(0)
     }
+
+    /// The one format of a uniform description, else the narrowest supported uniform format
+    /// holding every group's width (`q16.16` up to 32 bits, else `q32.32`): what a unit outside
+    /// the per-signal test is built in.
+    pub fn nominal(&self) -> FixedFormat {
+        self.as_uniform().unwrap_or(if self.max_width() <= 32 {
+            FixedFormat::Q16_16
+        } else {
+            FixedFormat::Q32_32
+        })
+    }
 }
 
 /// What `--format FILE` names: a uniform format, or a format per signal group.

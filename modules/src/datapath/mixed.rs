@@ -41,7 +41,7 @@ use crate::arith::counters::Counters;
 use crate::datapath::{Bounds, Miss, Outcome};
 use crate::geom::{Hit, Ray, Shape, ShapeTag};
 
-use super::signals::{Signal, SignalFormats, SIGNALS};
+use crate::arith::signals::{Signal, SignalFormats, SIGNALS};
 
 /// Exceptions counted per signal group.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -96,7 +96,7 @@ impl Reg {
 }
 
 /// A value in the container: raw bits and fraction bits.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 struct Fx {
     raw: i128,
     frac: u32,
@@ -279,22 +279,60 @@ fn sqrt(a: Fx, s: Reg, k: &mut Ctx) -> Fx {
 }
 
 /// A shape in the datapath's registers.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct MixedShape {
     kind: ShapeRegs,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+impl MixedShape {
+    /// Which shape path tests it.
+    pub fn tag(&self) -> ShapeTag {
+        match self.kind {
+            ShapeRegs::Sphere { .. } => ShapeTag::Sphere,
+            ShapeRegs::Plane { .. } => ShapeTag::Plane,
+        }
+    }
+
+    /// The shape as the registers hold it, back in host `f64` (exact up to `f64`'s 53 bits).
+    pub fn to_host(&self) -> Shape {
+        match self.kind {
+            ShapeRegs::Sphere { center, radius } => Shape::Sphere {
+                center: host3(center),
+                radius: radius.to_host(),
+            },
+            ShapeRegs::Plane { normal, distance } => Shape::Plane {
+                normal: host3(normal),
+                distance: distance.to_host(),
+            },
+        }
+    }
+}
+
+fn host3(v: [Fx; 3]) -> DVec3 {
+    DVec3::new(v[0].to_host(), v[1].to_host(), v[2].to_host())
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 enum ShapeRegs {
     Sphere { center: [Fx; 3], radius: Fx },
     Plane { normal: [Fx; 3], distance: Fx },
 }
 
 /// A ray in the datapath's registers.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct MixedRay {
     origin: [Fx; 3],
     dir: [Fx; 3],
+}
+
+impl MixedRay {
+    /// The ray as the registers hold it, back in host `f64`.
+    pub fn to_host(&self) -> Ray {
+        Ray {
+            origin: host3(self.origin),
+            dir: host3(self.dir),
+        }
+    }
 }
 
 /// The intersect test with a format per signal group (module docs).
@@ -681,7 +719,7 @@ mod tests {
     /// ranges.
     #[test]
     fn random_word_lengths_are_safe() {
-        use super::super::signals::SignalFormat;
+        use crate::arith::signals::SignalFormat;
         let seed = 0x51u64;
         let mut rng = Pcg64::seed_from_u64(seed);
         for case in 0..300 {
@@ -733,7 +771,7 @@ mod tests {
         let mut f = SignalFormats::uniform(FixedFormat::Q16_16);
         f.set(
             Signal::M,
-            super::super::signals::SignalFormat::new(4, 12).unwrap(),
+            crate::arith::signals::SignalFormat::new(4, 12).unwrap(),
         );
         let mx = MixedDatapath::new(f, Algorithm::Robust);
         let mut g = SignalCounters::default();
