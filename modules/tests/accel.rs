@@ -786,3 +786,137 @@ fn lt_cycles_follow_at_on_random_contention_workloads() {
         worst.1
     );
 }
+
+/// A format per signal group runs at every fidelity on the ObjectCache designs: the answers
+/// are the per-signal datapath's own (every pair tested, nearest kept), the same at `at`,
+/// `lt` and untimed; narrower units take fewer cycles than `q16.16` where a recurrence or a
+/// product cascade shortens; a description with every group in `q16.16` is `q16.16`.
+#[test]
+fn per_signal_formats_run_at_every_fidelity() {
+    use modules::format::{FixedFormat, FormatChoice};
+    use modules::tuning::{MixedDatapath, Signal, SignalCounters, SignalFormat, SignalFormats};
+    let mut narrow = SignalFormats::uniform(FixedFormat::Q16_16);
+    for (s, i, f) in [
+        (Signal::Dir, 2, 16),
+        (Signal::Origin, 6, 14),
+        (Signal::T, 8, 14),
+        (Signal::Sqrt, 6, 14),
+        (Signal::Point, 8, 12),
+    ] {
+        narrow.set(s, SignalFormat::new(i, f).unwrap());
+    }
+    let seed = 0x51_6e_a1u64;
+    let mut rng = Rng::new(seed);
+    let scene: Vec<Shape> = (0..5)
+        .map(|k| {
+            if k < 4 {
+                Shape::Sphere {
+                    center: rng.vec(8.0),
+                    radius: rng.range(0.5, 3.0),
+                }
+            } else {
+                Shape::Plane {
+                    normal: rng.vec(1.0).normalize(),
+                    distance: rng.range(-5.0, 5.0),
+                }
+            }
+        })
+        .collect();
+    let rays: Vec<Ray> = (0..40)
+        .map(|_| Ray::new(rng.vec(6.0), rng.vec(1.0).normalize()))
+        .collect();
+    for &preset in Design::presets() {
+        for algorithm in modules::Algorithm::ALL {
+            let ctx = format!("seed {seed:#x} {preset} {algorithm}");
+            let dp = MixedDatapath::new(narrow, algorithm)
+                .with_t_min(modules::datapath::DEPTH_TOLERANCE);
+            let mut c = SignalCounters::default();
+            let loaded: Vec<_> = scene.iter().map(|s| dp.load_shape(s, &mut c)).collect();
+            let want: Vec<_> = rays
+                .iter()
+                .map(|r| {
+                    let r = dp.load_ray(r, &mut c);
+                    let mut best = None;
+                    for (i, s) in loaded.iter().enumerate() {
+                        if let Some(h) = dp.intersect(&r, s, &mut c) {
+                            modules::accel::keep_nearest(&mut best, i as u32, h);
+                        }
+                    }
+                    best
+                })
+                .collect();
+            assert!(want.iter().any(Option::is_some), "{ctx}: no hits to compare");
+            let base = AccelConfig {
+                algorithm,
+                check_device: false,
+                format: FormatChoice::Signals(narrow),
+                ..AccelConfig::new(preset)
+            };
+            let mut cycles = Vec::new();
+            for fidelity in [Fidelity::At, Fidelity::Lt, Fidelity::Untimed] {
+                let mut acc = Accelerator::elaborate(
+                    AccelConfig {
+                        fidelity,
+                        ..base.clone()
+                    },
+                    &scene,
+                )
+                .unwrap();
+                assert_eq!(acc.find_intersections(&rays).unwrap(), want, "{ctx} {fidelity}");
+                cycles.push(acc.stats().cycles);
+            }
+            let q16 = |format| {
+                let mut acc = Accelerator::elaborate(
+                    AccelConfig {
+                        format,
+                        ..base.clone()
+                    },
+                    &scene,
+                )
+                .unwrap();
+                let hits = acc.find_intersections(&rays).unwrap();
+                (hits, acc.stats())
+            };
+            let (exact, exact_stats) = q16(FormatChoice::Exact("q16.16".parse().unwrap()));
+            let (uniform, uniform_stats) =
+                q16(FormatChoice::Signals(SignalFormats::uniform(FixedFormat::Q16_16)));
+            assert_eq!(uniform, exact, "{ctx}");
+            assert_eq!(uniform_stats.cycles, exact_stats.cycles, "{ctx}");
+            assert!(
+                cycles[0] < exact_stats.cycles,
+                "{ctx}: narrow {} cycles, q16.16 {}",
+                cycles[0],
+                exact_stats.cycles
+            );
+        }
+    }
+}
+
+/// Per-signal formats are refused, with the reason, on a design whose camera or traversal
+/// unit works outside the per-signal test.
+#[test]
+fn per_signal_formats_need_an_objectcache_design_with_host_rays() {
+    use modules::format::{FixedFormat, FormatChoice};
+    use modules::tuning::{Signal, SignalFormat, SignalFormats};
+    let mut f = SignalFormats::uniform(FixedFormat::Q16_16);
+    f.set(Signal::Dir, SignalFormat::new(2, 16).unwrap());
+    let scene = [sphere(10.0, 2.0)];
+    let mut refused = 0;
+    for &preset in Design::shipped() {
+        let spec = preset.spec();
+        let config = AccelConfig {
+            format: FormatChoice::Signals(f),
+            check_device: false,
+            ..AccelConfig::new(preset)
+        };
+        match Accelerator::elaborate(config, &scene) {
+            Ok(_) => assert!(spec.camera.is_none() && spec.traversal.is_none(), "{preset}"),
+            Err(e) => {
+                assert!(spec.camera.is_some() || spec.traversal.is_some(), "{preset}: {e}");
+                assert!(e.to_string().contains("per-signal formats"), "{preset}: {e}");
+                refused += 1;
+            }
+        }
+    }
+    assert!(refused >= 2, "a camera design and the bvh design are shipped");
+}

@@ -177,8 +177,10 @@ pub const MAX_WIDTH: u32 = 64;
 /// One group's fixed-point format `qI.F` (any `I >= 1`, `F >= 0`, `I + F <= 64`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct SignalFormat {
-    int_bits: u32,
-    frac_bits: u32,
+    // At most 64 bits each (checked in `new`): bytes keep a description of every group small
+    // enough to pass by value.
+    int_bits: u8,
+    frac_bits: u8,
 }
 
 /// Why a `qI.F` word length is refused.
@@ -215,39 +217,39 @@ impl SignalFormat {
             return Err(SignalFormatError::TooWide { text, bits });
         }
         Ok(SignalFormat {
-            int_bits,
-            frac_bits,
+            int_bits: int_bits as u8,
+            frac_bits: frac_bits as u8,
         })
     }
 
     /// The format of a uniform fixed format.
     pub fn of_fixed(f: FixedFormat) -> SignalFormat {
         SignalFormat {
-            int_bits: f.int_bits(),
-            frac_bits: f.frac_bits(),
+            int_bits: f.int_bits() as u8,
+            frac_bits: f.frac_bits() as u8,
         }
     }
 
     /// Integer bits, sign included.
     pub const fn int_bits(self) -> u32 {
-        self.int_bits
+        self.int_bits as u32
     }
 
     /// Fraction bits.
     pub const fn frac_bits(self) -> u32 {
-        self.frac_bits
+        self.frac_bits as u32
     }
 
     /// Word length `I + F`.
     pub const fn width(self) -> u32 {
-        self.int_bits + self.frac_bits
+        self.int_bits() + self.frac_bits()
     }
 
     /// The same integer bits with `frac_bits` fraction bits, kept within 64 bits.
     pub fn with_frac(self, frac_bits: u32) -> SignalFormat {
         SignalFormat {
             int_bits: self.int_bits,
-            frac_bits: frac_bits.min(MAX_WIDTH - self.int_bits),
+            frac_bits: frac_bits.min(MAX_WIDTH - self.int_bits()) as u8,
         }
     }
 }
@@ -279,8 +281,8 @@ impl FromStr for SignalFormat {
             });
         }
         Ok(SignalFormat {
-            int_bits: i as u32,
-            frac_bits: f as u32,
+            int_bits: i as u8,
+            frac_bits: f as u8,
         })
     }
 }
@@ -316,7 +318,7 @@ impl SignalFormats {
         if self.0.iter().any(|&g| g != f) {
             return None;
         }
-        FixedFormat::new(f.int_bits, f.frac_bits).ok()
+        FixedFormat::new(f.int_bits(), f.frac_bits()).ok()
     }
 
     /// The widest group's word length.

@@ -296,13 +296,21 @@ impl MixedShape {
     /// The shape as the registers hold it, back in host `f64` (exact up to `f64`'s 53 bits).
     pub fn to_host(&self) -> Shape {
         match self.kind {
-            ShapeRegs::Sphere { center, radius } => Shape::Sphere {
-                center: host3(center),
-                radius: radius.to_host(),
+            ShapeRegs::Sphere {
+                center,
+                radius,
+                frac,
+            } => Shape::Sphere {
+                center: host3(fx3(center, frac)),
+                radius: fx(radius, frac).to_host(),
             },
-            ShapeRegs::Plane { normal, distance } => Shape::Plane {
-                normal: host3(normal),
-                distance: distance.to_host(),
+            ShapeRegs::Plane {
+                normal,
+                distance,
+                frac,
+            } => Shape::Plane {
+                normal: host3(fx3(normal, frac[0])),
+                distance: fx(distance, frac[1]).to_host(),
             },
         }
     }
@@ -312,25 +320,59 @@ fn host3(v: [Fx; 3]) -> DVec3 {
     DVec3::new(v[0].to_host(), v[1].to_host(), v[2].to_host())
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-enum ShapeRegs {
-    Sphere { center: [Fx; 3], radius: Fx },
-    Plane { normal: [Fx; 3], distance: Fx },
+/// A register's value as stored between tests: at most [`crate::arith::signals::MAX_WIDTH`]
+/// bits, so an `i64`, with its group's fraction bits beside it (kept compact: a ray or an
+/// ObjectCache entry is copied through the model's FIFOs).
+fn stored(v: Fx) -> i64 {
+    v.raw as i64
 }
 
-/// A ray in the datapath's registers.
+fn fx(raw: i64, frac: u8) -> Fx {
+    Fx {
+        raw: i128::from(raw),
+        frac: u32::from(frac),
+    }
+}
+
+fn fx3(raw: [i64; 3], frac: u8) -> [Fx; 3] {
+    raw.map(|r| fx(r, frac))
+}
+
+/// A host vector into a ray or shape register (each component as [`from_host`]).
+fn load3(v: DVec3, r: Reg, k: &mut Ctx) -> [i64; 3] {
+    [v.x, v.y, v.z].map(|x| stored(from_host(x, r, k)))
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum ShapeRegs {
+    /// Centre and radius, both in `shape`.
+    Sphere {
+        center: [i64; 3],
+        radius: i64,
+        frac: u8,
+    },
+    /// Normal in `normal`, distance in `shape`.
+    Plane {
+        normal: [i64; 3],
+        distance: i64,
+        frac: [u8; 2],
+    },
+}
+
+/// A ray in the datapath's registers (`origin`, `dir`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct MixedRay {
-    origin: [Fx; 3],
-    dir: [Fx; 3],
+    origin: [i64; 3],
+    dir: [i64; 3],
+    frac: [u8; 2],
 }
 
 impl MixedRay {
     /// The ray as the registers hold it, back in host `f64`.
     pub fn to_host(&self) -> Ray {
         Ray {
-            origin: host3(self.origin),
-            dir: host3(self.dir),
+            origin: host3(fx3(self.origin, self.frac[0])),
+            dir: host3(fx3(self.dir, self.frac[1])),
         }
     }
 }
@@ -431,21 +473,17 @@ impl MixedDatapath {
     pub fn load_shape(&self, shape: &Shape, c: &mut SignalCounters) -> MixedShape {
         let mut k = Ctx { c };
         let sh = self.r(Signal::Shape);
-        let v3 = |v: DVec3, r: Reg, k: &mut Ctx| {
-            [
-                from_host(v.x, r, k),
-                from_host(v.y, r, k),
-                from_host(v.z, r, k),
-            ]
-        };
+        let nr = self.r(Signal::Normal);
         let kind = match *shape {
             Shape::Sphere { center, radius } => ShapeRegs::Sphere {
-                center: v3(center, sh, &mut k),
-                radius: from_host(radius, sh, &mut k),
+                center: load3(center, sh, &mut k),
+                radius: stored(from_host(radius, sh, &mut k)),
+                frac: sh.frac as u8,
             },
             Shape::Plane { normal, distance } => ShapeRegs::Plane {
-                normal: v3(normal, self.r(Signal::Normal), &mut k),
-                distance: from_host(distance, sh, &mut k),
+                normal: load3(normal, nr, &mut k),
+                distance: stored(from_host(distance, sh, &mut k)),
+                frac: [nr.frac as u8, sh.frac as u8],
             },
         };
         MixedShape { kind }
@@ -454,16 +492,11 @@ impl MixedDatapath {
     /// Converts a host ray into its registers (`origin`, `dir`).
     pub fn load_ray(&self, ray: &Ray, c: &mut SignalCounters) -> MixedRay {
         let mut k = Ctx { c };
-        let v3 = |v: DVec3, r: Reg, k: &mut Ctx| {
-            [
-                from_host(v.x, r, k),
-                from_host(v.y, r, k),
-                from_host(v.z, r, k),
-            ]
-        };
+        let (o, d) = (self.r(Signal::Origin), self.r(Signal::Dir));
         MixedRay {
-            origin: v3(ray.origin, self.r(Signal::Origin), &mut k),
-            dir: v3(ray.dir, self.r(Signal::Dir), &mut k),
+            origin: load3(ray.origin, o, &mut k),
+            dir: load3(ray.dir, d, &mut k),
+            frac: [o.frac as u8, d.frac as u8],
         }
     }
 
@@ -476,14 +509,36 @@ impl MixedDatapath {
     ) -> Outcome {
         let mut k = Ctx { c };
         let mut discarded = 0;
-        let o = ray.origin;
-        let d = ray.dir;
+        let o = fx3(ray.origin, ray.frac[0]);
+        let d = fx3(ray.dir, ray.frac[1]);
         let decided = match shape.kind {
-            ShapeRegs::Sphere { center, radius } => self
-                .sphere(o, d, center, radius, &mut k, &mut discarded)
+            ShapeRegs::Sphere {
+                center,
+                radius,
+                frac,
+            } => self
+                .sphere(
+                    o,
+                    d,
+                    fx3(center, frac),
+                    fx(radius, frac),
+                    &mut k,
+                    &mut discarded,
+                )
                 .map(|t| (t, ShapeTag::Sphere)),
-            ShapeRegs::Plane { normal, distance } => self
-                .plane(o, d, normal, distance, &mut k, &mut discarded)
+            ShapeRegs::Plane {
+                normal,
+                distance,
+                frac,
+            } => self
+                .plane(
+                    o,
+                    d,
+                    fx3(normal, frac[0]),
+                    fx(distance, frac[1]),
+                    &mut k,
+                    &mut discarded,
+                )
                 .map(|t| (t, ShapeTag::Plane)),
         };
         let hit = decided.map(|(t, tag)| {
