@@ -845,7 +845,10 @@ fn per_signal_formats_run_at_every_fidelity() {
                     best
                 })
                 .collect();
-            assert!(want.iter().any(Option::is_some), "{ctx}: no hits to compare");
+            assert!(
+                want.iter().any(Option::is_some),
+                "{ctx}: no hits to compare"
+            );
             let base = AccelConfig {
                 algorithm,
                 check_device: false,
@@ -862,7 +865,11 @@ fn per_signal_formats_run_at_every_fidelity() {
                     &scene,
                 )
                 .unwrap();
-                assert_eq!(acc.find_intersections(&rays).unwrap(), want, "{ctx} {fidelity}");
+                assert_eq!(
+                    acc.find_intersections(&rays).unwrap(),
+                    want,
+                    "{ctx} {fidelity}"
+                );
                 cycles.push(acc.stats().cycles);
             }
             let q16 = |format| {
@@ -878,8 +885,9 @@ fn per_signal_formats_run_at_every_fidelity() {
                 (hits, acc.stats())
             };
             let (exact, exact_stats) = q16(FormatChoice::Exact("q16.16".parse().unwrap()));
-            let (uniform, uniform_stats) =
-                q16(FormatChoice::Signals(SignalFormats::uniform(FixedFormat::Q16_16)));
+            let (uniform, uniform_stats) = q16(FormatChoice::Signals(SignalFormats::uniform(
+                FixedFormat::Q16_16,
+            )));
             assert_eq!(uniform, exact, "{ctx}");
             assert_eq!(uniform_stats.cycles, exact_stats.cycles, "{ctx}");
             assert!(
@@ -910,13 +918,25 @@ fn per_signal_formats_need_an_objectcache_design_with_host_rays() {
             ..AccelConfig::new(preset)
         };
         match Accelerator::elaborate(config, &scene) {
-            Ok(_) => assert!(spec.camera.is_none() && spec.traversal.is_none(), "{preset}"),
+            Ok(_) => assert!(
+                spec.camera.is_none() && spec.traversal.is_none(),
+                "{preset}"
+            ),
             Err(e) => {
-                assert!(spec.camera.is_some() || spec.traversal.is_some(), "{preset}: {e}");
-                assert!(e.to_string().contains("per-signal formats"), "{preset}: {e}");
+                assert!(
+                    spec.camera.is_some() || spec.traversal.is_some(),
+                    "{preset}: {e}"
+                );
+                assert!(
+                    e.to_string().contains("per-signal formats"),
+                    "{preset}: {e}"
+                );
                 refused += 1;
             }
         }
     }
-    assert!(refused >= 2, "a camera design and the bvh design are shipped");
+    assert!(
+        refused >= 2,
+        "a camera design and the bvh design are shipped"
+    );
 }

@@ -681,44 +681,70 @@ fn stats_json_of_a_small_seed_render() {
     });
 }
 
-/// `--format auto` resolves with the ray origins an f64 pass measured (shadow rays start on the
-/// floor far towards the horizon, beyond the camera and light coordinates), so the chosen format
-/// holds every ray origin.
+/// `--format auto` runs `rtaccel tune`'s search for the scene, size, design and algorithm
+/// (50 dB): the render meets the target, the stats say `auto` and the format chosen, the
+/// search is kept in out/tune-auto, and a second run reads it and renders the same bytes; a
+/// per-signal choice runs at `at` (`--format tuned.toml` of the same description too).
 #[test]
-fn auto_format_is_resolved_from_measured_ray_origins() {
+fn auto_format_is_the_search_and_is_cached() {
     let dir = tempfile::tempdir().unwrap();
-    let o = rtaccel(
-        dir.path(),
-        &[
-            "render",
-            &scene("seed.pov"),
-            "--size",
-            "64x48",
-            "--format",
-            "auto",
-            "--algorithm",
-            "robust",
-            "--stats",
-            "a.json",
-        ],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let v = json(&dir.path().join("a.json"));
+    let render = |out: &str, stats: &str, format: &str| {
+        let o = rtaccel(
+            dir.path(),
+            &[
+                "render",
+                &scene("seed.pov"),
+                "--size",
+                "48x36",
+                "--format",
+                format,
+                "--algorithm",
+                "robust",
+                "--out",
+                out,
+                "--stats",
+                stats,
+            ],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        json(&dir.path().join(stats))
+    };
+    let v = render("a.png", "a.json", "auto");
     assert_eq!(v["format_requested"], "auto");
-    let format = v["format"].as_str().unwrap();
-    let int_bits: i32 = format
-        .trim_start_matches('q')
-        .split('.')
-        .next()
+    let psnr = v["psnr_db_vs_f64"].as_f64().unwrap_or(f64::INFINITY);
+    assert!(psnr >= 50.0, "auto meets 50 dB: {v}");
+    let cache: Vec<_> = std::fs::read_dir(dir.path().join("out/tune-auto"))
         .unwrap()
-        .parse()
-        .unwrap();
-    let origin = v["max_abs_ray_origin"].as_f64().unwrap();
-    assert!(
-        origin > 8.0,
-        "shadow rays start beyond the camera and light: {v}"
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(cache.len(), 1, "{cache:?}");
+    let stamp = std::fs::metadata(&cache[0]).unwrap().modified().unwrap();
+    let again = render("b.png", "b.json", "auto");
+    assert_eq!(again["format"], v["format"]);
+    assert_eq!(
+        std::fs::metadata(&cache[0]).unwrap().modified().unwrap(),
+        stamp,
+        "read, not searched again"
     );
-    assert!(2f64.powi(int_bits - 1) > origin, "{format} holds {origin}");
+    assert_eq!(
+        std::fs::read(dir.path().join("a.png")).unwrap(),
+        std::fs::read(dir.path().join("b.png")).unwrap()
+    );
+    // The cached description as a tuned.toml renders the same image.
+    let stored: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&cache[0]).unwrap()).unwrap();
+    std::fs::write(
+        dir.path().join("tuned.toml"),
+        stored["tuned_toml"].as_str().unwrap(),
+    )
+    .unwrap();
+    let file = render("c.png", "c.json", "tuned.toml");
+    assert_eq!(file["format"], v["format"]);
+    assert_eq!(file["cycles"], v["cycles"]);
+    assert_eq!(
+        std::fs::read(dir.path().join("a.png")).unwrap(),
+        std::fs::read(dir.path().join("c.png")).unwrap()
+    );
 }
 
 /// `rtaccel check`'s elaboration report, locked: what the seed scene instantiates.

@@ -312,7 +312,7 @@ impl Accelerator {
             clock_mhz: config.preset.clock_mhz(),
             device,
             format: format.to_string(),
-            format_auto: matches!(config.format, FormatChoice::Auto),
+            format_auto: config.format_auto || matches!(config.format, FormatChoice::Auto),
             algorithm: config.algorithm.name(),
             fidelity: config.fidelity,
             link: config.link,
@@ -372,6 +372,12 @@ impl Accelerator {
     /// What was instantiated.
     pub fn elaboration(&self) -> &Elaboration {
         &self.elab
+    }
+
+    /// The datapath the accelerator's tests run (its format or formats, algorithm and depth
+    /// bounds): a replica of it answers exactly as the model does.
+    pub fn datapath(&self) -> Datapath {
+        self.dp
     }
 
     /// The configuration.

@@ -113,6 +113,9 @@ pub struct AccelConfig {
     pub trace_rays: Option<Range<u64>>,
     /// Fault injection (`At`).
     pub fault: Option<Fault>,
+    /// `format` was chosen by a search for `auto` (the CLI's `--format auto`): the
+    /// elaboration says so.
+    pub format_auto: bool,
 }
 
 impl AccelConfig {
@@ -135,6 +138,7 @@ impl AccelConfig {
             lt_quantum: SimTime::from_us(100),
             trace_rays: None,
             fault: None,
+            format_auto: false,
         }
     }
 }

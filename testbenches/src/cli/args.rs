@@ -28,9 +28,9 @@ pub struct ModelArgs {
     /// A design file (TOML, the format of the shipped designs/*.toml) instead of a preset.
     #[arg(long, value_name = "FILE", value_parser = parse_design_file, conflicts_with = "preset")]
     pub design: Option<Design>,
-    /// Datapath number format: f64, f32, qI.F (q16.16, q8.24, q12.20, ...) or auto (from the
-    /// scene's coordinates and the ray origins an f64 pass measured), or a tuned.toml file
-    /// giving one format.
+    /// Datapath number format: f64, f32, qI.F (q16.16, q8.24, q12.20, ...), a tuned.toml file
+    /// (one format or one per signal group), or auto: `rtaccel tune`'s search for this scene,
+    /// size, design and algorithm at 50 dB, cached in out/tune-auto.
     #[arg(long, default_value = "q16.16", value_parser = parse_format)]
     pub format: FormatChoice,
     /// Ray-sphere algorithm: textbook (the seed's) or robust.
@@ -59,17 +59,10 @@ pub fn parse_format(s: &str) -> Result<FormatChoice, String> {
     match s.parse::<FormatChoice>() {
         Ok(f) => Ok(f),
         Err(e) if !Path::new(s).is_file() => Err(e.to_string()),
-        // A tuned.toml: the timed models take one format for every register.
-        Err(_) => {
-            let t = modules::tuning::read_tuned(Path::new(s)).map_err(|e| e.to_string())?;
-            t.as_uniform().map(FormatChoice::Exact).ok_or_else(|| {
-                format!(
-                    "{s} gives a format per signal group; the timed models take one format: \
-                     measure it with `rtaccel tune SCENE --format {s}` or \
-                     `rtaccel intersect --format {s}`"
-                )
-            })
-        }
+        // A tuned.toml: one format, or one per signal group.
+        Err(_) => modules::tuning::read_tuned(Path::new(s))
+            .map(FormatChoice::from)
+            .map_err(|e| e.to_string()),
     }
 }
 
@@ -227,6 +220,10 @@ pub fn parse_size(s: &str) -> Result<Size, String> {
 }
 
 /// The job a `render` or `check` command line describes.
+/// Where `--format auto` keeps its searches (relative to the working directory, beside the
+/// other default outputs).
+pub const AUTO_CACHE_DIR: &str = "out/tune-auto";
+
 pub fn job_config(
     scene: &Path,
     model: &ModelArgs,
@@ -253,6 +250,7 @@ pub fn job_config(
         trace_rays: None,
         record: false,
         allow_unfit: model.allow_unfit,
+        tune_cache: Some(AUTO_CACHE_DIR.into()),
     }
 }
 

@@ -45,7 +45,7 @@ pub fn check_text(path: &Path, scene: &Scene, config: &JobConfig) -> Result<Stri
         let auto = modules::format::auto_format(&scene.shapes(), bound, alg)
             .map_or_else(|e| format!("none fits ({e})"), |f| f.to_string());
         t.push_str(&format!(
-            "format auto ({alg}) for the measured ray origins: {auto}\n"
+            "range rule ({alg}) for the measured ray origins: {auto}\n"
         ));
     }
     let acc = job::elaborate(scene, config, bound).map_err(|e| job_error(path, config, e))?;
@@ -104,7 +104,9 @@ pub fn check_report(name: &str, scene: &Scene) -> String {
         let auto =
             modules::format::auto_format(&scene.shapes(), n.ray_origin_max_abs_coordinate, alg)
                 .map_or_else(|e| format!("none fits ({e})"), |f| f.to_string());
-        t.push_str(&format!("format auto ({alg}): {auto}\n"));
+        t.push_str(&format!(
+            "range rule ({alg}; --format auto measures instead, rtaccel tune): {auto}\n"
+        ));
     }
     t.push_str(&format!("assumed_gamma: {}\n", scene.assumed_gamma));
     t

@@ -60,7 +60,9 @@ pub fn run_verify(args: &VerifyArgs) -> Result<(), CliError> {
     }
     let FormatChoice::Exact(format) = args.format else {
         return Err(CliError::Usage(
-            "--format auto picks a format per scene; verify one format (f64, f32, qI.F)".into(),
+            "verify checks one format (f64, f32, qI.F): --format auto searches per scene and \
+             a per-signal tuned.toml has no scoreboard model"
+                .into(),
         ));
     };
     let design = args.design.unwrap_or(args.preset);

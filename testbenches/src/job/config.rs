@@ -25,7 +25,8 @@ pub struct JobConfig {
     pub height: u32,
     /// Microarchitecture.
     pub preset: Design,
-    /// Datapath format (`auto` resolves from the scene and the f64 pass's ray origins).
+    /// Datapath format: one format, one per signal group, or `auto`, which runs `rtaccel
+    /// tune`'s search for the job's scene, size, design and algorithm ([`crate::tune::auto`]).
     pub format: FormatChoice,
     /// Ray-sphere algorithm of the model (the f64 reference always uses
     /// [`modules::datapath::REFERENCE_ALGORITHM`]).
@@ -50,6 +51,8 @@ pub struct JobConfig {
     /// Simulate a preset whose DSP48E slices exceed its device (`seed-naive`) instead of
     /// refusing it.
     pub allow_unfit: bool,
+    /// Where `auto`'s searches are kept ([`crate::tune::auto`]; `None`: searched every time).
+    pub tune_cache: Option<std::path::PathBuf>,
 }
 
 impl Default for JobConfig {
@@ -79,6 +82,7 @@ impl JobConfig {
             trace_rays: None,
             record: false,
             allow_unfit: false,
+            tune_cache: None,
         }
     }
 
@@ -116,6 +120,9 @@ pub enum JobError {
     /// fit, no format fits, unknown fault target, bad configuration).
     #[error("{0}")]
     Elab(ElabError),
+    /// `--format auto`'s search failed (or its cache could not be written).
+    #[error("format auto: {0}")]
+    Auto(String),
     /// A simulation run failed (deadlock naming the blocked processes, a limit reached, a
     /// model invariant broken).
     #[error("{0}")]

@@ -6,7 +6,6 @@ use modules::accel::Accelerator;
 use modules::accel::RunError;
 use modules::datapath::DpCamera;
 use modules::datapath::{Counters, Datapath, DpShape};
-use modules::format::Format;
 use modules::geom::{Camera, Ray, Shape};
 
 use super::config::JobError;
@@ -35,14 +34,7 @@ pub struct AcceleratorIntersector {
 impl AcceleratorIntersector {
     /// Wraps an accelerator elaborated for `shapes`.
     pub fn new(acc: Accelerator, shapes: &[Shape]) -> Result<Self, JobError> {
-        let format: Format = acc
-            .elaboration()
-            .format
-            .parse()
-            .map_err(|e| JobError::Attribution(format!("elaborated format: {e}")))?;
-        let config = acc.config();
-        let datapath =
-            Datapath::new(format, config.algorithm).with_t_range(config.t_min, f64::INFINITY);
+        let datapath = acc.datapath();
         let mut c = Counters::default();
         let dp_shapes = shapes
             .iter()

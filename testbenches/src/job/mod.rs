@@ -43,6 +43,7 @@ use std::time::{Duration, Instant};
 
 use image::RgbImage;
 use modules::accel::{AccelStats, Accelerator, Elaboration};
+use modules::format::FormatChoice;
 
 use crate::render::{
     compare, encode_row, render, BvhIntersector, Comparison, Intersector, Render, RenderCounts,
@@ -122,8 +123,19 @@ pub fn elaborate(
     config: &JobConfig,
     rays_bound: f64,
 ) -> Result<Accelerator, JobError> {
-    let acc = Accelerator::elaborate(config.accel_config(rays_bound), &scene.shapes())
-        .map_err(JobError::Elab)?;
+    let mut accel = config.accel_config(rays_bound);
+    if config.format == FormatChoice::Auto {
+        let search = crate::tune::auto::search_config(
+            config.render_options(),
+            config.preset,
+            config.algorithm,
+        );
+        let choice = crate::tune::auto::resolve(scene, &search, config.tune_cache.as_deref())
+            .map_err(JobError::Auto)?;
+        accel.format = choice.format.into();
+        accel.format_auto = true;
+    }
+    let acc = Accelerator::elaborate(accel, &scene.shapes()).map_err(JobError::Elab)?;
     if config.record && config.trace_rays.is_none() {
         if let Some(h) = acc.sim_handle() {
             h.set_recording(true);

@@ -1,7 +1,8 @@
 //! The word-length search behind `rtaccel tune` (docs/tuning.md): integer bits per signal
 //! group from range analysis, fraction bits from measured error, DSP slices then LUTs
 //! minimised under a PSNR target (and a bound on misclassified pixels), checked against the
-//! uniform formats. A library: no printing, no files.
+//! uniform formats. A library: no printing; files only in [`auto`]'s cache, in the directory
+//! its caller names.
 //!
 //! # The search ([`tune`])
 //! 1. One f64 pass at the requested size renders the reference and observes every signal's
@@ -29,8 +30,13 @@
 //!    meets the target, the most accurate that fits (else the most accurate), and
 //!    [`TuneOutcome::met`] is false.
 //!
+//! With [`TuneConfig::per_signal`] false (a design whose camera or traversal unit works
+//! outside the per-signal test, which the accelerator runs in one format only) steps 2 and 3
+//! are skipped and the candidates are the uniform formats.
+//!
 //! Every step is deterministic: same scene, size, design, algorithm and target, same result.
 
+pub mod auto;
 mod intersector;
 pub mod plot;
 
@@ -87,6 +93,8 @@ pub struct TuneConfig {
     /// Most pixels whose primary ray may hit another object than the reference's (or miss);
     /// `None`: no bound.
     pub max_misclassified: Option<u64>,
+    /// Search per-signal formats (steps 2-3); false: only the uniform candidates.
+    pub per_signal: bool,
 }
 
 impl TuneConfig {
@@ -103,6 +111,18 @@ impl TuneConfig {
             algorithm: Algorithm::Robust,
             target_psnr_db: DEFAULT_TARGET_PSNR_DB,
             max_misclassified: None,
+            per_signal: true,
+        }
+    }
+
+    /// [`TuneConfig::new`] for `design`: per-signal formats unless the design has a camera or
+    /// a traversal unit (the accelerator refuses per-signal formats there).
+    pub fn for_design(size: RenderOptions, design: Design) -> TuneConfig {
+        let spec = design.spec();
+        TuneConfig {
+            design,
+            per_signal: spec.camera.is_none() && spec.traversal.is_none(),
+            ..TuneConfig::new(size)
         }
     }
 }
@@ -337,7 +357,7 @@ pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
         evaluations: 0,
     };
     let mut cur = start;
-    if search.passes(&cur)? {
+    if config.per_signal && search.passes(&cur)? {
         // Binary search per group, then single-bit steps until nothing changes.
         for &s in &used {
             let (mut lo, mut hi) = (0u32, cur.get(s).frac_bits());
@@ -375,6 +395,9 @@ pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
     };
     let mut confirmed = None;
     for extra in 0..=MAX_CONFIRM_STEPS {
+        if !config.per_signal {
+            break;
+        }
         let f = shifted(&cur, &used, extra as i32);
         if full.meets(&f)? {
             confirmed = Some(f);
@@ -423,12 +446,14 @@ pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
     let full_evaluations = full.evaluations;
     // Step 4: the candidates, measured in parallel (each render is deterministic and the
     // list keeps its order).
-    let mut list: Vec<(String, TunedFormat)> =
-        vec![("tuned".to_string(), TunedFormat::Signals(tuned))];
-    if cur != tuned {
-        list.push(("search".to_string(), TunedFormat::Signals(cur)));
+    let mut list: Vec<(String, TunedFormat)> = Vec::new();
+    if config.per_signal {
+        list.push(("tuned".to_string(), TunedFormat::Signals(tuned)));
+        if cur != tuned {
+            list.push(("search".to_string(), TunedFormat::Signals(cur)));
+        }
     }
-    for by in LADDER {
+    for by in LADDER.into_iter().filter(|_| config.per_signal) {
         let f = TunedFormat::Signals(shifted(&tuned, &used, by));
         if list.iter().any(|(_, g)| *g == f) {
             continue;
