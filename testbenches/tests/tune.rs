@@ -381,3 +381,51 @@ fn a_rerun_of_the_same_search_is_read_back() {
     let (_, e4) = run(&["--target-psnr", "40", "--rerun"]);
     assert!(e4.contains("renders of"), "{e4}");
 }
+
+/// `--format auto` on a design whose traversal or camera unit works outside the per-signal
+/// test searches the uniform formats only, meets the requirement among them, and the
+/// accelerator runs its choice; on an ObjectCache design it is `tune`'s own choice, and a
+/// second resolve in the same cache directory reads it.
+#[test]
+fn auto_is_the_search_and_respects_the_design() {
+    use modules::accel::Design;
+    use testbenches::tune::auto::{resolve, search_config};
+    let s = scene("seed.pov");
+    let size = RenderOptions {
+        width: 32,
+        height: 24,
+    };
+    let dir = tempfile::tempdir().unwrap();
+    for design in [Design::seed_parallel(), Design::preset("bvh").unwrap()] {
+        let config = search_config(size, design, modules::Algorithm::Robust);
+        let per_signal = design.spec().traversal.is_none() && design.spec().camera.is_none();
+        assert_eq!(config.per_signal, per_signal, "{design}");
+        let o = tune(&s, &config).unwrap();
+        check_requirement(&format!("seed.pov on {design}"), &o);
+        if !per_signal {
+            assert!(
+                o.candidates
+                    .iter()
+                    .all(|c| matches!(c.format, TunedFormat::Uniform(_))),
+                "{design}: uniform candidates only"
+            );
+        }
+        let first = resolve(&s, &config, Some(dir.path())).unwrap();
+        assert_eq!(first.format, o.chosen().format, "{design}");
+        assert_eq!(first.met, o.met, "{design}");
+        let again = resolve(&s, &config, Some(dir.path())).unwrap();
+        assert!(again.cached, "{design}");
+        assert_eq!(again.format, first.format, "{design}");
+        let job = testbenches::job::JobConfig {
+            width: size.width,
+            height: size.height,
+            format: modules::format::FormatChoice::Auto,
+            algorithm: modules::Algorithm::Robust,
+            tune_cache: Some(dir.path().to_path_buf()),
+            ..testbenches::job::JobConfig::new(design)
+        };
+        let out = testbenches::job::run_job(&s, &job).unwrap();
+        assert_eq!(out.stats.format_requested, "auto", "{design}");
+        assert_eq!(out.stats.format, first.format.to_string(), "{design}");
+    }
+}

@@ -320,7 +320,7 @@ fn default_choice(t: &Tools) -> Result<String, Error> {
         let path = format!("scenes/{scene}.pov");
         for alg in ["textbook", "robust"] {
             let check = t.rtaccel_ok(&["check", &path, "--algorithm", alg])?;
-            let prefix = format!("format auto ({alg}) for the measured ray origins: ");
+            let prefix = format!("range rule ({alg}) for the measured ray origins: ");
             let auto = check
                 .lines()
                 .find_map(|l| l.strip_prefix(&prefix))
@@ -345,21 +345,21 @@ fn default_choice(t: &Tools) -> Result<String, Error> {
                 &path,
             )?;
             if auto == "q16.16" {
-                out.push_str(&row("q16.16 (= auto)", &q)?);
+                out.push_str(&row("q16.16 (= range rule)", &q)?);
                 continue;
             }
             out.push_str(&row("q16.16", &q)?);
-            match t.render(&path, &["--format", "auto", "--algorithm", alg])? {
-                Ok(r) => out.push_str(&row(&format!("auto: {auto}"), &r)?),
+            match t.render(&path, &["--format", &auto, "--algorithm", alg])? {
+                Ok(r) => out.push_str(&row(&format!("range rule: {auto}"), &r)?),
                 Err(msg) => {
                     let dsp = msg
                         .split("need ")
                         .nth(1)
                         .and_then(|s| s.split(' ').next())
                         .filter(|_| msg.contains("does not fit"))
-                        .ok_or_else(|| format!("rtaccel render {path} --format auto: {msg}"))?;
+                        .ok_or_else(|| format!("rtaccel render {path} --format {auto}: {msg}"))?;
                     out.push_str(&format!(
-                        "| {scene} | {alg} | auto: {auto}, {dsp} DSP48E, does not fit | | | | | |\n"
+                        "| {scene} | {alg} | range rule: {auto}, {dsp} DSP48E, does not fit | | | | | |\n"
                     ));
                 }
             }
@@ -686,8 +686,8 @@ fn csv_fields(line: &str) -> Vec<String> {
 
 fn tune_scenes(t: &Tools) -> Result<String, Error> {
     let mut md = String::from(
-        "| scene | configuration | format | PSNR dB | misclassified | DSP48E | LUTs | flip-flops |\n\
-         |---|---|---|---:|---:|---:|---:|---:|\n",
+        "| scene | configuration | format | PSNR dB | misclassified | DSP48E | LUTs | flip-flops | ns per test |\n\
+         |---|---|---|---:|---:|---:|---:|---:|---:|\n",
     );
     for scene in TUNE_SCENES {
         let dir = t.fresh_dir("tune")?;
@@ -732,25 +732,66 @@ fn tune_scenes(t: &Tools) -> Result<String, Error> {
             .iter()
             .find(|r| r[chosen] == "true")
             .ok_or("tune.csv has no chosen row")?;
-        let line = |what: &str, r: &Vec<String>| {
+        // ns per test: the `at` model of the same design rendering the scene in that format
+        // (a per-signal choice through its tuned.toml).
+        let ns_per_test = |r: &Vec<String>| -> Result<String, Error> {
+            let per_signal = r[format].contains('=');
+            let f = if per_signal {
+                dir.join("tuned.toml").to_string_lossy().into_owned()
+            } else {
+                r[format].clone()
+            };
+            let stats = dir.join(format!("{}.json", r[label]));
+            let png = dir.join(format!("{}.png", r[label]));
+            t.rtaccel_ok(&[
+                "render",
+                &path,
+                "--size",
+                "160x120",
+                "--algorithm",
+                "robust",
+                "--format",
+                &f,
+                "--stats",
+                &stats.to_string_lossy(),
+                "--out",
+                &png.to_string_lossy(),
+                "--error-map",
+                &dir.join("error.png").to_string_lossy(),
+            ])?;
+            let text =
+                std::fs::read_to_string(&stats).map_err(|e| format!("{}: {e}", stats.display()))?;
+            let v: serde_json::Value =
+                serde_json::from_str(&text).map_err(|e| format!("{}: {e}", stats.display()))?;
+            let ns = v["ns_per_test"]
+                .as_f64()
+                .ok_or_else(|| format!("{}: no ns_per_test", stats.display()))?;
+            Ok(format!("{ns:.1}"))
+        };
+        let line = |what: &str, r: &Vec<String>| -> Result<String, Error> {
             let f = if r[format].contains('=') {
                 "per signal (tuned.toml)".to_string()
             } else {
                 format!("`{}`", r[format])
             };
-            format!(
-                "| {scene}.pov | {what} | {f} | {} | {} | {} | {} | {} |\n",
-                r[psnr], r[miscl], r[dsp], r[luts], r[ffs]
-            )
+            Ok(format!(
+                "| {scene}.pov | {what} | {f} | {} | {} | {} | {} | {} | {} |\n",
+                r[psnr],
+                r[miscl],
+                r[dsp],
+                r[luts],
+                r[ffs],
+                ns_per_test(r)?
+            ))
         };
-        md.push_str(&line("q16.16", q16));
+        md.push_str(&line("q16.16", q16)?);
         match cheapest {
-            Some(r) => md.push_str(&line("cheapest uniform meeting 50 dB", r)),
+            Some(r) => md.push_str(&line("cheapest uniform meeting 50 dB", r)?),
             None => md.push_str(&format!(
-                "| {scene}.pov | cheapest uniform meeting 50 dB | none | | | | | |\n"
+                "| {scene}.pov | cheapest uniform meeting 50 dB | none | | | | | | |\n"
             )),
         }
-        md.push_str(&line("`rtaccel tune`'s choice", choice));
+        md.push_str(&line("`rtaccel tune`'s choice", choice)?);
     }
     Ok(md)
 }

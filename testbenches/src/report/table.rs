@@ -79,6 +79,9 @@ pub fn render_markdown(
     for r in rows {
         let star = if pareto.contains(&r.index) { "★" } else { "" };
         let fmt = match &r.result {
+            // A format per signal group is long: the table names it, report.csv and
+            // rows.json give every group.
+            Ok(f) if f.format_resolved.contains('=') => format!("{} (per signal)", r.format),
             Ok(f) if f.format_resolved != r.format => {
                 format!("{} ({})", r.format, f.format_resolved)
             }

@@ -51,6 +51,9 @@ use modules::tuning::{
 };
 use modules::Algorithm;
 use rayon::prelude::*;
+use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
+use std::sync::Mutex;
 
 use crate::render::{
     compare, render, DatapathIntersector, Intersector as _, Render, RenderOptions,
@@ -195,8 +198,42 @@ pub fn paths_of(shapes: &[Shape]) -> [bool; 2] {
     ]
 }
 
-/// Renders `scene` at `size` with `format` and compares with `reference`.
+/// Measures already made by this process, by scene content, description, algorithm and size:
+/// a render is deterministic, and searches for several designs of one scene (a report's
+/// `auto` rows) measure mostly the same descriptions.
+type MeasureKey = ([u8; 32], TunedFormat, Algorithm, u32, u32);
+static MEASURED: Mutex<BTreeMap<String, Vec<(MeasureKey, Measure)>>> = Mutex::new(BTreeMap::new());
+
+/// Renders `scene` at `size` with `format` and compares with `reference` (which must be the
+/// f64 reference of `scene` at `size`, as [`reference_and_ranges`] renders it).
 pub fn measure(
+    scene: &Scene,
+    format: &TunedFormat,
+    algorithm: Algorithm,
+    size: RenderOptions,
+    reference: &Render,
+) -> Result<Measure, String> {
+    let content = Scene {
+        file: String::new(),
+        ..scene.clone()
+    };
+    let digest: [u8; 32] = Sha256::digest(format!("{content:?}").as_bytes()).into();
+    let key: MeasureKey = (digest, *format, algorithm, size.width, size.height);
+    let bucket = format!("{format}");
+    if let Some(m) = MEASURED.lock().ok().and_then(|m| {
+        m.get(&bucket)
+            .and_then(|v| v.iter().find(|(k, _)| *k == key).map(|(_, m)| *m))
+    }) {
+        return Ok(m);
+    }
+    let m = measure_uncached(scene, format, algorithm, size, reference)?;
+    if let Ok(mut map) = MEASURED.lock() {
+        map.entry(bucket).or_default().push((key, m));
+    }
+    Ok(m)
+}
+
+fn measure_uncached(
     scene: &Scene,
     format: &TunedFormat,
     algorithm: Algorithm,
