@@ -2,7 +2,8 @@
 # Benchmarks of BENCHMARKS.md: the tlm kernel against its SystemC 2.3 peers (benches/systemc/),
 # run alternately side by side; instruction counts under cachegrind (when valgrind is
 # installed); the accelerator model's simulation wall time at each fidelity through
-# `rtaccel render`. Prints BENCHMARKS.md's tables on stdout; with --write, also replaces them
+# `rtaccel render`, and the peak memory of large streamed renders and traces (GNU time,
+# /usr/bin/time). Prints BENCHMARKS.md's tables on stdout; with --write, also replaces them
 # in BENCHMARKS.md (between the "benches/run.sh" marker comments).
 #
 #   benches/run.sh [--write] [ROUNDS]      (ROUNDS: alternations per command, default 3)
@@ -254,6 +255,34 @@ tune_table() {
   done
 }
 
+# --- memory: streamed renders and traces ---------------------------------------------------
+# Peak resident memory (GNU time's %M) of whole runs: large untimed renders (row by row: the
+# image buffers and a bounded working set) and every ray of a 320x240 `at` render traced to a
+# VCD streamed to disk as the simulation runs.
+memory_table() {
+  local size args peak wall bytes out
+  echo "| run | goal | peak MB | wall s | output |"
+  echo "|---|---|---:|---:|---|"
+  for size in 4096x4096 8192x8192; do
+    /usr/bin/time -f '%M %e' -o "$work/mem.time" "$rtaccel" render scenes/seed.pov --size $size \
+      --fidelity untimed --out "$work/big.png" --error-map "$work/big-err.png" \
+      --stats "$work/big.json" >/dev/null 2>&1
+    read -r peak wall <"$work/mem.time"
+    bytes=$(stat -c %s "$work/big.png")
+    local goal="< 600 MB"
+    [ $size = 8192x8192 ] && goal="< 1.2 GB"
+    echo "| \`render --size $size --fidelity untimed\` | $goal | $((peak / 1024)) | $wall | PNG $((bytes / 1048576)) MiB |"
+    rm -f "$work/big.png" "$work/big-err.png"
+  done
+  /usr/bin/time -f '%M %e' -o "$work/mem.time" "$rtaccel" render scenes/seed.pov --size 320x240 \
+    --vcd "$work/all.vcd" --trace-rays 0..1000000 --out "$work/t.png" --error-map "$work/t-err.png" \
+    --stats "$work/t.json" >/dev/null 2>&1
+  read -r peak wall <"$work/mem.time"
+  bytes=$(stat -c %s "$work/all.vcd")
+  echo "| \`render --size 320x240 --vcd FILE --trace-rays 0..1000000\` (at, every ray) | < 300 MB | $((peak / 1024)) | $wall | VCD $((bytes / 1048576)) MiB |"
+  rm -f "$work/all.vcd"
+}
+
 # --- output ---------------------------------------------------------------------------------
 {
   echo "## Kernel against SystemC 2.3"
@@ -306,6 +335,13 @@ tune_table() {
   echo "seed-parallel, robust, 50 dB target; the whole command (f64 pass and range analysis, the search on 160x120, the refinement on 320x240, the uniform formats measured). It must stay under 30 s."
   echo
   tune_table
+  echo
+  echo "## Model: memory of streamed renders and traces"
+  echo
+  header "/usr/bin/time -f %M rtaccel render scenes/seed.pov ..."
+  echo "Peak resident memory of the whole process (GNU time's %M) and its wall time; one run each. Renders go row by row (memory is the image buffers and a bounded working set) and the VCD is written as the simulation runs."
+  echo
+  memory_table
 } >"$work/tables.md"
 
 cat "$work/tables.md"

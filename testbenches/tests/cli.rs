@@ -713,6 +713,8 @@ fn auto_format_is_the_search_and_is_cached() {
     assert_eq!(v["format_requested"], "auto");
     let psnr = v["psnr_db_vs_f64"].as_f64().unwrap_or(f64::INFINITY);
     assert!(psnr >= 50.0, "auto meets 50 dB: {v}");
+    assert_eq!(v["format_search"]["meets_target"], true, "{v}");
+    assert_eq!(v["format_search"]["target_psnr_db"], 50.0, "{v}");
     let cache: Vec<_> = std::fs::read_dir(dir.path().join("out/tune-auto"))
         .unwrap()
         .map(|e| e.unwrap().path())

@@ -288,11 +288,20 @@ fn format_files_reach_intersect_and_render() {
         json.contains(r#""format":"origin=q12.12,dir=q2.16,"#),
         "{json}"
     );
-    // A per-signal file is refused by the timed models, with what to run instead.
+    // A per-signal file elaborates on the ObjectCache designs, each unit at its widths...
     let out = rtaccel(&["check", "scenes/seed.pov", "--format", p]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("format origin=q12.12,dir=q2.16,"), "{text}");
+    // ... and is refused, with the reason, where a traversal unit works outside it.
+    let out = rtaccel(&["check", "scenes/seed.pov", "--preset", "bvh", "--format", p]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("rtaccel tune SCENE --format"), "{err}");
+    assert!(err.contains("per-signal formats"), "{err}");
     // One format for every group is that format.
     g = "[signals]\ndefault = \"q12.20\"\n".to_string();
     let (_d2, uniform) = temp_file("tuned.toml", &g);

@@ -777,7 +777,7 @@ impl Accelerator {
                         (c.ops, c.wait_cycles)
                     }
                     Engine::Lt { ctx, .. } => {
-                        let c = ctx.model.borrow().units.counts(i);
+                        let c = ctx.model.borrow().unit_counts(i);
                         (c.ops, c.wait_cycles)
                     }
                     // Operations per unit; waits are the lanes', not tracked per unit.

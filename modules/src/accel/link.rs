@@ -204,6 +204,8 @@ impl MessageSizes {
 #[derive(Debug)]
 pub(crate) struct LinkDir {
     params: LinkParams,
+    /// The serialisation time of the last message size sent (sizes repeat: a ray, a result).
+    last_ser: Cell<(u32, SimTime)>,
     free: Cell<SimTime>,
     busy_ps: Cell<u64>,
     messages: Cell<u64>,
@@ -214,6 +216,7 @@ impl LinkDir {
     pub fn new(params: LinkParams) -> LinkDir {
         LinkDir {
             params,
+            last_ser: Cell::new((u32::MAX, SimTime::ZERO)),
             free: Cell::new(SimTime::ZERO),
             busy_ps: Cell::new(0),
             messages: Cell::new(0),
@@ -224,8 +227,15 @@ impl LinkDir {
     /// Send a message of `bits` offered at `now`: (last byte sent, delivered).
     pub fn send(&self, now: SimTime, bits: u32) -> (SimTime, SimTime) {
         let bytes = u64::from(bits.div_ceil(8));
-        let bw = self.params.bytes_per_s;
-        let ser = SimTime::from_ps((bytes * 1_000_000_000_000).div_ceil(bw));
+        let ser = match self.last_ser.get() {
+            (b, ser) if b == bits => ser,
+            _ => {
+                let bw = self.params.bytes_per_s;
+                let ser = SimTime::from_ps((bytes * 1_000_000_000_000).div_ceil(bw));
+                self.last_ser.set((bits, ser));
+                ser
+            }
+        };
         let start = now.max(self.free.get());
         let done = start + ser;
         self.free.set(done);

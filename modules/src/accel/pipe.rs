@@ -110,16 +110,12 @@ impl Units {
             .collect()
     }
 
-    /// Replace the slots by `snap`'s shifted to `a`, and add the counts `snap` has over `base`
-    /// (two snapshots around one schedule).
-    pub fn restore(&self, a: u64, snap: &[(Vec<(u64, u64)>, UnitCounts)], base: &[UnitCounts]) {
-        for ((u, (slots, c)), b) in self.u.iter().zip(snap).zip(base) {
+    /// Replace the slots by `snap`'s shifted to `a`.
+    pub fn restore_slots(&self, a: u64, snap: &[(Vec<(u64, u64)>, UnitCounts)]) {
+        for (u, (slots, _)) in self.u.iter().zip(snap) {
             let mut r = u.slots.borrow_mut();
             r.0.clear();
             r.0.extend(slots.iter().map(|&(s, e)| (a + s, a + e)));
-            u.ops.set(u.ops.get() + c.ops - b.ops);
-            u.wait_cycles
-                .set(u.wait_cycles.get() + c.wait_cycles - b.wait_cycles);
         }
     }
 

@@ -170,6 +170,8 @@ mod tests {
             config,
             JobConfig {
                 scene: "scenes/seed.pov".into(),
+                // The CLI keeps `auto`'s searches beside its other default outputs.
+                tune_cache: Some(super::args::AUTO_CACHE_DIR.into()),
                 ..JobConfig::default()
             }
         );

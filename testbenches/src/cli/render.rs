@@ -1,5 +1,6 @@
 //! `rtaccel render`: the arguments, the job they describe, the files it writes and the summary.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use modules::accel::{Accelerator, Fault, Fidelity};
@@ -167,6 +168,22 @@ pub fn run_render(args: &RenderArgs) -> Result<(), CliError> {
     let outcome = outcome
         .map_err(|e| job_error(&path, &config, e))?
         .ok_or(CliError::Interrupted)?;
+    if let Some(s) = &outcome.stats.format_search {
+        let _ = writeln!(
+            std::io::stderr(),
+            "format auto: {} ({}){}",
+            outcome.stats.format,
+            s.candidate,
+            if s.meets_target {
+                format!(", meets {} dB", s.target_psnr_db)
+            } else {
+                format!(
+                    ": no candidate meets {} dB on this design; the most accurate that fits",
+                    s.target_psnr_db
+                )
+            }
+        );
+    }
     let out = args
         .out
         .clone()

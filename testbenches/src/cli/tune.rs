@@ -96,11 +96,12 @@ pub fn run_tune(args: &TuneArgs) -> Result<(), CliError> {
         )));
     }
     let design = args.design.unwrap_or(args.preset);
-    let mut config = TuneConfig::new(size(args.size));
+    // A design whose camera or traversal unit works outside the per-signal test runs one
+    // format: the search compares the uniform formats only (docs/tuning.md).
+    let mut config = TuneConfig::for_design(size(args.size), design);
     if let Some(s) = args.search_size {
         config.search_size = size(s);
     }
-    config.design = design;
     config.algorithm = args.algorithm;
     config.target_psnr_db = args.target_psnr;
     config.max_misclassified = args.max_misclassified;
@@ -198,6 +199,16 @@ pub fn run_tune(args: &TuneArgs) -> Result<(), CliError> {
     let caption = format!("rtaccel tune: {what}");
     let png =
         tune::plot::plot_tune(&outcome, args.target_psnr, &caption).map_err(CliError::Failure)?;
+    if !config.per_signal {
+        w(
+            &mut out,
+            format!(
+                "{} has a camera or traversal unit outside the per-signal test: uniform \
+                 formats only",
+                design.name()
+            ),
+        )?;
+    }
     w(
         &mut out,
         format!(

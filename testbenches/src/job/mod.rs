@@ -45,6 +45,8 @@ use image::RgbImage;
 use modules::accel::{AccelStats, Accelerator, Elaboration};
 use modules::format::FormatChoice;
 
+use crate::tune::auto::AutoChoice;
+
 use crate::render::{
     compare, encode_row, render, BvhIntersector, Comparison, Intersector, Render, RenderCounts,
     RenderError, RenderSummary, RowComparison, RowRenderer, SoftwareIntersector,
@@ -55,7 +57,7 @@ pub use config::{JobConfig, JobError, Pass, DEFAULT_FORMAT};
 pub use intersector::AcceleratorIntersector;
 use intersector::Timed;
 pub use stats::{
-    reference_name, JobStats, SeedFigures, WallStats, SEED_ACCELERATOR_NS_PER_TEST,
+    reference_name, FormatSearch, JobStats, SeedFigures, WallStats, SEED_ACCELERATOR_NS_PER_TEST,
     SEED_INTERSECTION_TESTS, SEED_SOFTWARE_NS_PER_TEST,
 };
 
@@ -123,7 +125,17 @@ pub fn elaborate(
     config: &JobConfig,
     rays_bound: f64,
 ) -> Result<Accelerator, JobError> {
+    elaborate_searched(scene, config, rays_bound).map(|(acc, _)| acc)
+}
+
+/// [`elaborate`], with what `auto`'s search chose when the job asked for `auto`.
+pub fn elaborate_searched(
+    scene: &Scene,
+    config: &JobConfig,
+    rays_bound: f64,
+) -> Result<(Accelerator, Option<AutoChoice>), JobError> {
     let mut accel = config.accel_config(rays_bound);
+    let mut searched = None;
     if config.format == FormatChoice::Auto {
         let search = crate::tune::auto::search_config(
             config.render_options(),
@@ -134,6 +146,7 @@ pub fn elaborate(
             .map_err(JobError::Auto)?;
         accel.format = choice.format.into();
         accel.format_auto = true;
+        searched = Some(choice);
     }
     let acc = Accelerator::elaborate(accel, &scene.shapes()).map_err(JobError::Elab)?;
     if config.record && config.trace_rays.is_none() {
@@ -141,7 +154,7 @@ pub fn elaborate(
             h.set_recording(true);
         }
     }
-    Ok(acc)
+    Ok((acc, searched))
 }
 
 /// Runs the job (see the module docs).
@@ -208,7 +221,7 @@ fn run_model(
 ) -> Result<JobOutcome, JobError> {
     let bound = rays_bound(scene, &reference);
     let t = Instant::now();
-    let acc = elaborate(scene, config, bound)?;
+    let (acc, searched) = elaborate_searched(scene, config, bound)?;
     let elaborate_wall = t.elapsed();
     let shapes = scene.shapes();
     let mut ai = AcceleratorIntersector::new(acc, &shapes)?;
@@ -235,6 +248,7 @@ fn run_model(
         &comparison,
         &reference.counts,
         walls,
+        searched.as_ref(),
     );
     Ok(JobOutcome {
         render: test,
@@ -335,7 +349,7 @@ pub fn run_job_streamed(
         .max_abs_ray_origin
         .max(scene.needs().ray_origin_max_abs_coordinate);
     let t = Instant::now();
-    let acc = elaborate(scene, config, bound)?;
+    let (acc, searched) = elaborate_searched(scene, config, bound)?;
     let elaborate_wall = t.elapsed();
     on_elaborated(&acc);
     let shapes = scene.shapes();
@@ -398,6 +412,7 @@ pub fn run_job_streamed(
         &comparison,
         &reference.counts,
         walls,
+        searched.as_ref(),
     );
     Ok(Some(StreamedJob {
         image,
@@ -433,6 +448,7 @@ fn figures(
     comparison: &Comparison,
     reference_counts: &RenderCounts,
     w: Walls,
+    searched: Option<&AutoChoice>,
 ) -> (JobStats, AccelStats) {
     let wall = WallStats {
         sim_wall_s: w.sim.as_secs_f64(),
@@ -442,7 +458,12 @@ fn figures(
         total_wall_s: w.started.elapsed().as_secs_f64(),
     };
     let a = accelerator.stats();
-    let stats = job_stats(config, accelerator, &a, test.0, test.1, comparison, wall);
+    let mut stats = job_stats(config, accelerator, &a, test.0, test.1, comparison, wall);
+    stats.format_search = searched.map(|c| FormatSearch {
+        candidate: c.label.clone(),
+        meets_target: c.met,
+        target_psnr_db: c.target_psnr_db,
+    });
     (stats, a)
 }
 
@@ -516,6 +537,7 @@ fn job_stats(
         dram_bytes: a.dram_bytes,
         ns_per_ray: a.ns_per_ray,
         max_abs_ray_origin,
+        format_search: None,
         seed: SeedFigures::default(),
         wall,
     }

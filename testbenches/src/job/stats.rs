@@ -178,10 +178,25 @@ pub struct JobStats {
     pub dram_bytes: u64,
     /// Accelerator time per ray: busy cycles x clock period / rays, ns (`null` untimed).
     pub ns_per_ray: Option<f64>,
+    /// What `--format auto`'s search chose (present only when the job asked for `auto`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub format_search: Option<FormatSearch>,
     /// The seed's figures.
     pub seed: SeedFigures,
     /// Wall-clock figures (not deterministic).
     pub wall: WallStats,
+}
+
+/// `--format auto`'s choice: which candidate of the search, and whether it meets the target
+/// (if not, no candidate did on this design and it is the most accurate that fits).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FormatSearch {
+    /// The candidate's label (`tuned`, `q16.16`, ...; docs/tuning.md).
+    pub candidate: String,
+    /// Whether it meets the target on the job's image.
+    pub meets_target: bool,
+    /// The target, dB against the f64 reference.
+    pub target_psnr_db: f64,
 }
 
 impl JobStats {

@@ -6,7 +6,11 @@
 //! waits for the read of the token its depth earlier, as a blocked `At` writer does.
 //!
 //! A ray that finds the accelerator idle reuses the schedule of an earlier ray with the same
-//! tests' signature (from an idle state the schedule depends only on the signature).
+//! tests' signature (from an idle state the schedule depends only on the signature). The
+//! reused state is not copied: the schedule points at the memo and its arrival cycle, counts
+//! the memo's use (its unit counts are added when they are read), and builds the state from
+//! it only when a ray arrives before the accelerator is idle again (with a blocking host,
+//! never).
 
 use std::rc::Rc;
 
@@ -122,7 +126,18 @@ struct Memo {
     answer: u64,
     state: State,
     units: Vec<(Vec<(u64, u64)>, UnitCounts)>,
-    units_before: Vec<UnitCounts>,
+    /// What one schedule of this signature adds to each unit's counts.
+    delta: Vec<UnitCounts>,
+    /// Rays that reused it.
+    uses: u64,
+}
+
+/// Where the schedule's state is: in `state` and the units' tables, or still that of memo
+/// `index` shifted to `base` (not yet built).
+#[derive(Clone, Copy, Debug)]
+enum Current {
+    Live,
+    Memo { index: usize, base: u64 },
 }
 
 /// At most this many memoised signatures (a scene of many objects has few distinct ones).
@@ -139,8 +154,13 @@ pub(crate) struct Schedule {
     idle: State,
     /// No time of the state is later than this.
     busy_until: u64,
-    memo: FxHashMap<Vec<u8>, Memo>,
+    /// Memo index by the tests' signature.
+    memo: FxHashMap<Vec<u8>, usize>,
+    memos: Vec<Memo>,
+    current: Current,
     key: Vec<u8>,
+    /// The signature and memo of the last hit (runs of rays share one).
+    last_hit: Option<(Vec<u8>, usize)>,
 }
 
 impl Schedule {
@@ -188,13 +208,40 @@ impl Schedule {
             idle,
             busy_until: 0,
             memo: FxHashMap::default(),
+            memos: Vec::new(),
+            current: Current::Live,
             key: Vec::new(),
+            last_hit: None,
         }
+    }
+
+    /// Unit `i`'s operations and contention cycles so far (memo reuses included).
+    pub fn unit_counts(&self, i: usize) -> UnitCounts {
+        let mut c = self.units.counts(i);
+        for m in &self.memos {
+            c.ops += m.uses * m.delta[i].ops;
+            c.wait_cycles += m.uses * m.delta[i].wait_cycles;
+        }
+        c
     }
 
     /// The cycle from which the issue logic reads the next ray.
     pub fn issue_ready(&self) -> u64 {
-        self.state.issue_ready
+        match self.current {
+            Current::Live => self.state.issue_ready,
+            Current::Memo { index, base } => base + self.memos[index].state.issue_ready,
+        }
+    }
+
+    /// Build the state a memo hit left pointed at.
+    fn materialise(&mut self) {
+        if let Current::Memo { index, base } = self.current {
+            let m = &self.memos[index];
+            self.state.clone_from(&m.state);
+            self.state.shift(|x| base + x);
+            self.units.restore_slots(base, &m.units);
+            self.current = Current::Live;
+        }
     }
 
     /// A ray delivered at cycle `arrival` with its tests `(path, decided stage)` in cache
@@ -202,6 +249,7 @@ impl Schedule {
     pub fn ray(&mut self, arrival: u64, tests: &[(usize, u8)]) -> u64 {
         let a = arrival;
         if a < self.busy_until {
+            self.materialise();
             let answer = self.schedule(a, tests);
             self.busy_until = self.busy_until.max(answer);
             return answer;
@@ -210,29 +258,50 @@ impl Schedule {
         self.key.clear();
         self.key
             .extend(tests.iter().map(|&(p, m)| (p as u8) << 4 | m));
-        if let Some(m) = self.memo.get(&self.key) {
-            self.state.clone_from(&m.state);
-            self.state.shift(|x| a + x);
-            self.units.restore(a, &m.units, &m.units_before);
+        let hit = match &self.last_hit {
+            Some((k, i)) if *k == self.key => Some(*i),
+            _ => self.memo.get(&self.key).copied(),
+        };
+        if let Some(index) = hit {
+            if !matches!(&self.last_hit, Some((_, i)) if *i == index) {
+                self.last_hit = Some((self.key.clone(), index));
+            }
+            let m = &mut self.memos[index];
+            m.uses += 1;
+            self.current = Current::Memo { index, base: a };
             self.busy_until = a + m.answer;
             return a + m.answer;
         }
+        // Every slot of the stale state ends before `a` (the accelerator is idle): the idle
+        // state replaces it whole.
+        self.current = Current::Live;
         self.state.clone_from(&self.idle);
         self.units.prune(a);
         let units_before: Vec<UnitCounts> =
             self.units.snapshot(a).into_iter().map(|u| u.1).collect();
         let answer = self.schedule(a, tests);
         self.busy_until = answer;
-        if self.memo.len() < MEMO_LIMIT {
+        if self.memos.len() < MEMO_LIMIT {
             let mut state = self.state.clone();
             state.shift(|x| x.saturating_sub(a));
+            let units = self.units.snapshot(a);
+            let delta = units
+                .iter()
+                .zip(&units_before)
+                .map(|((_, c), b)| UnitCounts {
+                    ops: c.ops - b.ops,
+                    wait_cycles: c.wait_cycles - b.wait_cycles,
+                })
+                .collect();
             let m = Memo {
                 answer: answer - a,
                 state,
-                units: self.units.snapshot(a),
-                units_before,
+                units,
+                delta,
+                uses: 0,
             };
-            self.memo.insert(self.key.clone(), m);
+            self.memo.insert(self.key.clone(), self.memos.len());
+            self.memos.push(m);
         }
         answer
     }
