@@ -41,6 +41,12 @@ for p in pipeline clocks; do
   g++ $cxxflags -o "$work/systemc_$p" "benches/systemc/$p.cpp" -lsystemc
 done
 export SC_COPYRIGHT_MESSAGE=DISABLE
+# SystemC's `clocks 100000 10` maps a stack and a guard page per thread: 200,000 mappings,
+# beyond Linux's default vm.max_map_count (65,530), where it fails with E518. Raised here when
+# lower and root (as the packages above are installed), else that run is reported failed.
+if [ "$(cat /proc/sys/vm/max_map_count 2>/dev/null || echo 262144)" -lt 262144 ] && [ "$(id -u)" = 0 ]; then
+  sysctl -q -w vm.max_map_count=262144 >&2 || echo "could not raise vm.max_map_count" >&2
+fi
 cargo build -q --release -p tlm --example pipeline --example clocks
 cargo build -q --release -p testbenches --bin rtaccel
 cargo build -q --release -p modules --example accel_bench

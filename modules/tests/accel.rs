@@ -30,6 +30,22 @@ fn plane_z(d: f64) -> Shape {
     }
 }
 
+/// A sphere of radius 0.5 to 3 centred within 8 of the origin.
+fn random_sphere(rng: &mut Rng) -> Shape {
+    Shape::Sphere {
+        center: rng.vec(8.0),
+        radius: rng.range(0.5, 3.0),
+    }
+}
+
+/// A plane of any orientation within 5 of the origin.
+fn random_plane(rng: &mut Rng) -> Shape {
+    Shape::Plane {
+        normal: rng.vec(1.0).normalize(),
+        distance: rng.range(-5.0, 5.0),
+    }
+}
+
 fn ray_z() -> Ray {
     Ray::new(DVec3::ZERO, DVec3::Z)
 }
@@ -347,15 +363,9 @@ fn fidelities_agree_on_random_scenes() {
         let scene: Vec<Shape> = (0..n)
             .map(|_| {
                 if rng.unit() < 0.7 {
-                    Shape::Sphere {
-                        center: rng.vec(8.0),
-                        radius: rng.range(0.5, 3.0),
-                    }
+                    random_sphere(&mut rng)
                 } else {
-                    Shape::Plane {
-                        normal: rng.vec(1.0).normalize(),
-                        distance: rng.range(-5.0, 5.0),
-                    }
+                    random_plane(&mut rng)
                 }
             })
             .collect();
@@ -810,15 +820,9 @@ fn per_signal_formats_run_at_every_fidelity() {
     let scene: Vec<Shape> = (0..5)
         .map(|k| {
             if k < 4 {
-                Shape::Sphere {
-                    center: rng.vec(8.0),
-                    radius: rng.range(0.5, 3.0),
-                }
+                random_sphere(&mut rng)
             } else {
-                Shape::Plane {
-                    normal: rng.vec(1.0).normalize(),
-                    distance: rng.range(-5.0, 5.0),
-                }
+                random_plane(&mut rng)
             }
         })
         .collect();

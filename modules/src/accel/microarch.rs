@@ -392,8 +392,8 @@ fn op_timing(op: Op, unit: &UnitSpec, format: Format) -> UnitTiming {
     kind_timing(op.kind(), unit, format)
 }
 
-/// The timing of an operation of `kind` on `unit`.
-fn kind_timing(kind: UnitKind, unit: &UnitSpec, format: Format) -> UnitTiming {
+/// How `unit`'s build makes its products and its recurrences.
+fn styles(unit: &UnitSpec) -> (MultiplierStyle, Implementation) {
     let style = match unit.build {
         UnitBuild::Registered => MultiplierStyle::Registered,
         _ => MultiplierStyle::Combinational,
@@ -402,6 +402,22 @@ fn kind_timing(kind: UnitKind, unit: &UnitSpec, format: Format) -> UnitTiming {
         UnitBuild::Pipelined => Implementation::Pipelined,
         _ => Implementation::Iterative,
     };
+    (style, recurrence)
+}
+
+/// `t`, unless the design file overrides the unit's latency or initiation interval.
+fn overridden(unit: &UnitSpec, t: UnitTiming) -> UnitTiming {
+    UnitTiming {
+        latency_cycles: unit.latency_cycles.unwrap_or(t.latency_cycles),
+        initiation_interval_cycles: unit
+            .initiation_interval_cycles
+            .unwrap_or(t.initiation_interval_cycles),
+    }
+}
+
+/// The timing of an operation of `kind` on `unit`.
+fn kind_timing(kind: UnitKind, unit: &UnitSpec, format: Format) -> UnitTiming {
+    let (style, recurrence) = styles(unit);
     let t = match kind {
         UnitKind::DotProduct => timing::dot_product(format, style),
         UnitKind::Multiplier => timing::multiplier(format, style),
@@ -409,12 +425,7 @@ fn kind_timing(kind: UnitKind, unit: &UnitSpec, format: Format) -> UnitTiming {
         UnitKind::Divider => timing::divider(format, recurrence),
         UnitKind::Sqrt => timing::sqrt(format, recurrence),
     };
-    UnitTiming {
-        latency_cycles: unit.latency_cycles.unwrap_or(t.latency_cycles),
-        initiation_interval_cycles: unit
-            .initiation_interval_cycles
-            .unwrap_or(t.initiation_interval_cycles),
-    }
+    overridden(unit, t)
 }
 
 fn build_of(b: UnitBuild) -> Build {
@@ -508,14 +519,7 @@ pub(crate) fn fixed_unit_resources(
 /// A fixed-point unit's timing at port widths `(a, b)`: the format rules at those widths
 /// (a recurrence steps once per result bit), unless the design file overrides it.
 fn fixed_unit_timing(unit: &UnitSpec, (a, b): (u32, u32)) -> UnitTiming {
-    let style = match unit.build {
-        UnitBuild::Registered => MultiplierStyle::Registered,
-        _ => MultiplierStyle::Combinational,
-    };
-    let recurrence = match unit.build {
-        UnitBuild::Pipelined => Implementation::Pipelined,
-        _ => Implementation::Iterative,
-    };
+    let (style, recurrence) = styles(unit);
     let product = |p| timing::fixed_product_ab(p, a, b, style);
     let t = match unit.kind {
         UnitKind::DotProduct => product(timing::ProductUnit::DotProduct),
@@ -523,12 +527,7 @@ fn fixed_unit_timing(unit: &UnitSpec, (a, b): (u32, u32)) -> UnitTiming {
         UnitKind::Scale => product(timing::ProductUnit::Scale),
         UnitKind::Divider | UnitKind::Sqrt => timing::fixed_recurrence(a, recurrence),
     };
-    UnitTiming {
-        latency_cycles: unit.latency_cycles.unwrap_or(t.latency_cycles),
-        initiation_interval_cycles: unit
-            .initiation_interval_cycles
-            .unwrap_or(t.initiation_interval_cycles),
-    }
+    overridden(unit, t)
 }
 
 /// A unit's DSP slices, LUTs and flip-flops in `format` on `dsp` slices.

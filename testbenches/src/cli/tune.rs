@@ -57,7 +57,7 @@ pub struct TuneArgs {
     #[arg(long, value_name = "FILE")]
     pub format: Option<String>,
     /// Search again even if the output directory holds this search's result (same scene
-    /// file, sizes, design, algorithm, target and rtaccel version: tune.key).
+    /// content, sizes, design, algorithm, target and rtaccel version: tune.key).
     #[arg(long)]
     pub rerun: bool,
 }
@@ -170,7 +170,9 @@ pub fn run_tune(args: &TuneArgs) -> Result<(), CliError> {
             .map_or_else(|| "scene".into(), |s| s.to_string_lossy().into_owned());
         PathBuf::from("out").join(format!("tune-{stem}"))
     });
-    let key = cache_key(&path, &config)?;
+    // What the result depends on (the scene's content, sizes, design, algorithm, target and
+    // rtaccel version), as `auto`'s cache keys it.
+    let key = tune::auto::search_key(&scene, &config);
     if !args.rerun {
         if let Some(text) = cached(&dir, &key) {
             let _ = writeln!(
@@ -318,29 +320,6 @@ pub fn run_tune(args: &TuneArgs) -> Result<(), CliError> {
         wall.as_secs_f64()
     );
     stdout(&out)
-}
-
-/// What a search's result depends on, as the text of `tune.key`: the rtaccel version, the
-/// scene file's SHA-256, the sizes, the design file's SHA-256, the algorithm and the target.
-fn cache_key(scene: &Path, config: &TuneConfig) -> Result<String, CliError> {
-    let bytes =
-        std::fs::read(scene).map_err(|e| CliError::Usage(format!("{}: {e}", scene.display())))?;
-    let sha = crate::report::store::sha256_hex;
-    Ok(format!(
-        "rtaccel {}\nscene sha256 {}\nsize {}x{}\nsearch size {}x{}\ndesign {} sha256 {}\n\
-         algorithm {}\ntarget psnr db {:?}\nmax misclassified {:?}\n",
-        env!("CARGO_PKG_VERSION"),
-        sha(&bytes),
-        config.size.width,
-        config.size.height,
-        config.search_size.width,
-        config.search_size.height,
-        config.design.name(),
-        sha(config.design.spec().source_text.as_bytes()),
-        config.algorithm,
-        config.target_psnr_db,
-        config.max_misclassified,
-    ))
 }
 
 /// The stored summary when `dir` holds a complete result of the search `key` names.
