@@ -246,7 +246,7 @@ tune_table() {
     walls=""
     for _ in $(seq "$rounds"); do
       t0=$(date +%s.%N)
-      "$rtaccel" tune "scenes/$scene.pov" --size "$size" --out "$work/tune" >"$work/tune.out" 2>"$work/tune.err"
+      "$rtaccel" tune "scenes/$scene.pov" --size "$size" --out "$work/tune" --rerun >"$work/tune.out" 2>"$work/tune.err"
       t1=$(date +%s.%N)
       walls+="$(awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.2f", b - a}') "
     done

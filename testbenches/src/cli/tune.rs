@@ -7,13 +7,16 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use modules::accel::Design;
+use modules::accel::Fidelity;
+use modules::format::{FixedFormat, Format};
 use modules::tuning::{format_resources, read_tuned, Signal, TunedFormat};
 use modules::Algorithm;
 
 use super::args::{parse_algorithm, parse_design_file, parse_preset, parse_size, Size};
-use super::error::CliError;
+use super::error::{job_error, CliError};
 use super::render::scene_path;
 use super::stdout::stdout;
+use crate::job::{self, JobConfig};
 use crate::output::{self, Staged};
 use crate::render::RenderOptions;
 use crate::scene::parse_file;
@@ -189,7 +192,28 @@ pub fn run_tune(args: &TuneArgs) -> Result<(), CliError> {
     std::fs::create_dir_all(&dir)
         .map_err(|e| CliError::Failure(format!("{}: {e}", dir.display())))?;
     let chosen = outcome.chosen();
-    let info = tuned_info(&path, args, &config, &outcome);
+    // The `at` model's time per test with the choice and with q16.16 (predicted: each unit
+    // timed at its widths).
+    let at_ns = |f: &TunedFormat| -> Result<Option<f64>, CliError> {
+        let job = JobConfig {
+            scene: path.display().to_string(),
+            width: args.size.width,
+            height: args.size.height,
+            format: (*f).into(),
+            algorithm: args.algorithm,
+            fidelity: Fidelity::At,
+            allow_unfit: true,
+            ..JobConfig::new(design)
+        };
+        let run = job::run_job(&scene, &job).map_err(|e| job_error(&path, &job, e))?;
+        Ok(run.stats.ns_per_test)
+    };
+    let q16 = TunedFormat::Uniform(Format::Fixed(FixedFormat::Q16_16));
+    let (ns_choice, ns_q16) = (at_ns(&chosen.format)?, at_ns(&q16)?);
+    let mut info = tuned_info(&path, args, &config, &outcome);
+    if let Some(ns) = ns_choice {
+        info.push(("ns_per_test".to_string(), format!("{ns:?}")));
+    }
     let toml = chosen.format.to_toml(
         &format!(
             "rtaccel tune {what}: the cheapest description meeting {} dB (docs/tuning.md)",
@@ -262,6 +286,15 @@ pub fn run_tune(args: &TuneArgs) -> Result<(), CliError> {
     w(
         &mut out,
         format!("choice: {} ({verdict}): {}", chosen.label, chosen.format),
+    )?;
+    let ns_text = |ns: Option<f64>| ns.map_or("-".to_string(), |v| format!("{v:.1}"));
+    w(
+        &mut out,
+        format!(
+            "ns per test (at model, predicted): {} with the choice, {} with q16.16",
+            ns_text(ns_choice),
+            ns_text(ns_q16)
+        ),
     )?;
     if let TunedFormat::Signals(g) = &chosen.format {
         for u in modules::tuning::tuned_units(design, g, args.algorithm, paths_of(&scene.shapes()))
