@@ -180,7 +180,7 @@ model_table() {
 profile_cmd="target/release/examples/accel_bench 320 240 --preset seed-parallel --fidelity F --rounds 1"
 at_profile() {
   local f
-  for f in at untimed; do
+  for f in at lt untimed; do
     valgrind --tool=cachegrind --cache-sim=no --cachegrind-out-file="$work/cg.$f" \
       target/release/examples/accel_bench 320 240 --preset seed-parallel --fidelity $f \
       --rounds 1 >"$work/profile.$f" 2>/dev/null
@@ -197,6 +197,7 @@ at_profile() {
         else if (file ~ /tlm\/(src\/)?(fifo|event|signal|mutex|semaphore|clock)/) layer = "kernel channels: FIFOs, events"
         else if (file ~ /tlm\/(src\/)?(tlm|trace)/) layer = "TLM transport, trace probes"
         else if (file ~ /modules\/(src\/)?accel\/at\//) layer = "at modules: stages, issue, collector, host, link ends"
+        else if (file ~ /modules\/(src\/)?accel\/lt(\.rs|\/)/) layer = "lt: schedule, host"
         else if (file ~ /modules\/(src\/)?accel\/pipe(\.rs|\/)/) layer = "timing rule: unit reservation tables"
         else if (file ~ /modules\/(src\/)?accel\/(link|cache|nearest|counts)/) layer = "link, cache, nearest hit, counts"
         else if (file ~ /modules\/(src\/)?(datapath|arith)\// || file ~ /fixed(-|\/)/) layer = "datapath: bit-true arithmetic"
@@ -207,19 +208,27 @@ at_profile() {
   done
   local tests
   tests=$(sed -n 's/.* tests=\([0-9]*\).*/\1/p' "$work/profile.at" | head -1)
-  echo "| layer | at instructions | at per test | untimed per test |"
-  echo "|---|---:|---:|---:|"
-  sort -t"$(printf '\t')" -k2,2nr "$work/layers.at" | while IFS="$(printf '\t')" read -r layer n total; do
-    local u
+  echo "| layer | at instructions | at per test | lt per test | untimed per test |"
+  echo "|---|---:|---:|---:|---:|"
+  # Every layer of either profile, at's order first.
+  cut -f1 "$work/layers.at" "$work/layers.lt" | sort -u >"$work/layers.all"
+  {
+    sort -t"$(printf '\t')" -k2,2nr "$work/layers.at" | cut -f1
+    grep -vxF -f <(cut -f1 "$work/layers.at") "$work/layers.all" || true
+  } | while IFS= read -r layer; do
+    local n l u
+    n=$(awk -F'\t' -v l="$layer" '$1 == l {print $2}' "$work/layers.at")
+    l=$(awk -F'\t' -v l="$layer" '$1 == l {print $2}' "$work/layers.lt")
     u=$(awk -F'\t' -v l="$layer" '$1 == l {print $2}' "$work/layers.untimed")
-    echo "| $layer | $(echo "$n" | group) | $(awk -v a="$n" -v t="$tests" 'BEGIN {printf "%.0f", a / t}') | $(awk -v a="${u:-0}" -v t="$tests" 'BEGIN {printf "%.0f", a / t}') |"
+    echo "| $layer | $(echo "${n:-0}" | group) | $(awk -v a="${n:-0}" -v t="$tests" 'BEGIN {printf "%.0f", a / t}') | $(awk -v a="${l:-0}" -v t="$tests" 'BEGIN {printf "%.0f", a / t}') | $(awk -v a="${u:-0}" -v t="$tests" 'BEGIN {printf "%.0f", a / t}') |"
   done
-  local at_total un_total
+  local at_total lt_total un_total
   at_total=$(head -1 "$work/layers.at" | cut -f3)
+  lt_total=$(head -1 "$work/layers.lt" | cut -f3)
   un_total=$(head -1 "$work/layers.untimed" | cut -f3)
-  echo "| **whole program** | $(echo "$at_total" | group) | $(awk -v a="$at_total" -v t="$tests" 'BEGIN {printf "%.0f", a / t}') | $(awk -v a="$un_total" -v t="$tests" 'BEGIN {printf "%.0f", a / t}') |"
+  echo "| **whole program** | $(echo "$at_total" | group) | $(awk -v a="$at_total" -v t="$tests" 'BEGIN {printf "%.0f", a / t}') | $(awk -v a="$lt_total" -v t="$tests" 'BEGIN {printf "%.0f", a / t}') | $(awk -v a="$un_total" -v t="$tests" 'BEGIN {printf "%.0f", a / t}') |"
   echo
-  echo "at / untimed by instructions: $(awk -v a="$at_total" -v b="$un_total" 'BEGIN {printf "%.2f", a / b}') (whole program, the workload's generation included on both sides); $(sed -n 's/.*activations_per_test=\([0-9.]*\).*/\1/p' "$work/profile.at") kernel activations per test at at."
+  echo "at / untimed by instructions: $(awk -v a="$at_total" -v b="$un_total" 'BEGIN {printf "%.2f", a / b}'), lt / untimed: $(awk -v a="$lt_total" -v b="$un_total" 'BEGIN {printf "%.2f", a / b}') (whole program, the workload's generation included on all sides); $(sed -n 's/.*activations_per_test=\([0-9.]*\).*/\1/p' "$work/profile.at") kernel activations per test at at."
 }
 
 # --- the contention workload through rtaccel report --contention ---------------------------
@@ -317,7 +326,7 @@ memory_table() {
   echo
   model_table
   echo
-  echo "## Model: where at's time goes"
+  echo "## Model: where at's (and lt's) time goes"
   echo
   if command -v valgrind >/dev/null; then
     header "$profile_cmd"
