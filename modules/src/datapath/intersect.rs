@@ -94,7 +94,9 @@ impl Datapath {
     }
 
     /// The same datapath accepting sphere roots in `(t_min, t_max]` and plane depths in
-    /// `[t_min, t_max]`.
+    /// `[t_min, t_max]`. A per-signal datapath has no `t_max` register: it takes `t_min` and
+    /// keeps `t_max = +inf` (all the accelerator asks of it; the shadow rays' bound is the
+    /// traversal unit's, which refuses per-signal formats).
     pub fn with_t_range(self, t_min: f64, t_max: f64) -> Datapath {
         if let Some(m) = self.signals {
             return Datapath {
