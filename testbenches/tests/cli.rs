@@ -747,6 +747,13 @@ fn auto_format_is_the_search_and_is_cached() {
         std::fs::read(dir.path().join("a.png")).unwrap(),
         std::fs::read(dir.path().join("c.png")).unwrap()
     );
+    // A damaged cache file is searched again and replaced, with the same result.
+    std::fs::write(&cache[0], "{ not json").unwrap();
+    let redone = render("d.png", "d.json", "auto");
+    assert_eq!(redone["format"], v["format"]);
+    let again: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&cache[0]).unwrap()).unwrap();
+    assert_eq!(again, stored);
 }
 
 /// `rtaccel check`'s elaboration report, locked: what the seed scene instantiates.
