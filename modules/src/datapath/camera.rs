@@ -134,6 +134,6 @@ fn camera_ray_as<S: Scalar>(cam: &DpCamera, y0: RowOffset, i: u32, c: &mut Count
         format: cam.format,
         origin: cam.location,
         dir: dir.map(S::to_word),
-        signals: None,
+        signal_fracs: None,
     }
 }

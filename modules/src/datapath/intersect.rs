@@ -12,7 +12,7 @@ use crate::geom::{Hit, Ray, Shape, ShapeTag};
 
 use super::bounds::{round_to_format, Bounds};
 use super::decision::Outcome;
-use super::mixed::{MixedDatapath, SignalCounters};
+use super::mixed::{MixedDatapath, MixedRay, MixedShape, SignalCounters};
 use super::plane::plane_t;
 use super::point::point_at;
 use super::registers::{vec_of, words, DpRay, DpShape, DpShapeKind};
@@ -151,11 +151,12 @@ impl Datapath {
     pub fn load_shape(&self, shape: &Shape, c: &mut Counters) -> DpShape {
         if let Some(m) = &self.signals {
             let mut sc = SignalCounters::default();
-            let kind = DpShapeKind::Signals(m.load_shape(shape, &mut sc));
+            let (kind, fracs) = m.load_shape(shape, &mut sc).to_words();
             *c += sc.total();
             return DpShape {
                 format: self.format,
                 kind,
+                signal_fracs: Some(fracs),
             };
         }
         let kind = with_scalar!(self.format, S => match *shape {
@@ -171,28 +172,35 @@ impl Datapath {
         DpShape {
             format: self.format,
             kind,
+            signal_fracs: None,
         }
     }
 
     /// Convert a host ray, rounding as [`Datapath::load_shape`] does.
     pub fn load_ray(&self, ray: &Ray, c: &mut Counters) -> DpRay {
         if let Some(m) = &self.signals {
-            let mut sc = SignalCounters::default();
-            let r = m.load_ray(ray, &mut sc);
-            *c += sc.total();
-            return DpRay {
-                format: self.format,
-                origin: [0; 3],
-                dir: [0; 3],
-                signals: Some(r),
-            };
+            return self.load_ray_per_signal(m, ray, c);
         }
         with_scalar!(self.format, S => DpRay {
             format: self.format,
             origin: words::<S>(ray.origin, c),
             dir: words::<S>(ray.dir, c),
-            signals: None,
+            signal_fracs: None,
         })
+    }
+
+    /// [`Datapath::load_ray`] per signal group (out of line: the uniform load stays small).
+    #[inline(never)]
+    fn load_ray_per_signal(&self, m: &MixedDatapath, ray: &Ray, c: &mut Counters) -> DpRay {
+        let mut sc = SignalCounters::default();
+        let (origin, dir, fracs) = m.load_ray(ray, &mut sc).to_words();
+        *c += sc.total();
+        DpRay {
+            format: self.format,
+            origin,
+            dir,
+            signal_fracs: Some(fracs),
+        }
     }
 
     /// The intersect test, bit-true in the datapath's format; the result is converted back to
@@ -206,27 +214,36 @@ impl Datapath {
     /// The intersect test with the stage that decided it ([`Outcome`]): the branch the
     /// format's own values took, which is what times the test.
     pub fn intersect_outcome(&self, ray: &DpRay, shape: &DpShape, c: &mut Counters) -> Outcome {
-        if let Some(m) = &self.signals {
-            if let (Some(r), DpShapeKind::Signals(s)) = (&ray.signals, &shape.kind) {
-                let mut sc = SignalCounters::default();
-                let o = m.intersect_outcome(r, s, &mut sc);
-                *c += sc.total();
-                return o;
-            }
-        }
-        if ray.format != self.format
+        if self.signals.is_some()
+            || ray.signal_fracs.is_some()
+            || shape.signal_fracs.is_some()
+            || ray.format != self.format
             || shape.format != self.format
-            || self.signals.is_some()
-            || ray.signals.is_some()
         {
-            c.invalid += 1;
-            return Outcome {
-                hit: None,
-                miss: Some(super::decision::Miss::DepthOutOfRange),
-                overflows_discarded: 0,
-            };
+            return self.intersect_other(ray, shape, c);
         }
         with_scalar!(self.format, S => self.intersect_as::<S>(ray, shape, c))
+    }
+
+    /// Off the uniform path: the per-signal test, or a ray or shape loaded by another
+    /// datapath (counted invalid, a miss). Kept out of line so the uniform test stays small.
+    #[inline(never)]
+    fn intersect_other(&self, ray: &DpRay, shape: &DpShape, c: &mut Counters) -> Outcome {
+        if let (Some(m), Some(rf), Some(sf)) = (&self.signals, ray.signal_fracs, shape.signal_fracs)
+        {
+            let r = MixedRay::from_words(ray.origin, ray.dir, rf);
+            let s = MixedShape::from_words(shape.kind, sf);
+            let mut sc = SignalCounters::default();
+            let o = m.intersect_outcome(&r, &s, &mut sc);
+            *c += sc.total();
+            return o;
+        }
+        c.invalid += 1;
+        Outcome {
+            hit: None,
+            miss: Some(super::decision::Miss::DepthOutOfRange),
+            overflows_discarded: 0,
+        }
     }
 
     /// Load `ray` and `shape` and test them (convenience for single tests).
@@ -272,10 +289,6 @@ impl Datapath {
                 &mut discarded,
             )
             .map(|t| (t, ShapeTag::Plane)),
-            DpShapeKind::Signals(_) => {
-                c.invalid += 1;
-                Err(super::decision::Miss::DepthOutOfRange)
-            }
         };
         let hit = decided.map(|(t, tag)| {
             let p = point_at(o, d, t, c);

@@ -38,6 +38,7 @@ use glam::DVec3;
 
 use crate::algorithm::Algorithm;
 use crate::arith::counters::Counters;
+use crate::datapath::registers::DpShapeKind;
 use crate::datapath::{Bounds, Miss, Outcome};
 use crate::geom::{Hit, Ray, Shape, ShapeTag};
 
@@ -285,6 +286,54 @@ pub struct MixedShape {
 }
 
 impl MixedShape {
+    /// As the words of a [`crate::datapath::DpShape`] and the fraction bits beside them
+    /// (`shape` twice for a sphere; `normal`, `shape` for a plane).
+    pub(crate) fn to_words(self) -> (DpShapeKind, [u8; 2]) {
+        let w = |v: [i64; 3]| v.map(|x| x as u64);
+        match self.kind {
+            ShapeRegs::Sphere {
+                center,
+                radius,
+                frac,
+            } => (
+                DpShapeKind::Sphere {
+                    center: w(center),
+                    radius: radius as u64,
+                },
+                [frac, frac],
+            ),
+            ShapeRegs::Plane {
+                normal,
+                distance,
+                frac,
+            } => (
+                DpShapeKind::Plane {
+                    normal: w(normal),
+                    distance: distance as u64,
+                },
+                frac,
+            ),
+        }
+    }
+
+    /// The inverse of [`MixedShape::to_words`].
+    pub(crate) fn from_words(kind: DpShapeKind, frac: [u8; 2]) -> MixedShape {
+        let r = |v: [u64; 3]| v.map(|w| w as i64);
+        let kind = match kind {
+            DpShapeKind::Sphere { center, radius } => ShapeRegs::Sphere {
+                center: r(center),
+                radius: radius as i64,
+                frac: frac[0],
+            },
+            DpShapeKind::Plane { normal, distance } => ShapeRegs::Plane {
+                normal: r(normal),
+                distance: distance as i64,
+                frac,
+            },
+        };
+        MixedShape { kind }
+    }
+
     /// Which shape path tests it.
     pub fn tag(&self) -> ShapeTag {
         match self.kind {
@@ -368,6 +417,25 @@ pub struct MixedRay {
 }
 
 impl MixedRay {
+    /// As the words of a [`crate::datapath::DpRay`]: each register's value (at most 64 bits)
+    /// as a word, and the fraction bits of `origin` and `dir`.
+    pub(crate) fn to_words(self) -> ([u64; 3], [u64; 3], [u8; 2]) {
+        (
+            self.origin.map(|x| x as u64),
+            self.dir.map(|x| x as u64),
+            self.frac,
+        )
+    }
+
+    /// The inverse of [`MixedRay::to_words`].
+    pub(crate) fn from_words(origin: [u64; 3], dir: [u64; 3], frac: [u8; 2]) -> MixedRay {
+        MixedRay {
+            origin: origin.map(|w| w as i64),
+            dir: dir.map(|w| w as i64),
+            frac,
+        }
+    }
+
     /// The ray as the registers hold it, back in host `f64`.
     pub fn to_host(&self) -> Ray {
         Ray {

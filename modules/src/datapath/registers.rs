@@ -10,14 +10,16 @@ use crate::geom::{Ray, Shape, ShapeTag};
 
 use super::mixed::{MixedRay, MixedShape};
 
-/// A ray in the datapath's format (raw register words), or in a format per signal group
-/// (a per-signal [`crate::datapath::Datapath`]: the words are then unused).
+/// A ray in the datapath's format (raw register words), or in a format per signal group (a
+/// per-signal [`crate::datapath::Datapath`]: the words hold the groups' values and
+/// `signal_fracs` their fraction bits, so a ray is as small either way).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct DpRay {
     pub(crate) format: Format,
     pub(crate) origin: [u64; 3],
     pub(crate) dir: [u64; 3],
-    pub(crate) signals: Option<MixedRay>,
+    /// Per group: the fraction bits of `origin` and `dir`.
+    pub(crate) signal_fracs: Option<[u8; 2]>,
 }
 
 impl DpRay {
@@ -28,8 +30,8 @@ impl DpRay {
 
     /// The ray as the datapath holds it, back in host `f64` (exact).
     pub fn to_host(&self) -> Ray {
-        if let Some(m) = &self.signals {
-            return m.to_host();
+        if let Some(f) = self.signal_fracs {
+            return MixedRay::from_words(self.origin, self.dir, f).to_host();
         }
         with_scalar!(self.format, S => Ray {
             origin: host3::<S>(self.origin),
@@ -40,16 +42,8 @@ impl DpRay {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub(crate) enum DpShapeKind {
-    Sphere {
-        center: [u64; 3],
-        radius: u64,
-    },
-    Plane {
-        normal: [u64; 3],
-        distance: u64,
-    },
-    /// Loaded by a per-signal datapath.
-    Signals(MixedShape),
+    Sphere { center: [u64; 3], radius: u64 },
+    Plane { normal: [u64; 3], distance: u64 },
 }
 
 /// A shape in the datapath's format (an ObjectCache entry).
@@ -57,6 +51,9 @@ pub(crate) enum DpShapeKind {
 pub struct DpShape {
     pub(crate) format: Format,
     pub(crate) kind: DpShapeKind,
+    /// Loaded by a per-signal datapath: the fraction bits of the words (`shape` twice for a
+    /// sphere; `normal`, `shape` for a plane).
+    pub(crate) signal_fracs: Option<[u8; 2]>,
 }
 
 impl DpShape {
@@ -65,7 +62,6 @@ impl DpShape {
         match self.kind {
             DpShapeKind::Sphere { .. } => ShapeTag::Sphere,
             DpShapeKind::Plane { .. } => ShapeTag::Plane,
-            DpShapeKind::Signals(m) => m.tag(),
         }
     }
 
@@ -76,8 +72,8 @@ impl DpShape {
 
     /// The shape as the datapath holds it, back in host `f64` (exact).
     pub fn to_host(&self) -> Shape {
-        if let DpShapeKind::Signals(m) = &self.kind {
-            return m.to_host();
+        if let Some(f) = self.signal_fracs {
+            return MixedShape::from_words(self.kind, f).to_host();
         }
         with_scalar!(self.format, S => match self.kind {
             DpShapeKind::Sphere { center, radius } => Shape::Sphere {
@@ -88,7 +84,6 @@ impl DpShape {
                 normal: host3::<S>(normal),
                 distance: S::from_word(distance).to_host(),
             },
-            DpShapeKind::Signals(m) => m.to_host(),
         })
     }
 }
