@@ -36,7 +36,7 @@ use modules::Algorithm;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-use super::{tune, TuneConfig};
+use super::{scene_digest, tune, TuneConfig};
 use crate::render::RenderOptions;
 use crate::scene::Scene;
 
@@ -107,16 +107,16 @@ struct Stored {
 
 /// The search's key (module docs).
 pub fn search_key(scene: &Scene, config: &TuneConfig) -> String {
-    let content = Scene {
-        file: String::new(),
-        ..scene.clone()
-    };
     let sha = |b: &[u8]| format!("{:x}", Sha256::digest(b));
+    let content: String = scene_digest(scene)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
     format!(
         "rtaccel {}\nscene content sha256 {}\nsize {}x{}\nsearch size {}x{}\ndesign {} sha256 {}\n\
          per signal {}\nalgorithm {}\ntarget psnr db {:?}\nmax misclassified {:?}\n",
         env!("CARGO_PKG_VERSION"),
-        sha(format!("{content:?}").as_bytes()),
+        content,
         config.size.width,
         config.size.height,
         config.search_size.width,

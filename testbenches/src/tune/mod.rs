@@ -52,8 +52,8 @@ use modules::tuning::{
 use modules::Algorithm;
 use rayon::prelude::*;
 use sha2::{Digest, Sha256};
-use std::collections::BTreeMap;
-use std::sync::Mutex;
+use std::collections::HashMap;
+use std::sync::{LazyLock, Mutex};
 
 use crate::render::{
     compare, render, DatapathIntersector, Intersector as _, Render, RenderOptions,
@@ -202,7 +202,18 @@ pub fn paths_of(shapes: &[Shape]) -> [bool; 2] {
 /// a render is deterministic, and searches for several designs of one scene (a report's
 /// `auto` rows) measure mostly the same descriptions.
 type MeasureKey = ([u8; 32], TunedFormat, Algorithm, u32, u32);
-static MEASURED: Mutex<BTreeMap<String, Vec<(MeasureKey, Measure)>>> = Mutex::new(BTreeMap::new());
+static MEASURED: LazyLock<Mutex<HashMap<MeasureKey, Measure>>> =
+    LazyLock::new(|| Mutex::new(HashMap::new()));
+
+/// SHA-256 of a scene's content as parsed (every camera, light, object and setting; not its
+/// file name): what the memo here and `auto`'s cache key a scene by.
+pub fn scene_digest(scene: &Scene) -> [u8; 32] {
+    let content = Scene {
+        file: String::new(),
+        ..scene.clone()
+    };
+    Sha256::digest(format!("{content:?}").as_bytes()).into()
+}
 
 /// Renders `scene` at `size` with `format` and compares with `reference` (which must be the
 /// f64 reference of `scene` at `size`, as [`reference_and_ranges`] renders it).
@@ -213,22 +224,19 @@ pub fn measure(
     size: RenderOptions,
     reference: &Render,
 ) -> Result<Measure, String> {
-    let content = Scene {
-        file: String::new(),
-        ..scene.clone()
-    };
-    let digest: [u8; 32] = Sha256::digest(format!("{content:?}").as_bytes()).into();
-    let key: MeasureKey = (digest, *format, algorithm, size.width, size.height);
-    let bucket = format!("{format}");
-    if let Some(m) = MEASURED.lock().ok().and_then(|m| {
-        m.get(&bucket)
-            .and_then(|v| v.iter().find(|(k, _)| *k == key).map(|(_, m)| *m))
-    }) {
+    let key: MeasureKey = (
+        scene_digest(scene),
+        *format,
+        algorithm,
+        size.width,
+        size.height,
+    );
+    if let Some(m) = MEASURED.lock().ok().and_then(|m| m.get(&key).copied()) {
         return Ok(m);
     }
     let m = measure_uncached(scene, format, algorithm, size, reference)?;
     if let Ok(mut map) = MEASURED.lock() {
-        map.entry(bucket).or_default().push((key, m));
+        map.insert(key, m);
     }
     Ok(m)
 }
