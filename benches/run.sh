@@ -135,14 +135,18 @@ instr_table() {
   local n=100000
   echo "| program | instructions | per token | / tlm |"
   echo "|---|---:|---:|---:|"
-  local name prog irefs base=""
-  for name in tlm SystemC; do
+  local name prog irefs base="" args
+  # tlm in its default delta order, tlm in the reference implementation's order, SystemC.
+  for name in tlm tlm-reference SystemC; do
     prog="$tlm_bin/pipeline"
+    args="$n"
+    [ $name = tlm-reference ] && args="$n reference"
     [ $name = SystemC ] && prog="$work/systemc_pipeline"
+    # shellcheck disable=SC2086
     irefs=$(valgrind --tool=cachegrind --cache-sim=no --cachegrind-out-file="$work/cg.out" \
-      "$prog" $n 2>&1 >/dev/null | sed -n 's/.*I *refs: *\([0-9,]*\).*/\1/p' | tr -d ,)
+      "$prog" $args 2>&1 >/dev/null | sed -n 's/.*I *refs: *\([0-9,]*\).*/\1/p' | tr -d ,)
     [ -z "$base" ] && base=$irefs
-    echo "| $name \`pipeline $n\` | $(echo "$irefs" | group) | $(awk -v i="$irefs" -v n=$n 'BEGIN {printf "%.0f", i / n}' | group) | $(awk -v i="$irefs" -v b="$base" 'BEGIN {printf "%.2f", i / b}') |"
+    echo "| ${name%-reference} \`pipeline $args\` | $(echo "$irefs" | group) | $(awk -v i="$irefs" -v n=$n 'BEGIN {printf "%.0f", i / n}' | group) | $(awk -v i="$irefs" -v b="$base" 'BEGIN {printf "%.2f", i / b}') |"
   done
 }
 

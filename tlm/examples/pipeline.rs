@@ -6,9 +6,12 @@
 //! sink reads all TOKENS tokens, sums them and stops the simulation. Prints
 //! `end_ns=... checksum=...` on stdout (for 1,000,000 tokens:
 //! `end_ns=5000007 checksum=500004500000`) and `wall_s=...` on stderr.
+//!
+//! `pipeline TOKENS reference` runs the same model in `DeltaOrder::Reference` (the reference
+//! implementation's order within a delta cycle), to measure what that order costs.
 
 use std::time::Instant;
-use tlm::{Fifo, SimTime, Simulation};
+use tlm::{DeltaOrder, Fifo, SimTime, Simulation};
 
 const LAT_NS: [u64; 5] = [1, 3, 5, 2, 1];
 
@@ -21,7 +24,15 @@ fn main() {
             std::process::exit(2);
         }
     };
-    let mut sim = Simulation::new();
+    let order = match std::env::args().nth(2).as_deref() {
+        None | Some("as-made") => DeltaOrder::AsMade,
+        Some("reference") => DeltaOrder::Reference,
+        Some(other) => {
+            eprintln!("usage: pipeline [TOKENS] [as-made|reference]: unknown order {other:?}");
+            std::process::exit(2);
+        }
+    };
+    let mut sim = Simulation::with_order(order);
     let h = sim.handle();
     let fifos: Vec<Fifo<u64>> = (0..=LAT_NS.len())
         .map(|k| Fifo::new(&h, &format!("top.fifo{k}"), 2))

@@ -3,22 +3,28 @@
 use std::cell::{Cell, OnceCell, RefCell};
 use std::future::Future;
 use std::pin::Pin;
-use std::rc::Rc;
+use std::rc::{Rc, Weak};
 use std::task::{Context, Poll};
 
 use crate::event::Event;
 use crate::kernel::Kernel;
-use crate::kernel::{ChanId, EventId, ProcId, SimHandle, Update, WaitOn, Waiters, NO_PROC};
+use crate::kernel::{
+    ChanId, EventId, ProcId, SimHandle, Update, WaitOn, Waiters, NO_PROC, UPDATE_KEY_SHIFT,
+};
 use crate::trace::{Kind, Probe, Value};
 
 /// A bounded FIFO with `sc_fifo` semantics. Clones refer to the same channel.
 ///
 /// A value written in one delta cycle becomes readable in the next one, and space freed by a
 /// read becomes writable in the next one (request-update). Blocking [`read`](Fifo::read) /
-/// [`write`](Fifo::write) suspend the process until data / space is there. A read or write
-/// that unblocks a waiting peer is a delta notification made at the moment of the operation
-/// (the waiting process runs in the next delta cycle, as with `sc_fifo`); it wakes the peer
-/// directly, with no intermediate event.
+/// [`write`](Fifo::write) suspend the process until data / space is there. As with
+/// `sc_fifo`, the processes blocked on the FIFO are woken by its update: after an
+/// evaluation phase with reads (writes) the update wakes the blocked writers (readers) with
+/// a delta notification, so they run in the next delta cycle. The update takes its place in
+/// the update phase from the phase's first read or write, as `sc_fifo`'s request does; a
+/// FIFO joins the update list only when it has data events (otherwise it hands the kernel
+/// the wake-ups of its update at the read or write), and wakes its peers directly, with no
+/// intermediate event.
 ///
 /// ```
 /// use tlm::{Fifo, SimTime, Simulation};
@@ -78,41 +84,64 @@ struct FifoInner<T> {
     more_writers: RefCell<Vec<ProcId>>,
     /// Whether `more_readers` or `more_writers` is non-empty.
     more_waiters: Cell<bool>,
+    /// Whether a read or write wakes a blocked peer by the quick path of
+    /// [`FifoInner::wake_peers`]: no data events and no more waiters.
+    quick: Cell<bool>,
     /// `data_read_event` and `data_written_event`, once asked for.
-    events: OnceCell<Rc<FifoEvents>>,
+    events: OnceCell<FifoEvents>,
     occupancy: Probe,
+    /// The FIFO itself, to join the update list.
+    me: Weak<FifoInner<T>>,
+    /// The update request stamp of the current evaluation phase (taken at its first read
+    /// or write, see [`Kernel::update_stamp`]).
+    stamp: Cell<u64>,
+    /// Whether the FIFO is in the update list.
+    queued: Cell<bool>,
+    /// Blocked readers (writers) woken by this phase's writes (reads), to order them.
+    r_woken: Cell<u32>,
+    w_woken: Cell<u32>,
 }
 
-/// A FIFO's `data_read_event` and `data_written_event`: the first read (write) of an
-/// evaluation phase requests an update, which notifies them for the next delta cycle, as
-/// `sc_fifo::update` does after a phase with reads (writes).
+/// Bits of a wake-up's place among the wake-ups of one kind in an update wake key.
+const INDEX_BITS: u32 = UPDATE_KEY_SHIFT - 1;
+const INDEX_MAX: u32 = (1 << INDEX_BITS) - 1;
+
+/// A FIFO's `data_read_event` and `data_written_event`: a FIFO with them joins the update
+/// list at each evaluation phase with reads or writes, and its update wakes its blocked
+/// peers and notifies the events for the next delta cycle, as `sc_fifo::update` does after
+/// a phase with reads (writes). A FIFO without them needs no update call: it hands the
+/// wake-ups of its update to the kernel at the read or write ([`FifoInner::wake_peers`]).
 struct FifoEvents {
     read: EventId,
     written: EventId,
-    read_now: Cell<bool>,
-    written_now: Cell<bool>,
 }
 
-impl FifoEvents {
-    fn operated(self: &Rc<Self>, k: &Kernel, read: bool) {
-        if !self.read_now.get() && !self.written_now.get() {
-            k.request_update(self.clone());
-        }
-        if read {
-            self.read_now.set(true);
-        } else {
-            self.written_now.set(true);
-        }
-    }
-}
-
-impl Update for FifoEvents {
+impl<T: 'static> Update for FifoInner<T> {
+    /// `sc_fifo::update`: after reads, wake the blocked writers and notify
+    /// `data_read_event`; after writes, wake the blocked readers and notify
+    /// `data_written_event` (each a delta notification, made in that order).
     fn update(&self, k: &Kernel) {
-        if self.read_now.replace(false) {
-            k.notify_delta(self.read);
+        self.queued.set(false);
+        // The update phase counts as the next epoch.
+        let phase = k.epoch() - 1;
+        let events = self.events.get();
+        // In `DeltaOrder::AsMade` the read or write woke the peers.
+        let wakes = k.reference;
+        if self.r_epoch.get() == phase {
+            if wakes {
+                self.wake(k, &self.writer, &self.more_writers);
+            }
+            if let Some(ev) = events {
+                k.notify_delta(ev.read);
+            }
         }
-        if self.written_now.replace(false) {
-            k.notify_delta(self.written);
+        if self.w_epoch.get() == phase {
+            if wakes {
+                self.wake(k, &self.reader, &self.more_readers);
+            }
+            if let Some(ev) = events {
+                k.notify_delta(ev.written);
+            }
         }
     }
 }
@@ -164,39 +193,68 @@ impl<T: 'static> FifoInner<T> {
     fn free(&self, epoch: u64) -> usize {
         self.capacity - self.len.get() - self.read_now(epoch)
     }
-    /// After a read (`read`) or write: record the occupancy, schedule the data events.
+    /// After a read or write with the hook: record the occupancy, join the update list
+    /// for the data events.
     #[inline(always)]
-    fn record(&self, k: &Kernel, read: bool) {
-        if k.trace.fifo_hook() {
-            if read {
-                self.hook_read();
-            } else {
-                self.hook_write();
-            }
-        }
-    }
-    #[cold]
-    #[inline(never)]
-    fn hook_read(&self) {
-        self.hook(true);
-    }
-    #[cold]
-    #[inline(never)]
-    fn hook_write(&self) {
-        self.hook(false);
-    }
-    fn hook(&self, read: bool) {
+    fn hook(&self) {
         let k: &Kernel = &self.h.k;
         if k.trace.is_on() {
             self.occupancy.set(Value::Int(self.len.get() as i64));
         }
-        if let Some(ev) = self.events.get() {
-            ev.operated(k, read);
+        if self.events.get().is_some() {
+            self.enqueue(k);
         }
     }
-    /// Wake every process registered in `first` / `more` in the next delta cycle.
+    /// Join the update list (once per update phase), with the stamp of this phase's first
+    /// read or write.
+    #[inline(never)]
+    fn enqueue(&self, k: &Kernel) {
+        if !self.queued.replace(true) {
+            let me: Rc<dyn Update> = self.me.upgrade().expect("a FIFO in use is alive");
+            if k.reference {
+                k.request_update_stamped(self.stamp.get(), me);
+            } else {
+                k.request_update(me);
+            }
+        }
+    }
+    /// After a read (`read`) or write with a blocked peer: its update wakes the blocked
+    /// writers (readers). Without data events the wake-ups are handed to the kernel now,
+    /// keyed to come out as the update would make them; with them, the FIFO joins the update
+    /// list.
     #[inline(always)]
-    fn wake(&self, k: &Kernel, first: &Cell<ProcId>, more: &RefCell<Vec<ProcId>>) {
+    fn wake_peers(&self, k: &Kernel, read: bool) {
+        if k.reference {
+            self.wake_in_reference_order(k, read);
+        } else if read {
+            self.wake_as_made(k, &self.writer, &self.more_writers);
+        } else {
+            self.wake_as_made(k, &self.reader, &self.more_readers);
+        }
+    }
+    /// [`FifoInner::wake_peers`] in [`DeltaOrder::Reference`](crate::DeltaOrder::Reference)
+    /// (out of line: the other order's operations stay small).
+    #[inline(never)]
+    fn wake_in_reference_order(&self, k: &Kernel, read: bool) {
+        if !self.quick.get() {
+            return self.wake_peers_slow(k, read);
+        }
+        let first = if read { &self.writer } else { &self.reader };
+        let p = first.get();
+        first.set(NO_PROC);
+        // The first wake-up of its kind in this phase: a peer registers in `first` only
+        // before the phase's first read (write), and the other wake-ups of the kind
+        // (`block`) come after it.
+        let n = if read { &self.w_woken } else { &self.r_woken };
+        debug_assert_eq!(n.get(), 0);
+        n.set(1);
+        let key = (self.stamp.get() << UPDATE_KEY_SHIFT) | (u64::from(read) << INDEX_BITS);
+        k.wake_in_update(key, p);
+    }
+    /// [`DeltaOrder::AsMade`](crate::DeltaOrder::AsMade): wake the processes registered in
+    /// `first` / `more` now, for the next delta cycle, the first registered first.
+    #[inline(always)]
+    fn wake_as_made(&self, k: &Kernel, first: &Cell<ProcId>, more: &RefCell<Vec<ProcId>>) {
         let p = first.get();
         if p != NO_PROC {
             first.set(NO_PROC);
@@ -204,6 +262,68 @@ impl<T: 'static> FifoInner<T> {
             if self.more_waiters.get() {
                 self.wake_more(more);
             }
+        }
+    }
+    /// Whether the quick path of [`FifoInner::wake_peers`] applies.
+    fn quick_now(&self) -> bool {
+        self.events.get().is_none() && !self.more_waiters.get()
+    }
+    #[cold]
+    #[inline(never)]
+    fn wake_peers_slow(&self, k: &Kernel, read: bool) {
+        if self.events.get().is_some() {
+            return self.enqueue(k);
+        }
+        let (first, more) = if read {
+            (&self.writer, &self.more_writers)
+        } else {
+            (&self.reader, &self.more_readers)
+        };
+        let p = first.get();
+        first.set(NO_PROC);
+        self.wake_in_update(k, p, !read);
+        if self.more_waiters.get() {
+            for q in more.borrow_mut().drain(..) {
+                self.wake_in_update(k, q, !read);
+            }
+            self.more_waiters.set(
+                !self.more_readers.borrow().is_empty() || !self.more_writers.borrow().is_empty(),
+            );
+            self.quick.set(self.quick_now());
+        }
+    }
+    /// Hand the kernel the wake-up of blocked reader (`reader`) or writer `p` that this
+    /// phase's update makes. Its key orders it as [`Update::update`] would: after the
+    /// channels requested later (the stamp), readers before writers, and among one kind the
+    /// first woken, then the others from the last (an event's waiter order).
+    #[inline(always)]
+    fn wake_in_update(&self, k: &Kernel, p: ProcId, reader: bool) {
+        let n = if reader { &self.r_woken } else { &self.w_woken };
+        let i = n.get();
+        n.set(i + 1);
+        let place = if i == 0 {
+            0
+        } else {
+            INDEX_MAX - i.min(INDEX_MAX - 1)
+        };
+        let key = (self.stamp.get() << UPDATE_KEY_SHIFT)
+            | (u64::from(!reader) << INDEX_BITS)
+            | u64::from(place);
+        k.wake_in_update(key, p);
+    }
+    /// Wake every process registered in `first` / `more` in the next delta cycle: the
+    /// notifications are made so that the delta notification phase (which triggers the last
+    /// made first) wakes them in the order the reference kernel wakes an event's waiters
+    /// (the first registered, then the others from the last).
+    #[inline(always)]
+    fn wake(&self, k: &Kernel, first: &Cell<ProcId>, more: &RefCell<Vec<ProcId>>) {
+        let p = first.get();
+        if p != NO_PROC {
+            first.set(NO_PROC);
+            if self.more_waiters.get() {
+                self.wake_more(more);
+            }
+            k.wake_next_delta(p);
         }
     }
     #[cold]
@@ -214,8 +334,10 @@ impl<T: 'static> FifoInner<T> {
         }
         self.more_waiters
             .set(!self.more_readers.borrow().is_empty() || !self.more_writers.borrow().is_empty());
+        self.quick.set(self.quick_now());
     }
-    /// Suspend the current process until the FIFO can be read (`read`) or written.
+    /// Suspend the current process until the FIFO can be read (`read`) or written: it
+    /// waits for the update after a phase with writes (reads).
     #[inline(always)]
     fn block(&self, k: &Kernel, epoch: u64, read: bool) {
         let p = k.current();
@@ -224,16 +346,25 @@ impl<T: 'static> FifoInner<T> {
         } else {
             (self.read_now(epoch), &self.writer)
         };
-        if pending_in_this_delta > 0 {
+        if pending_in_this_delta > 0 && !k.reference {
             // Written (read) in this delta cycle: readable (writable) in the next one.
             k.wake_next_delta(p);
+            return;
+        }
+        if pending_in_this_delta > 0 && self.events.get().is_none() {
+            // Written (read) in this delta cycle: this phase's update wakes it.
+            self.wake_in_update(k, p, read);
+            return;
+        }
+        // Deadlock reports read the waiters back ([`Waiters`]).
+        if first.get() == NO_PROC {
+            first.set(p);
         } else {
-            // Deadlock reports read the waiters back ([`Waiters`]).
-            if first.get() == NO_PROC {
-                first.set(p);
-            } else {
-                self.register_more(read, p);
-            }
+            self.register_more(read, p);
+        }
+        if pending_in_this_delta > 0 {
+            // Written (read) in this delta cycle: this phase's update wakes it.
+            self.enqueue(k);
         }
     }
     #[cold]
@@ -246,6 +377,7 @@ impl<T: 'static> FifoInner<T> {
         };
         more.borrow_mut().push(p);
         self.more_waiters.set(true);
+        self.quick.set(false);
     }
     /// Count one operation of evaluation phase `now` in (`epoch`, `count`).
     #[inline(always)]
@@ -261,13 +393,12 @@ impl<T: 'static> FifoInner<T> {
     fn event(&self, read: bool) -> Event {
         let ev = self.events.get_or_init(|| {
             self.h.k.trace.enable_fifo_events();
+            self.quick.set(false);
             let name = self.h.k.channel_name(self.id);
-            Rc::new(FifoEvents {
+            FifoEvents {
                 read: self.h.k.new_event(&format!("{name}.data_read_event")),
                 written: self.h.k.new_event(&format!("{name}.data_written_event")),
-                read_now: Cell::new(false),
-                written_now: Cell::new(false),
-            })
+            }
         });
         Event {
             h: self.h.clone(),
@@ -275,10 +406,72 @@ impl<T: 'static> FifoInner<T> {
         }
     }
     /// Pop a value; the caller checked `available(epoch) > 0` in this evaluation phase
-    /// (`k` and `epoch` are loaded once per operation and passed down).
+    /// (`k` and `epoch` are loaded once per operation and passed down). Without the FIFO
+    /// hook (no recording, no data events, [`DeltaOrder::AsMade`](crate::DeltaOrder)) a
+    /// blocked writer is woken at once; otherwise the operation takes the general path.
     #[inline(always)]
     fn take(&self, k: &Kernel, epoch: u64) -> T {
+        if k.trace.fifo_hook() {
+            return self.take_hooked(k, epoch);
+        }
         Self::count(&self.r_epoch, &self.r_count, epoch);
+        let v = self.pop();
+        self.wake_as_made(k, &self.writer, &self.more_writers);
+        v
+    }
+    /// [`FifoInner::take`] with the hook: the update request stamp, the wake-up by the
+    /// delta order, the recording and the data events.
+    #[inline(never)]
+    fn take_hooked(&self, k: &Kernel, epoch: u64) -> T {
+        if self.r_epoch.get() != epoch {
+            self.first_of_phase(k, self.w_epoch.get() != epoch);
+        }
+        Self::count(&self.r_epoch, &self.r_count, epoch);
+        let v = self.pop();
+        if self.writer.get() != NO_PROC {
+            self.wake_peers(k, true);
+        }
+        self.hook();
+        v
+    }
+    /// Push a value; the caller checked `free(epoch) > 0` in this evaluation phase (see
+    /// [`FifoInner::take`]).
+    #[inline(always)]
+    fn put(&self, k: &Kernel, epoch: u64, v: T) {
+        if k.trace.fifo_hook() {
+            return self.put_hooked(k, epoch, v);
+        }
+        Self::count(&self.w_epoch, &self.w_count, epoch);
+        self.push(v);
+        self.wake_as_made(k, &self.reader, &self.more_readers);
+    }
+    /// [`FifoInner::put`] with the hook (see [`FifoInner::take_hooked`]).
+    #[inline(never)]
+    fn put_hooked(&self, k: &Kernel, epoch: u64, v: T) {
+        if self.w_epoch.get() != epoch {
+            self.first_of_phase(k, self.r_epoch.get() != epoch);
+        }
+        Self::count(&self.w_epoch, &self.w_count, epoch);
+        self.push(v);
+        if self.reader.get() != NO_PROC {
+            self.wake_peers(k, false);
+        }
+        self.hook();
+    }
+    /// The first read (write) of an evaluation phase; `first` if it is the first access of
+    /// either kind, where `sc_fifo` requests its update: in
+    /// [`DeltaOrder::Reference`](crate::DeltaOrder::Reference) it takes the update request
+    /// stamp.
+    #[inline(always)]
+    fn first_of_phase(&self, k: &Kernel, first: bool) {
+        if first && k.reference {
+            self.stamp.set(k.update_stamp());
+            self.r_woken.set(0);
+            self.w_woken.set(0);
+        }
+    }
+    #[inline(always)]
+    fn pop(&self) -> T {
         let h = self.head.get();
         let v = self.slots[h]
             .take()
@@ -286,21 +479,15 @@ impl<T: 'static> FifoInner<T> {
         let h = h + 1;
         self.head.set(if h == self.slots.len() { 0 } else { h });
         self.len.set(self.len.get() - 1);
-        self.wake(k, &self.writer, &self.more_writers);
-        self.record(k, true);
         v
     }
-    /// Push a value; the caller checked `free(epoch) > 0` in this evaluation phase.
     #[inline(always)]
-    fn put(&self, k: &Kernel, epoch: u64, v: T) {
-        Self::count(&self.w_epoch, &self.w_count, epoch);
+    fn push(&self, v: T) {
         let i = self.tail.get();
         self.slots[i].set(Some(v));
         let t = i + 1;
         self.tail.set(if t == self.slots.len() { 0 } else { t });
         self.len.set(self.len.get() + 1);
-        self.wake(k, &self.reader, &self.more_readers);
-        self.record(k, false);
     }
 }
 
@@ -312,7 +499,7 @@ impl<T: 'static> Fifo<T> {
             "Fifo::new({name}): capacity must be at least 1"
         );
         let occupancy = h.probe(name, Kind::Int);
-        let inner = Rc::new(FifoInner {
+        let inner = Rc::new_cyclic(|me| FifoInner {
             h: h.clone(),
             id: h.k.new_channel(name),
             capacity,
@@ -329,8 +516,14 @@ impl<T: 'static> Fifo<T> {
             writer: Cell::new(NO_PROC),
             more_writers: RefCell::default(),
             more_waiters: Cell::new(false),
+            quick: Cell::new(true),
             events: OnceCell::new(),
             occupancy,
+            me: me.clone(),
+            stamp: Cell::new(0),
+            queued: Cell::new(false),
+            r_woken: Cell::new(0),
+            w_woken: Cell::new(0),
         });
         let weak: std::rc::Weak<dyn Waiters> = Rc::downgrade(&inner) as _;
         h.k.add_blocking_channel(weak);

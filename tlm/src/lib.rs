@@ -156,7 +156,13 @@
 //! # Scheduling and ordering contract
 //!
 //! It follows the reference implementation of SystemC wherever its regression logs show an
-//! order (see [Conformance](#conformance-with-the-systemc-regression-suite)).
+//! order (see [Conformance](#conformance-with-the-systemc-regression-suite)). IEEE 1666
+//! leaves the order of the processes of one delta cycle to the implementation; a
+//! simulation runs in one of two [`DeltaOrder`]s ([`Simulation::with_order`]):
+//! [`DeltaOrder::AsMade`] (the default, the fastest) or [`DeltaOrder::Reference`] (the
+//! reference implementation's, in which every ported regression log is reproduced; of the
+//! ported tests only `tlm/multi_sockets` differs in `AsMade`). They differ only in the
+//! update and delta notification phases below.
 //!
 //! One simulation cycle is: **evaluate** -> **update** -> **delta notification** -> (if
 //! nothing became runnable) **advance time**.
@@ -166,19 +172,36 @@
 //!   on until none is runnable; each pass in the order its processes became runnable (a
 //!   model without methods has one list, in that order). Immediate notifications make
 //!   waiters runnable in this same phase, except the notifying process itself.
-//! - **Update**: channels that requested it apply their writes, in request order
-//!   ([`Signal`] values); a [`Fifo`] applies its reads and writes on its first access after
-//!   the update phase, with the same effect as `sc_fifo::update` (a FIFO whose data events
-//!   were asked for also joins the update list, to notify them; the check for that shares
-//!   the FIFO's recording flag, so FIFOs cost nothing more without them).
-//! - **Delta notification**: delta notifications made in the evaluate and update phases, in
-//!   the order they were made, make processes runnable for the next delta cycle (a FIFO read
-//!   or write that unblocks a waiting peer is such a notification, made at the moment of the
-//!   operation). Delta notifications made before the first run trigger in the
-//!   initialization phase. The reference kernel triggers delta notifications in the reverse
-//!   of the order they were made (and performs updates last requested first); IEEE 1666
-//!   leaves the order of runnable processes to the implementation, and of the upstream
-//!   tests, `tlm/multi_sockets` shows the difference (see the table below).
+//! - **Update**: the channels that requested an update apply it; an update requested by
+//!   another update runs in a further round of the same phase. A [`Signal`] requests its
+//!   update at its first write of the evaluation phase. A [`Fifo`] applies its reads and
+//!   writes on its first access after the update phase, with the same effect as
+//!   `sc_fifo::update`; its data events ([`Fifo::data_read_event`] after a phase with
+//!   reads, then [`Fifo::data_written_event`] after one with writes) are delta
+//!   notifications of its update.
+//!   - `AsMade`: in request order. A FIFO read or write that unblocks a waiting peer wakes
+//!     it at that moment, a delta notification (the peer runs in the next delta cycle).
+//!   - `Reference`: the last requested first (the reference kernel's update list, which
+//!     each request joins at its head). A FIFO has the place of its first read or write of
+//!     the phase (where `sc_fifo` requests its update), and its update wakes the blocked
+//!     writers after a phase with reads, then the blocked readers after one with writes
+//!     (a blocked peer registered then, or a process that blocked on it after a write
+//!     (read) of the same phase), each kind in the order an event wakes its waiters
+//!     (below), before the trigger of the data event; a FIFO without data events hands
+//!     the kernel these wake-ups at the read or write, keyed to take the same place.
+//! - **Delta notification**: the delta notifications of the evaluation and update phases
+//!   make processes runnable for the next delta cycle; a process's `wait(SimTime::ZERO)`
+//!   is one, made when it suspends. Delta notifications made before the first run trigger
+//!   in the initialization phase, in the same order.
+//!   - `AsMade`: in the order they were made; a cancelled one ([`Event::cancel`], or an
+//!     immediate [`Event::notify`] of the event) is skipped.
+//!   - `Reference`: those of the evaluation phase, then those of the update phase, trigger
+//!     from the last made to the first, as the reference kernel triggers its delta-event
+//!     list: so the update phase's trigger first, channel by channel in the order of their
+//!     update requests (each channel's own last made first: a `bool` signal's edge event
+//!     before its value-changed event), then the evaluation phase's, the last made first.
+//!     A cancelled one is removed as the reference kernel removes it: the last delta
+//!     notification made takes its place in the order.
 //! - **Advance time** to the earliest timed notification; notifications for the same time
 //!   fire in the order they were made.
 //!
@@ -201,13 +224,19 @@
 //! nothing: run lists are vectors of process ids swapped whole between phases, and the
 //! scheduler loop owns the list it works through (running the next process takes no borrow).
 //! The loop is generic over the model's needs: without method processes and in plain runs it
-//! has no pass splitting and no run-style checks. The timed queue has one entry per distinct
+//! has no pass splitting and no run-style checks, and each [`DeltaOrder`] has its own loop.
+//! The timed queue has one entry per distinct
 //! pending time in a short sorted list (later times spill to a `BTreeMap`, so many distinct
 //! times stay O(log n)); a time with one or two wake-ups holds them inline, more go to a
-//! recycled id vector. A FIFO counts its reads and writes per evaluation phase instead of
-//! joining an update list, wakes its blocked peer by pushing its id to the next delta cycle's
-//! run list, and keeps its own waiters for deadlock reports. See `BENCHMARKS.md` for figures
-//! against SystemC 2.3.
+//! recycled id vector. A FIFO counts its reads and writes per evaluation phase (it joins the
+//! update list only when it has data events) and keeps its own waiters for deadlock
+//! reports. In `AsMade` without recording or data events it wakes a blocked peer by pushing
+//! its id to the next delta cycle's run list; otherwise (one check per operation, which
+//! recording needs anyway) its operations take an out-of-line path: in `Reference` it takes
+//! an update request stamp at its first access of a phase and hands its wake-ups with an
+//! order key to a list that the update phase makes delta notifications of (no update call,
+//! no intermediate event). See `BENCHMARKS.md` for figures against SystemC 2.3 (and what
+//! `Reference` costs).
 //!
 //! # Conformance with the SystemC regression suite
 //!
@@ -222,8 +251,9 @@
 //! errors from what the runs return and the kernel reports ([`Report`],
 //! [`SimError::MultipleDrivers`]), deprecation notes where the C++ test calls a deprecated
 //! function. Of the 287 upstream tests with a golden log in `systemc/kernel`,
-//! `systemc/communication`, `systemc/1666-2011-compliance` and `tlm`, 92 are ported, and all
-//! 92 pass:
+//! `systemc/communication`, `systemc/1666-2011-compliance` and `tlm`, 93 are ported, and all
+//! 93 pass in [`DeltaOrder::Reference`] (each test also runs in [`DeltaOrder::AsMade`],
+//! where all but `tlm/multi_sockets` give the golden log too):
 //!
 //! | upstream folder | tests | ported | passing | left out, and why |
 //! |---|---|---|---|---|
@@ -244,7 +274,8 @@
 //! | 1666-2011-compliance | 41 | 12 | 12 | ported: event_list, immed_self_notif, suspend_resume, disable_enable, kill_reset, proc_ctrl, proc_ctrl_priority, proc_ctrl_timeout, sc_delta_count (with `sc_pause`), stepwise_simulation, sync_reset, async_reset; left out: `sc_vector`, verbosity, version macros, `sc_process_handle` ordering, elaboration-phase callbacks and simulation status (`sc_pause` test), the other process-control tests (`proc_ctrl_elab`, `proc_ctrl_immed`, the `*_bug` tests: method kills, `throw_it`, `reset_event`), which need C++ exceptions or process-control forms this crate does not model |
 //! | tlm/p2p | 7 | 6 | 6 | HierarchicalSocket (socket binding through the module hierarchy, C++ wrapper modules) |
 //! | tlm/nb2b_adapter | 1 | 1 | 1 | |
-//! | tlm (bus, multi_sockets, extensions, ...) | 13 | 0 | 0 | multi_sockets (an AT crossbar switch of multi-passthrough sockets between twelve initiator and target models of the upstream test library: two requests notified in one delta cycle reach their targets in the reverse of the reference's order, see the scheduling contract), generic-payload extensions, DMI, endianness conversion |
+//! | tlm/multi_sockets | 1 | 1 | 1 | (in `AsMade` two requests notified in one delta cycle reach their targets in the other order) |
+//! | tlm (bus, bus_dmi, static_extensions, ...) | 12 | 0 | 0 | generic-payload extensions, DMI, endianness conversion, the bus models, `tlm_fifo` and socket-interface tests, the hierarchical-binding bug tests |
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
@@ -274,8 +305,8 @@ pub use event_queue::EventQueue;
 pub use fifo::{Fifo, FifoRead, FifoWrite};
 pub use join::JoinAll;
 pub use kernel::{
-    Blocked, BlockedOn, Limit, Limits, ProcessId, Report, RunStats, SimError, SimHandle,
-    Simulation, Wait,
+    Blocked, BlockedOn, DeltaOrder, Limit, Limits, ProcessId, Report, RunStats, SimError,
+    SimHandle, Simulation, Wait,
 };
 pub use mutex::Mutex;
 pub use process_control::StopMode;

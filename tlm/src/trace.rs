@@ -250,8 +250,12 @@ pub(crate) struct TraceState {
     on: Cell<bool>,
     /// Some FIFO has data events (they share the FIFOs' recording hook).
     fifo_events: Cell<bool>,
-    /// Recording is on or some FIFO has data events: FIFO operations take their hook.
+    /// Recording is on, some FIFO has data events or delta cycles run in
+    /// [`DeltaOrder::Reference`](crate::DeltaOrder::Reference): FIFO operations take their
+    /// hook.
     fifo_hook: Cell<bool>,
+    /// Delta cycles run in `DeltaOrder::Reference` (for `fifo_hook`).
+    reference: Cell<bool>,
     bridge: Cell<bool>,
     rec: RefCell<Recorder>,
     sinks: RefCell<Vec<Box<dyn RecordSink>>>,
@@ -267,6 +271,11 @@ impl TraceState {
     #[inline]
     pub(crate) fn fifo_hook(&self) -> bool {
         self.fifo_hook.get()
+    }
+    /// Delta cycles run in `DeltaOrder::Reference`: FIFO operations take the hook.
+    pub(crate) fn set_reference(&self) {
+        self.reference.set(true);
+        self.fifo_hook.set(true);
     }
     /// A FIFO has data events: its operations take the hook from now on.
     pub(crate) fn enable_fifo_events(&self) {
@@ -398,7 +407,7 @@ impl SimHandle {
         self.k
             .trace
             .fifo_hook
-            .set(on || self.k.trace.fifo_events.get());
+            .set(on || self.k.trace.fifo_events.get() || self.k.trace.reference.get());
     }
     /// Also emit each record as a `tracing` event when it is made (see
     /// [`Recorder::emit_tracing`]); only records made while recording is on are emitted.

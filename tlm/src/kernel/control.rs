@@ -250,6 +250,7 @@ impl Kernel {
         };
         s.runnable.iter_mut().for_each(swap);
         redirect_words(&mut s.next.words, p, idle);
+        s.update_wakes.iter_mut().for_each(swap);
         for tag in s.timed.times.tags_mut() {
             if tag.is_inline() {
                 if tag.a & !SINGLE == p {

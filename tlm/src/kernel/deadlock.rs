@@ -1,6 +1,6 @@
 //! Deadlock reports: every process blocked on an event or a channel.
 
-use super::batch::EVENT_MARK;
+use super::batch::{EVENT_MARK, FILL};
 use super::error::{Blocked, BlockedOn};
 use super::process::{ProcId, WaitOn};
 use super::state::Kernel;
@@ -14,7 +14,9 @@ impl Kernel {
             let mut words = ws.iter();
             while let Some(&w) = words.next() {
                 if w & EVENT_MARK == 0 {
-                    queued[w as usize] = true;
+                    if w != FILL {
+                        queued[w as usize] = true;
+                    }
                 } else {
                     words.next();
                 }
@@ -22,6 +24,7 @@ impl Kernel {
         };
         mark(&s.runnable);
         mark(&s.next.words);
+        mark(&s.update_wakes);
         s.timed.for_each_word(mark);
         let mut waiting: Vec<WaitOn> = s.meta.iter().map(|m| m.waiting).collect();
         let mut on_channels = Vec::new();

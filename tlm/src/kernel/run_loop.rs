@@ -98,7 +98,7 @@ impl Kernel {
             }
             if s.next.has_events {
                 let mut batch = std::mem::take(&mut s.next);
-                s.merge_batch(&mut batch, &self.events, self.delta.get());
+                s.merge_batch(&mut batch, &self.events, self.delta.get(), self.reference);
                 s.next = batch;
             }
         }
@@ -123,10 +123,11 @@ impl Kernel {
             // The plain loop serves runs without methods and styles; it hands over to the
             // general one if a method appears.
             let general = style != RunStyle::Until || self.has_methods.get();
-            let r = if general {
-                self.phases::<true>(until, style, &mut left)
-            } else {
-                self.phases::<false>(until, style, &mut left)
+            let r = match (general, self.reference) {
+                (true, false) => self.phases::<true, false>(until, style, &mut left),
+                (false, false) => self.phases::<false, false>(until, style, &mut left),
+                (true, true) => self.phases::<true, true>(until, style, &mut left),
+                (false, true) => self.phases::<false, true>(until, style, &mut left),
             };
             match r {
                 Ok(Ended::Restart) => continue,
@@ -151,8 +152,9 @@ impl Kernel {
     }
 
     /// The scheduler loop proper; `GENERAL` with methods (each evaluation phase alternates
-    /// passes of methods and threads) or a run style other than [`RunStyle::Until`].
-    fn phases<const GENERAL: bool>(
+    /// passes of methods and threads) or a run style other than [`RunStyle::Until`];
+    /// `REFERENCE` in [`DeltaOrder::Reference`](crate::DeltaOrder).
+    fn phases<const GENERAL: bool, const REFERENCE: bool>(
         &self,
         until: Option<SimTime>,
         style: RunStyle,
@@ -230,21 +232,39 @@ impl Kernel {
                             stopped = true;
                             cur.clear();
                             between = true;
+                            if !s.update_wakes.is_empty() {
+                                s.flush_update_wakes(None);
+                            }
+                            self.update_seq.set(0);
                             break 'run Ok(());
                         }
                     }
                     let s = &mut *s;
                     // Delta notification phase.
-                    if !s.next.words.is_empty() {
+                    let delta_cycle = if REFERENCE {
+                        self.reference_delta(s, &mut cur, &mut spare)
+                    } else if !s.next.words.is_empty() {
+                        // The notifications trigger in the order they were made.
                         self.delta.set(self.delta.get() + 1);
                         if s.next.has_events {
                             std::mem::swap(&mut spare, &mut s.next);
-                            s.start_batch(&mut cur, &mut spare, &self.events, self.delta.get());
+                            s.start_batch(
+                                &mut cur,
+                                &mut spare,
+                                &self.events,
+                                self.delta.get(),
+                                false,
+                            );
                             self.count_if_empty(&cur);
                         } else {
                             std::mem::swap(&mut cur, &mut s.next.words);
                             s.next.words.clear();
                         }
+                        true
+                    } else {
+                        false
+                    };
+                    if delta_cycle {
                         if special {
                             if with_methods {
                                 s.runnable.append(&mut cur);
@@ -308,7 +328,13 @@ impl Kernel {
                         let slab = &mut s.timed.slab;
                         if slab.batches[b].has_events {
                             let mut batch = std::mem::take(&mut slab.batches[b]);
-                            s.start_batch(&mut cur, &mut batch, &self.events, self.delta.get());
+                            s.start_batch(
+                                &mut cur,
+                                &mut batch,
+                                &self.events,
+                                self.delta.get(),
+                                false,
+                            );
                             s.timed.slab.batches[b] = batch;
                             self.count_if_empty(&cur);
                         } else {
@@ -391,6 +417,42 @@ impl Kernel {
         })
     }
 
+    /// The delta notification phase in [`DeltaOrder::Reference`](crate::DeltaOrder): the
+    /// update phase's FIFO wake-ups in key order, then the evaluation phase's notifications
+    /// from the last made to the first, into `cur` (exhausted). Returns whether a delta
+    /// cycle starts (out of line: the other order's loop stays small).
+    #[inline(never)]
+    fn reference_delta(&self, s: &mut Sched, cur: &mut Vec<ProcId>, spare: &mut Batch) -> bool {
+        // Request stamps order the requests of one update phase only.
+        self.update_seq.set(0);
+        if s.next.words.is_empty() && s.update_wakes.is_empty() {
+            return false;
+        }
+        self.delta.set(self.delta.get() + 1);
+        if s.update_wakes_alone() {
+            // Only the update phase's wake-ups: they run in key order.
+            s.take_update_wakes(cur);
+            return true;
+        }
+        if !s.update_wakes.is_empty() {
+            s.flush_update_wakes(None);
+        }
+        if s.next.has_events {
+            std::mem::swap(spare, &mut s.next);
+            s.start_batch(cur, spare, &self.events, self.delta.get(), true);
+            self.count_if_empty(cur);
+        } else {
+            // The reference kernel triggers delta notifications from the last made to the
+            // first.
+            std::mem::swap(cur, &mut s.next.words);
+            s.next.words.clear();
+            if cur.len() > 1 {
+                cur.reverse();
+            }
+        }
+        true
+    }
+
     /// A phase that starts with no process to run (its notifications woke nobody) does
     /// not count in SystemC's delta count.
     #[cold]
@@ -431,6 +493,8 @@ impl Kernel {
             s.runnable.clear();
             s.next = Batch::default();
             s.timed = TimeQueue::default();
+            s.update_wakes.clear();
+            s.update_keys.clear();
         }
         for ev in self.events.borrow_mut().iter_mut() {
             ev.waiters.clear();

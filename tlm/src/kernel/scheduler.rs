@@ -3,7 +3,7 @@
 
 use std::cell::RefCell;
 
-use super::batch::{Batch, EVENT_MARK};
+use super::batch::{Batch, EVENT_MARK, FILL};
 use super::process::{EventId, Meta, ProcId, NO_PROC};
 use super::time_queue::TimeQueue;
 use crate::time::SimTime;
@@ -25,6 +25,8 @@ pub(crate) struct EventData {
     pub(crate) threads: Vec<ProcId>,
     pub(crate) pending: Pending,
     pub(crate) token: u32,
+    /// With a delta notification pending: the index of its first word in `Sched::next`.
+    pub(crate) delta_at: u32,
     /// One more than the delta count at the last trigger (0: never triggered).
     pub(crate) stamp: u64,
 }
@@ -46,7 +48,19 @@ pub(crate) struct Sched {
     pub(crate) self_notified: Option<ProcId>,
     /// Scratch list of [`Sched::wake_waiters`].
     pub(crate) scratch: Vec<(ProcId, u32)>,
+    /// Wake-ups that the update phase makes (FIFO peers woken by this phase's reads and
+    /// writes), in the order they were made.
+    pub(crate) update_wakes: Vec<ProcId>,
+    /// The order key of each of `update_wakes`: the update request stamp of its channel in
+    /// the high bits ([`UPDATE_KEY_SHIFT`]), its place among the channel's own
+    /// notifications below.
+    pub(crate) update_keys: Vec<u64>,
+    /// Whether `update_keys` is out of order.
+    pub(crate) update_wakes_unsorted: bool,
 }
+
+/// The update request stamp's shift in an [`Sched::update_keys`] key.
+pub(crate) const UPDATE_KEY_SHIFT: u32 = 24;
 
 impl Sched {
     /// Trigger event `id` (its data `ev`) in delta cycle `delta`, in the reference kernel's
@@ -152,30 +166,54 @@ impl Sched {
         self.scratch = live;
     }
 
-    /// Make the processes of a batch with event notifications runnable, in notification order
-    /// (after those already in `runnable`); leaves the batch empty.
+    /// Make the processes of a batch with event notifications runnable (after those
+    /// already in `runnable`): from its last entry to its first (`reverse`, the delta
+    /// notification phase, as the reference kernel triggers its delta events) or in
+    /// notification order (timed notifications); leaves the batch empty.
     #[inline(never)]
     pub(crate) fn merge_batch(
         &mut self,
         batch: &mut Batch,
         events: &RefCell<Vec<EventData>>,
         delta: u64,
+        reverse: bool,
     ) {
         let mut evs = events.borrow_mut();
-        let mut words = batch.words.drain(..);
-        while let Some(w) = words.next() {
-            if w & EVENT_MARK == 0 {
-                self.runnable.push(w);
-                continue;
-            }
-            let token = words.next().expect("event marker is followed by its token");
-            let id = w & !EVENT_MARK;
+        let words = std::mem::take(&mut batch.words);
+        let mut fire = |s: &mut Sched, id: u32, token: u32| {
             let ev = &mut evs[id as usize];
             if ev.token == token && ev.pending != Pending::None {
                 ev.pending = Pending::None;
-                self.trigger(id, ev, delta, NO_PROC);
+                s.trigger(id, ev, delta, NO_PROC);
+            }
+        };
+        if reverse {
+            let mut i = words.len();
+            while i > 0 {
+                i -= 1;
+                let w = words[i];
+                if i > 0 && words[i - 1] & EVENT_MARK != 0 {
+                    i -= 1;
+                    fire(self, words[i] & !EVENT_MARK, w);
+                } else if w != FILL {
+                    self.runnable.push(w);
+                }
+            }
+        } else {
+            let mut it = words.iter();
+            while let Some(&w) = it.next() {
+                if w & EVENT_MARK == 0 {
+                    if w != FILL {
+                        self.runnable.push(w);
+                    }
+                    continue;
+                }
+                let &token = it.next().expect("event marker is followed by its token");
+                fire(self, w & !EVENT_MARK, token);
             }
         }
+        batch.words = words;
+        batch.words.clear();
         batch.has_events = false;
     }
 
@@ -205,7 +243,8 @@ impl Sched {
     }
 
     /// Start the next evaluation phase from `batch` (emptied): its processes go to `cur`
-    /// (exhausted), by a swap when the batch has no event notification.
+    /// (exhausted), from its last entry to its first if `reverse` (see
+    /// [`Sched::merge_batch`]); by a swap when the batch has no event notification.
     #[inline(always)]
     pub(crate) fn start_batch(
         &mut self,
@@ -213,14 +252,97 @@ impl Sched {
         batch: &mut Batch,
         events: &RefCell<Vec<EventData>>,
         delta: u64,
+        reverse: bool,
     ) {
         if batch.has_events {
-            self.merge_batch(batch, events, delta);
+            self.merge_batch(batch, events, delta, reverse);
             std::mem::swap(cur, &mut self.runnable);
             self.runnable.clear();
         } else {
             std::mem::swap(cur, &mut batch.words);
             batch.words.clear();
+            if reverse {
+                cur.reverse();
+            }
+        }
+    }
+
+    /// Add a wake-up of `p` that the update phase makes, with its order `key` (see
+    /// [`Sched::update_keys`]).
+    #[inline(always)]
+    pub(crate) fn push_update_wake(&mut self, key: u64, p: ProcId) {
+        if self.update_keys.last().is_some_and(|&last| last > key) {
+            self.update_wakes_unsorted = true;
+        }
+        self.update_keys.push(key);
+        self.update_wakes.push(p);
+    }
+
+    /// Whether the update phase's wake-ups make the whole next delta cycle, in key order
+    /// (no channel update and no other delta notification is pending): the scheduler loop
+    /// then runs them as they are ([`Sched::take_update_wakes`]).
+    #[inline(always)]
+    pub(crate) fn update_wakes_alone(&self) -> bool {
+        self.next.words.is_empty() && !self.update_wakes_unsorted
+    }
+
+    /// The update phase's wake-ups as the next run list (`cur`, exhausted), when
+    /// [`Sched::update_wakes_alone`]: the lowest key first, as the delta notification phase
+    /// would trigger them from [`Sched::flush_update_wakes`]'s order.
+    #[inline(always)]
+    pub(crate) fn take_update_wakes(&mut self, cur: &mut Vec<ProcId>) {
+        std::mem::swap(cur, &mut self.update_wakes);
+        self.update_wakes.clear();
+        self.update_keys.clear();
+    }
+
+    /// Make the update phase's wake-ups of channels with a request stamp above `above`
+    /// (all with `None`) as delta notifications, the greatest key first: the channels'
+    /// updates run the last requested first.
+    #[inline(always)]
+    pub(crate) fn flush_update_wakes(&mut self, above: Option<u64>) {
+        if above.is_none() && self.update_wakes.len() == 1 {
+            self.next.words.push(self.update_wakes[0]);
+            self.update_wakes.clear();
+            self.update_keys.clear();
+            return;
+        }
+        self.flush_update_wakes_sorted(above);
+    }
+
+    #[inline(never)]
+    fn flush_update_wakes_sorted(&mut self, above: Option<u64>) {
+        if std::mem::take(&mut self.update_wakes_unsorted) {
+            let mut both: Vec<(u64, ProcId)> = self
+                .update_keys
+                .iter()
+                .copied()
+                .zip(self.update_wakes.iter().copied())
+                .collect();
+            both.sort_unstable_by_key(|&(key, _)| key);
+            self.update_keys.clear();
+            self.update_wakes.clear();
+            for (key, p) in both {
+                self.update_keys.push(key);
+                self.update_wakes.push(p);
+            }
+        }
+        while let Some(&key) = self.update_keys.last() {
+            if above.is_some_and(|stamp| key >> UPDATE_KEY_SHIFT <= stamp) {
+                break;
+            }
+            self.update_keys.pop();
+            let p = self.update_wakes.pop().expect("a wake-up for each key");
+            self.next.words.push(p);
+        }
+    }
+
+    /// Drop the pending delta notification of event `ev` from the next delta cycle's batch
+    /// (the reference kernel's swap-removal: the batch's last entry takes its place).
+    pub(crate) fn remove_delta(&mut self, evs: &mut [EventData], ev: EventId) {
+        let at = evs[ev as usize].delta_at;
+        if let Some((moved, to)) = self.next.swap_remove_event(at) {
+            evs[moved as usize].delta_at = to;
         }
     }
 }

@@ -5,6 +5,7 @@ use std::rc::Rc;
 
 use super::error::{Blocked, Limits, Report, RunStats, SimError};
 use super::handle::{ProcessId, SimHandle};
+use super::order::DeltaOrder;
 use super::run_loop::RunStyle;
 use super::state::Kernel;
 use crate::event::Event;
@@ -22,12 +23,30 @@ impl Default for Simulation {
 }
 
 impl Simulation {
-    /// An empty simulation at time zero.
+    /// An empty simulation at time zero, in the default [`DeltaOrder`].
     pub fn new() -> Simulation {
+        Simulation::with_order(DeltaOrder::default())
+    }
+    /// An empty simulation at time zero whose delta cycles run in `order`.
+    ///
+    /// ```
+    /// use tlm::{DeltaOrder, Simulation};
+    /// let sim = Simulation::with_order(DeltaOrder::Reference);
+    /// assert_eq!(sim.delta_order(), DeltaOrder::Reference);
+    /// ```
+    pub fn with_order(order: DeltaOrder) -> Simulation {
         Simulation {
             h: SimHandle {
-                k: Rc::new(Kernel::new()),
+                k: Rc::new(Kernel::new(order)),
             },
+        }
+    }
+    /// The order its delta cycles run in.
+    pub fn delta_order(&self) -> DeltaOrder {
+        if self.h.k.reference {
+            DeltaOrder::Reference
+        } else {
+            DeltaOrder::AsMade
         }
     }
     /// A handle for processes and channel constructors.
@@ -128,13 +147,17 @@ impl Simulation {
     pub fn pending_activity_at_current_time(&self) -> bool {
         let k = &self.h.k;
         let s = k.sched.borrow();
-        !s.runnable.is_empty() || !s.next.words.is_empty() || k.has_updates.get()
+        !s.runnable.is_empty()
+            || !s.next.words.is_empty()
+            || !s.update_wakes.is_empty()
+            || k.has_updates.get()
     }
     /// Whether channel updates or delta notifications are pending (what the next delta
     /// cycle has even with no runnable process).
     pub fn pending_delta_activity(&self) -> bool {
         let k = &self.h.k;
-        !k.sched.borrow().next.words.is_empty() || k.has_updates.get()
+        let s = k.sched.borrow();
+        !s.next.words.is_empty() || !s.update_wakes.is_empty() || k.has_updates.get()
     }
     /// The time until the next activity: zero if some is due now, the time to the earliest
     /// timed notification otherwise, `None` if nothing is pending (SystemC

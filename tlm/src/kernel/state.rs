@@ -5,9 +5,10 @@
 use std::cell::{Cell, RefCell};
 use std::rc::{Rc, Weak};
 
-use super::batch::EVENT_MARK;
+use super::batch::{next_token, EVENT_MARK, FILL};
 use super::control::{Control, Factory, ParkedTable};
 use super::error::{Report, SimError};
+use super::order::DeltaOrder;
 use super::process::{ChanId, EventId, Meta, NameArena, ProcId, Task, WaitOn, NO_EVENT, NO_PROC};
 use super::scheduler::{EventData, Pending, Sched};
 use crate::time::SimTime;
@@ -27,6 +28,8 @@ pub(crate) trait Waiters {
 
 /// The kernel state shared by [`Simulation`], [`SimHandle`] and channels.
 pub(crate) struct Kernel {
+    /// Whether delta cycles run in [`DeltaOrder::Reference`] (else [`DeltaOrder::AsMade`]).
+    pub(crate) reference: bool,
     pub(crate) now: Cell<SimTime>,
     pub(crate) delta: Cell<u64>,
     /// SystemC's delta count less the delta index (see `SimHandle::delta_count`): minus
@@ -59,7 +62,16 @@ pub(crate) struct Kernel {
     pub(crate) events: RefCell<Vec<EventData>>,
     pub(crate) event_names: RefCell<Vec<Rc<str>>>,
     pub(crate) chan_names: RefCell<Vec<Rc<str>>>,
-    pub(crate) updates: RefCell<Vec<Rc<dyn Update>>>,
+    /// Channels that requested an update, each with its request stamp (see
+    /// [`Kernel::update_stamp`]).
+    pub(crate) updates: RefCell<Vec<(u64, Rc<dyn Update>)>>,
+    /// The update list of the last update phase, kept for its allocation.
+    pub(crate) updates_spare: RefCell<Vec<(u64, Rc<dyn Update>)>>,
+    /// The next update request stamp.
+    pub(crate) update_seq: Cell<u64>,
+    /// Whether `updates` is out of stamp order (a channel joined it late, with the stamp of
+    /// an earlier request).
+    pub(crate) updates_unsorted: Cell<bool>,
     /// Channels that keep their waiters, for deadlock reports.
     pub(crate) blocking_channels: RefCell<Vec<Weak<dyn Waiters>>>,
     /// Whether `updates` is non-empty (checked without a borrow at each update phase).
@@ -110,8 +122,9 @@ pub(crate) struct ProcAux {
 }
 
 impl Kernel {
-    pub(crate) fn new() -> Kernel {
+    pub(crate) fn new(order: DeltaOrder) -> Kernel {
         Kernel {
+            reference: order == DeltaOrder::Reference,
             now: Cell::new(SimTime::ZERO),
             delta: Cell::new(0),
             count_adj: Cell::new(0),
@@ -131,13 +144,22 @@ impl Kernel {
             event_names: RefCell::default(),
             chan_names: RefCell::default(),
             updates: RefCell::default(),
+            updates_spare: RefCell::default(),
+            update_seq: Cell::new(0),
+            updates_unsorted: Cell::new(false),
             blocking_channels: RefCell::default(),
             has_updates: Cell::new(false),
             attention: Cell::new(false),
             run_activations: Cell::new(0),
             max_events: Cell::new(u64::MAX),
             max_time: Cell::new(None),
-            trace: TraceState::default(),
+            trace: {
+                let trace = TraceState::default();
+                if order == DeltaOrder::Reference {
+                    trace.set_reference();
+                }
+                trace
+            },
             aux: RefCell::default(),
             controls: RefCell::default(),
             urgent: Cell::new(false),
@@ -203,6 +225,13 @@ impl Kernel {
         self.blocking_channels.borrow_mut().push(ch);
     }
 
+    /// Wake thread process `p` in the coming update phase, with order key `key` (see
+    /// [`Sched::update_wakes`]).
+    #[inline]
+    pub(crate) fn wake_in_update(&self, key: u64, p: ProcId) {
+        self.sched.borrow_mut().push_update_wake(key, p);
+    }
+
     /// Wake thread process `p` in the next delta cycle.
     #[inline]
     pub(crate) fn wake_next_delta(&self, p: ProcId) {
@@ -223,7 +252,30 @@ impl Kernel {
 
     #[inline]
     pub(crate) fn request_update(&self, ch: Rc<dyn Update>) {
-        self.updates.borrow_mut().push(ch);
+        let stamp = self.update_stamp();
+        self.updates.borrow_mut().push((stamp, ch));
+        self.has_updates.set(true);
+        self.attention.set(true);
+    }
+
+    /// A new update request stamp: requests are ordered by stamp in the update phase. A
+    /// channel that may not need its update takes a stamp at the moment the reference
+    /// kernel's channel would request it and joins the list later, if at all
+    /// ([`Kernel::request_update_stamped`]).
+    #[inline(always)]
+    pub(crate) fn update_stamp(&self) -> u64 {
+        let s = self.update_seq.get();
+        self.update_seq.set(s + 1);
+        s
+    }
+
+    /// Request an update with a stamp taken earlier by [`Kernel::update_stamp`].
+    pub(crate) fn request_update_stamped(&self, stamp: u64, ch: Rc<dyn Update>) {
+        let mut u = self.updates.borrow_mut();
+        if u.last().is_some_and(|&(last, _)| last > stamp) {
+            self.updates_unsorted.set(true);
+        }
+        u.push((stamp, ch));
         self.has_updates.set(true);
         self.attention.set(true);
     }
@@ -255,6 +307,7 @@ impl Kernel {
             threads: Vec::new(),
             pending: Pending::None,
             token: 0,
+            delta_at: 0,
             stamp: 0,
         });
         self.event_names.borrow_mut().push(Rc::from(name));
@@ -267,10 +320,13 @@ impl Kernel {
 
     pub(crate) fn notify_immediate(&self, e: EventId) {
         let mut evs = self.events.borrow_mut();
+        let mut s = self.sched.borrow_mut();
+        if self.reference && evs[e as usize].pending == Pending::Delta {
+            s.remove_delta(&mut evs, e);
+        }
         let ev = &mut evs[e as usize];
         ev.pending = Pending::None;
-        ev.token = ev.token.wrapping_add(1);
-        let mut s = self.sched.borrow_mut();
+        ev.token = next_token(ev.token);
         s.trigger(e, ev, self.delta.get(), self.current.get());
         self.attention.set(true);
         if let Some(m) = s.self_notified.take() {
@@ -301,9 +357,9 @@ impl Kernel {
         if ev.pending == Pending::Delta {
             return;
         }
-        ev.token = ev.token.wrapping_add(1);
+        ev.token = next_token(ev.token);
         ev.pending = Pending::Delta;
-        self.sched.borrow_mut().next.push_event(e, ev.token);
+        ev.delta_at = self.sched.borrow_mut().next.push_event(e, ev.token);
     }
 
     pub(crate) fn notify_after(&self, e: EventId, dt: SimTime) {
@@ -318,17 +374,20 @@ impl Kernel {
             Pending::Timed(t0) if t0 <= t => return,
             _ => {}
         }
-        ev.token = ev.token.wrapping_add(1);
+        ev.token = next_token(ev.token);
         ev.pending = Pending::Timed(t);
         self.sched.borrow_mut().timed.push_event(t, e, ev.token);
     }
 
     pub(crate) fn cancel(&self, e: EventId) {
         let mut evs = self.events.borrow_mut();
+        if self.reference && evs[e as usize].pending == Pending::Delta {
+            self.sched.borrow_mut().remove_delta(&mut evs, e);
+        }
         let ev = &mut evs[e as usize];
         if ev.pending != Pending::None {
             ev.pending = Pending::None;
-            ev.token = ev.token.wrapping_add(1);
+            ev.token = next_token(ev.token);
         }
     }
 
@@ -352,7 +411,7 @@ impl Kernel {
         dont_initialize: bool,
     ) -> ProcId {
         let id = self.n_procs.get();
-        assert!(id < EVENT_MARK, "tlm: too many processes (limit 2^31)");
+        assert!(id < FILL, "tlm: too many processes (limit 2^31 - 1)");
         self.n_procs.set(id + 1);
         match self.tasks.try_borrow_mut() {
             Ok(mut tasks) => tasks.push(task),
@@ -399,17 +458,42 @@ impl Kernel {
         m.gen = m.gen.wrapping_add(1);
     }
 
-    /// Apply channel updates (signals), in request order, until none is left.
+    /// Apply channel updates until none is left: in request order, or in
+    /// [`DeltaOrder::Reference`] the last requested first (as the reference kernel's update
+    /// list, which each request joins at its head), the FIFO wake-ups of
+    /// [`Sched::update_wakes`] taking their places among them (the scheduler loop makes the
+    /// rest after this).
     pub(crate) fn update_phase(&self) {
         loop {
-            let batch = std::mem::take(&mut *self.updates.borrow_mut());
+            let mut batch = {
+                let spare = std::mem::take(&mut *self.updates_spare.borrow_mut());
+                std::mem::replace(&mut *self.updates.borrow_mut(), spare)
+            };
             self.has_updates.set(false);
             if batch.is_empty() {
+                *self.updates_spare.borrow_mut() = batch;
                 return;
             }
-            for ch in &batch {
-                ch.update(self);
+            if self.updates_unsorted.replace(false) {
+                batch.sort_unstable_by_key(|&(stamp, _)| stamp);
             }
+            if self.reference {
+                for &(stamp, ref ch) in batch.iter().rev() {
+                    {
+                        let mut s = self.sched.borrow_mut();
+                        if !s.update_wakes.is_empty() {
+                            s.flush_update_wakes(Some(stamp));
+                        }
+                    }
+                    ch.update(self);
+                }
+            } else {
+                for (_, ch) in batch.iter() {
+                    ch.update(self);
+                }
+            }
+            batch.clear();
+            *self.updates_spare.borrow_mut() = batch;
         }
     }
 }

@@ -262,7 +262,9 @@ impl TimeQueue {
                 self.slab.free.push(b);
                 self.slab.batch(tag).push_event(e, token);
             }
-            None => self.slab.batches[b as usize].push_event(e, token),
+            None => {
+                self.slab.batches[b as usize].push_event(e, token);
+            }
         }
     }
 

@@ -17,7 +17,7 @@ use std::cell::{Cell, RefCell};
 use std::fmt::Display;
 use std::rc::Rc;
 
-use tlm::{SimHandle, SimTime, Simulation};
+use tlm::{DeltaOrder, SimHandle, SimTime, Simulation};
 
 /// SystemC's rendering of a time (`sc_time::to_string` with the default 1 ps resolution):
 /// the value in the largest unit that keeps it whole, trailing zeros of an in-between power
@@ -253,13 +253,55 @@ fn squeeze(l: &str) -> String {
     l.chars().filter(|c| !c.is_whitespace()).collect()
 }
 
+/// The ported tests whose log in [`DeltaOrder::AsMade`] differs from the golden log: the
+/// reference implementation's order within a delta cycle shows in them (checked: their
+/// as-made log must differ, so the list stays exact).
+const AS_MADE_DIFFERS: &[&str] = &["tlm/multi_sockets/golden/multi_sockets.log"];
+
 /// Run ported test `golden` (its golden log's path under the upstream `tests/` folder):
 /// `body` builds and runs the model, printing through its [`Sc`]; the stripped log must
-/// equal the golden log as `diff -a -w` compares them.
-pub fn check(golden: &str, body: impl FnOnce(&mut Simulation, &Sc)) {
+/// equal the golden log as `diff -a -w` compares them in [`DeltaOrder::Reference`], and in
+/// [`DeltaOrder::AsMade`] too unless the test is in [`AS_MADE_DIFFERS`].
+pub fn check(golden: &str, body: impl Fn(&mut Simulation, &Sc)) {
     let path = format!("{}/tests/conformance/{golden}", env!("CARGO_MANIFEST_DIR"));
     let want = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    let mut sim = Simulation::new();
+    let want: Vec<&str> = want.split_inclusive('\n').collect();
+    let got = run_log(DeltaOrder::Reference, &body);
+    if let Some(i) = first_difference(&got, &want) {
+        let show = |v: Option<&str>| {
+            v.map_or("<end of log>".to_string(), |l| {
+                format!("{:?}", l.trim_end())
+            })
+        };
+        panic!(
+            "{golden}: line {} differs\n  ours:   {}\n  golden: {}\n--- ours (stripped) ---\n{}--- golden ---\n{}",
+            i + 1,
+            show(got.get(i).map(String::as_str)),
+            show(want.get(i).copied()),
+            got.concat(),
+            want.concat()
+        );
+    }
+    let as_made = run_log(DeltaOrder::AsMade, &body);
+    let differs = first_difference(&as_made, &want);
+    if AS_MADE_DIFFERS.contains(&golden) {
+        assert!(
+            differs.is_some(),
+            "{golden}: the as-made log equals the golden log; drop it from AS_MADE_DIFFERS"
+        );
+    } else if let Some(i) = differs {
+        panic!(
+            "{golden}: in DeltaOrder::AsMade line {} differs: {:?} against {:?}",
+            i + 1,
+            as_made.get(i),
+            want.get(i)
+        );
+    }
+}
+
+/// The stripped log of `body` run in `order`.
+fn run_log(order: DeltaOrder, body: &impl Fn(&mut Simulation, &Sc)) -> Vec<String> {
+    let mut sim = Simulation::with_order(order);
     let sc = Sc {
         h: sim.handle(),
         text: Rc::default(),
@@ -279,26 +321,14 @@ pub fn check(golden: &str, body: impl FnOnce(&mut Simulation, &Sc)) {
     }
     sc.line("End of SystemC Simulation");
     drop(sim);
-    let got = strip(&sc.text.borrow());
-    let want: Vec<&str> = want.split_inclusive('\n').collect();
+    let text = sc.text.borrow().clone();
+    strip(&text)
+}
+
+/// The first line where `got` and `want` differ as `diff -w` compares them.
+fn first_difference(got: &[String], want: &[&str]) -> Option<usize> {
     let n = got.len().max(want.len());
-    let first_diff =
-        (0..n).find(|&i| got.get(i).map(|l| squeeze(l)) != want.get(i).map(|l| squeeze(l)));
-    if let Some(i) = first_diff {
-        let show = |v: Option<&str>| {
-            v.map_or("<end of log>".to_string(), |l| {
-                format!("{:?}", l.trim_end())
-            })
-        };
-        panic!(
-            "{golden}: line {} differs\n  ours:   {}\n  golden: {}\n--- ours (stripped) ---\n{}--- golden ---\n{}",
-            i + 1,
-            show(got.get(i).map(String::as_str)),
-            show(want.get(i).copied()),
-            got.concat(),
-            want.concat()
-        );
-    }
+    (0..n).find(|&i| got.get(i).map(|l| squeeze(l)) != want.get(i).map(|l| squeeze(l)))
 }
 
 #[test]

@@ -20,5 +20,6 @@ mod kernel_sc_sensitive;
 mod kernel_sc_start;
 mod kernel_sc_stop;
 mod table;
+mod tlm_multi_sockets;
 mod tlm_nb2b_adapter;
 mod tlm_p2p;
