@@ -944,3 +944,60 @@ fn per_signal_formats_need_an_objectcache_design_with_host_rays() {
         "a camera design and the bvh design are shipped"
     );
 }
+
+/// The kernel's order within a delta cycle (`DeltaOrder`) changes no cycle, answer or stat of
+/// the `At` and `Lt` models: every preset, both algorithms, several rays in flight, random
+/// scenes with contention (seeded; the seed is in every message). A unit several stage
+/// processes share is granted by test age, not by the order the kernel runs them in.
+#[test]
+fn cycles_do_not_depend_on_the_kernels_delta_order() {
+    use tlm::DeltaOrder;
+    for seed in 0..16u64 {
+        let mut rng = Rng::new(0xDE17_A000 + seed);
+        let n = 2 + rng.below(30) as usize;
+        let scene: Vec<Shape> = (0..n)
+            .map(|_| {
+                if rng.unit() < 0.85 {
+                    Shape::Sphere {
+                        center: rng.vec(10.0) + DVec3::new(0.0, 0.0, 15.0),
+                        radius: rng.range(0.3, 2.5),
+                    }
+                } else {
+                    Shape::Plane {
+                        normal: rng.dir(),
+                        distance: rng.range(-20.0, 20.0),
+                    }
+                }
+            })
+            .collect();
+        let rays: Vec<Ray> = (0..48)
+            .map(|_| Ray::new(rng.vec(2.0), rng.vec(0.4) + DVec3::Z))
+            .collect();
+        let config = AccelConfig {
+            algorithm: modules::Algorithm::ALL[rng.below(2) as usize],
+            fidelity: [Fidelity::At, Fidelity::Lt][rng.below(2) as usize],
+            rays_in_flight: [1, 8][rng.below(2) as usize],
+            check_device: false,
+            ..AccelConfig::new(Design::presets()[(seed % 4) as usize])
+        };
+        let ctx = format!(
+            "seed {seed}: {n} objects, {} {} {:?}, {} rays in flight",
+            config.preset, config.algorithm, config.fidelity, config.rays_in_flight
+        );
+        let run = |delta_order| {
+            let mut acc = Accelerator::elaborate(
+                AccelConfig {
+                    delta_order,
+                    ..config.clone()
+                },
+                &scene,
+            )
+            .unwrap();
+            let hits = acc.find_intersections(&rays).unwrap();
+            (hits, acc.stats())
+        };
+        let (as_made, reference) = (run(DeltaOrder::AsMade), run(DeltaOrder::Reference));
+        assert_eq!(as_made.0, reference.0, "{ctx}");
+        assert_eq!(as_made.1, reference.1, "{ctx}");
+    }
+}

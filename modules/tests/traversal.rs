@@ -243,3 +243,30 @@ fn records_through_the_node_cache_change_memory_traffic_not_answers() {
     assert!(sa.dram_bytes * 2 < sb.dram_bytes, "seed {seed:#x}");
     assert_eq!(sa.box_tests, sb.box_tests);
 }
+
+/// The traversal unit's `At` and `Lt` cycles, answers and stats are the same in either of the
+/// kernel's delta orders (`DeltaOrder`), on a seeded field with many rays in flight.
+#[test]
+fn traversal_cycles_do_not_depend_on_the_kernels_delta_order() {
+    use tlm::DeltaOrder;
+    for fidelity in [Fidelity::At, Fidelity::Lt] {
+        let seed = 0x0DE1_7A00 + fidelity as u64;
+        let mut rng = Rng::new(seed);
+        let shapes = field(&mut rng, 300);
+        let rays = rays(&mut rng, 400);
+        let run = |delta_order| {
+            let mut c = AccelConfig::new(bvh());
+            c.format = FormatChoice::Exact("q16.16".parse::<Format>().unwrap());
+            c.fidelity = fidelity;
+            c.check_device = false;
+            c.cache_capacity = c.cache_capacity.max(shapes.len());
+            c.delta_order = delta_order;
+            let mut a = Accelerator::elaborate(c, &shapes).unwrap();
+            let hits = a.find_intersections(&rays).unwrap();
+            (hits, a.stats())
+        };
+        let (as_made, reference) = (run(DeltaOrder::AsMade), run(DeltaOrder::Reference));
+        assert_eq!(as_made.0, reference.0, "seed {seed:#x} {fidelity:?}");
+        assert_eq!(as_made.1, reference.1, "seed {seed:#x} {fidelity:?}");
+    }
+}

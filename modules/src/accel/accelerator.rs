@@ -186,6 +186,7 @@ impl Accelerator {
                     TravParams {
                         fidelity: config.fidelity,
                         limits: config.limits,
+                        delta_order: config.delta_order,
                         dp,
                         t_min: config.t_min,
                         period_ps,
@@ -218,7 +219,7 @@ impl Accelerator {
                 )
             }
             Fidelity::At => {
-                let mut sim = Simulation::new();
+                let mut sim = Simulation::with_order(config.delta_order);
                 sim.set_limits(config.limits);
                 let h = sim.handle();
                 let stalled_fifo = match &config.fault {
@@ -265,7 +266,7 @@ impl Accelerator {
                 (Engine::At { sim, top }, f, p)
             }
             Fidelity::Lt => {
-                let mut sim = Simulation::new();
+                let mut sim = Simulation::with_order(config.delta_order);
                 sim.set_limits(config.limits);
                 let mut counts = Counts::default();
                 let loaded = load_untimed(&dp, shapes, &mut counts);

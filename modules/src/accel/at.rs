@@ -20,6 +20,7 @@
 //! registers, notifying `top.accel.pipe.done`), `top.accel.collect` (takes the IdFifo's head
 //! when its test is complete, keeps the least depth, answers after the ray's last object).
 
+pub(crate) mod arbiter;
 pub(crate) mod camera;
 pub(crate) mod collector;
 pub(crate) mod env;

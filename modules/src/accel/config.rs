@@ -5,7 +5,7 @@ use std::ops::Range;
 use std::str::FromStr;
 
 use serde::Serialize;
-use tlm::{Limits, SimTime};
+use tlm::{DeltaOrder, Limits, SimTime};
 
 use crate::algorithm::Algorithm;
 use crate::arith::format::{FixedFormat, Format, FormatChoice};
@@ -116,6 +116,10 @@ pub struct AccelConfig {
     /// `format` was chosen by a search for `auto` (the CLI's `--format auto`): the
     /// elaboration says so.
     pub format_auto: bool,
+    /// The kernel's order within a delta cycle. Cycles, answers and stats are the same in
+    /// either (shared units are arbitrated by test age, not by process order); traces differ
+    /// only in the order of records within a delta cycle.
+    pub delta_order: DeltaOrder,
 }
 
 impl AccelConfig {
@@ -139,6 +143,7 @@ impl AccelConfig {
             trace_rays: None,
             fault: None,
             format_auto: false,
+            delta_order: DeltaOrder::AsMade,
         }
     }
 }

@@ -8,11 +8,12 @@
 //! A unit grants issue slots in the order requests reach its reservation table; a request
 //! takes the first free slots at or after the cycle it asks for (so a request reserved ahead
 //! never blocks an earlier one that fits before it). `At` makes requests in simulated-time
-//! order (same-cycle requests in the kernel's evaluation order); `Lt` makes them test by test,
-//! oldest test first. Where a younger test's earlier request and an older test's later one
-//! overlap on a shared unit (robust's stage 3 reserves its second step ahead), `At` serves
-//! the younger, `Lt` the older: the one difference of semantics between them (measured in
-//! the crate docs, pinned by a property test).
+//! order, same-cycle requests on a shared unit oldest test first
+//! ([`crate::accel::at::arbiter`], whatever order the kernel runs the stages in); `Lt` makes
+//! them test by test, oldest test first. Where a younger test's earlier request and an older
+//! test's later one overlap on a shared unit (robust's stage 3 reserves its second step
+//! ahead), `At` serves the younger, `Lt` the older: the one difference of semantics between
+//! them (measured in the crate docs, pinned by a property test).
 
 use std::cell::{Cell, RefCell};
 
@@ -170,6 +171,24 @@ impl Units {
             t = end;
         }
         Ok(t)
+    }
+
+    /// Mark the units in `mask` in `used` (in flight, busy) without reserving them: a
+    /// request the arbiter grants later ([`crate::accel::at::arbiter`]).
+    #[inline]
+    pub fn mark(&self, mask: u32, used: &mut u32) {
+        let mut m = mask & !*used;
+        *used |= mask;
+        while m != 0 {
+            let u = &self.u[m.trailing_zeros() as usize];
+            m &= m - 1;
+            u.inflight.set(u.inflight.get() + 1);
+            if let Some(p) = &u.busy {
+                if p.is_recording() {
+                    p.set(Value::Bool(true));
+                }
+            }
+        }
     }
 
     /// The results of the units in `used` have been taken.

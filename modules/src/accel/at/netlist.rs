@@ -17,6 +17,7 @@ use crate::accel::pipe::{Units, HOST_RX_DEPTH, PIPE_IN_DEPTH, RX_DEPTH};
 use crate::datapath::Datapath;
 use crate::geom::Shape;
 
+use super::arbiter::Arbiter;
 use super::camera::{CameraMsg, CameraUnit};
 use super::collector::Collector;
 use super::env::Env;
@@ -121,8 +122,9 @@ pub(crate) fn build(h: &SimHandle, p: NetlistParams) -> AtTop {
     // Per lane: FIFOs into s2..s5, then the stages; a test leaves from s5, or from the stage
     // that decided it misses (the seed's figure 10: the paths branch on hit or miss), into
     // the completion registers.
+    let arbiter = Rc::new(Arbiter::new(units.clone(), micro.clone()));
     let mut lane_inputs: Vec<Fifo<Tok>> = Vec::new();
-    for (paths, lname) in &lanes {
+    for (lane, (paths, lname)) in lanes.iter().enumerate() {
         let mut stage_fifos: Vec<Fifo<Tok>> = Vec::new();
         for s in 1..5 {
             let (n, c) = fifo(
@@ -141,6 +143,8 @@ pub(crate) fn build(h: &SimHandle, p: NetlistParams) -> AtTop {
                 output: stage_fifos.get(s).cloned(),
                 tests: tests.clone(),
                 units: units.clone(),
+                arbiter: arbiter.clone(),
+                lane,
                 micro: micro.clone(),
             }
             .spawn(&env, &name);
@@ -177,6 +181,7 @@ pub(crate) fn build(h: &SimHandle, p: NetlistParams) -> AtTop {
         cache: cache.clone(),
         tests: tests.clone(),
         units: units.clone(),
+        arbiter,
         micro,
         dp,
     }

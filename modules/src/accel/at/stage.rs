@@ -15,6 +15,7 @@ use crate::accel::pipe::{leaves_after, next_free, stage_times, Units};
 use crate::arith::counters::Counters;
 use crate::datapath::Datapath;
 
+use super::arbiter::{Arbiter, Request};
 use super::env::{set_state, state_probe, Env};
 use super::registers::{RayRegisters, TestRegisters};
 use super::tokens::{TestIn, Tok};
@@ -32,6 +33,7 @@ pub(crate) struct Stage1 {
     /// The result registers it writes.
     pub tests: Rc<TestRegisters>,
     pub units: Rc<Units>,
+    pub arbiter: Rc<Arbiter>,
     pub micro: Rc<Micro>,
     pub dp: Datapath,
 }
@@ -69,7 +71,24 @@ impl Stage1 {
                     .set_result(t.test, if dropped { None } else { out.hit });
                 let st = &self.micro.stages[path][0];
                 let mut used = 0;
-                let end = match stage_times(&self.units, st, 0, miss_at, entry, &mut used) {
+                let times = if self.arbiter.defers(path as u8, 0, miss_at) {
+                    let who = Arbiter::process(0, 0);
+                    let r = Request {
+                        entry,
+                        test: t.test,
+                        path: path as u8,
+                        s: 0,
+                        miss_at,
+                        who,
+                    };
+                    let at = self.arbiter.request(r, &mut used);
+                    env.until(at).await;
+                    self.arbiter.grant(who, at)
+                } else {
+                    self.arbiter.before_immediate(path as u8, 0, entry);
+                    stage_times(&self.units, st, 0, miss_at, entry, &mut used)
+                };
+                let end = match times {
                     Ok(e) => e,
                     Err(u) => env.hang(&state, u).await,
                 };
@@ -102,6 +121,9 @@ pub(crate) struct Stage {
     /// The completion registers it writes when a test leaves.
     pub tests: Rc<TestRegisters>,
     pub units: Rc<Units>,
+    pub arbiter: Rc<Arbiter>,
+    /// Its lane's index (for the arbiter's process numbering).
+    pub lane: usize,
     pub micro: Rc<Micro>,
 }
 
@@ -126,7 +148,24 @@ impl Stage {
                 self.units.release(tok.used);
                 tok.used = 0;
                 let st = &self.micro.stages[usize::from(tok.path)][s];
-                let end = match stage_times(&self.units, st, s, tok.miss_at, entry, &mut tok.used) {
+                let times = if self.arbiter.defers(tok.path, s, tok.miss_at) {
+                    let who = Arbiter::process(self.lane, s);
+                    let r = Request {
+                        entry,
+                        test: tok.test,
+                        path: tok.path,
+                        s: s as u8,
+                        miss_at: tok.miss_at,
+                        who,
+                    };
+                    let at = self.arbiter.request(r, &mut tok.used);
+                    env.until(at).await;
+                    self.arbiter.grant(who, at)
+                } else {
+                    self.arbiter.before_immediate(tok.path, s, entry);
+                    stage_times(&self.units, st, s, tok.miss_at, entry, &mut tok.used)
+                };
+                let end = match times {
                     Ok(e) => e,
                     Err(u) => env.hang(&state, u).await,
                 };

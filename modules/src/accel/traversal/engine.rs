@@ -4,7 +4,7 @@
 use std::cell::{Cell, RefCell};
 use std::rc::Rc;
 
-use tlm::{Limits, SimTime, Simulation};
+use tlm::{DeltaOrder, Limits, SimTime, Simulation};
 
 use crate::accel::config::Fidelity;
 use crate::accel::counts::Counts;
@@ -28,6 +28,8 @@ const IMAGE_CHUNK_BYTES: u64 = 4096;
 pub(crate) struct TravParams {
     pub fidelity: Fidelity,
     pub limits: Limits,
+    /// The kernel's order within a delta cycle.
+    pub delta_order: DeltaOrder,
     pub dp: Datapath,
     pub t_min: f64,
     pub period_ps: u64,
@@ -113,13 +115,13 @@ pub(crate) fn elaborate(
     let mode = match p.fidelity {
         Fidelity::Untimed => Mode::Untimed,
         Fidelity::At => {
-            let mut sim = Simulation::new();
+            let mut sim = Simulation::with_order(p.delta_order);
             sim.set_limits(p.limits);
             let top = at::TravAt::build(&sim.handle(), &shared, p.period_ps, p.window);
             Mode::At { sim, top }
         }
         Fidelity::Lt => {
-            let mut sim = Simulation::new();
+            let mut sim = Simulation::with_order(p.delta_order);
             sim.set_limits(p.limits);
             Mode::Lt {
                 sim,
