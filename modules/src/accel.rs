@@ -91,19 +91,21 @@
 //!
 //! *Arbitration.* A unit grants issue slots in the order requests reach its reservation
 //! table, each the first free slots at or after the cycle it asks for. `At` requests in
-//! simulated-time order, same-cycle requests in the kernel's evaluation order; `Lt` test by
-//! test, the older test first. With every other rule and every FIFO shared, they can differ
-//! only on a unit two stages share (the dot product units of `seed-shared` and
-//! `seed-parallel`; a divider or square root serves one stage, in test order either way),
-//! and in practice only for `robust`: its stage 3 reserves `v·v` a cycle ahead, at its entry,
-//! so in `At` a younger test can take the slot an older test's stage 5 asks for in that
-//! cycle, which `Lt` gives the older test. Every `textbook` workload measured agrees exactly.
-//! Measured (*predicted* figures), `Lt` cycles against `At`'s: 0.000% on `scenes/many.pov`
-//! at 64x48 (251 objects) for `seed-shared` and `seed-parallel`, 1, 8 and 64 rays in flight,
-//! Sce-Mi and PCIe (12 workloads); on 24 random contention workloads (2-40 objects, every
-//! preset, both algorithms and links, 1-64 rays in flight; the test
-//! `lt_cycles_follow_at_on_random_contention_workloads` pins 5%) 0.000% on 18 (every
-//! textbook one), worst -2.84% (8 objects, `seed-parallel`, robust).
+//! simulated-time order, same-cycle requests on a shared unit the older test first (its
+//! arbiter, so the kernel's [`tlm::DeltaOrder`] changes nothing); `Lt` test by test, the
+//! older test first. With every other rule and every FIFO shared, they can differ only on a
+//! unit two stages share (the dot product units of `seed-shared` and `seed-parallel`; a
+//! divider or square root serves one stage, in test order either way), and only where a
+//! request is made ahead: `robust`'s stage 3 reserves `v·v` a cycle ahead, at its entry, so in
+//! `At` a younger test can take a slot an older test's stage 5 asks for in the next cycle,
+//! which `Lt` gives the older test. Measured (*predicted* figures), `Lt` cycles against
+//! `At`'s: 0.000% on `scenes/many.pov` at 64x48 (251 objects) for `seed-shared` and
+//! `seed-parallel`, 1, 8 and 64 rays in flight, Sce-Mi and PCIe (12 workloads); on 24 random
+//! contention workloads (2-40 objects, every preset, both algorithms and links, 1-64 rays in
+//! flight; the test `lt_cycles_follow_at_on_random_contention_workloads` pins 5%) 0.000% on
+//! 23, worst -0.013% (one cycle in 7,592: 19 objects, `seed-parallel`, robust, 8 rays in
+//! flight). Before the arbiter, when same-cycle requests went in the kernel's order, the
+//! worst was -2.84%.
 //!
 //! # Tracing and faults (`At`)
 //! Probes (recorded when the kernel records; [`AccelConfig::trace_rays`] limits recording to

@@ -12,8 +12,8 @@
 //! ([`crate::accel::at::arbiter`], whatever order the kernel runs the stages in); `Lt` makes
 //! them test by test, oldest test first. Where a younger test's earlier request and an older
 //! test's later one overlap on a shared unit (robust's stage 3 reserves its second step
-//! ahead), `At` serves the younger, `Lt` the older: the one difference of semantics between
-//! them (measured in the crate docs, pinned by a property test).
+//! ahead), `At` serves the earlier request, `Lt` the older test: the one difference of
+//! semantics between them (measured in the crate docs, pinned by a property test).
 
 use std::cell::{Cell, RefCell};
 
