@@ -722,36 +722,45 @@ fn tests_are_timed_by_the_datapaths_branch() {
     );
 }
 
+/// A random contention workload: 2 to `max_objects + 1` objects (85% spheres in front of
+/// the origin, planes), `rays` rays towards them.
+fn contention_workload(rng: &mut Rng, max_objects: u64, rays: usize) -> (Vec<Shape>, Vec<Ray>) {
+    let n = 2 + rng.below(max_objects) as usize;
+    let scene = (0..n)
+        .map(|_| {
+            if rng.unit() < 0.85 {
+                Shape::Sphere {
+                    center: rng.vec(10.0) + DVec3::new(0.0, 0.0, 15.0),
+                    radius: rng.range(0.3, 2.5),
+                }
+            } else {
+                Shape::Plane {
+                    normal: rng.dir(),
+                    distance: rng.range(-20.0, 20.0),
+                }
+            }
+        })
+        .collect();
+    let rays = (0..rays)
+        .map(|_| Ray::new(rng.vec(2.0), rng.vec(0.4) + DVec3::Z))
+        .collect();
+    (scene, rays)
+}
+
 /// `Lt`'s cycles against `At`'s on random contention workloads: up to 40 objects, several
 /// rays in flight, every preset, both algorithms and links (seeded; the seed is in every
 /// message). `Lt` follows `At`'s rules and FIFO back-pressure; the one difference left is
 /// arbitration on a shared unit when a younger test's earlier request overlaps an older
-/// test's later one (`At` serves the younger, `Lt` the older; see `modules::accel`).
+/// test's later one (`At` serves the earlier request, `Lt` the older test; see
+/// `modules::accel`).
 #[test]
 fn lt_cycles_follow_at_on_random_contention_workloads() {
     use modules::accel::LinkPreset;
     let mut worst = (0.0f64, String::new());
     for seed in 0..24u64 {
         let mut rng = Rng::new(seed);
-        let n = 2 + rng.below(39) as usize;
-        let scene: Vec<Shape> = (0..n)
-            .map(|_| {
-                if rng.unit() < 0.85 {
-                    Shape::Sphere {
-                        center: rng.vec(10.0) + DVec3::new(0.0, 0.0, 15.0),
-                        radius: rng.range(0.3, 2.5),
-                    }
-                } else {
-                    Shape::Plane {
-                        normal: rng.dir(),
-                        distance: rng.range(-20.0, 20.0),
-                    }
-                }
-            })
-            .collect();
-        let rays: Vec<Ray> = (0..64)
-            .map(|_| Ray::new(rng.vec(2.0), rng.vec(0.4) + DVec3::Z))
-            .collect();
+        let (scene, rays) = contention_workload(&mut rng, 39, 64);
+        let n = scene.len();
         let config = AccelConfig {
             algorithm: modules::Algorithm::ALL[rng.below(2) as usize],
             link: [LinkPreset::Scemi, LinkPreset::Pcie][rng.below(2) as usize].params(),
@@ -954,25 +963,8 @@ fn cycles_do_not_depend_on_the_kernels_delta_order() {
     use tlm::DeltaOrder;
     for seed in 0..16u64 {
         let mut rng = Rng::new(0xDE17_A000 + seed);
-        let n = 2 + rng.below(30) as usize;
-        let scene: Vec<Shape> = (0..n)
-            .map(|_| {
-                if rng.unit() < 0.85 {
-                    Shape::Sphere {
-                        center: rng.vec(10.0) + DVec3::new(0.0, 0.0, 15.0),
-                        radius: rng.range(0.3, 2.5),
-                    }
-                } else {
-                    Shape::Plane {
-                        normal: rng.dir(),
-                        distance: rng.range(-20.0, 20.0),
-                    }
-                }
-            })
-            .collect();
-        let rays: Vec<Ray> = (0..48)
-            .map(|_| Ray::new(rng.vec(2.0), rng.vec(0.4) + DVec3::Z))
-            .collect();
+        let (scene, rays) = contention_workload(&mut rng, 30, 48);
+        let n = scene.len();
         let config = AccelConfig {
             algorithm: modules::Algorithm::ALL[rng.below(2) as usize],
             fidelity: [Fidelity::At, Fidelity::Lt][rng.below(2) as usize],
