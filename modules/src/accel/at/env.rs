@@ -1,8 +1,12 @@
 //! What every module of the `At` netlist shares: the kernel handle and the clock (cycle
 //! arithmetic), the run-time counts, fault injection (mutants included), and the `.state` probes of stages.
 
+use std::future::Future;
+use std::pin::Pin;
+use std::task::{Context, Poll};
+
 use tlm::trace::{Kind, Probe, Value};
-use tlm::{Event, SimHandle, SimTime};
+use tlm::{Event, SimHandle, SimTime, Wait};
 
 use crate::accel::counts::Counts;
 use crate::accel::mutant::Mutant;
@@ -51,14 +55,13 @@ impl Env {
     pub fn one_cycle(&self) -> SimTime {
         SimTime::from_ps(self.period_ps)
     }
-    /// Suspend until cycle `c` (no event if it is now).
+    /// Suspend until cycle `c` (no event if it is now). A plain future, not an `async fn`:
+    /// the stages await it several times per test, mostly when it is already ready.
     #[inline]
-    pub async fn until(&self, c: u64) {
+    pub fn until(&self, c: u64) -> Until<'_> {
         let t = c * self.period_ps;
         let now = self.h.now().as_ps();
-        if t > now {
-            self.h.wait(SimTime::from_ps(t - now)).await;
-        }
+        Until((t > now).then(|| self.h.wait(SimTime::from_ps(t - now))))
     }
     /// The first cycle boundary at or after `t`.
     #[inline]
@@ -93,5 +96,20 @@ pub(crate) fn state_probe(h: &SimHandle, name: &str) -> Probe {
 pub(crate) fn set_state(p: &Probe, s: &'static str) {
     if p.is_recording() {
         p.set(Value::Str(s.to_string()));
+    }
+}
+
+/// Future returned by [`Env::until`]: ready at once, or the kernel's timed wait.
+#[must_use = "futures do nothing unless awaited"]
+pub(crate) struct Until<'a>(Option<Wait<'a>>);
+
+impl Future for Until<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn poll(mut self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<()> {
+        match &mut self.0 {
+            None => Poll::Ready(()),
+            Some(w) => Pin::new(w).poll(cx),
+        }
     }
 }

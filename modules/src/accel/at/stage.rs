@@ -99,7 +99,12 @@ impl Stage1 {
                     path: path as u8,
                     miss_at,
                 };
-                free = hold(&env, &self.units, pipelined, entry, end, &mut tok.used).await;
+                let go_on;
+                (free, go_on) = next_free(pipelined, entry, end);
+                if !pipelined {
+                    env.until(go_on).await;
+                    hand_on(&self.units, &mut tok.used);
+                }
                 let out = &self.lanes[if lane_per_path { self.lane_of[path] } else { 0 }];
                 if out.is_full() {
                     set_state(&state, "stalled");
@@ -170,7 +175,12 @@ impl Stage {
                     Err(u) => env.hang(&state, u).await,
                 };
                 tok.ready = end;
-                free = hold(&env, &self.units, pipelined, entry, end, &mut tok.used).await;
+                let go_on;
+                (free, go_on) = next_free(pipelined, entry, end);
+                if !pipelined {
+                    env.until(go_on).await;
+                    hand_on(&self.units, &mut tok.used);
+                }
                 match &self.output {
                     Some(out) if !leaves_after(tok.miss_at, s) => {
                         if out.is_full() {
@@ -185,21 +195,10 @@ impl Stage {
     }
 }
 
-/// The cycle a stage can take its next test ([`next_free`]); a stage that holds its test
-/// until its units finish waits for that and hands their results on (released from `used`).
-async fn hold(
-    env: &Env,
-    units: &Units,
-    pipelined: bool,
-    entry: u64,
-    end: u64,
-    used: &mut u32,
-) -> u64 {
-    let (free, go_on) = next_free(pipelined, entry, end);
-    if !pipelined {
-        env.until(go_on).await;
-        units.release(*used);
-        *used = 0;
-    }
-    free
+/// A stage that held its test until its units finished hands their results on: the units
+/// in `used` are released (the stage waited until [`next_free`]'s hand-on cycle).
+#[inline]
+fn hand_on(units: &Units, used: &mut u32) {
+    units.release(*used);
+    *used = 0;
 }
