@@ -129,7 +129,7 @@ impl<T: 'static> Update for FifoInner<T> {
         let wakes = k.reference;
         if self.r_epoch.get() == phase {
             if wakes {
-                self.wake(k, &self.writer, &self.more_writers);
+                self.wake(k, &self.writer, &self.more_writers, true);
             }
             if let Some(ev) = events {
                 k.notify_delta(ev.read);
@@ -137,7 +137,7 @@ impl<T: 'static> Update for FifoInner<T> {
         }
         if self.w_epoch.get() == phase {
             if wakes {
-                self.wake(k, &self.reader, &self.more_readers);
+                self.wake(k, &self.reader, &self.more_readers, true);
             }
             if let Some(ev) = events {
                 k.notify_delta(ev.written);
@@ -227,9 +227,9 @@ impl<T: 'static> FifoInner<T> {
         if k.reference {
             self.wake_in_reference_order(k, read);
         } else if read {
-            self.wake_as_made(k, &self.writer, &self.more_writers);
+            self.wake(k, &self.writer, &self.more_writers, false);
         } else {
-            self.wake_as_made(k, &self.reader, &self.more_readers);
+            self.wake(k, &self.reader, &self.more_readers, false);
         }
     }
     /// [`FifoInner::wake_peers`] in [`DeltaOrder::Reference`](crate::DeltaOrder::Reference)
@@ -250,19 +250,6 @@ impl<T: 'static> FifoInner<T> {
         n.set(1);
         let key = (self.stamp.get() << UPDATE_KEY_SHIFT) | (u64::from(read) << INDEX_BITS);
         k.wake_in_update(key, p);
-    }
-    /// [`DeltaOrder::AsMade`](crate::DeltaOrder::AsMade): wake the processes registered in
-    /// `first` / `more` now, for the next delta cycle, the first registered first.
-    #[inline(always)]
-    fn wake_as_made(&self, k: &Kernel, first: &Cell<ProcId>, more: &RefCell<Vec<ProcId>>) {
-        let p = first.get();
-        if p != NO_PROC {
-            first.set(NO_PROC);
-            k.wake_next_delta(p);
-            if self.more_waiters.get() {
-                self.wake_more(more);
-            }
-        }
     }
     /// Whether the quick path of [`FifoInner::wake_peers`] applies.
     fn quick_now(&self) -> bool {
@@ -311,19 +298,25 @@ impl<T: 'static> FifoInner<T> {
             | u64::from(place);
         k.wake_in_update(key, p);
     }
-    /// Wake every process registered in `first` / `more` in the next delta cycle: the
-    /// notifications are made so that the delta notification phase (which triggers the last
-    /// made first) wakes them in the order the reference kernel wakes an event's waiters
-    /// (the first registered, then the others from the last).
+    /// Wake every process registered in `first` / `more` in the next delta cycle, as
+    /// delta notifications made now: the first registered first, or (`reference`, for the
+    /// delta notification phase that triggers the last made first) the others first, so
+    /// that they run in the order the reference kernel wakes an event's waiters (the first
+    /// registered, then the others from the last).
     #[inline(always)]
-    fn wake(&self, k: &Kernel, first: &Cell<ProcId>, more: &RefCell<Vec<ProcId>>) {
+    fn wake(&self, k: &Kernel, first: &Cell<ProcId>, more: &RefCell<Vec<ProcId>>, reference: bool) {
         let p = first.get();
         if p != NO_PROC {
             first.set(NO_PROC);
+            if !reference {
+                k.wake_next_delta(p);
+            }
             if self.more_waiters.get() {
                 self.wake_more(more);
             }
-            k.wake_next_delta(p);
+            if reference {
+                k.wake_next_delta(p);
+            }
         }
     }
     #[cold]
@@ -416,7 +409,7 @@ impl<T: 'static> FifoInner<T> {
         }
         Self::count(&self.r_epoch, &self.r_count, epoch);
         let v = self.pop();
-        self.wake_as_made(k, &self.writer, &self.more_writers);
+        self.wake(k, &self.writer, &self.more_writers, false);
         v
     }
     /// [`FifoInner::take`] with the hook: the update request stamp, the wake-up by the
@@ -443,7 +436,7 @@ impl<T: 'static> FifoInner<T> {
         }
         Self::count(&self.w_epoch, &self.w_count, epoch);
         self.push(v);
-        self.wake_as_made(k, &self.reader, &self.more_readers);
+        self.wake(k, &self.reader, &self.more_readers, false);
     }
     /// [`FifoInner::put`] with the hook (see [`FifoInner::take_hooked`]).
     #[inline(never)]

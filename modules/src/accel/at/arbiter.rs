@@ -31,6 +31,14 @@ pub(crate) struct Request {
     pub who: u16,
 }
 
+/// How a stage's units are reserved ([`Arbiter::reserve`]).
+pub(crate) enum Reservation {
+    /// At once: the cycle the results are ready, or the unit an injected fault hung.
+    Now(Result<u64, u8>),
+    /// By the arbiter: take the grant at this cycle.
+    At(u64),
+}
+
 /// The arbiter of one elaboration's shared units.
 pub(crate) struct Arbiter {
     units: Rc<Units>,
@@ -160,10 +168,24 @@ impl Arbiter {
         }
     }
 
+    /// Reserve request `r`'s units (marked in `used`): at once when it is the oldest that
+    /// may ask for them ([`Reservation::Now`], the cycle its results are ready), else by the
+    /// arbiter ([`Reservation::At`]: wait until that cycle, then [`Arbiter::grant`]).
+    #[inline(always)]
+    pub fn reserve(&self, r: Request, used: &mut u32) -> Reservation {
+        let s = usize::from(r.s);
+        if self.defers(r.path, s, r.miss_at) {
+            return Reservation::At(self.request(r, used));
+        }
+        self.before_immediate(r.path, s, r.entry);
+        let st = &self.micro.stages[usize::from(r.path)][s];
+        Reservation::Now(stage_times(&self.units, st, s, r.miss_at, r.entry, used))
+    }
+
     /// Whether stage `s` of `path` waits for the arbiter (it touches a shared unit and the
     /// test was not decided before it).
     #[inline]
-    pub fn defers(&self, path: u8, s: usize, miss_at: u8) -> bool {
+    fn defers(&self, path: u8, s: usize, miss_at: u8) -> bool {
         let skip = miss_at != 0 && s + 1 > usize::from(miss_at);
         !skip && self.defers[usize::from(path)][s]
     }
@@ -171,7 +193,7 @@ impl Arbiter {
     /// Before stage `s` of `path` reserves at once at cycle `now`: serve the requests of
     /// earlier cycles on the units it shares (they come first in time order).
     #[inline]
-    pub fn before_immediate(&self, path: u8, s: usize, now: u64) {
+    fn before_immediate(&self, path: u8, s: usize, now: u64) {
         if self.shared[usize::from(path)][s] && !self.pending.borrow().is_empty() {
             self.serve(now);
         }
@@ -181,7 +203,7 @@ impl Arbiter {
     /// immediate reservation marks them). Returns the cycle to take the grant at: the
     /// stage's end without contention (at least the next cycle, when this cycle's requests
     /// are all in).
-    pub fn request(&self, r: Request, used: &mut u32) -> u64 {
+    fn request(&self, r: Request, used: &mut u32) -> u64 {
         let (path, s) = (usize::from(r.path), usize::from(r.s));
         self.units.mark(self.masks[path][s], used);
         self.pending.borrow_mut().push(r);

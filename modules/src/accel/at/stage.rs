@@ -11,11 +11,11 @@ use tlm::Fifo;
 use crate::accel::cache::ObjectCache;
 use crate::accel::microarch::{path_index, Micro};
 use crate::accel::mutant::Mutant;
-use crate::accel::pipe::{leaves_after, next_free, stage_times, Units};
+use crate::accel::pipe::{leaves_after, next_free, Units};
 use crate::arith::counters::Counters;
 use crate::datapath::Datapath;
 
-use super::arbiter::{Arbiter, Request};
+use super::arbiter::{Arbiter, Request, Reservation};
 use super::env::{set_state, state_probe, Env};
 use super::registers::{RayRegisters, TestRegisters};
 use super::tokens::{TestIn, Tok};
@@ -69,24 +69,22 @@ impl Stage1 {
                     && Mutant::drops(env.mutant, t.cache_slot, self.cache.len());
                 self.tests
                     .set_result(t.test, if dropped { None } else { out.hit });
-                let st = &self.micro.stages[path][0];
                 let mut used = 0;
-                let times = if self.arbiter.defers(path as u8, 0, miss_at) {
-                    let who = Arbiter::process(0, 0);
-                    let r = Request {
-                        entry,
-                        test: t.test,
-                        path: path as u8,
-                        s: 0,
-                        miss_at,
-                        who,
-                    };
-                    let at = self.arbiter.request(r, &mut used);
-                    env.until(at).await;
-                    self.arbiter.grant(who, at)
-                } else {
-                    self.arbiter.before_immediate(path as u8, 0, entry);
-                    stage_times(&self.units, st, 0, miss_at, entry, &mut used)
+                let who = Arbiter::process(0, 0);
+                let r = Request {
+                    entry,
+                    test: t.test,
+                    path: path as u8,
+                    s: 0,
+                    miss_at,
+                    who,
+                };
+                let times = match self.arbiter.reserve(r, &mut used) {
+                    Reservation::Now(times) => times,
+                    Reservation::At(at) => {
+                        env.until(at).await;
+                        self.arbiter.grant(who, at)
+                    }
                 };
                 let end = match times {
                     Ok(e) => e,
@@ -152,23 +150,21 @@ impl Stage {
                 set_state(&state, "busy");
                 self.units.release(tok.used);
                 tok.used = 0;
-                let st = &self.micro.stages[usize::from(tok.path)][s];
-                let times = if self.arbiter.defers(tok.path, s, tok.miss_at) {
-                    let who = Arbiter::process(self.lane, s);
-                    let r = Request {
-                        entry,
-                        test: tok.test,
-                        path: tok.path,
-                        s: s as u8,
-                        miss_at: tok.miss_at,
-                        who,
-                    };
-                    let at = self.arbiter.request(r, &mut tok.used);
-                    env.until(at).await;
-                    self.arbiter.grant(who, at)
-                } else {
-                    self.arbiter.before_immediate(tok.path, s, entry);
-                    stage_times(&self.units, st, s, tok.miss_at, entry, &mut tok.used)
+                let who = Arbiter::process(self.lane, s);
+                let r = Request {
+                    entry,
+                    test: tok.test,
+                    path: tok.path,
+                    s: s as u8,
+                    miss_at: tok.miss_at,
+                    who,
+                };
+                let times = match self.arbiter.reserve(r, &mut tok.used) {
+                    Reservation::Now(times) => times,
+                    Reservation::At(at) => {
+                        env.until(at).await;
+                        self.arbiter.grant(who, at)
+                    }
                 };
                 let end = match times {
                     Ok(e) => e,
