@@ -63,6 +63,7 @@ gxx_v=$(g++ -dumpfullversion)
 load() { cut -d' ' -f1 /proc/loadavg; }
 stamp() { date -u '+%Y-%m-%d %H:%M UTC'; }
 wall_of() { sed -n 's/^wall_s=\([0-9.]*\).*/\1/p' "$1"; }
+elab_of() { sed -n 's/^wall_s=.* elab_s=\([0-9.]*\).*/\1/p' "$1"; }
 median() { sort -g | awk '{a[NR]=$1} END {print (NR ? a[int((NR+1)/2)] : "")}'; }
 least() { sort -g | head -1; }
 group() { sed ':a;s/\B[0-9]\{3\}\>/,&/;ta'; } # 1234567 -> 1,234,567
@@ -72,13 +73,14 @@ header() { # subject line: command, commit, CPU, date, load
 }
 
 # One tlm run and one SystemC run of "$@": appends to the per-command lists.
-declare -A tlm_walls sc_walls tlm_out sc_out
+declare -A tlm_walls sc_walls tlm_out sc_out tlm_elabs sc_elabs
 run_pair() {
   local skip_sc=$1
   shift
   local key="$*"
   if "$tlm_bin/$1" "${@:2}" >"$work/o" 2>"$work/e"; then
     tlm_walls[$key]+="$(wall_of "$work/e") "
+    tlm_elabs[$key]+="$(elab_of "$work/e") "
     tlm_out[$key]=$(cat "$work/o")
   else
     tlm_out[$key]="failed: $(tail -1 "$work/e")"
@@ -86,6 +88,7 @@ run_pair() {
   [ "$skip_sc" = 1 ] && return 0
   if timeout 300 "$work/systemc_$1" "${@:2}" >"$work/o" 2>"$work/e"; then
     sc_walls[$key]+="$(wall_of "$work/e") "
+    sc_elabs[$key]+="$(elab_of "$work/e") "
     sc_out[$key]=$(cat "$work/o")
   else
     local why
@@ -127,6 +130,37 @@ kernel_table() {
     local sc_cell="-"
     [ -n "$s" ] && sc_cell="$s (${sc_walls[$c]% })"
     echo "| \`$c\` | \`${tlm_out[$c]:-}\` | $same | ${t:-} (${tlm_walls[$c]% }) | $sc_cell | ${ratio:--} |"
+  done
+}
+
+# Cost per activation with 100,000 processes against 100 (1,000,000 activations each), the
+# simulation alone and with the elaboration (creating the processes, `elab_s=`) included: the
+# medians of each run's wall_s and of each run's elab_s + wall_s.
+scaling_table() {
+  echo "| kernel | processes | wall_s median | elab_s + wall_s median | ns per activation, elaboration included | 100,000 / 100 processes: simulation alone | elaboration included |"
+  echo "|---|---:|---:|---:|---:|---:|---:|"
+  local side c many few
+  for side in tlm SystemC; do
+    declare -A w=() t=()
+    for c in "clocks 100000 10" "clocks 100 10000"; do
+      local walls elabs
+      if [ $side = tlm ]; then walls=${tlm_walls[$c]:-}; elabs=${tlm_elabs[$c]:-}; else walls=${sc_walls[$c]:-}; elabs=${sc_elabs[$c]:-}; fi
+      w[$c]=$(echo "$walls" | tr ' ' '\n' | grep . | median || true)
+      t[$c]=$(paste -d" " <(echo "$walls" | tr ' ' '\n' | grep .) <(echo "$elabs" | tr ' ' '\n' | grep .) | awk "{print \$1 + \$2}" | median || true)
+    done
+    many="clocks 100000 10" few="clocks 100 10000"
+    for c in "$many" "$few"; do
+      local n=${c#clocks } ratios="| | |"
+      n=${n% *}
+      if [ "$c" = "$many" ] && [ -n "${w[$many]}" ] && [ -n "${w[$few]}" ] && [ -n "${t[$many]}" ] && [ -n "${t[$few]}" ]; then
+        ratios=$(awk -v a="${w[$many]}" -v b="${w[$few]}" -v c="${t[$many]}" -v d="${t[$few]}" 'BEGIN {printf "| %.2fx | %.2fx |", a / b, c / d}')
+      fi
+      if [ -n "${w[$c]}" ] && [ -n "${t[$c]}" ]; then
+        echo "| $side | $(echo "$n" | group) | ${w[$c]} | $(printf %.4f "${t[$c]}") | $(awk -v x="${t[$c]}" 'BEGIN {printf "%.1f", x * 1e9 / 1e6}') $ratios"
+      else
+        echo "| $side | $(echo "$n" | group) | - | - | - | | |"
+      fi
+    done
   done
 }
 
@@ -311,6 +345,10 @@ memory_table() {
   echo "$rounds rounds, each running every command once on each side (tlm, then SystemC); SystemC runs \`clocks 100000 10\` in the first round only. Wall time of the simulation run alone, from each program's \`wall_s=\`. tlm: Rust $rustc_v, release profile; SystemC: Debian's libsystemc-dev, g++ $gxx_v \`$cxxflags\`."
   echo
   kernel_table
+  echo
+  echo "Cost per activation with the number of processes (\`clocks 100000 10\` against \`clocks 100 10000\`, 1,000,000 activations each), from the same runs: the simulation alone and with the elaboration (the program creating its processes, \`elab_s=\`) included. The goal for tlm: within 2.5x, elaboration included."
+  echo
+  scaling_table
   echo
   echo "## Kernel instructions (cachegrind)"
   echo

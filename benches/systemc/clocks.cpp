@@ -2,7 +2,7 @@
 // P thread processes; process p waits (p mod 7) + 1 ns, K times, counting an activation and
 // adding p to a shared sum after each wait.
 // stdout: end_ns=<simulated ns when the last process ends> activations=<P*K> sum=<K * sum of p>
-// stderr: wall_s=<wall time of sc_start only>
+// stderr: wall_s=<wall time of sc_start only> ... elab_s=<wall time of the sc_spawn loop>
 #define SC_INCLUDE_DYNAMIC_PROCESSES
 #include <systemc>
 
@@ -40,11 +40,13 @@ int sc_main(int argc, char* argv[]) {
     std::fprintf(stderr, "usage: clocks [PROCESSES] [ACTIVATIONS]\n");
     return 2;
   }
+  auto e0 = std::chrono::steady_clock::now();
   for (std::uint64_t p = 0; p < procs; ++p) {
     sc_core::sc_spawn_options opts;
     sc_core::sc_spawn(sc_bind(&ticker, p, k), ("t" + std::to_string(p)).c_str(), &opts);
   }
   auto t0 = std::chrono::steady_clock::now();
+  double elab = std::chrono::duration<double>(t0 - e0).count();
   sc_core::sc_start();
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("end_ns=%llu activations=%llu sum=%llu\n",
@@ -52,7 +54,7 @@ int sc_main(int argc, char* argv[]) {
                                               sc_core::sc_time(1, sc_core::SC_NS).value()),
               static_cast<unsigned long long>(g_activations),
               static_cast<unsigned long long>(g_sum));
-  std::fprintf(stderr, "wall_s=%.4f activations_per_s=%.0f ns_per_activation=%.1f\n", wall,
-               g_activations / wall, wall * 1e9 / (g_activations ? g_activations : 1));
+  std::fprintf(stderr, "wall_s=%.4f activations_per_s=%.0f ns_per_activation=%.1f elab_s=%.4f\n",
+               wall, g_activations / wall, wall * 1e9 / (g_activations ? g_activations : 1), elab);
   return 0;
 }

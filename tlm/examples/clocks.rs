@@ -3,7 +3,8 @@
 //! The contract, the same for every kernel it is compared with: P processes; process p waits
 //! (p mod 7) + 1 ns, K times, counting one activation and adding p to a shared sum after each
 //! wait. Prints `end_ns=... activations=... sum=...` on stdout (for 10000 100:
-//! `end_ns=700 activations=1000000 sum=4999500000`) and `wall_s=...` on stderr.
+//! `end_ns=700 activations=1000000 sum=4999500000`) and `wall_s=... elab_s=...` on stderr
+//! (the simulation run, and the elaboration before it: creating the P processes).
 
 use std::cell::Cell;
 use std::rc::Rc;
@@ -23,6 +24,7 @@ fn arg(i: usize, default: u64) -> u64 {
 
 fn main() {
     let (procs, k) = (arg(1, 10_000), arg(2, 100));
+    let e0 = Instant::now();
     let mut sim = Simulation::new();
     let h = sim.handle();
     // Shared counters (the peer's globals): activations and the sum of process indices.
@@ -40,6 +42,7 @@ fn main() {
     }
     let (total, sum) = (&counters.0, &counters.1);
     let t0 = Instant::now();
+    let elab = (t0 - e0).as_secs_f64();
     if let Err(e) = sim.run() {
         eprintln!("error: {e}");
         std::process::exit(1);
@@ -52,7 +55,7 @@ fn main() {
         sum.get()
     );
     eprintln!(
-        "wall_s={wall:.4} activations_per_s={:.0} ns_per_activation={:.1}",
+        "wall_s={wall:.4} activations_per_s={:.0} ns_per_activation={:.1} elab_s={elab:.4}",
         total.get() as f64 / wall,
         wall * 1e9 / total.get().max(1) as f64
     );

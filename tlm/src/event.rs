@@ -81,6 +81,6 @@ impl Future for EventWait<'_> {
         this.ev
             .h
             .k
-            .poll_wait(&mut this.armed, |k, p| k.wait_on(p, &[id], None))
+            .poll_wait(&mut this.armed, |k, p| k.wait_on_one(p, id))
     }
 }

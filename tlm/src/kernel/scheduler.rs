@@ -86,8 +86,12 @@ impl Sched {
                 self.runnable.push(m);
             }
         }
-        if ev.waiters.is_empty() && ev.threads.is_empty() {
-            return;
+        if ev.threads.is_empty() {
+            match ev.waiters.len() {
+                0 => return,
+                1 => return self.wake_only_waiter(id, ev, current),
+                _ => {}
+            }
         }
         let mut waiters = std::mem::take(&mut ev.waiters);
         self.wake_waiters(id, &waiters, true, current, &mut ev.waiters);
@@ -107,6 +111,47 @@ impl Sched {
             // Keep the allocation.
             ev.waiters = waiters;
         }
+    }
+
+    /// [`Sched::trigger`]'s waiters when the event has one and no statically sensitive
+    /// threads (the common case): the two passes of [`Sched::wake_waiters`] on one entry,
+    /// without the scratch list. The entry stays when the process is the running one or
+    /// disabled (as `keep` keeps it), and is consumed otherwise.
+    #[inline]
+    fn wake_only_waiter(&mut self, id: EventId, ev: &mut EventData, current: ProcId) {
+        let (p, gen) = ev.waiters[0];
+        let meta = &mut self.meta[p as usize];
+        if meta.gen != gen || meta.done {
+            ev.waiters.clear();
+            return;
+        }
+        if meta.disabled && id == meta.timeout {
+            meta.gen = gen.wrapping_add(1);
+            meta.dynamic = false;
+            meta.and_left = 0;
+            ev.waiters.clear();
+            return;
+        }
+        if p == current || meta.disabled {
+            return;
+        }
+        ev.waiters.clear();
+        if meta.and_left > 1 && id != meta.timeout {
+            meta.and_left -= 1;
+            return;
+        }
+        meta.and_left = 0;
+        meta.timed_out = id == meta.timeout && meta.events_and_timeout;
+        meta.gen = gen.wrapping_add(1);
+        meta.woke = id;
+        if meta.method {
+            meta.dynamic = false;
+            if meta.scheduled {
+                return;
+            }
+            meta.scheduled = true;
+        }
+        self.runnable.push(p);
     }
 
     /// Wake the live waiters of one kind (methods or threads) from `list`, in swap-removal

@@ -69,15 +69,31 @@ impl Kernel {
         self.aux.borrow().get(p as usize).and_then(|a| a.terminated)
     }
 
-    /// Register process `p` as waiting on every event of `events` and, with `timeout`, on
-    /// its time-out event notified after that delay. Returns the wait generation: the wait
-    /// is over once [`Kernel::wait_over`] says so.
-    pub(crate) fn wait_on(&self, p: ProcId, events: &[EventId], timeout: Option<SimTime>) -> u32 {
-        self.wait_on_list(p, events, false, timeout)
+    /// Register process `p` as waiting on event `e` (what [`crate::Event::wait`] asks for):
+    /// [`Kernel::wait_on_list`]'s registration for one event and no time-out, with the
+    /// scheduler state borrowed once. Returns the wait generation: the wait is over once
+    /// [`Kernel::wait_over`] says so.
+    #[inline]
+    pub(crate) fn wait_on_one(&self, p: ProcId, e: EventId) -> u32 {
+        let mut s = self.sched.borrow_mut();
+        let s = &mut *s;
+        let m = &mut s.meta[p as usize];
+        m.and_left = 0;
+        m.events_and_timeout = false;
+        m.waiting = WaitOn::Event(e);
+        let gen = m.gen;
+        let mut evs = self.events.borrow_mut();
+        let w = &mut evs[e as usize].waiters;
+        if w.len() >= PRUNE_FROM && w.len().is_power_of_two() {
+            w.retain(|&(q, g)| s.meta[q as usize].gen == g);
+        }
+        w.push((p, gen));
+        gen
     }
 
-    /// [`Kernel::wait_on`] for an or-list (`all` false) or an and-list (`all`: the wait
-    /// ends once every event has triggered, or at the time-out).
+    /// Register process `p` as waiting on an or-list of `events` (`all` false) or an
+    /// and-list (`all`: the wait ends once every event has triggered) and, with `timeout`,
+    /// on its time-out event notified after that delay. Returns the wait generation.
     pub(crate) fn wait_on_list(
         &self,
         p: ProcId,
@@ -159,7 +175,7 @@ impl Kernel {
         false
     }
 
-    /// Set the static sensitivity of thread `p` (what [`Kernel::wait_on`] uses for
+    /// Set the static sensitivity of thread `p` (what [`Kernel::wait_static`] uses for
     /// `wait_sensitive`).
     pub(crate) fn set_static(&self, p: ProcId, events: Vec<EventId>) {
         {
