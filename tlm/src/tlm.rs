@@ -180,6 +180,15 @@ pub trait BlockingTransport<P> {
         txn: &'a mut Transaction<P>,
         delay: &'a mut SimTime,
     ) -> TransportFuture<'a>;
+    /// Serve `txn` at once if this target can, without suspending the caller: `true` when
+    /// it did (then [`BlockingTransport::b_transport`] is not called), `false` (the default)
+    /// when the call must go through `b_transport`. A target that never waits (a memory, a
+    /// link that only annotates the delay) implements it so that
+    /// [`InitiatorSocket::b_transport`] serves its calls without allocating the boxed
+    /// future; its `b_transport` should do the same as this.
+    fn b_transport_now(&self, _txn: &mut Transaction<P>, _delay: &mut SimTime) -> bool {
+        false
+    }
 }
 
 /// A target's forward non-blocking path (AT).
@@ -343,7 +352,8 @@ impl<P: 'static> InitiatorSocket<P> {
             interface,
         }
     }
-    /// Blocking transport through the bound target; the target adds its latency to `delay`.
+    /// Blocking transport through the bound target; the target adds its latency to `delay`
+    /// (at once if the target serves it [`BlockingTransport::b_transport_now`]).
     pub async fn b_transport(
         &self,
         txn: &mut Transaction<P>,
@@ -356,7 +366,9 @@ impl<P: 'static> InitiatorSocket<P> {
             .and_then(|t| t.inner.blocking.clone());
         match target {
             Some(t) => {
-                t.b_transport(txn, delay).await;
+                if !t.b_transport_now(txn, delay) {
+                    t.b_transport(txn, delay).await;
+                }
                 Ok(())
             }
             None => Err(self.unbound("b_transport")),

@@ -316,16 +316,22 @@ impl BlockingTransport<u32> for LinkTarget {
         delay: &'a mut SimTime,
     ) -> TransportFuture<'a> {
         Box::pin(async move {
-            let now = self.h.now();
-            let (_, at) = self.dir.send(now + *delay, txn.payload);
-            if self.messages.is_recording() {
-                let count = |n: u64| Value::Int(i64::try_from(n).unwrap_or(i64::MAX));
-                self.messages.set(count(self.dir.messages()));
-                self.bytes.set(count(self.dir.bytes()));
-            }
-            *delay = at - now;
-            txn.set_ok();
+            self.b_transport_now(txn, delay);
         })
+    }
+    /// The link never waits: it books the message on its direction and annotates the
+    /// delivery time.
+    fn b_transport_now(&self, txn: &mut Transaction<u32>, delay: &mut SimTime) -> bool {
+        let now = self.h.now();
+        let (_, at) = self.dir.send(now + *delay, txn.payload);
+        if self.messages.is_recording() {
+            let count = |n: u64| Value::Int(i64::try_from(n).unwrap_or(i64::MAX));
+            self.messages.set(count(self.dir.messages()));
+            self.bytes.set(count(self.dir.bytes()));
+        }
+        *delay = at - now;
+        txn.set_ok();
+        true
     }
 }
 

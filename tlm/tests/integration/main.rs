@@ -7,6 +7,7 @@ mod ordering;
 mod run_control;
 mod timed_queue;
 mod trace;
+mod transport;
 
 use std::cell::RefCell;
 use std::rc::Rc;
