@@ -114,7 +114,8 @@
 //! ## Transaction-level modelling
 //!
 //! [`tlm`](mod@tlm) has TLM-2.0-style transactions, sockets, `b_transport` with delay
-//! annotation, a quantum keeper for temporal decoupling and `nb_transport` with the four
+//! annotation (and `b_transport_now` for a target that never waits: its calls are served
+//! without a boxed future), a quantum keeper for temporal decoupling and `nb_transport` with the four
 //! base-protocol phases and a payload event queue; multi-passthrough sockets
 //! ([`tlm::MultiTargetSocket`], [`tlm::MultiInitiatorSocket`]: one socket, many links, the
 //! owner told the index of the link each call comes through) for interconnects, and the
