@@ -184,6 +184,21 @@ instr_table() {
   done
 }
 
+# tlm's clocks with 100,000 and with 100 processes, 1,000,000 activations each: whole program
+# (elaboration and teardown included) and machine-independent.
+clocks_instr_table() {
+  echo "| program | instructions | per activation | / 100 processes |"
+  echo "|---|---:|---:|---:|"
+  local args irefs base=""
+  for args in "100 10000" "100000 10"; do
+    # shellcheck disable=SC2086
+    irefs=$(valgrind --tool=cachegrind --cache-sim=no --cachegrind-out-file="$work/cg.out" \
+      "$tlm_bin/clocks" $args 2>&1 >/dev/null | sed -n 's/.*I *refs: *\([0-9,]*\).*/\1/p' | tr -d ,)
+    [ -z "$base" ] && base=$irefs
+    echo "| tlm \`clocks $args\` | $(echo "$irefs" | group) | $(awk -v i="$irefs" 'BEGIN {printf "%.0f", i / 1e6}') | $(awk -v i="$irefs" -v b="$base" 'BEGIN {printf "%.2f", i / b}') |"
+  done
+}
+
 # --- the model through rtaccel render -----------------------------------------------------
 model_table() {
   local f k j best
@@ -357,6 +372,10 @@ memory_table() {
     echo "Whole program, elaboration included; independent of the machine's load."
     echo
     instr_table
+    echo
+    echo "The cost per activation with the number of processes, by instructions (whole program: the processes' creation, the simulation and the teardown):"
+    echo
+    clocks_instr_table
   else
     echo "Not measured: valgrind is not installed."
   fi
