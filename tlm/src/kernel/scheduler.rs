@@ -59,6 +59,16 @@ pub(crate) struct Sched {
     pub(crate) update_wakes_unsorted: bool,
 }
 
+/// What a trigger does with one waiter entry ([`Sched::sort_waiter`]).
+enum Waiter {
+    /// Kept for a later trigger (the running process, or a disabled one).
+    Kept,
+    /// Dropped: stale, or a disabled process's time-out.
+    Gone,
+    /// Woken (and consumed).
+    Live,
+}
+
 /// The update request stamp's shift in an [`Sched::update_keys`] key.
 pub(crate) const UPDATE_KEY_SHIFT: u32 = 24;
 
@@ -115,28 +125,78 @@ impl Sched {
 
     /// [`Sched::trigger`]'s waiters when the event has one and no statically sensitive
     /// threads (the common case): the two passes of [`Sched::wake_waiters`] on one entry,
-    /// without the scratch list. The entry stays when the process is the running one or
-    /// disabled (as `keep` keeps it), and is consumed otherwise.
+    /// without the scratch list.
     #[inline]
     fn wake_only_waiter(&mut self, id: EventId, ev: &mut EventData, current: ProcId) {
         let (p, gen) = ev.waiters[0];
+        match self.sort_waiter(id, p, gen, current) {
+            Waiter::Kept => {}
+            Waiter::Gone => ev.waiters.clear(),
+            Waiter::Live => {
+                ev.waiters.clear();
+                self.wake_waiter(id, p, gen);
+            }
+        }
+    }
+
+    /// Wake the live waiters of one kind (methods or threads) from `list`, in swap-removal
+    /// order; entries of the running process go to `keep`.
+    fn wake_waiters(
+        &mut self,
+        id: EventId,
+        list: &[(ProcId, u32)],
+        methods: bool,
+        current: ProcId,
+        keep: &mut Vec<(ProcId, u32)>,
+    ) {
+        let mut live = std::mem::take(&mut self.scratch);
+        for &(p, gen) in list {
+            if self.meta[p as usize].method != methods {
+                continue;
+            }
+            match self.sort_waiter(id, p, gen, current) {
+                Waiter::Kept => keep.push((p, gen)),
+                Waiter::Gone => {}
+                Waiter::Live => live.push((p, gen)),
+            }
+        }
+        let n = live.len();
+        for k in 0..n {
+            let (p, gen) = live[if k == 0 { 0 } else { n - k }];
+            self.wake_waiter(id, p, gen);
+        }
+        live.clear();
+        self.scratch = live;
+    }
+
+    /// What the trigger of event `id` does with the waiter entry `(p, gen)`: drops it if
+    /// stale (its wait is over, or the process finished), ends the wait of a disabled
+    /// process at its time-out without running it (it falls back on its static
+    /// sensitivity), keeps it for the running process or a disabled one, else wakes it.
+    #[inline(always)]
+    fn sort_waiter(&mut self, id: EventId, p: ProcId, gen: u32, current: ProcId) -> Waiter {
         let meta = &mut self.meta[p as usize];
         if meta.gen != gen || meta.done {
-            ev.waiters.clear();
-            return;
+            return Waiter::Gone;
         }
         if meta.disabled && id == meta.timeout {
             meta.gen = gen.wrapping_add(1);
             meta.dynamic = false;
             meta.and_left = 0;
-            ev.waiters.clear();
-            return;
+            return Waiter::Gone;
         }
         if p == current || meta.disabled {
-            return;
+            return Waiter::Kept;
         }
-        ev.waiters.clear();
+        Waiter::Live
+    }
+
+    /// Wake live waiter `p` (wait generation `gen`) by event `id`; its entry is consumed.
+    #[inline(always)]
+    fn wake_waiter(&mut self, id: EventId, p: ProcId, gen: u32) {
+        let meta = &mut self.meta[p as usize];
         if meta.and_left > 1 && id != meta.timeout {
+            // An and-list with other events still to trigger.
             meta.and_left -= 1;
             return;
         }
@@ -152,63 +212,6 @@ impl Sched {
             meta.scheduled = true;
         }
         self.runnable.push(p);
-    }
-
-    /// Wake the live waiters of one kind (methods or threads) from `list`, in swap-removal
-    /// order; entries of the running process go to `keep`.
-    fn wake_waiters(
-        &mut self,
-        id: EventId,
-        list: &[(ProcId, u32)],
-        methods: bool,
-        current: ProcId,
-        keep: &mut Vec<(ProcId, u32)>,
-    ) {
-        let mut live = std::mem::take(&mut self.scratch);
-        for &(p, gen) in list {
-            let meta = &self.meta[p as usize];
-            if meta.method != methods || meta.gen != gen || meta.done {
-                continue;
-            }
-            if meta.disabled && id == meta.timeout {
-                // The time-out of a disabled process ends its wait without running it (it
-                // falls back on its static sensitivity).
-                let meta = &mut self.meta[p as usize];
-                meta.gen = gen.wrapping_add(1);
-                meta.dynamic = false;
-                meta.and_left = 0;
-                continue;
-            }
-            if p == current || meta.disabled {
-                keep.push((p, gen));
-                continue;
-            }
-            live.push((p, gen));
-        }
-        let n = live.len();
-        for k in 0..n {
-            let (p, gen) = live[if k == 0 { 0 } else { n - k }];
-            let meta = &mut self.meta[p as usize];
-            if meta.and_left > 1 && id != meta.timeout {
-                // An and-list with other events still to trigger (this entry is consumed).
-                meta.and_left -= 1;
-                continue;
-            }
-            meta.and_left = 0;
-            meta.timed_out = id == meta.timeout && meta.events_and_timeout;
-            meta.gen = gen.wrapping_add(1);
-            meta.woke = id;
-            if meta.method {
-                meta.dynamic = false;
-                if meta.scheduled {
-                    continue;
-                }
-                meta.scheduled = true;
-            }
-            self.runnable.push(p);
-        }
-        live.clear();
-        self.scratch = live;
     }
 
     /// Make the processes of a batch with event notifications runnable (after those
