@@ -8,7 +8,9 @@
 //! combinational (1 cycle); `seed-parallel` splits stage 3 into 2 cycles.
 
 use glam::DVec3;
-use modules::accel::{AccelConfig, Accelerator, Design, ElabError, Fault, Fidelity, RunError};
+use modules::accel::{
+    AccelConfig, AccelStats, Accelerator, Design, ElabError, Fault, Fidelity, RunError,
+};
 use modules::geom::{Ray, Shape, ShapeTag};
 use tlm::SimError;
 
@@ -52,6 +54,17 @@ fn ray_z() -> Ray {
 
 /// Elaborate, send `rays` in one batch, return the answers and the cycle count, and check
 /// that `Lt` and `Untimed` give the same answers (and `Lt` the same cycles).
+/// Elaborate `config` for `shapes` and send `rays`: the answers and the run's stats.
+fn answers(
+    config: AccelConfig,
+    shapes: &[Shape],
+    rays: &[Ray],
+) -> (Vec<Option<modules::accel::BestHit>>, AccelStats) {
+    let mut acc = Accelerator::elaborate(config, shapes).unwrap();
+    let hits = acc.find_intersections(rays).unwrap();
+    (hits, acc.stats())
+}
+
 fn run(
     preset: Design,
     shapes: &[Shape],
@@ -774,16 +787,15 @@ fn lt_cycles_follow_at_on_random_contention_workloads() {
         );
         let mut out = Vec::new();
         for fidelity in [Fidelity::At, Fidelity::Lt] {
-            let mut acc = Accelerator::elaborate(
+            let (hits, stats) = answers(
                 AccelConfig {
                     fidelity,
                     ..config.clone()
                 },
                 &scene,
-            )
-            .unwrap();
-            let hits = acc.find_intersections(&rays).unwrap();
-            out.push((hits, acc.stats().cycles));
+                &rays,
+            );
+            out.push((hits, stats.cycles));
         }
         assert_eq!(out[0].0, out[1].0, "{ctx}");
         let err = out[1].1 as f64 / out[0].1 as f64 - 1.0;
@@ -886,16 +898,14 @@ fn per_signal_formats_run_at_every_fidelity() {
                 cycles.push(acc.stats().cycles);
             }
             let q16 = |format| {
-                let mut acc = Accelerator::elaborate(
+                answers(
                     AccelConfig {
                         format,
                         ..base.clone()
                     },
                     &scene,
+                    &rays,
                 )
-                .unwrap();
-                let hits = acc.find_intersections(&rays).unwrap();
-                (hits, acc.stats())
             };
             let (exact, exact_stats) = q16(FormatChoice::Exact("q16.16".parse().unwrap()));
             let (uniform, uniform_stats) = q16(FormatChoice::Signals(SignalFormats::uniform(
@@ -977,16 +987,14 @@ fn cycles_do_not_depend_on_the_kernels_delta_order() {
             config.preset, config.algorithm, config.fidelity, config.rays_in_flight
         );
         let run = |delta_order| {
-            let mut acc = Accelerator::elaborate(
+            answers(
                 AccelConfig {
                     delta_order,
                     ..config.clone()
                 },
                 &scene,
+                &rays,
             )
-            .unwrap();
-            let hits = acc.find_intersections(&rays).unwrap();
-            (hits, acc.stats())
         };
         let (as_made, reference) = (run(DeltaOrder::AsMade), run(DeltaOrder::Reference));
         assert_eq!(as_made.0, reference.0, "{ctx}");

@@ -2,7 +2,7 @@
 //! time-out, or on its static sensitivity; `next_trigger` for methods; the per-process
 //! time-out and termination events.
 
-use super::process::{EventId, ProcId, WaitOn};
+use super::process::{EventId, Meta, ProcId, WaitOn};
 use super::state::{Kernel, ProcAux};
 use crate::time::SimTime;
 
@@ -10,6 +10,16 @@ use crate::time::SimTime;
 /// already woke) when it reaches a power of two at least this long, so that an event that
 /// never triggers does not accumulate entries.
 const PRUNE_FROM: usize = 16;
+
+/// Add `(p, gen)` to an event's waiter list `w`, first pruning its stale entries when it
+/// has reached a power of two of at least [`PRUNE_FROM`] (`meta`: every process's flags).
+#[inline(always)]
+fn add_waiter(w: &mut Vec<(ProcId, u32)>, meta: &[Meta], p: ProcId, gen: u32) {
+    if w.len() >= PRUNE_FROM && w.len().is_power_of_two() {
+        w.retain(|&(q, g)| meta[q as usize].gen == g);
+    }
+    w.push((p, gen));
+}
 
 /// Which per-process event.
 #[derive(Clone, Copy)]
@@ -82,12 +92,12 @@ impl Kernel {
         m.events_and_timeout = false;
         m.waiting = WaitOn::Event(e);
         let gen = m.gen;
-        let mut evs = self.events.borrow_mut();
-        let w = &mut evs[e as usize].waiters;
-        if w.len() >= PRUNE_FROM && w.len().is_power_of_two() {
-            w.retain(|&(q, g)| s.meta[q as usize].gen == g);
-        }
-        w.push((p, gen));
+        add_waiter(
+            &mut self.events.borrow_mut()[e as usize].waiters,
+            &s.meta,
+            p,
+            gen,
+        );
         gen
     }
 
@@ -123,11 +133,7 @@ impl Kernel {
             let mut evs = self.events.borrow_mut();
             let s = self.sched.borrow();
             for &e in events.iter().chain(te.iter()) {
-                let w = &mut evs[e as usize].waiters;
-                if w.len() >= PRUNE_FROM && w.len().is_power_of_two() {
-                    w.retain(|&(q, g)| s.meta[q as usize].gen == g);
-                }
-                w.push((p, gen));
+                add_waiter(&mut evs[e as usize].waiters, &s.meta, p, gen);
             }
         }
         let on = events.first().or(te.as_ref()).copied();
