@@ -23,7 +23,7 @@ pub(crate) use control::Control;
 pub use error::{Blocked, BlockedOn, Limit, Limits, Report, RunStats, SimError};
 pub use handle::{ProcessId, SimHandle, Wait};
 pub use order::DeltaOrder;
-pub(crate) use process::{ChanId, EventId, ProcId, WaitOn, NO_PROC};
+pub(crate) use process::{Body, ChanId, EventId, ProcId, WaitOn, NO_PROC};
 pub(crate) use scheduler::UPDATE_KEY_SHIFT;
 pub use simulation::Simulation;
 pub(crate) use state::{Kernel, Update, Waiters};

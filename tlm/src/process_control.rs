@@ -81,28 +81,28 @@ impl SimHandle {
     }
     /// Kill process `p`: it never runs again; its termination event is notified.
     pub fn kill(&self, p: ProcessId) {
-        self.k.control(p.0, Control::Kill);
+        self.k.control(p, Control::Kill);
     }
     /// Reset process `p` (created with [`ProcessBuilder::resettable`]): it starts over from a
     /// new future, in the current evaluation phase.
     pub fn reset(&self, p: ProcessId) {
-        self.k.control(p.0, Control::Reset);
+        self.k.control(p, Control::Reset);
     }
     /// Suspend process `p`: it does not run until resumed; a wake-up meanwhile is kept.
     pub fn suspend(&self, p: ProcessId) {
-        self.k.control(p.0, Control::Suspend);
+        self.k.control(p, Control::Suspend);
     }
     /// Resume process `p`; it runs now if it was woken while suspended.
     pub fn resume(&self, p: ProcessId) {
-        self.k.control(p.0, Control::Resume);
+        self.k.control(p, Control::Resume);
     }
     /// Disable process `p`: events no longer trigger it (see the module docs).
     pub fn disable(&self, p: ProcessId) {
-        self.k.control(p.0, Control::Disable);
+        self.k.control(p, Control::Disable);
     }
     /// Enable process `p` again.
     pub fn enable(&self, p: ProcessId) {
-        self.k.control(p.0, Control::Enable);
+        self.k.control(p, Control::Enable);
     }
     /// From a thread: let the process-control requests it made take effect now, and run
     /// on in the same evaluation phase right after the processes they made runnable (a
@@ -112,7 +112,7 @@ impl SimHandle {
         let p = self
             .current_process_id()
             .expect("tlm: yield_now outside a process");
-        self.k.control(p.0, Control::Yield);
+        self.k.control(p, Control::Yield);
         suspend_once().await;
     }
     /// From a thread: suspend itself; the future completes once another process resumes
@@ -127,19 +127,23 @@ impl SimHandle {
     /// Turn synchronous reset of resettable thread `p` on: each time it resumes, it starts
     /// over (SystemC `sync_reset_on`).
     pub fn sync_reset_on(&self, p: ProcessId) {
-        self.k.sched.borrow_mut().meta[p.0 as usize].sync_reset = true;
+        if let Some(p) = self.k.slot(p) {
+            self.k.sched.borrow_mut().meta[p as usize].sync_reset = true;
+        }
     }
     /// Turn synchronous reset of `p` off (SystemC `sync_reset_off`).
     pub fn sync_reset_off(&self, p: ProcessId) {
-        self.k.sched.borrow_mut().meta[p.0 as usize].sync_reset = false;
+        if let Some(p) = self.k.slot(p) {
+            self.k.sched.borrow_mut().meta[p as usize].sync_reset = false;
+        }
     }
     /// Whether `p` is suspended.
     pub fn is_suspended(&self, p: ProcessId) -> bool {
-        self.k.is_parked(p.0, false)
+        self.k.slot(p).is_some_and(|p| self.k.is_parked(p, false))
     }
     /// Whether `p` is disabled.
     pub fn is_disabled(&self, p: ProcessId) -> bool {
-        self.k.is_parked(p.0, true)
+        self.k.slot(p).is_some_and(|p| self.k.is_parked(p, true))
     }
 }
 
@@ -237,7 +241,7 @@ impl ProcessBuilder<'_> {
         let factory_resets = resets.clone();
         let hh = h.clone();
         h.k.set_factory(
-            p.0,
+            p.slot,
             Box::new(move || {
                 Box::pin(Resettable {
                     h: hh.clone(),

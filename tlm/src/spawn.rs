@@ -46,7 +46,7 @@ use std::task::{Context, Poll};
 
 use crate::event::Event;
 use crate::event_list::WaitTarget;
-use crate::kernel::{ProcEvent, ProcessId, SimHandle};
+use crate::kernel::{Body, ProcEvent, ProcessId, SimHandle};
 use crate::signal::Signal;
 use crate::time::SimTime;
 
@@ -97,9 +97,8 @@ impl<'a> ProcessBuilder<'a> {
         let k = &self.h.k;
         let id = k.add_process_with(
             &self.name,
-            Box::pin(fut),
+            Body::Thread(Box::pin(fut)),
             self.daemon,
-            false,
             self.dont_initialize,
         );
         if !self.sensitivity.is_empty() {
@@ -109,7 +108,7 @@ impl<'a> ProcessBuilder<'a> {
                 k.wait_static(id);
             }
         }
-        ProcessId(id)
+        k.process_id(id)
     }
     /// Create a method process (SC_METHOD) statically sensitive to the events given.
     pub fn method<F: FnMut() + 'static>(self, f: F) -> ProcessId {
@@ -177,7 +176,7 @@ impl SimHandle {
     pub fn terminated_event(&self, p: ProcessId) -> Event {
         Event {
             h: self.clone(),
-            id: self.k.proc_event(p.0, ProcEvent::Terminated),
+            id: self.k.proc_event_of(p, ProcEvent::Terminated),
         }
     }
     /// The event notified (immediately) each time process `p` is reset: by
@@ -186,7 +185,7 @@ impl SimHandle {
     pub fn reset_event(&self, p: ProcessId) -> Event {
         Event {
             h: self.clone(),
-            id: self.k.proc_event(p.0, ProcEvent::Reset),
+            id: self.k.proc_event_of(p, ProcEvent::Reset),
         }
     }
     /// Suspend the calling process until process `p` has terminated (at once if it has).

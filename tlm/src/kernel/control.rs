@@ -5,9 +5,9 @@
 use std::cell::{Cell, RefCell};
 use std::collections::BTreeMap;
 use std::rc::Rc;
-use std::task::Poll;
+use std::task::Context;
 
-use super::process::{finished, ProcId, Task, NO_PROC};
+use super::process::{Body, ProcId, Task, NO_PROC};
 use super::state::Kernel;
 use super::time_queue::{NO_SECOND, SINGLE};
 
@@ -25,12 +25,12 @@ pub(crate) enum Control {
     Yield,
 }
 
-/// A suspended process's state. Once a process is suspended, its future moves in here and a
-/// [`Gate`] takes its place in the task table; the gate runs it only while it is not
-/// suspended, and otherwise records the wake-up.
+/// A suspended process's state. Once a process is suspended, its body moves in here and
+/// [`Body::Gated`] takes its place in the body table; the kernel runs the body only while
+/// the process is not suspended, and otherwise records the wake-up.
 #[derive(Default)]
 pub(crate) struct GateState {
-    pub(crate) inner: RefCell<Option<Task>>,
+    pub(crate) inner: RefCell<Option<Body>>,
     pub(crate) suspended: Cell<bool>,
     /// Woken (or self-suspended) while held: runs when released.
     pub(crate) ready: Cell<bool>,
@@ -38,20 +38,24 @@ pub(crate) struct GateState {
     pub(crate) run_once: Cell<bool>,
 }
 
-/// The stand-in future of a gated process.
-struct Gate(Rc<GateState>);
-
-impl std::future::Future for Gate {
-    type Output = ();
-    fn poll(self: std::pin::Pin<&mut Self>, cx: &mut std::task::Context<'_>) -> Poll<()> {
-        let st = &self.0;
+impl Kernel {
+    /// Run the activation of gated process `p` (its body unless it is held); returns
+    /// whether the process finished.
+    #[cold]
+    #[inline(never)]
+    pub(crate) fn run_gated(&self, p: ProcId, st: &GateState, cx: &mut Context<'_>) -> bool {
         if st.suspended.get() && !st.run_once.replace(false) {
             st.ready.set(true);
-            return Poll::Pending;
+            return false;
         }
         match st.inner.borrow_mut().as_mut() {
-            Some(task) => task.as_mut().poll(cx),
-            None => Poll::Pending,
+            Some(Body::Thread(task)) => task.as_mut().poll(cx).is_ready(),
+            Some(Body::Method(f)) => {
+                self.method_started(p);
+                f();
+                false
+            }
+            _ => false,
         }
     }
 }
@@ -64,7 +68,9 @@ pub(crate) type Factory = Box<dyn Fn() -> Task>;
 
 impl Kernel {
     /// Request control operation `op` on `p`.
-    pub(crate) fn control(&self, p: ProcId, op: Control) {
+    pub(crate) fn control(&self, p: super::ProcessId, op: Control) {
+        // A process that ended and whose slot a later process took: nothing to do.
+        let Some(p) = self.slot(p) else { return };
         if let Control::Disable | Control::Enable = op {
             // Only flags: effective at once.
             let mut s = self.sched.borrow_mut();
@@ -114,11 +120,12 @@ impl Kernel {
     /// list). Returns whether an immediate stop was requested.
     pub(crate) fn apply_controls(
         &self,
-        tasks: &mut Vec<Task>,
+        tasks: &mut Vec<Body>,
         cur: &mut Vec<ProcId>,
         pos: usize,
     ) -> bool {
         self.urgent.set(false);
+        self.install_spawned(tasks);
         // Where the next process made runnable goes in `cur`.
         let mut ins = pos;
         loop {
@@ -135,7 +142,7 @@ impl Kernel {
 
     fn apply(
         &self,
-        tasks: &mut Vec<Task>,
+        tasks: &mut Vec<Body>,
         cur: &mut Vec<ProcId>,
         ins: &mut usize,
         p: ProcId,
@@ -144,9 +151,7 @@ impl Kernel {
     ) {
         let pos = *ins;
         let i = p as usize;
-        if i >= tasks.len() {
-            tasks.extend(self.spawned.borrow_mut().drain(..));
-        }
+        self.install_spawned(tasks);
         if i >= tasks.len() || self.sched.borrow().meta[i].done {
             return;
         }
@@ -156,7 +161,7 @@ impl Kernel {
                 self.parked.borrow_mut().remove(&p);
                 self.forget_waits(p, cur, pos);
                 self.sched.borrow_mut().meta[i].done = true;
-                let old = std::mem::replace(&mut tasks[i], finished());
+                let old = std::mem::replace(&mut tasks[i], Body::Finished);
                 drop(old);
                 if let Some(g) = gate {
                     let inner = g.inner.borrow_mut().take();
@@ -182,12 +187,12 @@ impl Kernel {
                     // Held: the fresh future runs once now, then is held again (a gate
                     // left from an earlier suspension that was resumed holds nothing).
                     Some(g) => {
-                        let old = g.inner.borrow_mut().replace(fresh);
+                        let old = g.inner.borrow_mut().replace(Body::Thread(fresh));
                         drop(old);
                         g.ready.set(false);
                         g.run_once.set(g.suspended.get());
                     }
-                    None => drop(std::mem::replace(&mut tasks[i], fresh)),
+                    None => drop(std::mem::replace(&mut tasks[i], Body::Thread(fresh))),
                 }
                 self.make_runnable_now(cur, ins, p);
                 self.notify_reset_event(p);
@@ -195,8 +200,8 @@ impl Kernel {
             Control::Suspend => {
                 let g = gate.unwrap_or_else(|| {
                     let g = Rc::new(GateState::default());
-                    let task = std::mem::replace(&mut tasks[i], Box::pin(Gate(g.clone())));
-                    *g.inner.borrow_mut() = Some(task);
+                    let body = std::mem::replace(&mut tasks[i], Body::Gated(g.clone()));
+                    *g.inner.borrow_mut() = Some(body);
                     self.parked.borrow_mut().insert(p, g.clone());
                     g
                 });
@@ -249,6 +254,7 @@ impl Kernel {
             }
         };
         s.runnable.iter_mut().for_each(swap);
+        s.runnable_methods.iter_mut().for_each(swap);
         redirect_words(&mut s.next.words, p, idle);
         s.update_wakes.iter_mut().for_each(swap);
         for tag in s.timed.times.tags_mut() {
@@ -275,7 +281,7 @@ impl Kernel {
         if let Some(p) = self.idle.get() {
             return p;
         }
-        let p = self.add_process_with("tlm.idle", finished(), true, false, true);
+        let p = self.add_process_with("tlm.idle", Body::Finished, true, true);
         self.sched.borrow_mut().meta[p as usize].done = true;
         self.idle.set(Some(p));
         p
@@ -285,19 +291,41 @@ impl Kernel {
     fn make_runnable_now(&self, cur: &mut Vec<ProcId>, ins: &mut usize, p: ProcId) {
         let mut s = self.sched.borrow_mut();
         let m = &mut s.meta[p as usize];
-        if m.method {
+        let method = m.method;
+        if method {
             if m.scheduled {
                 return;
             }
             m.scheduled = true;
         }
         if self.current.get() == NO_PROC && cur.is_empty() {
-            s.runnable.push(p);
+            if method {
+                s.runnable_methods.push(p);
+            } else {
+                s.runnable.push(p);
+            }
             self.attention.set(true);
         } else {
             let at = (*ins).min(cur.len());
             cur.insert(at, p);
             *ins = at + 1;
+        }
+    }
+
+    /// Move the bodies of the processes created while `tasks` was borrowed into it.
+    #[inline]
+    pub(crate) fn install_spawned(&self, tasks: &mut Vec<Body>) {
+        if !self.has_spawned.replace(false) {
+            return;
+        }
+        for (p, body) in self.spawned.borrow_mut().drain(..) {
+            let i = p as usize;
+            if i < tasks.len() {
+                tasks[i] = body;
+            } else {
+                debug_assert_eq!(i, tasks.len());
+                tasks.push(body);
+            }
         }
     }
 

@@ -23,6 +23,7 @@ impl Kernel {
             }
         };
         mark(&s.runnable);
+        mark(&s.runnable_methods);
         mark(&s.next.words);
         mark(&s.update_wakes);
         s.timed.for_each_word(mark);

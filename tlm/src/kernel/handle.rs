@@ -6,14 +6,20 @@ use std::pin::Pin;
 use std::rc::Rc;
 use std::task::{Context, Poll};
 
-use super::process::ProcId;
+use super::process::{Body, ProcId};
 use super::state::Kernel;
 use crate::event::Event;
 use crate::time::SimTime;
 
-/// Identifies a process of a [`Simulation`](crate::Simulation).
+/// Identifies a process of a [`Simulation`](crate::Simulation): its slot in the kernel's
+/// tables and the slot's incarnation. A thread that returned frees its slot for a later
+/// process; a handle to it stays valid and is told apart from the slot's later process (it
+/// is [done](SimHandle::is_done); process control on it does nothing).
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
-pub struct ProcessId(pub(crate) ProcId);
+pub struct ProcessId {
+    pub(crate) slot: ProcId,
+    pub(crate) inc: u32,
+}
 
 /// A cheap, clonable handle to the kernel, for use inside processes and channel constructors.
 #[derive(Clone)]
@@ -73,12 +79,14 @@ impl SimHandle {
     /// Spawn a thread-like process (SC_THREAD); it runs first in the current or next
     /// evaluation phase. Returns its id.
     pub fn spawn<F: Future<Output = ()> + 'static>(&self, name: &str, fut: F) -> ProcessId {
-        ProcessId(self.k.add_process(name, Box::pin(fut), false, false))
+        let p = self.k.add_process(name, Body::Thread(Box::pin(fut)), false);
+        self.k.process_id(p)
     }
     /// Spawn a server process: blocked on a read or an event when a run ends, it is idle,
     /// not deadlocked.
     pub fn spawn_daemon<F: Future<Output = ()> + 'static>(&self, name: &str, fut: F) -> ProcessId {
-        ProcessId(self.k.add_process(name, Box::pin(fut), true, false))
+        let p = self.k.add_process(name, Body::Thread(Box::pin(fut)), true);
+        self.k.process_id(p)
     }
     /// A method-like process (SC_METHOD): `f` runs once in the first evaluation phase, then
     /// each time one of the `sensitivity` events triggers (at most once per evaluation phase).
@@ -97,27 +105,26 @@ impl SimHandle {
         name: &str,
         sensitivity: Vec<u32>,
         dont_initialize: bool,
-        mut f: F,
+        f: F,
     ) -> ProcessId {
-        // A method is a future that never completes and calls `f` on each activation.
-        let k = self.k.clone();
-        let body = std::future::poll_fn(move |_| {
-            k.method_started(k.current());
-            f();
-            Poll::Pending
-        });
+        // A method is a plain call: the kernel runs it to completion on each activation.
         let id = self
             .k
-            .add_process_with(name, Box::pin(body), true, true, dont_initialize);
+            .add_process_with(name, Body::Method(Box::new(f)), true, dont_initialize);
         let mut evs = self.k.events.borrow_mut();
         for &e in &sensitivity {
             evs[e as usize].methods.push(id);
         }
-        ProcessId(id)
+        drop(evs);
+        self.k.process_id(id)
     }
-    /// The hierarchical name of a process.
+    /// The hierarchical name of a process (empty for a thread that returned and whose slot
+    /// a later process took).
     pub fn process_name(&self, p: ProcessId) -> String {
-        self.k.proc_names.borrow().get(p.0).to_string()
+        match self.k.slot(p) {
+            Some(slot) => self.k.proc_names.borrow().get(slot).to_string(),
+            None => String::new(),
+        }
     }
     /// The name of the running process, or `None` outside processes.
     pub fn current_process(&self) -> Option<String> {
@@ -126,11 +133,14 @@ impl SimHandle {
     /// The running process, or `None` outside processes.
     pub fn current_process_id(&self) -> Option<ProcessId> {
         let p = self.k.current.get();
-        (p != super::NO_PROC).then_some(ProcessId(p))
+        (p != super::NO_PROC).then(|| self.k.process_id(p))
     }
-    /// Whether process `p` has finished.
+    /// Whether process `p` has finished (returned or killed).
     pub fn is_done(&self, p: ProcessId) -> bool {
-        self.k.sched.borrow().meta[p.0 as usize].done
+        match self.k.slot(p) {
+            Some(slot) => self.k.sched.borrow().meta[slot as usize].done,
+            None => true,
+        }
     }
 }
 

@@ -4,15 +4,19 @@
 use std::future::Future;
 use std::pin::Pin;
 
-/// A process's dense index into the kernel's tables (futures, flags, names). Ids are
-/// handed out in creation order and never reused, a finished or killed process keeping its
-/// slot: run lists, the timed queue (whose words pack ids with event markers in 32 bits) and
-/// channels' waiter lists wake processes by bare id without a generation, so a reused id
-/// could be woken by its previous owner's leftovers, and reports list processes by id. A
-/// [`ProcessId`](super::ProcessId) therefore never aliases a later process. Versioned keys
-/// (a slot map) would catch stale ids only at the cost of a version check on every
-/// activation: storing the futures in a `slotmap::SlotMap` took 4.1 % more instructions on
-/// the `pipeline 1000000` benchmark and 4.9 % more on `clocks 100000 10`.
+/// A process's dense index into the kernel's tables (bodies, flags, names): a slot. Run
+/// lists, the timed queue (whose words pack ids with event markers in 32 bits) and channels'
+/// waiter lists wake processes by bare slot, with no generation check on the hot paths. A
+/// thread that returns frees its slot for a later process, once nothing can wake it by slot
+/// any more: it was running, so it is in no run list or queue, its event waits are stale by
+/// their wait generation (which the slot keeps counting across its processes), and it leaves
+/// the static sensitivity lists. A killed process keeps its slot (a channel may still hold
+/// it as a waiter). The public [`ProcessId`](super::ProcessId) pairs the slot with the
+/// slot's incarnation, so a handle to a process that ended is told apart from the slot's
+/// later process. (A `slotmap::SlotMap` of the bodies would check a version on every
+/// activation: storing the futures in one took 4.1 % more instructions on `pipeline
+/// 1000000` and 4.9 % more on `clocks 100000 10`; the incarnation is checked only where a
+/// handle enters the kernel.)
 pub(crate) type ProcId = u32;
 pub(crate) type EventId = u32;
 pub(crate) type ChanId = u32;
@@ -29,9 +33,16 @@ pub(crate) enum WaitOn {
 
 pub(crate) type Task = Pin<Box<dyn Future<Output = ()>>>;
 
-/// The stand-in for a finished process's future (zero-sized: no allocation).
-pub(crate) fn finished() -> Task {
-    Box::pin(std::future::pending())
+/// What the kernel runs for a process.
+pub(crate) enum Body {
+    /// A thread: its future, polled on each activation.
+    Thread(Task),
+    /// A method: a plain call on each activation, run to completion.
+    Method(Box<dyn FnMut()>),
+    /// A suspended (or once suspended) process: its body is held by the gate.
+    Gated(std::rc::Rc<super::control::GateState>),
+    /// A finished or killed process (or the idle process): nothing to run.
+    Finished,
 }
 
 #[derive(Clone, Copy)]
@@ -74,21 +85,47 @@ pub(crate) struct Meta {
 /// No event (for [`Meta::woke`] and the lazily created per-process events).
 pub(crate) const NO_EVENT: EventId = EventId::MAX;
 
-/// Names in one string: `ends[i]` is the end of name `i`.
+/// Names in one string, a span per slot: no allocation per process. A reused slot's new
+/// name is appended and the old text becomes garbage, which is dropped by compacting the
+/// string once it outweighs the live names (memory stays within twice the live names).
 #[derive(Default)]
 pub(crate) struct NameArena {
     pub(crate) text: String,
-    pub(crate) ends: Vec<usize>,
+    /// Start and end of each slot's name in `text`.
+    pub(crate) spans: Vec<(usize, usize)>,
+    /// Bytes of `text` no slot refers to.
+    garbage: usize,
 }
 
 impl NameArena {
-    pub(crate) fn push(&mut self, name: &str) {
+    /// Name slot `i` (a new slot when `i` is the number of slots).
+    pub(crate) fn set(&mut self, i: ProcId, name: &str) {
+        let i = i as usize;
+        let start = self.text.len();
         self.text.push_str(name);
-        self.ends.push(self.text.len());
+        let span = (start, self.text.len());
+        if i < self.spans.len() {
+            let (a, b) = std::mem::replace(&mut self.spans[i], span);
+            self.garbage += b - a;
+            if self.garbage > 4096 && self.garbage > self.text.len() / 2 {
+                self.compact();
+            }
+        } else {
+            self.spans.push(span);
+        }
+    }
+    fn compact(&mut self) {
+        let mut text = String::with_capacity(self.text.len() - self.garbage);
+        for span in self.spans.iter_mut() {
+            let start = text.len();
+            text.push_str(&self.text[span.0..span.1]);
+            *span = (start, text.len());
+        }
+        self.text = text;
+        self.garbage = 0;
     }
     pub(crate) fn get(&self, i: ProcId) -> &str {
-        let i = i as usize;
-        let start = if i == 0 { 0 } else { self.ends[i - 1] };
-        &self.text[start..self.ends[i]]
+        let (a, b) = self.spans[i as usize];
+        &self.text[a..b]
     }
 }

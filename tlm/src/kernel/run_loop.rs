@@ -6,7 +6,7 @@ use std::task::{Context, Waker};
 
 use super::batch::Batch;
 use super::error::{Limit, RunStats, SimError};
-use super::process::{finished, ProcId, NO_PROC};
+use super::process::{Body, ProcId, NO_PROC};
 use super::scheduler::Sched;
 use super::state::Kernel;
 use super::time_queue::{TimeQueue, NO_SECOND, SINGLE};
@@ -70,15 +70,24 @@ impl Kernel {
             let mut s = self.sched.borrow_mut();
             // Processes disabled during elaboration are not initialized; such a thread
             // waits on its static sensitivity, as with `dont_initialize`.
-            let Sched { meta, runnable, .. } = &mut *s;
+            let Sched {
+                meta,
+                runnable,
+                runnable_methods,
+                ..
+            } = &mut *s;
             let mut held = Vec::new();
-            runnable.retain(|&p| {
+            runnable_methods.retain(|&p| {
                 let m = &mut meta[p as usize];
                 if m.disabled {
                     m.scheduled = false;
-                    if !m.method {
-                        held.push(p);
-                    }
+                }
+                !m.disabled
+            });
+            runnable.retain(|&p| {
+                let m = &mut meta[p as usize];
+                if m.disabled {
+                    held.push(p);
                 }
                 !m.disabled
             });
@@ -104,11 +113,12 @@ impl Kernel {
         }
         {
             let s = self.sched.borrow();
-            if !std::mem::replace(&mut *self.started.borrow_mut(), true) && s.runnable.is_empty() {
+            let none_runnable = s.runnable.is_empty() && s.runnable_methods.is_empty();
+            if !std::mem::replace(&mut *self.started.borrow_mut(), true) && none_runnable {
                 // An empty initialization phase does not count in SystemC's delta count.
                 self.count_adj.set(self.count_adj.get() - 1);
             }
-            if self.between_at.get() == Some(self.delta.get()) && !s.runnable.is_empty() {
+            if self.between_at.get() == Some(self.delta.get()) && !none_runnable {
                 // A run resumed with runnable processes starts a new evaluation phase
                 // without a new delta index.
                 self.count_adj.set(self.count_adj.get() + 1);
@@ -198,6 +208,9 @@ impl Kernel {
                     p
                 }
                 None => {
+                    if self.has_spawned.get() {
+                        self.install_spawned(&mut tasks);
+                    }
                     let mut s = self.sched.borrow_mut();
                     pos = 0;
                     let with_methods = GENERAL && self.has_methods.get();
@@ -255,7 +268,7 @@ impl Kernel {
                                 self.delta.get(),
                                 false,
                             );
-                            self.count_if_empty(&cur);
+                            self.count_if_empty(cur.is_empty() && s.runnable_methods.is_empty());
                         } else {
                             std::mem::swap(&mut cur, &mut s.next.words);
                             s.next.words.clear();
@@ -267,7 +280,7 @@ impl Kernel {
                     if delta_cycle {
                         if special {
                             if with_methods {
-                                s.runnable.append(&mut cur);
+                                s.start_passes(&mut cur);
                                 methods_next = true;
                             }
                             if one_delta {
@@ -336,7 +349,7 @@ impl Kernel {
                                 false,
                             );
                             s.timed.slab.batches[b] = batch;
-                            self.count_if_empty(&cur);
+                            self.count_if_empty(cur.is_empty() && s.runnable_methods.is_empty());
                         } else {
                             std::mem::swap(&mut cur, &mut slab.batches[b].words);
                             slab.batches[b].words.clear();
@@ -347,7 +360,7 @@ impl Kernel {
                         }
                     }
                     if with_methods {
-                        s.runnable.append(&mut cur);
+                        s.start_passes(&mut cur);
                         methods_next = true;
                     }
                     if hold_at_until && Some(t) == until {
@@ -365,25 +378,35 @@ impl Kernel {
                 });
             };
             left = l;
-            let fut = match tasks.get_mut(p as usize) {
-                Some(fut) => fut,
+            let body = match tasks.get_mut(p as usize) {
+                Some(body) => body,
                 None => {
-                    tasks.extend(self.spawned.borrow_mut().drain(..));
+                    self.install_spawned(&mut tasks);
                     &mut tasks[p as usize]
                 }
             };
             // No user code runs between activations, so `current` is reset only when the
             // loop ends (by `_outside`, also on unwinding).
             self.current.set(p);
-            let r = fut.as_mut().poll(&mut cx);
-            if r.is_ready() {
+            let returned = match body {
+                Body::Method(f) => {
+                    self.method_started(p);
+                    f();
+                    false
+                }
+                Body::Thread(fut) => fut.as_mut().poll(&mut cx).is_ready(),
+                Body::Gated(g) => self.run_gated(p, g, &mut cx),
+                Body::Finished => false,
+            };
+            if returned {
                 // Drop the finished future outside any process (`current_process()` is `None`).
                 self.current.set(NO_PROC);
                 self.sched.borrow_mut().meta[p as usize].done = true;
-                tasks[p as usize] = finished();
+                tasks[p as usize] = Body::Finished;
                 if let Some(te) = self.terminated_event_if_any(p) {
                     self.notify_immediate(te);
                 }
+                self.free_slot(p);
             }
             if self.urgent.get() {
                 self.current.set(NO_PROC);
@@ -396,10 +419,21 @@ impl Kernel {
         {
             // Give what is left of the run list back (a run ended by the activation limit).
             let mut s = self.sched.borrow_mut();
-            if pos < cur.len() || !s.runnable.is_empty() {
-                let mut rest = cur.split_off(pos);
-                rest.append(&mut s.runnable);
-                s.runnable = rest;
+            if pos < cur.len() {
+                // By kind, each in order: what is left of `cur` first.
+                let rest = cur.split_off(pos);
+                let Sched {
+                    meta,
+                    runnable,
+                    runnable_methods,
+                    ..
+                } = &mut *s;
+                let (mut methods, mut threads): (Vec<ProcId>, Vec<ProcId>) =
+                    rest.into_iter().partition(|&p| meta[p as usize].method);
+                methods.append(runnable_methods);
+                threads.append(runnable);
+                *runnable_methods = methods;
+                *runnable = threads;
             }
         }
         drop(tasks);
@@ -440,7 +474,7 @@ impl Kernel {
         if s.next.has_events {
             std::mem::swap(spare, &mut s.next);
             s.start_batch(cur, spare, &self.events, self.delta.get(), true);
-            self.count_if_empty(cur);
+            self.count_if_empty(cur.is_empty() && s.runnable_methods.is_empty());
         } else {
             // The reference kernel triggers delta notifications from the last made to the
             // first.
@@ -456,8 +490,8 @@ impl Kernel {
     /// A phase that starts with no process to run (its notifications woke nobody) does
     /// not count in SystemC's delta count.
     #[cold]
-    fn count_if_empty(&self, cur: &[ProcId]) {
-        if cur.is_empty() {
+    fn count_if_empty(&self, empty: bool) {
+        if empty {
             self.count_adj.set(self.count_adj.get() - 1);
         }
     }
@@ -491,6 +525,7 @@ impl Kernel {
                 m.done = true;
             }
             s.runnable.clear();
+            s.runnable_methods.clear();
             s.next = Batch::default();
             s.timed = TimeQueue::default();
             s.update_wakes.clear();

@@ -35,7 +35,13 @@ pub(crate) struct EventData {
 #[derive(Default)]
 pub(crate) struct Sched {
     pub(crate) meta: Vec<Meta>,
-    /// Processes made runnable for the current (or, outside a run, the first) evaluation
+    /// Each slot's incarnation: how many processes had the slot before its current one.
+    pub(crate) incarnation: Vec<u32>,
+    /// Method processes made runnable for the current (or the first) evaluation phase and
+    /// not yet taken by the scheduler loop, in order (they run in passes before the
+    /// threads).
+    pub(crate) runnable_methods: Vec<ProcId>,
+    /// Thread processes made runnable for the current (or, outside a run, the first) evaluation
     /// phase and not yet taken by the scheduler loop, in order. During a run the loop owns
     /// the list it is working through and takes this one when it is done with it, so that
     /// running the next process needs no borrow.
@@ -93,7 +99,7 @@ impl Sched {
                     continue;
                 }
                 meta.scheduled = true;
-                self.runnable.push(m);
+                self.runnable_methods.push(m);
             }
         }
         if ev.threads.is_empty() {
@@ -210,6 +216,8 @@ impl Sched {
                 return;
             }
             meta.scheduled = true;
+            self.runnable_methods.push(p);
+            return;
         }
         self.runnable.push(p);
     }
@@ -265,29 +273,37 @@ impl Sched {
         batch.has_events = false;
     }
 
-    /// With method processes: fill `cur` with the next pass of the evaluation phase, the
-    /// runnable methods if `methods_next` (else the runnable threads), taken from
-    /// `runnable` in order; if there are none, the other kind. Returns whether `cur` got
-    /// any.
+    /// With method processes: fill `cur` (exhausted) with the next pass of the evaluation
+    /// phase, the runnable methods if `methods_next` (else the runnable threads), in order;
+    /// if there are none, the other kind. Returns whether `cur` got any.
+    #[inline]
     pub(crate) fn next_pass(&mut self, cur: &mut Vec<ProcId>, methods_next: &mut bool) -> bool {
+        cur.clear();
         for _ in 0..2 {
             let want_method = *methods_next;
             *methods_next = !want_method;
-            cur.clear();
-            let Sched { meta, runnable, .. } = self;
-            runnable.retain(|&p| {
-                if meta[p as usize].method == want_method {
-                    cur.push(p);
-                    false
-                } else {
-                    true
-                }
-            });
-            if !cur.is_empty() {
+            let list = if want_method {
+                &mut self.runnable_methods
+            } else {
+                &mut self.runnable
+            };
+            if !list.is_empty() {
+                std::mem::swap(cur, list);
                 return true;
             }
         }
         false
+    }
+
+    /// With method processes: a new evaluation phase starts with the threads of `cur` (the
+    /// triggered methods are in `runnable_methods` already).
+    #[inline]
+    pub(crate) fn start_passes(&mut self, cur: &mut Vec<ProcId>) {
+        if self.runnable.is_empty() {
+            std::mem::swap(cur, &mut self.runnable);
+        } else {
+            self.runnable.append(cur);
+        }
     }
 
     /// Start the next evaluation phase from `batch` (emptied): its processes go to `cur`

@@ -148,6 +148,7 @@ impl Simulation {
         let k = &self.h.k;
         let s = k.sched.borrow();
         !s.runnable.is_empty()
+            || !s.runnable_methods.is_empty()
             || !s.next.words.is_empty()
             || !s.update_wakes.is_empty()
             || k.has_updates.get()

@@ -9,7 +9,7 @@ use super::batch::{next_token, EVENT_MARK, FILL};
 use super::control::{Control, Factory, ParkedTable};
 use super::error::{Report, SimError};
 use super::order::DeltaOrder;
-use super::process::{ChanId, EventId, Meta, NameArena, ProcId, Task, WaitOn, NO_EVENT, NO_PROC};
+use super::process::{Body, ChanId, EventId, Meta, NameArena, ProcId, WaitOn, NO_EVENT, NO_PROC};
 use super::scheduler::{EventData, Pending, Sched};
 use crate::time::SimTime;
 use crate::trace::TraceState;
@@ -49,13 +49,17 @@ pub(crate) struct Kernel {
     pub(crate) current: Cell<ProcId>,
     pub(crate) stop: Cell<bool>,
     pub(crate) sched: RefCell<Sched>,
-    /// Process futures by id; borrowed for a whole evaluation phase.
-    /// A finished process's future is replaced by [`finished`] (never polled again: nothing
-    /// can wake a finished process).
-    pub(crate) tasks: RefCell<Vec<Task>>,
-    /// Processes spawned while `tasks` is borrowed; moved into `tasks` before they run.
-    pub(crate) spawned: RefCell<Vec<Task>>,
+    /// Process bodies by slot; borrowed for a whole run. A finished process's body is
+    /// [`Body::Finished`] (never run again: nothing can wake a finished process).
+    pub(crate) tasks: RefCell<Vec<Body>>,
+    /// Processes created while `tasks` is borrowed, with their slots; moved into `tasks`
+    /// before they run.
+    pub(crate) spawned: RefCell<Vec<(ProcId, Body)>>,
+    /// Whether `spawned` is non-empty.
+    pub(crate) has_spawned: Cell<bool>,
     pub(crate) n_procs: Cell<u32>,
+    /// Slots of threads that returned, reused by later processes (the last freed first).
+    pub(crate) free_slots: RefCell<Vec<ProcId>>,
     /// Process names, in one arena (no allocation per process, so that process futures lie
     /// close together in memory).
     pub(crate) proc_names: RefCell<NameArena>,
@@ -138,6 +142,8 @@ impl Kernel {
             sched: RefCell::default(),
             tasks: RefCell::default(),
             spawned: RefCell::default(),
+            has_spawned: Cell::new(false),
+            free_slots: RefCell::default(),
             n_procs: Cell::new(0),
             proc_names: RefCell::default(),
             events: RefCell::default(),
@@ -398,32 +404,49 @@ impl Kernel {
     // ---- processes ----
 
     /// Add a process; it is runnable at once unless `dont_initialize`.
-    pub(crate) fn add_process(&self, name: &str, task: Task, daemon: bool, method: bool) -> ProcId {
-        self.add_process_with(name, task, daemon, method, false)
+    pub(crate) fn add_process(&self, name: &str, body: Body, daemon: bool) -> ProcId {
+        self.add_process_with(name, body, daemon, false)
     }
 
+    /// Add a process in a free slot (the last freed) or a new one; it is runnable at once
+    /// unless `dont_initialize`.
     pub(crate) fn add_process_with(
         &self,
         name: &str,
-        task: Task,
+        body: Body,
         daemon: bool,
-        method: bool,
         dont_initialize: bool,
     ) -> ProcId {
-        let id = self.n_procs.get();
-        assert!(id < FILL, "tlm: too many processes (limit 2^31 - 1)");
-        self.n_procs.set(id + 1);
+        let method = matches!(body, Body::Method(_));
+        let reused = self.free_slots.borrow_mut().pop();
+        let id = match reused {
+            Some(p) => {
+                self.clear_slot(p);
+                p
+            }
+            None => {
+                let id = self.n_procs.get();
+                assert!(id < FILL, "tlm: too many processes (limit 2^31 - 1)");
+                self.n_procs.set(id + 1);
+                id
+            }
+        };
         match self.tasks.try_borrow_mut() {
-            Ok(mut tasks) => tasks.push(task),
-            // Spawned from inside a process: the evaluation loop owns `tasks`.
-            Err(_) => self.spawned.borrow_mut().push(task),
+            Ok(mut tasks) if reused.is_some() => tasks[id as usize] = body,
+            Ok(mut tasks) => tasks.push(body),
+            // Created from inside a process: the scheduler loop owns `tasks`.
+            Err(_) => {
+                self.spawned.borrow_mut().push((id, body));
+                self.has_spawned.set(true);
+                self.urgent.set(true);
+            }
         }
-        self.proc_names.borrow_mut().push(name);
+        self.proc_names.borrow_mut().set(id, name);
         if method {
             self.has_methods.set(true);
         }
         let mut s = self.sched.borrow_mut();
-        s.meta.push(Meta {
+        let meta = Meta {
             scheduled: method && !dont_initialize,
             method,
             done: false,
@@ -439,15 +462,74 @@ impl Kernel {
             static_waiting: false,
             disabled: false,
             sync_reset: false,
-        });
+        };
+        if reused.is_some() {
+            let m = &mut s.meta[id as usize];
+            // The slot's wait generation goes on counting: waiter entries left by its
+            // earlier processes stay stale.
+            let gen = m.gen.wrapping_add(1);
+            *m = Meta { gen, ..meta };
+            s.incarnation[id as usize] = s.incarnation[id as usize].wrapping_add(1);
+        } else {
+            s.meta.push(meta);
+            s.incarnation.push(0);
+        }
         if !dont_initialize {
-            s.runnable.push(id);
+            if method {
+                s.runnable_methods.push(id);
+            } else {
+                s.runnable.push(id);
+            }
             self.attention.set(true);
         }
         id
     }
 
-    /// Called by a method process at the start of each activation.
+    /// A thread returned: its slot is free for a later process.
+    pub(crate) fn free_slot(&self, p: ProcId) {
+        self.free_slots.borrow_mut().push(p);
+    }
+
+    /// Forget what slot `p`'s last process left (its static sensitivity, its gate, its
+    /// factory, its per-process events) before a new process takes it.
+    fn clear_slot(&self, p: ProcId) {
+        let aux = {
+            let mut aux = self.aux.borrow_mut();
+            aux.get_mut(p as usize).map(std::mem::take)
+        };
+        if let Some(aux) = aux {
+            let mut evs = self.events.borrow_mut();
+            for e in aux.statics {
+                evs[e as usize].threads.retain(|&q| q != p);
+            }
+        }
+        let gate = self.parked.borrow_mut().remove(&p);
+        drop(gate);
+        if let Some(f) = self.factories.borrow_mut().get_mut(p as usize) {
+            let old = f.take();
+            drop(old);
+        }
+    }
+
+    /// The slot of process `p`, or `None` if that process ended and a later one took the
+    /// slot.
+    #[inline]
+    pub(crate) fn slot(&self, p: super::ProcessId) -> Option<ProcId> {
+        let s = self.sched.borrow();
+        (s.incarnation.get(p.slot as usize) == Some(&p.inc)).then_some(p.slot)
+    }
+
+    /// The handle of the process in slot `p` now.
+    #[inline]
+    pub(crate) fn process_id(&self, p: ProcId) -> super::ProcessId {
+        super::ProcessId {
+            slot: p,
+            inc: self.sched.borrow().incarnation[p as usize],
+        }
+    }
+
+    /// Called at the start of each activation of method `p`.
+    #[inline(always)]
     pub(crate) fn method_started(&self, p: ProcId) {
         let mut s = self.sched.borrow_mut();
         let m = &mut s.meta[p as usize];

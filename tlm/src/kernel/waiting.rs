@@ -66,6 +66,15 @@ impl Kernel {
         e
     }
 
+    /// [`Kernel::proc_event`] of the process `p` names; for a process that ended and whose
+    /// slot a later process took, an event that never triggers.
+    pub(crate) fn proc_event_of(&self, p: super::ProcessId, which: ProcEvent) -> EventId {
+        match self.slot(p) {
+            Some(slot) => self.proc_event(slot, which),
+            None => self.new_event("tlm.ended_process"),
+        }
+    }
+
     /// Notify (immediately) the reset event of `p`, if one was asked for.
     pub(crate) fn notify_reset_event(&self, p: ProcId) {
         let e = self.aux.borrow().get(p as usize).and_then(|a| a.reset);

@@ -242,10 +242,10 @@ fn outside_writes_reach_a_process_spawned_in_the_next_run() {
     );
 }
 
-/// The handle of a finished or killed dynamic process keeps naming that process: process ids
-/// are never reused (wake-ups queued by id carry no generation, so a reused id could be woken
-/// by its previous owner's leftovers), so control requests on an old handle never reach a
-/// process spawned later.
+/// The handle of a finished or killed dynamic process keeps naming that process: a finished
+/// thread's slot goes to a later process, but the handle carries the slot's incarnation, so
+/// control requests on an old handle never reach a process spawned later (and the name of a
+/// process whose slot was taken is empty); a killed process keeps its slot and its name.
 #[test]
 fn handles_of_finished_and_killed_processes_never_alias_later_ones() {
     let mut sim = Simulation::new();
@@ -278,7 +278,7 @@ fn handles_of_finished_and_killed_processes_never_alias_later_ones() {
         hh.suspend(killed);
         hh.kill(killed);
         hh.disable(done);
-        assert_eq!(hh.process_name(done), "top.short");
+        assert_eq!(hh.process_name(done), "");
         assert_eq!(hh.process_name(killed), "top.long");
         for p in later {
             hh.join(p).await;
