@@ -1,6 +1,6 @@
 //! [`Signal`]: a request-update signal (SystemC `sc_signal`).
 
-use std::cell::{Cell, RefCell};
+use std::cell::{Cell, OnceCell, RefCell};
 use std::rc::Rc;
 
 use crate::event::Event;
@@ -52,10 +52,17 @@ impl<T> Clone for Signal<T> {
 struct SignalInner<T> {
     h: SimHandle,
     name: String,
-    cur: RefCell<T>,
-    next: RefCell<Option<T>>,
-    update_pending: Cell<bool>,
-    changed: Event,
+    /// The value before the last write and the value it wrote: while the write's
+    /// evaluation phase lasts (`written` is the current epoch) the value is the first and the
+    /// second is pending; after its update phase, the value is the second. A write in a
+    /// later phase swaps them first, so no value is copied.
+    vals: RefCell<(T, T)>,
+    /// The epoch ([`Kernel::epoch`]) of the last write (`u64::MAX` before any).
+    written: Cell<u64>,
+    /// The value-changed event, made on first use: until then no process can be sensitive
+    /// to the signal, so a write requests no update (the values above apply it by
+    /// themselves when the epoch moves on) and notifies nothing.
+    changed: OnceCell<Event>,
     /// A buffer ([`Signal::new_buffer`]): every write notifies `changed`.
     buffer: bool,
     policy: WriterPolicy,
@@ -74,21 +81,20 @@ struct Edges<T> {
 
 impl<T: PartialEq + 'static> Update for SignalInner<T> {
     fn update(&self, k: &Kernel) {
-        self.update_pending.set(false);
-        if let Some(v) = self.next.borrow_mut().take() {
-            let mut cur = self.cur.borrow_mut();
-            if *cur != v || self.buffer {
-                let changed = *cur != v;
-                *cur = v;
-                k.notify_delta(self.changed.id);
-                if let (true, Some(e)) = (changed, &*self.edges.borrow()) {
-                    let edge = if (e.is_high)(&cur) {
-                        &e.posedge
-                    } else {
-                        &e.negedge
-                    };
-                    k.notify_delta(edge.id);
-                }
+        let Some(changed) = self.changed.get() else {
+            return;
+        };
+        let vals = self.vals.borrow();
+        let differs = vals.0 != vals.1;
+        if differs || self.buffer {
+            k.notify_delta(changed.id);
+            if let (true, Some(e)) = (differs, &*self.edges.borrow()) {
+                let edge = if (e.is_high)(&vals.1) {
+                    &e.posedge
+                } else {
+                    &e.negedge
+                };
+                k.notify_delta(edge.id);
             }
         }
     }
@@ -120,10 +126,9 @@ impl<T: Clone + PartialEq + 'static> Signal<T> {
             inner: Rc::new(SignalInner {
                 h: h.clone(),
                 name: name.to_string(),
-                cur: RefCell::new(init),
-                next: RefCell::new(None),
-                update_pending: Cell::new(false),
-                changed: Event::new(h, &format!("{name}.changed")),
+                vals: RefCell::new((init.clone(), init)),
+                written: Cell::new(u64::MAX),
+                changed: OnceCell::new(),
                 buffer,
                 policy,
                 writer: Cell::new(NO_PROC),
@@ -137,36 +142,60 @@ impl<T: Clone + PartialEq + 'static> Signal<T> {
     }
     /// Whether a write is pending (applied in the coming update phase).
     pub fn is_write_pending(&self) -> bool {
-        self.inner.update_pending.get()
+        self.inner.written.get() == self.inner.h.k.epoch()
     }
     /// The value the pending write will apply (the current value if none).
     pub fn new_value(&self) -> T {
-        match &*self.inner.next.borrow() {
-            Some(v) => v.clone(),
-            None => self.read(),
-        }
+        self.inner.vals.borrow().1.clone()
     }
-    /// Whether [`changed`](Signal::changed) triggered in the current delta cycle (SystemC
-    /// `event()`).
+    /// Whether the value changed in the update phase just before this delta cycle (SystemC
+    /// `event()`: [`changed`](Signal::changed) triggered in the current delta cycle).
     pub fn event(&self) -> bool {
-        self.inner.changed.triggered()
+        let inner = &*self.inner;
+        if let Some(e) = inner.changed.get() {
+            return e.triggered();
+        }
+        // No event: the write's update phase was the last one, a delta cycle (not a time
+        // step) followed it, and the value differs.
+        let k = &inner.h.k;
+        let epoch = k.epoch();
+        inner.written.get().wrapping_add(1) == epoch && k.timed_epoch.get() != epoch && {
+            let vals = inner.vals.borrow();
+            vals.0 != vals.1
+        }
     }
     /// Schedule `v` as the new value (applied in the update phase).
     ///
     /// With [`WriterPolicy::OneWriter`] (the default), a write by a second process stops
     /// the run, which returns [`SimError::MultipleDrivers`](crate::SimError); writes from
     /// outside processes do not count.
+    #[inline(always)]
     pub fn write(&self, v: T) {
-        if self.inner.policy == WriterPolicy::OneWriter && !self.check_writer() {
+        let inner = &*self.inner;
+        if inner.policy == WriterPolicy::OneWriter && !self.check_writer() {
             return;
         }
-        *self.inner.next.borrow_mut() = Some(v);
-        if !self.inner.update_pending.get() {
-            self.inner.update_pending.set(true);
-            self.inner.h.k.request_update(self.inner.clone());
+        let epoch = inner.h.k.epoch();
+        let mut vals = inner.vals.borrow_mut();
+        if inner.written.get() != epoch {
+            // The first write of this evaluation phase: the last write's value is current.
+            let (old, new) = &mut *vals;
+            std::mem::swap(old, new);
+            inner.written.set(epoch);
+            if inner.changed.get().is_some() {
+                self.request_update();
+            } else {
+                inner.h.k.quiet_write.set(epoch);
+            }
         }
+        vals.1 = v;
+    }
+    #[inline(never)]
+    fn request_update(&self) {
+        self.inner.h.k.request_update(self.inner.clone());
     }
     /// Whether the running process may write (recording it as the writer).
+    #[inline(always)]
     fn check_writer(&self) -> bool {
         let k = &self.inner.h.k;
         let p = k.current.get();
@@ -174,6 +203,12 @@ impl<T: Clone + PartialEq + 'static> Signal<T> {
         if p == NO_PROC || w == p {
             return true;
         }
+        self.check_new_writer(p, w)
+    }
+    #[cold]
+    #[inline(never)]
+    fn check_new_writer(&self, p: ProcId, w: ProcId) -> bool {
+        let k = &self.inner.h.k;
         if w == NO_PROC {
             self.inner.writer.set(p);
             return true;
@@ -201,17 +236,35 @@ impl<T: Clone + PartialEq + 'static> Signal<T> {
         self.inner.policy
     }
     /// The current value.
+    #[inline(always)]
     pub fn read(&self) -> T {
-        self.inner.cur.borrow().clone()
+        let inner = &*self.inner;
+        let vals = inner.vals.borrow();
+        if inner.written.get() == inner.h.k.epoch() {
+            vals.0.clone()
+        } else {
+            vals.1.clone()
+        }
     }
     /// The value-changed event (notified in the delta cycle after a changing update).
     pub fn changed(&self) -> &Event {
-        &self.inner.changed
+        self.inner.changed.get_or_init(|| {
+            let inner = &self.inner;
+            let e = Event::new(&inner.h, &format!("{}.changed", inner.name));
+            if inner.written.get() == inner.h.k.epoch() {
+                // Written in this evaluation phase before anyone could listen: its update
+                // notifies.
+                inner.h.k.request_update(self.inner.clone());
+            }
+            e
+        })
     }
 }
 
 impl Signal<bool> {
     fn edges(&self) -> (Event, Event) {
+        // The update notifies the edges along with the value-changed event.
+        self.changed();
         let mut e = self.inner.edges.borrow_mut();
         let e = e.get_or_insert_with(|| {
             let h = &self.inner.h;

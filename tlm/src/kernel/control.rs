@@ -75,7 +75,7 @@ impl Kernel {
             // Only flags: effective at once.
             let mut s = self.sched.borrow_mut();
             if let Some(m) = s.meta.get_mut(p as usize) {
-                m.disabled = op == Control::Disable;
+                m.set_disabled(op == Control::Disable);
             }
             return;
         }
@@ -93,7 +93,7 @@ impl Kernel {
     /// Whether `p` is suspended (or disabled, with `disabled`).
     pub(crate) fn is_parked(&self, p: ProcId, disabled: bool) -> bool {
         if disabled {
-            return self.sched.borrow().meta[p as usize].disabled;
+            return self.sched.borrow().meta[p as usize].disabled();
         }
         self.parked
             .borrow()
@@ -219,7 +219,7 @@ impl Kernel {
                     // trigger queued it again): it runs now.
                     let mut sched = self.sched.borrow_mut();
                     if sched.meta[i].method {
-                        sched.meta[i].scheduled = false;
+                        sched.meta[i].set_scheduled(false);
                     }
                     drop(sched);
                     self.make_runnable_now(cur, ins, p);
@@ -245,8 +245,8 @@ impl Kernel {
         let s = &mut *guard;
         let m = &mut s.meta[p as usize];
         m.gen = m.gen.wrapping_add(1);
-        m.dynamic = false;
-        m.scheduled = false;
+        m.set_dynamic(false);
+        m.set_scheduled(false);
         m.static_waiting = false;
         let swap = |w: &mut u32| {
             if *w == p {
@@ -293,10 +293,10 @@ impl Kernel {
         let m = &mut s.meta[p as usize];
         let method = m.method;
         if method {
-            if m.scheduled {
+            if m.scheduled() {
                 return;
             }
-            m.scheduled = true;
+            m.set_scheduled(true);
         }
         if self.current.get() == NO_PROC && cur.is_empty() {
             if method {

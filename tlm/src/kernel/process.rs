@@ -47,8 +47,9 @@ pub(crate) enum Body {
 
 #[derive(Clone, Copy)]
 pub(crate) struct Meta {
-    /// Method processes only: already in the run list of the coming evaluation phase.
-    pub(crate) scheduled: bool,
+    /// [`SCHEDULED`], [`DYNAMIC`] and [`DISABLED`]: what keeps a method's static
+    /// sensitivity from making it runnable, tested at once.
+    pub(crate) flags: u8,
     pub(crate) method: bool,
     pub(crate) done: bool,
     pub(crate) daemon: bool,
@@ -62,9 +63,6 @@ pub(crate) struct Meta {
     pub(crate) gen: u32,
     /// The event whose trigger woke the process last (`NO_EVENT` if none).
     pub(crate) woke: EventId,
-    /// Method processes only: a `next_trigger` is pending, so static sensitivity is ignored
-    /// until it fires.
-    pub(crate) dynamic: bool,
     /// Waiting on an and-list: the number of its events still to trigger (0: not).
     pub(crate) and_left: u32,
     /// The process's time-out event (`NO_EVENT` until created): it ends an and-list wait.
@@ -76,10 +74,48 @@ pub(crate) struct Meta {
     pub(crate) timed_out: bool,
     /// A thread waiting on its static sensitivity (`wait_sensitive`).
     pub(crate) static_waiting: bool,
-    /// Disabled: its sensitivity does not trigger it (its waits stay registered).
-    pub(crate) disabled: bool,
     /// Synchronous reset is on: a resettable thread restarts when it resumes.
     pub(crate) sync_reset: bool,
+}
+
+/// [`Meta::flags`]: a method already in the run list of the coming evaluation phase.
+pub(crate) const SCHEDULED: u8 = 1;
+/// [`Meta::flags`]: a method's `next_trigger` is pending, so static sensitivity is ignored
+/// until it fires.
+pub(crate) const DYNAMIC: u8 = 2;
+/// [`Meta::flags`]: disabled: its sensitivity does not trigger it (its waits stay
+/// registered).
+pub(crate) const DISABLED: u8 = 4;
+
+impl Meta {
+    #[inline(always)]
+    fn set_flag(&mut self, flag: u8, on: bool) {
+        if on {
+            self.flags |= flag;
+        } else {
+            self.flags &= !flag;
+        }
+    }
+    #[inline(always)]
+    pub(crate) fn scheduled(&self) -> bool {
+        self.flags & SCHEDULED != 0
+    }
+    #[inline(always)]
+    pub(crate) fn set_scheduled(&mut self, on: bool) {
+        self.set_flag(SCHEDULED, on);
+    }
+    #[inline(always)]
+    pub(crate) fn set_dynamic(&mut self, on: bool) {
+        self.set_flag(DYNAMIC, on);
+    }
+    #[inline(always)]
+    pub(crate) fn disabled(&self) -> bool {
+        self.flags & DISABLED != 0
+    }
+    #[inline(always)]
+    pub(crate) fn set_disabled(&mut self, on: bool) {
+        self.set_flag(DISABLED, on);
+    }
 }
 
 /// No event (for [`Meta::woke`] and the lazily created per-process events).

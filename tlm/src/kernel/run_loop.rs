@@ -79,17 +79,17 @@ impl Kernel {
             let mut held = Vec::new();
             runnable_methods.retain(|&p| {
                 let m = &mut meta[p as usize];
-                if m.disabled {
-                    m.scheduled = false;
+                if m.disabled() {
+                    m.set_scheduled(false);
                 }
-                !m.disabled
+                !m.disabled()
             });
             runnable.retain(|&p| {
                 let m = &mut meta[p as usize];
-                if m.disabled {
+                if m.disabled() {
                     held.push(p);
                 }
-                !m.disabled
+                !m.disabled()
             });
             if !held.is_empty() {
                 drop(s);
@@ -189,6 +189,8 @@ impl Kernel {
         // methods and the runnable threads (SystemC's order); `cur` is then filled by
         // `Sched::next_pass`. Without methods, `cur` is simply the whole run list.
         let mut methods_next = true;
+        // Whether `cur` is a pass of methods (run by `Kernel::run_methods`).
+        let mut methods_pass = false;
         let mut cur: Vec<ProcId> = if GENERAL && self.has_methods.get() {
             Vec::new()
         } else {
@@ -202,6 +204,13 @@ impl Kernel {
         // Whether the run ended between two delta cycles (see `Kernel::delta_count`).
         let mut between = false;
         let outcome: Result<(), SimError> = 'run: loop {
+            if GENERAL && methods_pass && self.run_methods(&mut tasks, &cur, &mut pos, &mut left) {
+                self.current.set(NO_PROC);
+                if self.apply_controls(&mut tasks, &mut cur, pos) {
+                    stopped = true;
+                    break 'run Ok(());
+                }
+            }
             let p = match cur.get(pos) {
                 Some(&p) => {
                     pos += 1;
@@ -223,8 +232,10 @@ impl Kernel {
                     let special = GENERAL;
                     if with_methods {
                         if s.next_pass(&mut cur, &mut methods_next) {
+                            methods_pass = !methods_next;
                             continue;
                         }
+                        methods_pass = false;
                     } else if self.attention.get() && !s.runnable.is_empty() {
                         // Made runnable during this evaluation phase (`attention` stays set:
                         // updates or a stop may be pending as well).
@@ -327,6 +338,7 @@ impl Kernel {
                     let (_, tag) = s.timed.times.near.pop().expect("a pending time");
                     self.now.set(t);
                     self.delta.set(self.delta.get() + 1);
+                    self.timed_epoch.set(self.epoch.get());
                     if tag.is_inline() {
                         cur.clear();
                         cur.push(tag.a & !SINGLE);
@@ -449,6 +461,36 @@ impl Kernel {
         } else {
             Ended::Done
         })
+    }
+
+    /// Run the methods of `cur` from `pos` on, until its end, a process that is not a plain
+    /// method, the activation limit (`left`) or a process-control request (returns `true`
+    /// then: the caller applies it); the scheduler loop's activation, specialised.
+    #[inline(always)]
+    fn run_methods(
+        &self,
+        tasks: &mut [Body],
+        cur: &[ProcId],
+        pos: &mut usize,
+        left: &mut u64,
+    ) -> bool {
+        while let Some(&p) = cur.get(*pos) {
+            if *left == 0 {
+                return false;
+            }
+            let Some(Body::Method(f)) = tasks.get_mut(p as usize) else {
+                return false;
+            };
+            *pos += 1;
+            *left -= 1;
+            self.current.set(p);
+            self.method_started(p);
+            f();
+            if self.urgent.get() {
+                return true;
+            }
+        }
+        false
     }
 
     /// The delta notification phase in [`DeltaOrder::Reference`](crate::DeltaOrder): the

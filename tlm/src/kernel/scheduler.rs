@@ -4,7 +4,7 @@
 use std::cell::RefCell;
 
 use super::batch::{Batch, EVENT_MARK, FILL};
-use super::process::{EventId, Meta, ProcId, NO_PROC};
+use super::process::{EventId, Meta, ProcId, NO_PROC, SCHEDULED};
 use super::time_queue::TimeQueue;
 use crate::time::SimTime;
 
@@ -90,17 +90,8 @@ impl Sched {
     #[inline]
     pub(crate) fn trigger(&mut self, id: EventId, ev: &mut EventData, delta: u64, current: ProcId) {
         ev.stamp = delta + 1;
-        for &m in ev.methods.iter().rev() {
-            let meta = &mut self.meta[m as usize];
-            if !meta.scheduled && !meta.dynamic && !meta.disabled {
-                if m == current {
-                    // IEEE 1666-2011: ignored, with a warning.
-                    self.self_notified = Some(m);
-                    continue;
-                }
-                meta.scheduled = true;
-                self.runnable_methods.push(m);
-            }
+        if !ev.methods.is_empty() {
+            self.trigger_methods(&ev.methods, current);
         }
         if ev.threads.is_empty() {
             match ev.waiters.len() {
@@ -113,7 +104,7 @@ impl Sched {
         self.wake_waiters(id, &waiters, true, current, &mut ev.waiters);
         for &t in ev.threads.iter().rev() {
             let meta = &mut self.meta[t as usize];
-            if meta.static_waiting && !meta.done && !meta.disabled && t != current {
+            if meta.static_waiting && !meta.done && !meta.disabled() && t != current {
                 meta.static_waiting = false;
                 meta.gen = meta.gen.wrapping_add(1);
                 meta.woke = id;
@@ -126,6 +117,26 @@ impl Sched {
         if ev.waiters.is_empty() {
             // Keep the allocation.
             ev.waiters = waiters;
+        }
+    }
+
+    /// Make the methods statically sensitive to a triggering event runnable (`methods` in
+    /// registration order, taken from the last), unless scheduled already, waiting on a
+    /// `next_trigger` or disabled.
+    #[inline]
+    fn trigger_methods(&mut self, methods: &[ProcId], current: ProcId) {
+        self.runnable_methods.reserve(methods.len());
+        for &m in methods.iter().rev() {
+            let meta = &mut self.meta[m as usize];
+            if meta.flags == 0 {
+                if m == current {
+                    // IEEE 1666-2011: ignored, with a warning.
+                    self.self_notified = Some(m);
+                    continue;
+                }
+                meta.flags = SCHEDULED;
+                self.runnable_methods.push(m);
+            }
         }
     }
 
@@ -185,13 +196,13 @@ impl Sched {
         if meta.gen != gen || meta.done {
             return Waiter::Gone;
         }
-        if meta.disabled && id == meta.timeout {
+        if meta.disabled() && id == meta.timeout {
             meta.gen = gen.wrapping_add(1);
-            meta.dynamic = false;
+            meta.set_dynamic(false);
             meta.and_left = 0;
             return Waiter::Gone;
         }
-        if p == current || meta.disabled {
+        if p == current || meta.disabled() {
             return Waiter::Kept;
         }
         Waiter::Live
@@ -211,11 +222,11 @@ impl Sched {
         meta.gen = gen.wrapping_add(1);
         meta.woke = id;
         if meta.method {
-            meta.dynamic = false;
-            if meta.scheduled {
+            meta.set_dynamic(false);
+            if meta.scheduled() {
                 return;
             }
-            meta.scheduled = true;
+            meta.set_scheduled(true);
             self.runnable_methods.push(p);
             return;
         }

@@ -152,13 +152,17 @@ impl Simulation {
             || !s.next.words.is_empty()
             || !s.update_wakes.is_empty()
             || k.has_updates.get()
+            || k.quiet_write.get() == k.epoch()
     }
     /// Whether channel updates or delta notifications are pending (what the next delta
     /// cycle has even with no runnable process).
     pub fn pending_delta_activity(&self) -> bool {
         let k = &self.h.k;
         let s = k.sched.borrow();
-        !s.next.words.is_empty() || !s.update_wakes.is_empty() || k.has_updates.get()
+        !s.next.words.is_empty()
+            || !s.update_wakes.is_empty()
+            || k.has_updates.get()
+            || k.quiet_write.get() == k.epoch()
     }
     /// The time until the next activity: zero if some is due now, the time to the earliest
     /// timed notification otherwise, `None` if nothing is pending (SystemC

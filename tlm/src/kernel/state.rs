@@ -9,7 +9,9 @@ use super::batch::{next_token, EVENT_MARK, FILL};
 use super::control::{Control, Factory, ParkedTable};
 use super::error::{Report, SimError};
 use super::order::DeltaOrder;
-use super::process::{Body, ChanId, EventId, Meta, NameArena, ProcId, WaitOn, NO_EVENT, NO_PROC};
+use super::process::{
+    Body, ChanId, EventId, Meta, NameArena, ProcId, WaitOn, DYNAMIC, NO_EVENT, NO_PROC, SCHEDULED,
+};
 use super::scheduler::{EventData, Pending, Sched};
 use crate::time::SimTime;
 use crate::trace::TraceState;
@@ -46,6 +48,11 @@ pub(crate) struct Kernel {
     /// Whether a run has started (elaboration is over).
     pub(crate) elaborated: Cell<bool>,
     pub(crate) epoch: Cell<u64>,
+    /// The epoch of the last write to a signal that nobody listens to (such a write
+    /// requests no update, but it is pending activity until the update phase).
+    pub(crate) quiet_write: Cell<u64>,
+    /// The epoch of the last evaluation phase that a time step started.
+    pub(crate) timed_epoch: Cell<u64>,
     pub(crate) current: Cell<ProcId>,
     pub(crate) stop: Cell<bool>,
     pub(crate) sched: RefCell<Sched>,
@@ -137,6 +144,8 @@ impl Kernel {
             elaborated: Cell::new(false),
             has_methods: Cell::new(false),
             epoch: Cell::new(0),
+            timed_epoch: Cell::new(u64::MAX),
+            quiet_write: Cell::new(u64::MAX),
             current: Cell::new(NO_PROC),
             stop: Cell::new(false),
             sched: RefCell::default(),
@@ -447,20 +456,22 @@ impl Kernel {
         }
         let mut s = self.sched.borrow_mut();
         let meta = Meta {
-            scheduled: method && !dont_initialize,
+            flags: if method && !dont_initialize {
+                SCHEDULED
+            } else {
+                0
+            },
             method,
             done: false,
             daemon,
             waiting: WaitOn::Nothing,
             gen: 0,
             woke: NO_EVENT,
-            dynamic: false,
             and_left: 0,
             timeout: NO_EVENT,
             events_and_timeout: false,
             timed_out: false,
             static_waiting: false,
-            disabled: false,
             sync_reset: false,
         };
         if reused.is_some() {
@@ -533,10 +544,9 @@ impl Kernel {
     pub(crate) fn method_started(&self, p: ProcId) {
         let mut s = self.sched.borrow_mut();
         let m = &mut s.meta[p as usize];
-        m.scheduled = false;
         // The trigger that ran it is consumed: a `next_trigger` of this activation starts a
         // new dynamic sensitivity (the previous one's stale entries are skipped).
-        m.dynamic = false;
+        m.flags &= !(SCHEDULED | DYNAMIC);
         m.gen = m.gen.wrapping_add(1);
     }
 

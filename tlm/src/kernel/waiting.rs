@@ -237,7 +237,7 @@ impl Kernel {
             let m = &mut s.meta[p as usize];
             assert!(m.method, "tlm: next_trigger called from a thread process");
             m.gen = m.gen.wrapping_add(1);
-            m.dynamic = true;
+            m.set_dynamic(true);
         }
         self.wait_on_list(p, events, all, timeout);
     }
@@ -248,7 +248,7 @@ impl Kernel {
             let mut s = self.sched.borrow_mut();
             let m = &mut s.meta[p as usize];
             m.gen = m.gen.wrapping_add(1);
-            m.dynamic = false;
+            m.set_dynamic(false);
             m.and_left = 0;
             m.timeout
         };
