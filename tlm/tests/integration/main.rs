@@ -3,6 +3,7 @@
 mod channels;
 mod events;
 mod fst;
+mod methods;
 mod ordering;
 mod run_control;
 mod timed_queue;

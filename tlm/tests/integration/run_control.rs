@@ -297,3 +297,58 @@ fn handles_of_finished_and_killed_processes_never_alias_later_ones() {
         ]
     );
 }
+
+/// Slots of finished threads are reused, and nothing the old process left wakes the new
+/// one: a thread statically sensitive to an event ends, a later thread takes its slot, and
+/// the event no longer reaches that slot; the old handle is done, its control requests and
+/// join reach nothing.
+#[test]
+fn a_reused_slot_is_not_woken_by_what_its_last_process_left() {
+    let mut sim = Simulation::new();
+    let h = sim.handle();
+    let log = Log::default();
+    let tick = tlm::Event::new(&h, "top.tick");
+    let (hh, l) = (h.clone(), log.clone());
+    let old = h
+        .process("top.old")
+        .sensitive(&tick)
+        .dont_initialize()
+        .thread(async move {
+            l.push(format!("old at {}", hh.now()));
+        });
+    let (hh, l, t) = (h.clone(), log.clone(), tick.clone());
+    sim.spawn("top.main", async move {
+        hh.wait(ns(1)).await;
+        t.notify(); // `old` runs once and ends
+        hh.wait(ns(1)).await;
+        assert!(hh.is_done(old));
+        // The new process waits on its own static sensitivity: were the slot still in
+        // `tick`'s list, `tick` would wake it.
+        let other = tlm::Event::new(&hh, "top.other");
+        let (h2, l2) = (hh.clone(), l.clone());
+        let new = hh
+            .process("top.new")
+            .sensitive(&other)
+            .dont_initialize()
+            .thread(async move {
+                l2.push(format!("new at {}", h2.now()));
+            });
+        other.notify_after(ns(10));
+        assert!(new != old);
+        hh.wait(ns(1)).await;
+        t.notify(); // reaches nobody
+        hh.kill(old); // a stale handle: nothing happens
+        hh.suspend(old);
+        hh.join(old).await;
+        assert!(hh.is_done(old) && !hh.is_done(new));
+        assert_eq!(hh.process_name(old), "");
+        assert_eq!(hh.process_name(new), "top.new");
+        hh.join(new).await;
+        l.push(format!("joined at {}", hh.now()));
+    });
+    sim.run().unwrap();
+    assert_eq!(
+        log.lines(),
+        ["old at 1 ns", "new at 12 ns", "joined at 12 ns"]
+    );
+}
