@@ -37,7 +37,7 @@ if [ ! -e /usr/include/systemc ] && [ ! -e /usr/local/include/systemc ]; then
   fi
 fi
 cxxflags="-O2 -std=c++17"
-for p in pipeline clocks; do
+for p in pipeline clocks registers; do
   g++ $cxxflags -o "$work/systemc_$p" "benches/systemc/$p.cpp" -lsystemc
 done
 export SC_COPYRIGHT_MESSAGE=DISABLE
@@ -47,7 +47,7 @@ export SC_COPYRIGHT_MESSAGE=DISABLE
 if [ "$(cat /proc/sys/vm/max_map_count 2>/dev/null || echo 262144)" -lt 262144 ] && [ "$(id -u)" = 0 ]; then
   sysctl -q -w vm.max_map_count=262144 >&2 || echo "could not raise vm.max_map_count" >&2
 fi
-cargo build -q --release -p tlm --example pipeline --example clocks
+cargo build -q --release -p tlm --example pipeline --example clocks --example registers --example churn
 cargo build -q --release -p testbenches --bin rtaccel
 cargo build -q --release -p modules --example accel_bench
 tlm_bin=target/release/examples
@@ -98,7 +98,7 @@ run_pair() {
 }
 
 # --- kernel against SystemC ----------------------------------------------------------------
-commands=("pipeline 1000000" "clocks 10000 100" "clocks 100000 10" "clocks 100 10000")
+commands=("pipeline 1000000" "clocks 10000 100" "clocks 100000 10" "clocks 100 10000" "registers 1000 10000")
 kernel_head=$(header "benches/run.sh $rounds")
 for r in $(seq "$rounds"); do
   for c in "${commands[@]}"; do
@@ -196,6 +196,39 @@ clocks_instr_table() {
       "$tlm_bin/clocks" $args 2>&1 >/dev/null | sed -n 's/.*I *refs: *\([0-9,]*\).*/\1/p' | tr -d ,)
     [ -z "$base" ] && base=$irefs
     echo "| tlm \`clocks $args\` | $(echo "$irefs" | group) | $(awk -v i="$irefs" 'BEGIN {printf "%.0f", i / 1e6}') | $(awk -v i="$irefs" -v b="$base" 'BEGIN {printf "%.2f", i / b}') |"
+  done
+}
+
+# tlm's and SystemC's registers (method processes on a clock edge, signals): whole program.
+registers_instr_table() {
+  local args="1000 10000" name prog irefs base=""
+  echo "| program | instructions | per activation | / tlm |"
+  echo "|---|---:|---:|---:|"
+  for name in tlm SystemC; do
+    prog="$tlm_bin/registers"
+    [ $name = SystemC ] && prog="$work/systemc_registers"
+    # shellcheck disable=SC2086
+    irefs=$(valgrind --tool=cachegrind --cache-sim=no --cachegrind-out-file="$work/cg.out" \
+      "$prog" $args 2>&1 >/dev/null | sed -n 's/.*I *refs: *\([0-9,]*\).*/\1/p' | tr -d ,)
+    [ -z "$base" ] && base=$irefs
+    echo "| $name \`registers $args\` | $(echo "$irefs" | group) | $(awk -v i="$irefs" 'BEGIN {printf "%.0f", i / 1e7}') | $(awk -v i="$irefs" -v b="$base" 'BEGIN {printf "%.2f", i / b}') |"
+  done
+}
+
+# --- processes in bounded memory: churn ----------------------------------------------------
+# Peak resident memory (GNU time's %M) of tlm's churn: N processes spawned over the run, at
+# most 64 alive at once; the goal: 10,000,000 within 1.2x of 100,000.
+churn_table() {
+  local n peak wall out base=""
+  echo "| command | stdout | peak KB | wall_s | / 100,000 |"
+  echo "|---|---|---:|---:|---:|"
+  for n in 100000 1000000 10000000; do
+    /usr/bin/time -f '%M' -o "$work/churn.time" "$tlm_bin/churn" $n >"$work/o" 2>"$work/e"
+    peak=$(tail -1 "$work/churn.time")
+    wall=$(wall_of "$work/e")
+    out=$(cat "$work/o")
+    [ -z "$base" ] && base=$peak
+    echo "| \`churn $n\` | \`$out\` | $(echo "$peak" | group) | $wall | $(awk -v a="$peak" -v b="$base" 'BEGIN {printf "%.2f", a / b}') |"
   done
 }
 
@@ -376,9 +409,20 @@ memory_table() {
     echo "The cost per activation with the number of processes, by instructions (whole program: the processes' creation, the simulation and the teardown):"
     echo
     clocks_instr_table
+    echo
+    echo "Method processes: \`registers 1000 10000\` (1,000 methods on one clock's rising edge, 10,000 edges: 10,000,000 activations, each reading a signal and writing one), whole program:"
+    echo
+    registers_instr_table
   else
     echo "Not measured: valgrind is not installed."
   fi
+  echo
+  echo "## Kernel: processes in bounded memory"
+  echo
+  header "/usr/bin/time -f %M target/release/examples/churn N"
+  echo "Peak resident memory of the whole process (GNU time's %M) as the number of processes spawned over the run grows, at most 64 alive at once (a finished thread's slot is reused); one run each."
+  echo
+  churn_table
   echo
   echo "## Model: the seed scene through \`rtaccel render\`"
   echo
