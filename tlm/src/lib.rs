@@ -5,7 +5,8 @@
 //!
 //! A [`Simulation`] owns the kernel. Processes are `async` blocks (SystemC `SC_THREAD`) that
 //! suspend on [`SimHandle::wait`], [`Event::wait`] and blocking channel operations; method
-//! processes ([`SimHandle::method`], `SC_METHOD`) are callbacks with a sensitivity list.
+//! processes ([`SimHandle::method`], `SC_METHOD`) are plain calls with a sensitivity list,
+//! run to completion on each activation (no future, no stack of their own).
 //! Every process, channel and event has a hierarchical name (`top.accel.cache`).
 //!
 //! ```
@@ -74,6 +75,62 @@
 //! start.notify_after(SimTime::from_ns(5));
 //! sim.run().unwrap();
 //! assert_eq!((seen.get(), sim.now()), (7, SimTime::from_ns(5)));
+//! ```
+//!
+//! ## Method processes
+//!
+//! A method ([`ProcessBuilder::method`]) is statically sensitive to events, a signal's value
+//! change ([`Signal::changed`]) or a clock's edges ([`ClockSignal::posedge_event`],
+//! [`ClockSignal::negedge_event`]); it runs once at the start unless `dont_initialize`, then
+//! at most once per evaluation phase in which its sensitivity triggers. `next_trigger`
+//! ([`SimHandle::next_trigger`], [`SimHandle::next_trigger_after`],
+//! [`SimHandle::next_trigger_timeout`]) replaces the static sensitivity for the next
+//! activation only; [`SimHandle::next_trigger_static`] goes back to it. Its signal writes
+//! take effect in the update phase, as a thread's do.
+//!
+//! ```
+//! use tlm::{ClockSignal, Signal, SimTime, Simulation};
+//!
+//! let mut sim = Simulation::new();
+//! let h = sim.handle();
+//! let clk = ClockSignal::new(&h, "top.clk", SimTime::from_ns(10));
+//! let count = Signal::new(&h, "top.count", 0u32);
+//! let (c, hh) = (count.clone(), h.clone());
+//! h.process("top.counter").sensitive(&clk.posedge_event()).dont_initialize().method(move || {
+//!     c.write(c.read() + 1);              // visible after the update phase
+//!     if c.read() == 3 {                  // still the value before the write
+//!         hh.stop();
+//!     }
+//! });
+//! sim.run().unwrap();
+//! assert_eq!((count.read(), sim.now()), (4, SimTime::from_ns(30)));
+//! ```
+//!
+//! ## Processes in bounded memory
+//!
+//! A thread that returns frees its kernel slot for a later process, so a model that keeps
+//! spawning short-lived processes runs in the memory of those alive at once (the `churn`
+//! example). A [`ProcessId`] names a slot and its incarnation: the handle of a process that
+//! ended stays [done](SimHandle::is_done), and process control on it does nothing, even once
+//! another process took the slot. A killed process keeps its slot.
+//!
+//! ```
+//! use tlm::{SimTime, Simulation};
+//!
+//! let mut sim = Simulation::new();
+//! let h = sim.handle();
+//! let hh = h.clone();
+//! sim.spawn("top.parent", async move {
+//!     let h2 = hh.clone();
+//!     let first = hh.spawn("top.first", async move { h2.wait(SimTime::from_ns(1)).await });
+//!     hh.join(first).await;
+//!     let h2 = hh.clone();
+//!     let second = hh.spawn("top.second", async move { h2.wait(SimTime::from_ns(5)).await });
+//!     hh.kill(first);                     // a stale handle: reaches nothing
+//!     assert!(hh.is_done(first) && !hh.is_done(second));
+//!     hh.join(second).await;
+//! });
+//! assert_eq!(sim.run().unwrap().end_time, SimTime::from_ns(6));
 //! ```
 //!
 //! ## Hierarchical names, tracing and waveforms
@@ -224,6 +281,12 @@
 //! Single-threaded; kernel state behind a few `RefCell`s, no `unsafe`. A wait allocates
 //! nothing: run lists are vectors of process ids swapped whole between phases, and the
 //! scheduler loop owns the list it works through (running the next process takes no borrow).
+//! A method's activation is a call through its boxed closure; the runnable methods and
+//! threads wait in separate lists, so an evaluation phase's passes are swaps, and a pass of
+//! methods runs in a loop of its own. A [`Signal`] keeps the value before its last write and
+//! the value written, with the epoch of the write: a read picks one by comparing epochs, and
+//! until its value-changed event exists (someone asked for [`Signal::changed`] or the edge
+//! events) a write requests no update at all (nothing could observe the notification).
 //! The loop is generic over the model's needs: without method processes and in plain runs it
 //! has no pass splitting and no run-style checks, and each [`DeltaOrder`] has its own loop.
 //! The timed queue has one entry per distinct
