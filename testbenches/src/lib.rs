@@ -33,9 +33,11 @@
 #![forbid(unsafe_code)]
 
 pub mod cli;
+pub mod geometry;
 pub mod job;
 pub mod numbers;
 pub mod output;
+pub mod pattern;
 pub mod render;
 pub mod report;
 pub mod scene;

@@ -1,7 +1,7 @@
 //! The arguments every command shares and the value types and parsers of all of them: image
 //! size, accelerator model, simulated time, fault injection, number lists, shards.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use modules::accel::{Design, Fault, Fidelity, LinkPreset};
 use modules::format::{Format, FormatChoice};
@@ -53,6 +53,28 @@ pub struct ModelArgs {
     /// Simulate a preset whose DSP48E slices exceed its device (seed-naive) instead of refusing.
     #[arg(long)]
     pub allow_unfit: bool,
+    /// A folder searched for `#include` files after the scene's own (repeatable; POV-Ray's +L),
+    /// before the `Library_Path` entries of POV-Ray's configuration files.
+    #[arg(long = "library-path", value_name = "DIR")]
+    pub library_path: Vec<PathBuf>,
+    /// Render unsupported appearance features (a pattern, media, radiosity, photons, focal
+    /// blur) with a documented stand-in, each listed on stderr and in the stats (`stand_ins`),
+    /// instead of stopping; geometry is never approximated.
+    #[arg(long)]
+    pub stand_in: bool,
+}
+
+impl ModelArgs {
+    /// How the scene is parsed for this job: its library path, stand-ins and image size.
+    pub fn parse_options(&self) -> crate::scene::ParseOptions {
+        crate::scene::ParseOptions {
+            library_paths: self.library_path.clone(),
+            povray_ini: true,
+            image_width: self.size.width,
+            image_height: self.size.height,
+            stand_in: self.stand_in,
+        }
+    }
 }
 
 pub fn parse_format(s: &str) -> Result<FormatChoice, String> {

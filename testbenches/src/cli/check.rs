@@ -9,7 +9,7 @@ use super::args::{job_config, ModelArgs};
 use super::error::{job_error, CliError};
 use super::stdout::stdout;
 use crate::job::{self, JobConfig};
-use crate::scene::{parse_file, Scene};
+use crate::scene::{parse_file_with, Scene};
 
 /// `rtaccel check`.
 #[derive(Debug, Clone, clap::Args)]
@@ -23,7 +23,7 @@ pub struct CheckArgs {
 }
 
 pub fn run_check(args: &CheckArgs) -> Result<(), CliError> {
-    let scene = parse_file(&args.scene)?;
+    let scene = parse_file_with(&args.scene, &args.model.parse_options())?;
     let config = job_config(&args.scene, &args.model, Limits::default(), None);
     let text = check_text(&args.scene, &scene, &config)?;
     stdout(&text)

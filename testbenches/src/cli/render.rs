@@ -15,7 +15,7 @@ use super::summary::summary;
 use crate::job::{self, Pass};
 use crate::output::{self, Staged};
 use crate::render::RenderSummary;
-use crate::scene::parse_file;
+use crate::scene::parse_file_with;
 use crate::waves::{
     centre_row_rays_in, parse_ray_range, WaveError, WaveOptions, WaveStreams, DEFAULT_TRACE_RAYS,
     DEFAULT_TRACE_RAY_COUNT,
@@ -103,7 +103,10 @@ pub fn default_output(scene: &Path, suffix: &str) -> PathBuf {
 
 pub fn run_render(args: &RenderArgs) -> Result<(), CliError> {
     let path = scene_path(&args.scene);
-    let scene = parse_file(&path)?;
+    let scene = parse_file_with(&path, &args.model.parse_options())?;
+    for line in &scene.stand_ins {
+        eprintln!("stand-in: {line}");
+    }
     let limits = Limits {
         max_time: args.max_sim_time,
         max_events: args.max_events,

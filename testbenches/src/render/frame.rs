@@ -12,10 +12,21 @@ pub struct RenderCounts {
     pub primary_rays: u64,
     /// One per lit primary hit per light (`N·L >= EPSILON`).
     pub shadow_rays: u64,
-    /// `primary_rays + shadow_rays`.
+    /// Reflected rays cast (`finish { reflection }`).
+    pub reflected_rays: u64,
+    /// Refracted and transmitted rays cast (filter, transmit).
+    pub refracted_rays: u64,
+    /// Every ray sent: primary, shadow (and their continuations through transparent
+    /// objects), reflected and refracted.
     pub rays: u64,
-    /// `rays x objects`.
+    /// `rays x objects`: the accelerator's tests, counted as the seed counts them.
     pub intersection_tests: u64,
+    /// Ray-object tests on the host (every ray against each host object's solid; 0 when the
+    /// accelerator has every object of the scene).
+    pub host_tests: u64,
+    /// The host's primitive tests by shape (inside CSG and bounds each primitive counts).
+    #[serde(skip)]
+    pub host_tests_by_shape: crate::geometry::ShapeTests,
     /// Primary rays that hit an object.
     pub primary_hits: u64,
     /// Shadow rays blocked before reaching their light.
@@ -147,11 +158,16 @@ pub fn srgb_encode(linear: f64) -> f64 {
 
 /// The 8-bit sRGB colour POV-Ray 3.7 writes for the working-space colour `c` of a scene with
 /// working gamma `assumed_gamma`: each channel clipped to [0, 1], raised to `assumed_gamma`
-/// (working space to linear), sRGB-encoded, rounded to nearest.
+/// (working space to linear), sRGB-encoded, rounded to nearest. `assumed_gamma` 0 is POV-Ray's
+/// gamma mode of a pre-3.7 scene without `assumed_gamma`: no gamma handling at all, the
+/// working value is written as it is.
 pub fn encode_rgb8(c: DVec3, assumed_gamma: f64) -> [u8; 3] {
     let g = assumed_gamma;
     let enc = |v: f64| -> u8 {
         let c = if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) };
+        if g == 0.0 {
+            return (c * 255.0 + 0.5).floor().clamp(0.0, 255.0) as u8;
+        }
         let lin = if g == 1.0 { c } else { c.powf(g) };
         (srgb_encode(lin) * 255.0 + 0.5).floor().clamp(0.0, 255.0) as u8
     };

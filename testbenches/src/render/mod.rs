@@ -24,7 +24,9 @@ mod camera;
 mod compare;
 mod frame;
 mod intersector;
+mod lighting;
 mod rows;
+mod surface;
 
 use crate::scene::Scene;
 

@@ -5,9 +5,11 @@ use std::sync::Arc;
 
 use miette::{Diagnostic, NamedSource, SourceSpan};
 
-/// Byte range in the scene source.
+/// Byte range in one of the scene's source files (the scene or an included file).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Span {
+    /// Which file: the index in the order files were read (0 is the scene).
+    pub file: u32,
     /// Byte offset of the first character.
     pub offset: usize,
     /// Length in bytes.
@@ -15,14 +17,18 @@ pub struct Span {
 }
 
 impl Span {
-    pub(crate) fn new(offset: usize, len: usize) -> Self {
-        Span { offset, len }
+    pub(crate) fn new(file: u32, offset: usize, len: usize) -> Self {
+        Span { file, offset, len }
     }
 
-    /// The span from the start of `self` to the end of `other`.
+    /// The span from the start of `self` to the end of `other` (`self` alone if `other` is
+    /// in another file).
     pub(crate) fn to(self, other: Span) -> Span {
+        if other.file != self.file {
+            return self;
+        }
         let end = (other.offset + other.len).max(self.offset + self.len);
-        Span::new(self.offset, end - self.offset)
+        Span::new(self.file, self.offset, end - self.offset)
     }
 }
 
@@ -39,6 +45,11 @@ pub enum ErrorKind {
     Type,
     /// A number that is not finite (overflow, division by zero).
     NonFinite,
+    /// A file the scene names (an include) cannot be found or read.
+    Io,
+    /// `#error`, or a limit of the language's resources (include nesting, macro recursion,
+    /// array size) reached.
+    Limit,
     /// A finite value outside its domain: radius <= 0, zero plane normal, camera location equal
     /// to `look_at`, angle out of range, unsupported `#version`, a second camera.
     InvalidValue,
@@ -103,13 +114,21 @@ impl SceneError {
     }
 }
 
-/// Builds located errors for one source file.
-pub(crate) struct Source<'a> {
-    pub name: &'a str,
-    pub text: &'a str,
+/// One source file the scene read.
+pub(crate) struct SourceFile {
+    /// Name as errors print it (the path as given or as found on the library path).
+    pub name: String,
+    pub text: Arc<str>,
 }
 
-impl Source<'_> {
+/// Every file a parse read (the scene first, then includes in the order first read); builds
+/// located errors from spans.
+#[derive(Default)]
+pub(crate) struct Sources {
+    pub files: Vec<SourceFile>,
+}
+
+impl Sources {
     pub(crate) fn error(
         &self,
         kind: ErrorKind,
@@ -118,31 +137,44 @@ impl Source<'_> {
         label: impl Into<String>,
         help: Option<String>,
     ) -> SceneError {
-        let offset = floor_char_boundary(self.text, span.offset.min(self.text.len()));
-        let (line, column) = self.line_column(offset);
-        let len = span.len.min(self.text.len() - offset);
+        let (name, text) = match self.files.get(span.file as usize) {
+            Some(f) => (f.name.as_str(), f.text.clone()),
+            None => ("<scene>", Arc::from("")),
+        };
+        let offset = floor_char_boundary(&text, span.offset.min(text.len()));
+        let (line, column) = line_column(&text, offset);
+        let len = span.len.min(text.len() - offset);
         SceneError::At(Box::new(LocatedError {
             kind,
             message: message.into(),
-            file: self.name.to_string(),
+            file: name.to_string(),
             line,
             column,
-            src: NamedSource::new(self.name, Arc::from(self.text)),
+            src: NamedSource::new(name, text.clone()),
             span: SourceSpan::new(offset.into(), len),
             label: label.into(),
             help,
         }))
     }
+
+    /// `file:line:column` of a span, as messages cite another place.
+    pub(crate) fn place(&self, span: Span) -> String {
+        match self.files.get(span.file as usize) {
+            Some(f) => {
+                let (l, c) = line_column(&f.text, span.offset);
+                format!("{}:{l}:{c}", f.name)
+            }
+            None => "<scene>".to_string(),
+        }
+    }
 }
 
-impl Source<'_> {
-    /// 1-based line and column (in characters) of a byte offset.
-    pub(crate) fn line_column(&self, offset: usize) -> (usize, usize) {
-        let before = &self.text[..floor_char_boundary(self.text, offset.min(self.text.len()))];
-        let line = before.matches('\n').count() + 1;
-        let line_start = before.rfind('\n').map_or(0, |p| p + 1);
-        (line, before[line_start..].chars().count() + 1)
-    }
+/// 1-based line and column (in characters) of a byte offset.
+pub(crate) fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..floor_char_boundary(text, offset.min(text.len()))];
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |p| p + 1);
+    (line, before[line_start..].chars().count() + 1)
 }
 
 fn floor_char_boundary(s: &str, mut i: usize) -> usize {

@@ -1,432 +1,283 @@
-//! Recursive-descent parser of the statements: tokens -> raw records (every value with its
-//! span); expressions are in `expr`, validation into a [`Scene`](super::Scene) in `validate`.
+//! The parser's state: the token input (files, macro bodies, loops), the symbol tables, the
+//! random streams, the `#default` texture, and located errors. Statements are in `statement`,
+//! directives in `directive`, expressions in `expr`, objects in `object`, textures in
+//! `material`, camera, lights and global settings in `settings`.
 
 use std::collections::HashMap;
+use std::path::PathBuf;
+use std::rc::Rc;
 
-use super::cursor::{PResult, Parser};
-use super::description::Light;
-use super::error::{ErrorKind, Source, Span};
-use super::keywords::{POV_KEYWORDS, SUBSET_KEYWORDS};
-use super::lexer::{tokenize, Tok, Token};
-use super::raw::{RawCamera, RawFinish, RawObject, RawScene, RawShape};
+use super::description::{Finish, Interior, NormalDef, PigmentDef};
+use super::error::{ErrorKind, SceneError, Sources, Span};
+use super::keywords::is_keyword;
+use super::lexer::{Tok, Token};
+use super::library::Library;
+use super::value::Value;
 
-/// Parses the source into raw records.
-pub(crate) fn parse(src: &Source<'_>) -> PResult<RawScene> {
-    let toks = tokenize(src.text)
-        .map_err(|(kind, msg, span, label)| src.error(kind, msg, span, label, None))?;
-    let mut p = Parser {
-        src,
-        toks,
-        pos: 0,
-        declared: HashMap::new(),
-        depth: 0,
-    };
-    p.scene()
+pub(super) type PResult<T> = Result<T, SceneError>;
+
+/// Deepest include nesting (POV-Ray's own limit is 32 open files).
+pub(super) const MAX_INCLUDE_DEPTH: usize = 32;
+/// Deepest macro invocation nesting.
+pub(super) const MAX_MACRO_DEPTH: usize = 1000;
+/// Deepest nesting of expressions and blocks (parentheses, braces) within one statement.
+pub(super) const MAX_NESTING: usize = 400;
+/// Tokens a parse may read in all (loops included) before it is stopped as runaway.
+pub(super) const MAX_TOKENS: u64 = 400_000_000;
+
+/// Where the next token comes from: a file, or a macro's body.
+pub(super) struct Frame {
+    pub tokens: Rc<Vec<Token>>,
+    pub pos: usize,
+    /// An included file's frame pops its symbol table at its end; the scene's frame ends the
+    /// parse.
+    pub kind: FrameKind,
 }
 
-impl Parser<'_> {
-    fn scene(&mut self) -> PResult<RawScene> {
-        let mut scene = RawScene::default();
-        loop {
-            let t = self.next();
-            match &t.kind {
-                Tok::Eof => return Ok(scene),
-                Tok::Directive(d) => self.directive(d, t.span)?,
-                Tok::Ident(name) => match name.as_str() {
-                    "global_settings" => self.global_settings(&mut scene)?,
-                    "camera" => {
-                        if let Some(first) = scene.camera.keyword {
-                            let (l, c) = self.src.line_column(first.offset);
-                            let at = format!(" (the first is at {l}:{c})");
-                            return self.err(
-                                ErrorKind::InvalidValue,
-                                format!("a second `camera`{at}: the subset allows one camera"),
-                                t.span,
-                                "second camera",
-                            );
-                        }
-                        scene.camera.keyword = Some(t.span);
-                        self.camera(&mut scene.camera)?;
-                    }
-                    "light_source" => {
-                        let light = self.light_source()?;
-                        scene.lights.push(light);
-                    }
-                    "sphere" | "plane" => {
-                        let obj = self.object(name == "sphere")?;
-                        scene.objects.push(obj);
-                    }
-                    "background" => {
-                        self.expect(Tok::LBrace, "`{` after `background`")?;
-                        let c = self.color("a background color")?;
-                        self.expect(Tok::RBrace, "`}` to close `background`")?;
-                        scene.background = Some(c);
-                    }
-                    _ => {
-                        return self.statement_error(&t, name);
-                    }
-                },
-                _ => {
-                    return self.unexpected(
-                        &t,
-                        "a scene statement (camera, light_source, sphere, plane, ...)",
-                    )
-                }
-            }
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum FrameKind {
+    Scene,
+    Include,
+    Macro,
+}
+
+/// An open conditional or loop directive.
+pub(super) enum Cond {
+    /// In the taken branch of `#if`/`#ifdef`/`#ifndef`/`#else`: the next `#else`/`#elseif`
+    /// skips to `#end`.
+    If { span: Span },
+    /// In a `#while` body: `#end` goes back to the condition at `cond` in frame `frame`.
+    While { frame: usize, cond: usize, span: Span },
+    /// In a `#for` body.
+    For {
+        frame: usize,
+        body: usize,
+        var: Rc<str>,
+        end: f64,
+        step: f64,
+        span: Span,
+    },
+    /// In a `#switch`: `true` while running a matching clause.
+    Switch { value: f64, running: bool, span: Span },
+    /// In the body of the macro invoked in frame `frame`.
+    Macro { frame: usize, span: Span },
+}
+
+/// `#default { ... }`: what a texture starts from.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Defaults {
+    pub pigment: PigmentDef,
+    pub normal: Option<NormalDef>,
+    pub finish: Finish,
+    pub interior: Interior,
+}
+
+/// Options the parse depends on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParseOptions {
+    /// `+L` folders searched for include files after the scene's folder.
+    pub library_paths: Vec<PathBuf>,
+    /// Read `Library_Path` entries of POV-Ray's configuration files (the user's `povray.ini`,
+    /// then the system's) after `library_paths`.
+    pub povray_ini: bool,
+    /// `image_width` as the scene sees it.
+    pub image_width: u32,
+    /// `image_height` as the scene sees it.
+    pub image_height: u32,
+    /// Render unsupported appearance features (patterns, media, radiosity, photons) with a
+    /// documented stand-in instead of stopping; geometry is never approximated.
+    pub stand_in: bool,
+}
+
+impl Default for ParseOptions {
+    /// No `+L` folders, POV-Ray's configuration read, the seed's 320x240, no stand-ins.
+    fn default() -> Self {
+        ParseOptions {
+            library_paths: Vec::new(),
+            povray_ini: true,
+            image_width: 320,
+            image_height: 240,
+            stand_in: false,
+        }
+    }
+}
+
+pub(super) struct Parser {
+    pub sources: Sources,
+    pub library: Library,
+    /// Tokens of every file read, by its resolved path.
+    pub token_cache: HashMap<PathBuf, (u32, Rc<Vec<Token>>)>,
+    pub frames: Vec<Frame>,
+    pub conds: Vec<Cond>,
+    /// The frame each open conditional was opened in (parallel to `conds`).
+    pub cond_frames: Vec<usize>,
+    pub pushback: Vec<Token>,
+    /// Symbol tables: the global one first, then one per open include file and macro call.
+    pub symbols: Vec<HashMap<Rc<str>, Value>>,
+    pub opts: ParseOptions,
+    /// POV-Ray's random streams (`seed` returns an index into these).
+    pub rand_streams: Vec<u32>,
+    pub version: f64,
+    pub version_set: bool,
+    pub defaults: Defaults,
+    pub tokens_read: u64,
+    pub depth: usize,
+    /// Inside `< >`: `>` closes the vector instead of comparing (parentheses reset it).
+    pub in_vector: usize,
+    pub stand_ins: Vec<String>,
+    /// The last token returned (for "after" messages and spans of ranges).
+    pub last_span: Span,
+    /// `assumed_gamma` once set (srgb colours need it).
+    pub assumed_gamma: Option<f64>,
+}
+
+impl Parser {
+    pub(super) fn err<T>(
+        &self,
+        kind: ErrorKind,
+        msg: impl Into<String>,
+        span: Span,
+        label: &str,
+    ) -> PResult<T> {
+        Err(self.sources.error(kind, msg, span, label, None))
+    }
+
+    pub(super) fn err_help<T>(
+        &self,
+        kind: ErrorKind,
+        msg: impl Into<String>,
+        span: Span,
+        label: &str,
+        help: impl Into<String>,
+    ) -> PResult<T> {
+        Err(self.sources.error(kind, msg, span, label, Some(help.into())))
+    }
+
+    /// The next token, directives and macro calls acted on.
+    pub(super) fn next(&mut self) -> PResult<Token> {
+        let t = self.next_token()?;
+        self.last_span = t.span;
+        Ok(t)
+    }
+
+    /// The next token without taking it.
+    pub(super) fn peek(&mut self) -> PResult<Token> {
+        let t = self.next_token()?;
+        self.pushback.push(t.clone());
+        Ok(t)
+    }
+
+    /// Gives a token back.
+    pub(super) fn unget(&mut self, t: Token) {
+        self.pushback.push(t);
+    }
+
+    pub(super) fn expect(&mut self, want: Tok, what: &str) -> PResult<Token> {
+        let t = self.next()?;
+        if t.kind == want {
+            Ok(t)
+        } else {
+            self.unexpected(&t, what)
         }
     }
 
-    fn statement_error<T>(&self, t: &Token, name: &str) -> PResult<T> {
-        if POV_KEYWORDS.contains(&name) {
+    pub(super) fn eat(&mut self, want: &Tok) -> PResult<bool> {
+        let t = self.next()?;
+        if &t.kind == want {
+            Ok(true)
+        } else {
+            self.unget(t);
+            Ok(false)
+        }
+    }
+
+    /// Takes the next token if it is the keyword `word`.
+    pub(super) fn eat_word(&mut self, word: &str) -> PResult<bool> {
+        let t = self.next()?;
+        if matches!(&t.kind, Tok::Ident(s) if &**s == word) {
+            Ok(true)
+        } else {
+            self.unget(t);
+            Ok(false)
+        }
+    }
+
+    /// An unexpected token: names POV-Ray constructs that are not implemented as such.
+    pub(super) fn unexpected<T>(&self, t: &Token, expected: &str) -> PResult<T> {
+        if let Tok::Ident(name) = &t.kind {
+            if is_keyword(name) && self.lookup(name).is_none() {
+                return self.unsupported(t.span, name, expected);
+            }
+        }
+        self.err(
+            ErrorKind::Syntax,
+            format!("expected {expected}, found {}", t.kind.describe()),
+            t.span,
+            "unexpected here",
+        )
+    }
+
+    /// A POV-Ray construct the renderer does not implement.
+    pub(super) fn unsupported<T>(&self, span: Span, name: &str, expected: &str) -> PResult<T> {
+        self.err_help(
+            ErrorKind::Unsupported,
+            format!("unsupported construct `{name}` (expected {expected})"),
+            span,
+            "not implemented",
+            "scenes/README.md lists what rtaccel reads of POV-Ray's scene language",
+        )
+    }
+
+    /// An appearance feature rendered with a stand-in when `--stand-in` is given, an error
+    /// otherwise.
+    pub(super) fn stand_in(&mut self, span: Span, name: &str, stand_in: &str) -> PResult<()> {
+        if self.opts.stand_in {
+            let line = format!("{}: `{name}` rendered as {stand_in}", self.sources.place(span));
+            if !self.stand_ins.contains(&line) {
+                self.stand_ins.push(line);
+            }
+            Ok(())
+        } else {
             self.err_help(
                 ErrorKind::Unsupported,
                 format!("unsupported construct `{name}`"),
-                t.span,
-                "not in the supported subset",
-                "scenes/README.md lists the supported POV-Ray subset",
-            )
-        } else if self.declared.contains_key(name) || SUBSET_KEYWORDS.contains(&name) {
-            self.err(
-                ErrorKind::Syntax,
-                format!("`{name}` cannot start a scene statement"),
-                t.span,
-                "expected camera, light_source, sphere, plane, background, global_settings or a directive",
-            )
-        } else {
-            self.err(
-                ErrorKind::UnknownIdentifier,
-                format!("unknown identifier `{name}`"),
-                t.span,
-                "neither a keyword of the subset nor #declare'd",
-            )
-        }
-    }
-
-    fn directive(&mut self, d: &str, span: Span) -> PResult<()> {
-        match d {
-            "version" => {
-                let v = self.float("a version number after `#version`")?;
-                self.eat(&Tok::Semicolon);
-                if (v.v - 3.7).abs() > 1e-9 {
-                    return self.err_help(
-                        ErrorKind::InvalidValue,
-                        format!("unsupported `#version {}`", v.v),
-                        v.span,
-                        "only 3.7 is supported",
-                        "the subset follows POV-Ray 3.7: write `#version 3.7;`",
-                    );
-                }
-                Ok(())
-            }
-            "declare" => {
-                let t = self.next();
-                let name = match &t.kind {
-                    Tok::Ident(n) => n.clone(),
-                    _ => return self.unexpected(&t, "an identifier after `#declare`"),
-                };
-                if SUBSET_KEYWORDS.contains(&name.as_str()) || POV_KEYWORDS.contains(&name.as_str())
-                {
-                    return self.err(
-                        ErrorKind::Syntax,
-                        format!("`{name}` is a keyword and cannot be #declare'd"),
-                        t.span,
-                        "reserved word",
-                    );
-                }
-                self.expect(Tok::Equals, "`=` after the #declare name")?;
-                let value = self.expr()?;
-                self.eat(&Tok::Semicolon);
-                self.declared.insert(name, value.v);
-                Ok(())
-            }
-            _ => self.err_help(
-                ErrorKind::Unsupported,
-                format!("unsupported directive `#{d}`"),
                 span,
-                "not in the supported subset",
-                "the subset has #version and #declare (of numbers, vectors and colors) only",
-            ),
+                "not implemented",
+                format!("`--stand-in` renders it as {stand_in}"),
+            )
         }
     }
 
-    fn block_item(&mut self, block: &str) -> PResult<Option<Token>> {
-        let t = self.next();
-        match &t.kind {
-            Tok::RBrace => Ok(None),
-            Tok::Ident(_) => Ok(Some(t)),
-            Tok::Eof => self.err(
-                ErrorKind::Syntax,
-                format!("unexpected end of file inside `{block}`: missing `}}`"),
-                t.span,
-                "file ends here",
-            ),
-            _ => self.unexpected(&t, &format!("a `{block}` item or `}}`")),
-        }
-    }
-
-    fn ident_of(t: &Token) -> &str {
-        match &t.kind {
-            Tok::Ident(s) => s,
-            _ => "",
-        }
-    }
-
-    fn global_settings(&mut self, scene: &mut RawScene) -> PResult<()> {
-        self.expect(Tok::LBrace, "`{` after `global_settings`")?;
-        while let Some(t) = self.block_item("global_settings")? {
-            match Self::ident_of(&t) {
-                "assumed_gamma" => scene.gamma = Some(self.float("a gamma value")?),
-                other => return self.item_error(&t, other, "global_settings", "assumed_gamma"),
-            }
-        }
-        Ok(())
-    }
-
-    fn item_error<T>(&self, t: &Token, name: &str, block: &str, allowed: &str) -> PResult<T> {
-        let kind = if POV_KEYWORDS.contains(&name) {
-            ErrorKind::Unsupported
-        } else if self.declared.contains_key(name) || SUBSET_KEYWORDS.contains(&name) {
-            ErrorKind::Syntax
-        } else {
-            ErrorKind::UnknownIdentifier
-        };
-        let msg = match kind {
-            ErrorKind::Unsupported => format!("unsupported construct `{name}` in `{block}`"),
-            ErrorKind::UnknownIdentifier => format!("unknown identifier `{name}` in `{block}`"),
-            _ => format!("`{name}` is not a `{block}` item"),
-        };
-        self.err_help(
-            kind,
-            msg,
-            t.span,
-            "not allowed here",
-            format!("`{block}` accepts: {allowed}"),
-        )
-    }
-
-    fn camera(&mut self, cam: &mut RawCamera) -> PResult<()> {
-        self.expect(Tok::LBrace, "`{` after `camera`")?;
-        while let Some(t) = self.block_item("camera")? {
-            match Self::ident_of(&t) {
-                "perspective" => {}
-                "location" => cam.location = Some(self.vector("a location vector")?),
-                "look_at" => cam.look_at = Some(self.vector("a look_at vector")?),
-                "angle" => cam.angle = Some(self.float("an angle in degrees")?),
-                "right" => cam.right = Some(self.vector("a right vector")?),
-                "up" => cam.up = Some(self.vector("an up vector")?),
-                "sky" => cam.sky = Some(self.vector("a sky vector")?),
-                "direction" => cam.direction = Some(self.vector("a direction vector")?),
-                other => {
-                    return self.item_error(
-                        &t,
-                        other,
-                        "camera",
-                        "perspective, location, look_at, angle, right, up, sky, direction",
-                    )
-                }
-            }
-        }
-        Ok(())
-    }
-
-    fn light_source(&mut self) -> PResult<Light> {
-        self.expect(Tok::LBrace, "`{` after `light_source`")?;
-        let position = self.vector("the light's position vector")?;
-        self.eat(&Tok::Comma);
-        if self.peek().kind == Tok::RBrace {
-            let t = self.peek().clone();
+    /// Enters a nested block or expression, failing past [`MAX_NESTING`].
+    pub(super) fn enter(&mut self, span: Span) -> PResult<()> {
+        self.depth += 1;
+        if self.depth > MAX_NESTING {
             return self.err(
-                ErrorKind::Syntax,
-                "`light_source` needs a color after its position",
-                t.span,
-                "expected a color here",
+                ErrorKind::Limit,
+                format!("nesting deeper than {MAX_NESTING} levels"),
+                span,
+                "too deep",
             );
         }
-        let color = self.color("the light's color")?;
-        if let Some(t) = self.block_item("light_source")? {
-            let name = Self::ident_of(&t).to_string();
-            return self.item_error(&t, &name, "light_source", "a position and a color only");
-        }
-        Ok(Light {
-            position: position.v,
-            color: color.v,
-        })
-    }
-
-    fn object(&mut self, sphere: bool) -> PResult<RawObject> {
-        let kw = if sphere { "sphere" } else { "plane" };
-        self.expect(Tok::LBrace, &format!("`{{` after `{kw}`"))?;
-        let shape = if sphere {
-            let center = self.vector("the sphere's center vector")?;
-            self.eat(&Tok::Comma);
-            let radius = self.float("the sphere's radius after its center")?;
-            RawShape::Sphere { center, radius }
-        } else {
-            let normal = self.vector("the plane's normal vector")?;
-            self.eat(&Tok::Comma);
-            let distance = self.float("the plane's distance after its normal")?;
-            RawShape::Plane { normal, distance }
-        };
-        let mut obj = RawObject {
-            shape,
-            pigment: None,
-            finish: RawFinish::default(),
-        };
-        while let Some(t) = self.block_item(kw)? {
-            match Self::ident_of(&t) {
-                "pigment" => {
-                    self.expect(Tok::LBrace, "`{` after `pigment`")?;
-                    obj.pigment = Some(self.color("a pigment color")?);
-                    if let Some(t) = self.block_item("pigment")? {
-                        let name = Self::ident_of(&t).to_string();
-                        return self.item_error(
-                            &t,
-                            &name,
-                            "pigment",
-                            "one color (`color rgb <r, g, b>`)",
-                        );
-                    }
-                }
-                "finish" => self.finish(&mut obj.finish)?,
-                other => return self.item_error(&t, other, kw, "pigment, finish"),
-            }
-        }
-        Ok(obj)
-    }
-
-    fn finish(&mut self, f: &mut RawFinish) -> PResult<()> {
-        self.expect(Tok::LBrace, "`{` after `finish`")?;
-        while let Some(t) = self.block_item("finish")? {
-            match Self::ident_of(&t) {
-                "ambient" => f.ambient = Some(self.color("an ambient value")?),
-                "diffuse" => f.diffuse = Some(self.float("a diffuse value")?),
-                "phong" => f.phong = Some(self.float("a phong value")?),
-                "phong_size" => f.phong_size = Some(self.float("a phong_size value")?),
-                other => {
-                    return self.item_error(
-                        &t,
-                        other,
-                        "finish",
-                        "ambient, diffuse, phong, phong_size",
-                    )
-                }
-            }
-        }
         Ok(())
     }
-}
 
-#[cfg(test)]
-mod tests {
-    use crate::scene::{parse_str, ErrorKind};
-    use glam::DVec3;
-    use modules::geom::Shape;
-
-    fn kind_of(src: &str) -> (ErrorKind, String) {
-        let e = parse_str("t.pov", src).unwrap_err();
-        (e.kind().unwrap(), e.to_string())
+    pub(super) fn leave(&mut self) {
+        self.depth -= 1;
     }
 
-    #[test]
-    fn vector_arithmetic_and_declares() {
-        let s = parse_str(
-            "t.pov",
-            "#declare V = <1,2,3>*2; #declare K = -x + V/2; #declare R = (1+2)*0.5;\n\
-             sphere { K, R } plane { -y*3, -1 }",
-        )
-        .unwrap();
-        assert_eq!(
-            s.objects[0].shape,
-            Shape::Sphere {
-                center: DVec3::new(0.0, 2.0, 3.0),
-                radius: 1.5
-            }
-        );
-        assert_eq!(
-            s.objects[1].shape,
-            Shape::Plane {
-                normal: DVec3::new(0.0, -1.0, 0.0),
-                distance: -1.0
-            }
-        );
+    /// The value an identifier holds: the most local table first (POV-Ray's dynamic scope).
+    pub(super) fn lookup(&self, name: &str) -> Option<&Value> {
+        self.symbols.iter().rev().find_map(|t| t.get(name))
     }
 
-    #[test]
-    fn colors() {
-        let s = parse_str(
-            "t.pov",
-            "#declare C = color rgb <1, 0.5, 0>; background { C*0.5 }\n\
-             sphere { 0, 1 pigment { rgb 0.25 } finish { ambient 0.2 diffuse 0.7 phong 1 phong_size 20 } }",
-        )
-        .unwrap();
-        assert_eq!(s.background, DVec3::new(0.5, 0.25, 0.0));
-        assert_eq!(s.objects[0].pigment, DVec3::splat(0.25));
-        assert_eq!(s.objects[0].finish.ambient, DVec3::splat(0.2));
-        assert_eq!(s.objects[0].finish.phong_size, 20.0);
-    }
-
-    #[test]
-    fn default_camera_angle_and_look_at() {
-        let s = parse_str(
-            "t.pov",
-            "camera { location <0,0,-5> look_at <0,0,0> angle 90 }",
-        )
-        .unwrap();
-        // direction length = |right| / tan(45°) / 2 = 1.33 / 2
-        assert!((s.camera.direction - DVec3::new(0.0, 0.0, 0.665)).length() < 1e-12);
-        assert!((s.camera.right - DVec3::new(1.33, 0.0, 0.0)).length() < 1e-12);
-        assert!((s.camera.up - DVec3::Y).length() < 1e-12);
-    }
-
-    #[test]
-    fn errors_are_named_and_located() {
-        let (k, m) = kind_of("sphere { <0,0,0>, 1 }\n  box { 0, 1 }");
-        assert_eq!(k, ErrorKind::Unsupported);
-        assert!(
-            m.starts_with("t.pov:2:3: unsupported construct `box`"),
-            "{m}"
-        );
-        assert_eq!(kind_of("sphere { <0,0,0>, 0 }").0, ErrorKind::InvalidValue);
-        assert_eq!(kind_of("sphere { <0,0,0>, -1 }").0, ErrorKind::InvalidValue);
-        assert_eq!(kind_of("plane { <0,0,0>, 1 }").0, ErrorKind::InvalidValue);
-        assert_eq!(
-            kind_of("camera { location 1 look_at 1 }").0,
-            ErrorKind::InvalidValue
-        );
-        assert_eq!(
-            kind_of("sphere { <1e308,0,0>*10, 1 }").0,
-            ErrorKind::NonFinite
-        );
-        assert_eq!(kind_of("sphere { <1,0,0>/0, 1 }").0, ErrorKind::NonFinite);
-        assert_eq!(kind_of("sphere { <1,0>, 1 }").0, ErrorKind::Syntax);
-        assert_eq!(kind_of("sphere { foo, 1 }").0, ErrorKind::UnknownIdentifier);
-        assert_eq!(kind_of("#include \"colors.inc\"").0, ErrorKind::Unsupported);
-        assert_eq!(kind_of("#version 3.6;").0, ErrorKind::InvalidValue);
-        assert_eq!(
-            kind_of("sphere { 0, 1 texture { } }").0,
-            ErrorKind::Unsupported
-        );
-        assert_eq!(
-            kind_of("sphere { 0, 1 translate x }").0,
-            ErrorKind::Unsupported
-        );
-        assert_eq!(
-            kind_of("#declare C = rgb 1; sphere { C, 1 }").0,
-            ErrorKind::Type
-        );
-        assert_eq!(kind_of("sphere { 0, 1 ").0, ErrorKind::Syntax);
-        assert_eq!(kind_of("light_source { <0,0,0> }").0, ErrorKind::Syntax);
-        assert_eq!(kind_of("camera {} camera {}").0, ErrorKind::InvalidValue);
-        assert_eq!(kind_of(&"(".repeat(200)).0, ErrorKind::Syntax);
-        assert_eq!(
-            kind_of("sphere { 0, 1 pigment { color rgbf <1,1,1,1> } }").0,
-            ErrorKind::Unsupported
-        );
-    }
-
-    #[test]
-    fn error_columns_count_characters() {
-        let e = parse_str("t.pov", "// é\n  sphere { <0,0,0>, -2 }").unwrap_err();
-        assert_eq!(e.line_column(), Some((2, 21)));
+    /// `#declare` (global) or `#local` (the most local table).
+    pub(super) fn bind(&mut self, name: Rc<str>, value: Value, local: bool) {
+        let table = if local {
+            self.symbols.len() - 1
+        } else {
+            0
+        };
+        self.symbols[table].insert(name, value);
     }
 }
