@@ -34,7 +34,7 @@ impl Parser {
             }
             "version" => {
                 let v = self.float()?;
-                self.eat(&Tok::Semicolon)?;
+                self.eat_soft(&Tok::Semicolon)?;
                 if !(3.0..=3.8).contains(&v) {
                     return self.err(
                         ErrorKind::InvalidValue,
@@ -524,16 +524,24 @@ impl Parser {
             self.expect(Tok::Equals, "`=` in the declaration")?;
             let v = self.rvalue()?;
             a.borrow_mut().data[idx] = Some(v);
-            self.eat(&Tok::Semicolon)?;
+            self.eat_soft(&Tok::Semicolon)?;
             return Ok(());
         }
         self.expect(Tok::Equals, &format!("`=` after `#declare {name}`"))?;
-        let v = self.rvalue()?;
+        self.declaring.push(Vec::new());
+        let v = self.rvalue();
+        let pending = self.declaring.pop().unwrap_or_default();
+        let v = v?;
+        if pending.is_empty() {
+            self.taint.remove(&name);
+        } else {
+            self.taint.insert(name.clone(), Rc::new(pending));
+        }
         let _ = span;
         // Bound before the optional `;` is looked for: looking may act on the next
         // directive, which may use the name.
         self.bind(name, v, local);
-        self.eat(&Tok::Semicolon)?;
+        self.eat_soft(&Tok::Semicolon)?;
         Ok(())
     }
 

@@ -168,7 +168,9 @@ impl Parser {
             if let Some(v) = self.lookup(w) {
                 if !matches!(v, Value::Num(_) | Value::Str(_) | Value::Array(_)) {
                     let v = v.clone();
+                    let w = w.clone();
                     self.next()?;
+                    self.used(&w)?;
                     return Ok(v);
                 }
             }
@@ -254,8 +256,10 @@ impl Parser {
             }
             count += 1;
             if !self.eat(&Tok::Comma)? {
-                self.expect(Tok::RBrace, "`,` or `}` in the array's initialisers")?;
-                break;
+                // POV-Ray reads initialisers with an optional comma between them.
+                if self.eat(&Tok::RBrace)? {
+                    break;
+                }
             }
         }
         if count != dims[level] {
@@ -300,7 +304,7 @@ impl Parser {
         let first = self.peek()?;
         self.enter(first.span)?;
         let c = self.logical_or()?;
-        let out = if self.eat(&Tok::Question)? {
+        let out = if self.eat_soft(&Tok::Question)? {
             let cond = self.truth(&c)?;
             let a = self.expr()?;
             self.expect(Tok::Colon, "`:` of `?:`")?;
@@ -331,7 +335,7 @@ impl Parser {
 
     fn logical_or(&mut self) -> PResult<Spanned> {
         let mut a = self.logical_and()?;
-        while self.eat(&Tok::Or)? {
+        while self.eat_soft(&Tok::Or)? {
             let b = self.logical_and()?;
             let v = self.truth(&a)? | self.truth(&b)?;
             a = Spanned {
@@ -344,7 +348,7 @@ impl Parser {
 
     fn logical_and(&mut self) -> PResult<Spanned> {
         let mut a = self.relation()?;
-        while self.eat(&Tok::And)? {
+        while self.eat_soft(&Tok::And)? {
             let b = self.relation()?;
             let v = self.truth(&a)? & self.truth(&b)?;
             a = Spanned {
@@ -358,7 +362,13 @@ impl Parser {
     fn relation(&mut self) -> PResult<Spanned> {
         let mut a = self.sum()?;
         loop {
-            let t = self.next()?;
+            // Only a float compares: after a vector, `<` starts the next vector (`box { <..> <..> }`).
+            if !matches!(&a.v, Value::Num(n) if n.is_float()) {
+                return Ok(a);
+            }
+            let Some(t) = self.next_soft()? else {
+                return Ok(a);
+            };
             let op = match t.kind {
                 Tok::LAngle => 0,
                 Tok::LessEq => 1,
@@ -403,7 +413,9 @@ impl Parser {
     fn sum(&mut self) -> PResult<Spanned> {
         let mut a = self.product()?;
         loop {
-            let t = self.next()?;
+            let Some(t) = self.next_soft()? else {
+                return Ok(a);
+            };
             let sub = match t.kind {
                 Tok::Plus => false,
                 Tok::Minus => true,
@@ -420,7 +432,9 @@ impl Parser {
     fn product(&mut self) -> PResult<Spanned> {
         let mut a = self.unary()?;
         loop {
-            let t = self.next()?;
+            let Some(t) = self.next_soft()? else {
+                return Ok(a);
+            };
             let op = match t.kind {
                 Tok::Star => '*',
                 Tok::Slash => '/',
@@ -528,7 +542,9 @@ impl Parser {
     fn postfix(&mut self) -> PResult<Spanned> {
         let mut e = self.primary()?;
         loop {
-            let t = self.next()?;
+            let Some(t) = self.next_soft()? else {
+                return Ok(e);
+            };
             if t.kind != Tok::Dot {
                 self.unget(t);
                 return Ok(e);
@@ -625,6 +641,11 @@ impl Parser {
                     let t = self.next()?;
                     match t.kind {
                         Tok::Comma => continue,
+                        // POV-Ray's commas between components are optional (`< -1 0 0 >`).
+                        Tok::Number(_) | Tok::Ident(_) | Tok::LParen | Tok::Minus | Tok::Plus | Tok::LAngle => {
+                            self.unget(t);
+                            continue;
+                        }
                         Tok::RAngle => {
                             self.in_vector -= 1;
                             if !(2..=5).contains(&comps.len()) {
@@ -664,11 +685,17 @@ impl Parser {
     fn identifier_value(&mut self, name: Rc<str>, v: Value, span: Span) -> PResult<Spanned> {
         match v {
             Value::Array(a) => {
-                if self.peek()?.kind != Tok::LBracket {
-                    return Ok(Spanned {
-                        v: Value::Array(a),
-                        span,
-                    });
+                match self.next_soft()? {
+                    Some(t) if t.kind == Tok::LBracket => self.unget(t),
+                    other => {
+                        if let Some(t) = other {
+                            self.unget(t);
+                        }
+                        return Ok(Spanned {
+                            v: Value::Array(a),
+                            span,
+                        });
+                    }
                 }
                 let dims = a.borrow().dims.clone();
                 let (i, s) = self.subscripts(&dims)?;

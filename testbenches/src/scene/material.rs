@@ -57,7 +57,9 @@ impl Parser {
         if let Tok::Ident(w) = &first.kind {
             if let Some(Value::Texture(t)) = self.lookup(w) {
                 tex = (**t).clone();
+                let w = w.clone();
                 self.next()?;
+                self.used(&w)?;
             } else if let Some(pattern) = self.pattern_start(w)? {
                 self.next()?;
                 return self.patterned(pattern, first.span, Selects::Texture).map(|p| match p {
@@ -130,6 +132,7 @@ impl Parser {
                 if let Some(Value::Pigment(p)) = self.lookup(&w) {
                     pig = (**p).clone();
                     self.next()?;
+                    self.used(&w)?;
                 } else if let Some(pattern) = self.pattern_start(&w)? {
                     self.next()?;
                     return self.patterned(pattern, first.span, Selects::Pigment).map(|p| match p {
@@ -172,6 +175,14 @@ impl Parser {
             match &*w {
                 "quick_color" | "quick_colour" => {
                     self.color5()?;
+                }
+                "color_map" | "colour_map" => {
+                    // A declared patterned pigment with a new colour map.
+                    let map = self.color_map_block()?;
+                    pig = match pig {
+                        PigmentDef::Map(pd, _) | PigmentDef::List(pd, _) | PigmentDef::PigmentMap(pd, _) => PigmentDef::Map(pd, map),
+                        PigmentDef::Solid(_) => return self.unsupported(t.span, "color_map", "a pattern before its color_map"),
+                    };
                 }
                 _ => {
                     // Pattern modifiers on a declared patterned pigment.
@@ -276,6 +287,11 @@ impl Parser {
             Pattern::Spiral1(n) | Pattern::Spiral2(n) => *n = self.float()? as i32,
             _ => {}
         }
+        // `spiral1 5, 1.6` in a normal: the arms, then the amount.
+        let mut amount: Option<f64> = None;
+        if matches!(selects, Selects::Normal) && matches!(pattern, Pattern::Spiral1(_) | Pattern::Spiral2(_)) && self.eat(&Tok::Comma)? {
+            amount = Some(self.float()?);
+        }
         let block = pattern.is_block();
         let mut parts = PatternParts {
             pattern,
@@ -286,7 +302,6 @@ impl Parser {
         // Block patterns: the list right after (colours, pigments, normals or textures).
         let mut list_pig: Vec<PigmentDef> = Vec::new();
         let mut list_tex: Vec<TextureDef> = Vec::new();
-        let mut amount: Option<f64> = None;
         let mut color_map: Option<ColorMap> = None;
         let mut pigment_map: Option<Vec<(f64, PigmentDef)>> = None;
         let mut texture_map: Option<Vec<(f64, TextureDef)>> = None;
@@ -327,7 +342,7 @@ impl Parser {
                 }
             }
         }
-        if matches!(selects, Selects::Normal) {
+        if matches!(selects, Selects::Normal) && amount.is_none() {
             // `bumps 0.5`: the amount right after the pattern.
             let t = self.peek()?;
             if matches!(t.kind, Tok::Number(_) | Tok::LParen | Tok::Minus) || matches!(&t.kind, Tok::Ident(w) if matches!(self.lookup(w), Some(Value::Num(n)) if n.is_float())) {
@@ -601,7 +616,9 @@ impl Parser {
             Tok::Ident(w) => {
                 let w = w.clone();
                 if let Some(Value::Normal(n)) = self.lookup(&w) {
-                    (**n).clone()
+                    let n = (**n).clone();
+                    self.used(&w)?;
+                    n
                 } else if let Some(pattern) = self.pattern_start(&w)? {
                     match self.patterned(pattern, first.span, Selects::Normal)? {
                         Patterned::Normal(n) => n,
@@ -690,6 +707,7 @@ impl Parser {
             };
             if let Some(Value::Finish(d)) = self.lookup(&w) {
                 f = **d;
+                self.used(&w)?;
                 continue;
             }
             match &*w {
@@ -791,6 +809,7 @@ impl Parser {
             };
             if let Some(Value::Interior(d)) = self.lookup(&w) {
                 i = **d;
+                self.used(&w)?;
                 continue;
             }
             match &*w {
@@ -846,6 +865,7 @@ impl Parser {
                     Some(Value::Material(m)) => {
                         tex = m.0.clone();
                         int = m.1;
+                        self.used(&w)?;
                     }
                     _ => {
                         let _ = span;

@@ -139,6 +139,8 @@ fn parse_on_this_thread(
         stand_ins: Vec::new(),
         last_span: Span::new(0, 0, 0),
         assumed_gamma: None,
+        declaring: Vec::new(),
+        taint: HashMap::new(),
     };
     let collected = p.statements()?;
     p.assemble(name.to_string(), collected)

@@ -137,7 +137,11 @@ impl Parser {
                 let t = self.next()?;
                 let base = match &t.kind {
                     Tok::Ident(w) => match self.lookup(w).cloned() {
-                        Some(Value::Object(o)) => (*o).clone(),
+                        Some(Value::Object(o)) => {
+                            self.used(&w.clone())?;
+                            (*o).clone()
+                        }
+                        Some(Value::Unsupported(what)) => return self.unsupported(t.span, what, "an object rtaccel implements"),
                         Some(Value::Light(l)) => ObjectDef::new(ObjKind::Light((*l).clone()), t.span),
                         Some(other) => {
                             return self.err(
@@ -176,6 +180,7 @@ impl Parser {
                     } else if let Some(Value::Object(o)) = self.lookup(&w) {
                         // POV-Ray 3.7 accepts a bare object identifier in CSG.
                         children.push((**o).clone());
+                        self.used(&w)?;
                     } else if UNSUPPORTED_SHAPES.contains(&&*w) {
                         return self.unsupported(t.span, &w, "an object rtaccel implements");
                     } else {

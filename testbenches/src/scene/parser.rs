@@ -129,6 +129,10 @@ pub(super) struct Parser {
     pub last_span: Span,
     /// `assumed_gamma` once set (srgb colours need it).
     pub assumed_gamma: Option<f64>,
+    /// Stand-ins met while a declaration is read (one list per declaration in progress).
+    pub declaring: Vec<Vec<(Span, String, String)>>,
+    /// The stand-ins each declared identifier needs when it is used.
+    pub taint: HashMap<Rc<str>, Rc<Vec<(Span, String, String)>>>,
 }
 
 impl Parser {
@@ -165,6 +169,57 @@ impl Parser {
         let t = self.next_token()?;
         self.pushback.push(t.clone());
         Ok(t)
+    }
+
+    /// The next token where a construct may already be complete (after an operand, after a
+    /// declaration): `None`, with nothing read, when a directive comes next. Acting on that
+    /// directive now would run it before the construct it follows is finished (a `#declare`
+    /// without `;` followed by another `#declare` that uses the name). A macro's closing
+    /// `#end` is acted on (the construct may go on after the call).
+    pub(super) fn next_soft(&mut self) -> PResult<Option<Token>> {
+        loop {
+            if let Some(t) = self.pushback.pop() {
+                self.last_span = t.span;
+                return Ok(Some(t));
+            }
+            let top = self.frames.len() - 1;
+            let f = &self.frames[top];
+            let raw = &f.tokens[f.pos.min(f.tokens.len() - 1)];
+            match &raw.kind {
+                Tok::Directive(d) if &**d == "end" && matches!(self.conds.last(), Some(Cond::Macro { frame, .. }) if *frame == top) => {
+                    let t = self.raw_next()?;
+                    self.directive("end", t.span)?;
+                }
+                Tok::Directive(_) | Tok::Eof => return Ok(None),
+                // A macro call is a new construct, not an operator of this one.
+                Tok::Ident(w) if matches!(self.lookup(w), Some(Value::Macro(_))) => return Ok(None),
+                _ => return self.next().map(Some),
+            }
+        }
+    }
+
+    /// Takes the next token if it is `want`, looking softly ([`Parser::next_soft`]).
+    pub(super) fn eat_soft(&mut self, want: &Tok) -> PResult<bool> {
+        match self.next_soft()? {
+            Some(t) if &t.kind == want => Ok(true),
+            Some(t) => {
+                self.unget(t);
+                Ok(false)
+            }
+            None => Ok(false),
+        }
+    }
+
+    /// Takes the next token if it is the keyword `word`, looking softly.
+    pub(super) fn eat_word_soft(&mut self, word: &str) -> PResult<bool> {
+        match self.next_soft()? {
+            Some(t) if matches!(&t.kind, Tok::Ident(s) if &**s == word) => Ok(true),
+            Some(t) => {
+                self.unget(t);
+                Ok(false)
+            }
+            None => Ok(false),
+        }
     }
 
     /// Gives a token back.
@@ -231,6 +286,11 @@ impl Parser {
     /// An appearance feature rendered with a stand-in when `--stand-in` is given, an error
     /// otherwise.
     pub(super) fn stand_in(&mut self, span: Span, name: &str, stand_in: &str) -> PResult<()> {
+        if let Some(pending) = self.declaring.last_mut() {
+            // Inside a declaration: it matters only if the scene uses the declared value.
+            pending.push((span, name.to_string(), stand_in.to_string()));
+            return Ok(());
+        }
         if self.opts.stand_in {
             let line = format!("{}: `{name}` rendered as {stand_in}", self.sources.place(span));
             if !self.stand_ins.contains(&line) {
@@ -264,6 +324,16 @@ impl Parser {
 
     pub(super) fn leave(&mut self) {
         self.depth -= 1;
+    }
+
+    /// The stand-ins a declared value needs, acted on now that the scene uses it.
+    pub(super) fn used(&mut self, name: &str) -> PResult<()> {
+        if let Some(list) = self.taint.get(name).cloned() {
+            for (span, what, stand_in) in list.iter() {
+                self.stand_in(*span, what, stand_in)?;
+            }
+        }
+        Ok(())
     }
 
     /// The value an identifier holds: the most local table first (POV-Ray's dynamic scope).

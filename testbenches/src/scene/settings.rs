@@ -389,6 +389,10 @@ impl Parser {
             };
             match &*w {
                 "distance" => f.distance = self.float()?,
+                _ if !super::keywords::is_keyword(&w) || matches!(&*w, "red" | "green" | "blue" | "filter" | "transmit") => {
+                    self.unget(t);
+                    f.color = self.color5()?;
+                }
                 "color" | "colour" | "rgb" | "rgbf" | "rgbt" | "rgbft" => {
                     self.unget(t);
                     f.color = self.color5()?;

@@ -71,7 +71,13 @@ impl Parser {
                 }
                 _ => match self.lookup(&w) {
                     // POV-Ray accepts a bare object identifier as a statement.
-                    Some(Value::Object(o)) => c.objects.push((**o).clone()),
+                    Some(Value::Object(o)) => {
+                        c.objects.push((**o).clone());
+                        self.used(&w)?;
+                    }
+                    Some(Value::Unsupported(what)) => {
+                        return self.unsupported(t.span, what, "an object rtaccel implements")
+                    }
                     Some(Value::Light(l)) => c.objects.push(light_object(**l, t.span)),
                     Some(other) => {
                         return self.err(
@@ -111,13 +117,17 @@ impl Parser {
                 }
             }
             _ if UNSUPPORTED_SHAPES.contains(&w) => {
-                return self.unsupported(span, w, "an object rtaccel implements")
+                // Declared, not yet used: an error only if the scene uses it.
+                let name = *UNSUPPORTED_SHAPES.iter().find(|s| **s == w).expect("listed");
+                kw(self)?;
+                self.skip_block(w)?;
+                Value::Unsupported(name)
             }
             "texture" => {
                 kw(self)?;
                 let mut t = self.texture_block(span)?;
                 // `texture {..} texture {..}`: a layered texture, the later on top.
-                while self.eat_word("texture")? {
+                while self.eat_word_soft("texture")? {
                     let top = self.texture_block(self.last_span)?;
                     t = match t {
                         TextureDef::Layered(mut l) => {
