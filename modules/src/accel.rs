@@ -138,6 +138,7 @@ mod stats;
 mod test_class;
 pub mod timing;
 pub mod traversal;
+mod triangles;
 pub mod workload;
 
 pub use accelerator::Accelerator;
@@ -154,5 +155,5 @@ pub use link::{LinkParams, LinkPreset, MessageSizes};
 pub use microarch::{design_info, presets, Device, PresetInfo, UnitInfo, UnitKind};
 pub use mutant::Mutant;
 pub use nearest::{keep_nearest, keep_nearest_any_order, BestHit};
-pub use stats::{AccelStats, TraversalStats, UnitStats};
+pub use stats::{AccelStats, TestsByShape, TraversalStats, UnitStats};
 pub use test_class::TestClass;

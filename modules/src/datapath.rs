@@ -69,6 +69,7 @@ pub mod registers;
 pub mod report;
 pub mod slab;
 pub mod sphere;
+pub mod triangle;
 
 pub use crate::algorithm::{Algorithm, AlgorithmError};
 pub use crate::arith::counters::Counters;
@@ -84,3 +85,4 @@ pub use registers::{DpRay, DpShape};
 pub use report::{intersect_report, IntersectReport};
 pub use slab::{SlabBox, SlabCounts, SlabRay, SlabUnit};
 pub use sphere::sphere_t;
+pub use triangle::{triangle_t, TriangleRegs, TriangleSetup};

@@ -27,7 +27,7 @@ impl Ray {
     }
 }
 
-/// The shapes the seed's intersect block supports.
+/// The shapes the intersect block supports: the seed's spheres and planes, and triangles.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Shape {
     /// `sphere { center, radius }`.
@@ -44,6 +44,16 @@ pub enum Shape {
         /// Signed distance from the origin along `normal` (`Plane.D`).
         distance: f64,
     },
+    /// `triangle { p1, p2, p3 }`: the three vertices, in POV-Ray's order (either winding: the
+    /// tests do not cull back faces).
+    Triangle {
+        /// First vertex.
+        p1: DVec3,
+        /// Second vertex.
+        p2: DVec3,
+        /// Third vertex.
+        p3: DVec3,
+    },
 }
 
 impl Shape {
@@ -52,6 +62,27 @@ impl Shape {
         match self {
             Shape::Sphere { .. } => ShapeTag::Sphere,
             Shape::Plane { .. } => ShapeTag::Plane,
+            Shape::Triangle { .. } => ShapeTag::Triangle,
+        }
+    }
+
+    /// Whether the host drops the shape at load: a triangle of zero area by POV-Ray 3.7's
+    /// rule (`triangle.cpp`, `Triangle::Compute_Triangle`: the normal
+    /// `(P1 − P2) × (P3 − P2)` has length 0 in `f64`, so the triangle is flagged degenerate
+    /// and never intersected). Spheres and planes are never degenerate here.
+    ///
+    /// ```
+    /// use glam::DVec3;
+    /// use modules::geom::Shape;
+    /// let t = |p3| Shape::Triangle { p1: DVec3::ZERO, p2: DVec3::X, p3 };
+    /// assert!(!t(DVec3::Y).is_degenerate());
+    /// assert!(t(DVec3::X * 2.0).is_degenerate()); // collinear
+    /// assert!(t(DVec3::ZERO).is_degenerate()); // two equal vertices
+    /// ```
+    pub fn is_degenerate(&self) -> bool {
+        match *self {
+            Shape::Triangle { p1, p2, p3 } => (p1 - p2).cross(p3 - p2).length() == 0.0,
+            Shape::Sphere { .. } | Shape::Plane { .. } => false,
         }
     }
 }
@@ -63,15 +94,76 @@ pub enum ShapeTag {
     Sphere,
     /// The ray-plane path.
     Plane,
+    /// The ray-triangle path.
+    Triangle,
 }
 
 impl ShapeTag {
-    /// Lower-case name, as in the CLI's JSON (`"sphere"`, `"plane"`).
+    /// Every shape path, in the order of per-path arrays.
+    pub const ALL: [ShapeTag; 3] = [ShapeTag::Sphere, ShapeTag::Plane, ShapeTag::Triangle];
+
+    /// Lower-case name, as in the CLI's JSON (`"sphere"`, `"plane"`, `"triangle"`).
     pub fn name(self) -> &'static str {
         match self {
             ShapeTag::Sphere => "sphere",
             ShapeTag::Plane => "plane",
+            ShapeTag::Triangle => "triangle",
         }
+    }
+
+    /// Its index in [`ShapeTag::ALL`] (and in per-path arrays).
+    #[inline]
+    pub const fn index(self) -> usize {
+        match self {
+            ShapeTag::Sphere => 0,
+            ShapeTag::Plane => 1,
+            ShapeTag::Triangle => 2,
+        }
+    }
+}
+
+/// Which shape paths are in use, indexed by [`ShapeTag::index`] (`[sphere, plane, triangle]`).
+/// From `[sphere, plane]` for a scene without triangles.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Paths(pub [bool; 3]);
+
+impl Paths {
+    /// The paths `shapes` use.
+    pub fn of(shapes: &[Shape]) -> Paths {
+        let mut p = Paths::default();
+        for s in shapes {
+            p.0[s.tag().index()] = true;
+        }
+        p
+    }
+
+    /// Whether the path of `tag` is in use.
+    pub fn has(self, tag: ShapeTag) -> bool {
+        self.0[tag.index()]
+    }
+
+    /// The paths in use, in [`ShapeTag::ALL`]'s order.
+    pub fn tags(self) -> impl Iterator<Item = ShapeTag> {
+        ShapeTag::ALL.into_iter().filter(move |t| self.has(*t))
+    }
+}
+
+impl From<[bool; 2]> for Paths {
+    fn from([sphere, plane]: [bool; 2]) -> Paths {
+        Paths([sphere, plane, false])
+    }
+}
+
+impl From<[bool; 3]> for Paths {
+    fn from(p: [bool; 3]) -> Paths {
+        Paths(p)
+    }
+}
+
+impl std::ops::Index<usize> for Paths {
+    type Output = bool;
+    fn index(&self, i: usize) -> &bool {
+        &self.0[i]
     }
 }
 

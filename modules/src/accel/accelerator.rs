@@ -11,7 +11,7 @@ use tlm::{Clock, SimTime, Simulation};
 use crate::arith::counters::Counters;
 use crate::arith::format::FormatChoice;
 use crate::datapath::{Datapath, DpCamera, DpRay, DpShape};
-use crate::geom::{Camera, Ray, Shape, ShapeTag};
+use crate::geom::{Camera, Paths, Ray, Shape, ShapeTag};
 
 use super::at::host::HostBatch;
 use super::at::netlist::{self, AtTop, NetlistParams};
@@ -26,8 +26,9 @@ use super::microarch::{self, Micro};
 use super::mutant::Mutant;
 use super::nearest::{keep_nearest, BestHit};
 use super::pipe::Units;
-use super::stats::{AccelStats, TraversalStats, UnitStats};
+use super::stats::{AccelStats, TestsByShape, TraversalStats, UnitStats};
 use super::traversal::engine::{self as trav, TravBatch, TravEngine, TravParams};
+use super::triangles::triangle_path_supported;
 
 pub(crate) enum Engine {
     Untimed {
@@ -64,11 +65,13 @@ pub struct Accelerator {
     camera_sent: Option<Camera>,
 }
 
-fn paths_of(shapes: &[Shape]) -> [bool; 2] {
-    [
-        shapes.iter().any(|s| s.tag() == ShapeTag::Sphere),
-        shapes.iter().any(|s| s.tag() == ShapeTag::Plane),
-    ]
+fn paths_of(shapes: &[Shape]) -> Paths {
+    Paths::of(shapes)
+}
+
+/// How many of `shapes` are of path `tag`.
+fn count(shapes: &[Shape], tag: ShapeTag) -> usize {
+    shapes.iter().filter(|s| s.tag() == tag).count()
 }
 
 impl Accelerator {
@@ -129,6 +132,7 @@ impl Accelerator {
         }
         let dp = Datapath::of(format, config.algorithm).with_t_range(config.t_min, f64::INFINITY);
         let paths = paths_of(shapes);
+        triangle_path_supported(&config, format, paths)?;
         let device = config.preset.device();
         let micro = Micro::tuned(
             config.preset,
@@ -154,6 +158,11 @@ impl Accelerator {
         let clock = Clock::from_mhz(config.preset.nominal_clock_mhz());
         let id_bits = (usize::BITS - (config.cache_capacity - 1).leading_zeros()).max(1);
         let sizes = MessageSizes::of(format, id_bits);
+        let sizes = if paths.has(ShapeTag::Triangle) {
+            sizes.with_triangles(dp.format(), id_bits, config.algorithm)
+        } else {
+            sizes
+        };
         let sizes = if micro.camera.is_some() {
             sizes.with_camera(dp.format())
         } else {
@@ -272,8 +281,10 @@ impl Accelerator {
                 let loaded = load_untimed(&dp, shapes, &mut counts);
                 // Shapes over the link, one cycle each in the loader.
                 let mut t = SimTime::ZERO;
-                for _ in shapes {
-                    let (_, at) = link.down.send(SimTime::ZERO, sizes.shape_bits);
+                for s in shapes {
+                    let (_, at) = link
+                        .down
+                        .send(SimTime::ZERO, sizes.shape_message_bits(s.tag()));
                     let a = at.as_ps().div_ceil(period_ps);
                     t = t.max(SimTime::from_ps((a + 1) * period_ps));
                 }
@@ -319,18 +330,12 @@ impl Accelerator {
             link: config.link,
             messages: sizes,
             objects: shapes.len(),
-            spheres: shapes
-                .iter()
-                .filter(|s| s.tag() == ShapeTag::Sphere)
-                .count(),
-            planes: shapes.iter().filter(|s| s.tag() == ShapeTag::Plane).count(),
+            spheres: count(shapes, ShapeTag::Sphere),
+            planes: count(shapes, ShapeTag::Plane),
+            triangles: count(shapes, ShapeTag::Triangle),
             cache_capacity: config.cache_capacity,
             id_fifo_capacity,
-            paths: [ShapeTag::Sphere, ShapeTag::Plane]
-                .into_iter()
-                .filter(|t| paths[microarch::path_index(*t)])
-                .map(ShapeTag::name)
-                .collect(),
+            paths: paths.tags().map(ShapeTag::name).collect(),
             units: micro.all_units().cloned().collect(),
             multipliers: micro.multipliers(),
             dsp48e: resources.dsp,
@@ -437,11 +442,9 @@ impl Accelerator {
     /// The elaboration's object counts for a new scene.
     pub(crate) fn set_scene_figures(&mut self, shapes: &[Shape]) {
         self.elab.objects = shapes.len();
-        self.elab.spheres = shapes
-            .iter()
-            .filter(|s| s.tag() == ShapeTag::Sphere)
-            .count();
-        self.elab.planes = shapes.len() - self.elab.spheres;
+        self.elab.spheres = count(shapes, ShapeTag::Sphere);
+        self.elab.planes = count(shapes, ShapeTag::Plane);
+        self.elab.triangles = count(shapes, ShapeTag::Triangle);
     }
 
     /// Whether a new scene fits the ObjectCache and uses only instantiated paths.
@@ -453,7 +456,7 @@ impl Accelerator {
             });
         }
         let p = paths_of(shapes);
-        for tag in [ShapeTag::Sphere, ShapeTag::Plane] {
+        for tag in ShapeTag::ALL {
             let i = microarch::path_index(tag);
             if p[i] && !self.micro.paths[i] {
                 return Err(ElabError::MissingPath(tag));
@@ -482,9 +485,7 @@ impl Accelerator {
                 }
                 counts.add(c);
                 counts.rays.set(counts.rays.get() + rays.len() as u64);
-                counts
-                    .tests
-                    .set(counts.tests.get() + (rays.len() * shapes.len()) as u64);
+                counts.tests_against(rays.len(), shapes);
                 Ok(out)
             }
             Engine::At { sim, top } => {
@@ -657,9 +658,7 @@ impl Accelerator {
                 }
                 counts.add(c);
                 counts.rays.set(counts.rays.get() + n as u64);
-                counts
-                    .tests
-                    .set(counts.tests.get() + (n * shapes.len()) as u64);
+                counts.tests_against(n, shapes);
                 Ok(out)
             }
             Engine::At { sim, top } => {
@@ -872,6 +871,11 @@ impl Accelerator {
             nominal_clock_mhz: self.config.preset.nominal_clock_mhz(),
             rays: counts.rays.get(),
             intersection_tests: tests,
+            tests_by_shape: TestsByShape {
+                sphere: counts.tests_by_shape[ShapeTag::Sphere.index()].get(),
+                plane: counts.tests_by_shape[ShapeTag::Plane.index()].get(),
+                triangle: counts.tests_by_shape[ShapeTag::Triangle.index()].get(),
+            },
             cycles,
             cycles_per_test: per_test(cycles as f64),
             accel_busy_ns: cycles as f64 * period_ns,

@@ -4,12 +4,16 @@
 use std::cell::Cell;
 
 use crate::arith::counters::Counters;
-use crate::datapath::Outcome;
+use crate::datapath::{DpShape, Outcome};
+
+use super::microarch::{path_index, PATHS};
 
 /// Run-time counts shared by the modules.
 #[derive(Debug, Default)]
 pub(crate) struct Counts {
     pub tests: Cell<u64>,
+    /// Tests per shape path ([`crate::geom::ShapeTag::index`]).
+    pub tests_by_shape: [Cell<u64>; PATHS],
     pub rays: Cell<u64>,
     pub busy_cycles: Cell<u64>,
     inside: Cell<u32>,
@@ -22,6 +26,29 @@ pub(crate) struct Counts {
 }
 
 impl Counts {
+    /// One test of path index `path` done.
+    #[inline]
+    pub fn test(&self, path: usize) {
+        self.tests.set(self.tests.get() + 1);
+        let c = &self.tests_by_shape[path];
+        c.set(c.get() + 1);
+    }
+    /// Tests done, each `(path index, stage)`.
+    #[inline]
+    pub fn tests_of(&self, tests: &[(usize, u8)]) {
+        for &(path, _) in tests {
+            self.test(path);
+        }
+    }
+    /// `rays` rays each tested against every one of `shapes`.
+    pub fn tests_against(&self, rays: usize, shapes: &[(u32, DpShape)]) {
+        self.tests
+            .set(self.tests.get() + (rays * shapes.len()) as u64);
+        for (_, s) in shapes {
+            let c = &self.tests_by_shape[path_index(s.tag())];
+            c.set(c.get() + rays as u64);
+        }
+    }
     /// A ray entered the accelerator at cycle `c`.
     pub fn enter(&self, c: u64) {
         if self.inside.get() == 0 {

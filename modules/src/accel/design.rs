@@ -113,6 +113,7 @@ pub use error::{DesignError, LocatedDesignError};
 use super::link::LinkParams;
 use super::microarch::{Device, Op, UnitKind};
 use super::provenance::Provenance;
+use crate::geom::ShapeTag;
 
 /// How a unit is built.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -335,6 +336,16 @@ impl DesignSpec {
     /// Whether each shape path has its own lane of stages (two tests per stage).
     pub fn lane_per_path(&self) -> bool {
         self.lanes == 2
+    }
+
+    /// Whether the design has units for the shape path `tag`: always for spheres and planes
+    /// (checked when the file is read), for triangles if it binds their operations (all of
+    /// them or none).
+    pub fn has_path(&self, tag: ShapeTag) -> bool {
+        match tag {
+            ShapeTag::Sphere | ShapeTag::Plane => true,
+            ShapeTag::Triangle => self.units.iter().any(|u| u.ops.contains(&Op::TriDen)),
+        }
     }
 
     /// The unit performing `op` (every operation is bound: checked when the file is read).

@@ -10,6 +10,10 @@ use super::link::{LinkParams, MessageSizes};
 use super::microarch::{Device, UnitInfo};
 use crate::arith::resources::Resources;
 
+fn is_zero(n: &usize) -> bool {
+    *n == 0
+}
+
 /// What an elaboration instantiated (`rtaccel check`).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Elaboration {
@@ -33,10 +37,13 @@ pub struct Elaboration {
     pub messages: MessageSizes,
     /// Objects loaded.
     pub objects: usize,
-    /// Spheres and planes among them.
+    /// Spheres among them.
     pub spheres: usize,
     /// Planes.
     pub planes: usize,
+    /// Triangles (not listed when 0).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub triangles: usize,
     /// ObjectCache slots.
     pub cache_capacity: usize,
     /// IdFifo depth.
@@ -117,16 +124,24 @@ impl fmt::Display for Elaboration {
             self.messages.ray_bits,
             self.messages.result_bits
         )?;
+        if let Some(t) = self.messages.triangle_bits {
+            writeln!(f, "triangle messages {t} bits")?;
+        }
         if let (Some(camera), Some(row)) = (self.messages.camera_bits, self.messages.row_bits) {
             writeln!(
                 f,
                 "camera unit top.accel.camera: camera message {camera} bits (sent once), row request {row} bits; no ray messages or host time for primary rays"
             )?;
         }
+        let triangles = if self.triangles > 0 {
+            format!(", {} triangles", self.triangles)
+        } else {
+            String::new()
+        };
         match &self.traversal {
             None => writeln!(
                 f,
-                "objects {} ({} spheres, {} planes) in top.accel.cache ({} slots); top.accel.idfifo depth {}",
+                "objects {} ({} spheres, {} planes{triangles}) in top.accel.cache ({} slots); top.accel.idfifo depth {}",
                 self.objects, self.spheres, self.planes, self.cache_capacity, self.id_fifo_capacity
             )?,
             Some(t) => {
@@ -134,7 +149,7 @@ impl fmt::Display for Elaboration {
                 let d = &s.dram;
                 writeln!(
                     f,
-                    "objects {} ({} spheres, {} planes) in memory behind top.accel.trav: {} nodes, image {} bytes",
+                    "objects {} ({} spheres, {} planes{triangles}) in memory behind top.accel.trav: {} nodes, image {} bytes",
                     self.objects, self.spheres, self.planes, t.nodes, t.image_bytes
                 )?;
                 writeln!(

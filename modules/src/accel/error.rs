@@ -59,6 +59,19 @@ pub enum ElabError {
         .0.name()
     )]
     MissingPath(ShapeTag),
+    /// The scene needs a shape path the design binds no units for (a design may leave out
+    /// the triangle path).
+    #[error(
+        "design `{design}` has no units for the {} path (bind every `{}.*` operation to a unit)",
+        .path.name(),
+        .path.name()
+    )]
+    NoUnitsFor {
+        /// The design's name.
+        design: String,
+        /// The path.
+        path: ShapeTag,
+    },
     /// A fault names no unit or FIFO of the elaboration.
     #[error(
         "fault injection names `{name}`, which is not in this elaboration (one of: {})",

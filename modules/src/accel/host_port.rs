@@ -89,7 +89,7 @@ impl HostPort {
         let at = self
             .host
             .link
-            .send(&self.env, self.host.sizes.shape_bits)
+            .send(&self.env, self.host.sizes.shape_message_bits(shape.tag()))
             .await
             .ok_or_else(|| RunError::Model(format!("the link refused object {id}")))?;
         self.host

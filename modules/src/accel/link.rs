@@ -20,7 +20,9 @@ use tlm::tlm::{BlockingTransport, InitiatorSocket, TargetSocket, Transaction, Tr
 use tlm::trace::{Kind, Probe, Value};
 use tlm::{SimHandle, SimTime};
 
+use crate::algorithm::Algorithm;
 use crate::arith::format::Format;
+use crate::geom::ShapeTag;
 
 /// Which host link to model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -122,6 +124,9 @@ pub struct MessageSizes {
     pub ray_bits: u32,
     /// A result message: hit flag, shape tag, object id, four words (t, point).
     pub result_bits: u32,
+    /// A triangle's shape message, for a scene with triangles ([`MessageSizes::with_triangles`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub triangle_bits: Option<u32>,
     /// A camera message (ray generation on the accelerator): 14 words (location, direction,
     /// right, up, image width and height).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -146,6 +151,7 @@ impl MessageSizes {
             shape_bits: pad(1 + id_bits + 4 * w),
             ray_bits: pad(6 * w),
             result_bits: pad(2 + id_bits + 4 * w),
+            triangle_bits: None,
             camera_bits: None,
             row_bits: None,
         }
@@ -169,6 +175,7 @@ impl MessageSizes {
             shape_bits: pad(1 + id_bits + shape),
             ray_bits: pad(3 * w(Signal::Origin) + 3 * w(Signal::Dir)),
             result_bits: pad(2 + id_bits + w(Signal::T) + 3 * w(Signal::Point)),
+            triangle_bits: None,
             camera_bits: None,
             row_bits: None,
         }
@@ -179,6 +186,47 @@ impl MessageSizes {
         match format {
             TunedFormat::Uniform(f) => MessageSizes::new(f, id_bits),
             TunedFormat::Signals(s) => MessageSizes::per_signal(&s, id_bits),
+        }
+    }
+
+    /// With triangles in the scene (`id_bits` as given to [`MessageSizes::new`], words of
+    /// `format`): the shape tag takes two bits in shape and result messages, and a triangle's
+    /// message carries its setup: `textbook` nine vertex words, three normal words, the
+    /// distance and a two-bit dominant axis; `robust` the nine vertex words only.
+    ///
+    /// ```
+    /// use modules::accel::MessageSizes;
+    /// use modules::Algorithm;
+    /// let q = "q16.16".parse().unwrap();
+    /// let s = MessageSizes::new(q, 8).with_triangles(q, 8, Algorithm::Robust);
+    /// assert_eq!((s.shape_bits, s.triangle_bits, s.result_bits), (160, Some(320), 160));
+    /// ```
+    pub fn with_triangles(
+        self,
+        format: Format,
+        id_bits: u32,
+        algorithm: Algorithm,
+    ) -> MessageSizes {
+        let w = format.total_bits();
+        let pad = |bits: u32| bits.div_ceil(32) * 32;
+        let words = match algorithm {
+            Algorithm::Textbook => 2 + 13 * w,
+            Algorithm::Robust => 9 * w,
+        };
+        MessageSizes {
+            shape_bits: pad(2 + id_bits + 4 * w).max(self.shape_bits),
+            result_bits: pad(3 + id_bits + 4 * w).max(self.result_bits),
+            triangle_bits: Some(pad(2 + id_bits + words)),
+            ..self
+        }
+    }
+
+    /// The shape message of a shape of path `tag`.
+    #[inline]
+    pub fn shape_message_bits(&self, tag: ShapeTag) -> u32 {
+        match (tag, self.triangle_bits) {
+            (ShapeTag::Triangle, Some(t)) => t,
+            _ => self.shape_bits,
         }
     }
 

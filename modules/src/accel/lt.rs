@@ -251,8 +251,6 @@ fn answer(
         model.ray(a, tests)
     };
     ctx.counts.interval(a, done);
-    ctx.counts
-        .tests
-        .set(ctx.counts.tests.get() + tests.len() as u64);
+    ctx.counts.tests_of(tests);
     ctx.link.up.send(SimTime::from_ps(done * p), result_bits).1
 }

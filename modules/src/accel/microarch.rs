@@ -34,11 +34,11 @@ use super::timing::{self, Implementation, MultiplierStyle, UnitTiming};
 use crate::algorithm::Algorithm;
 use crate::arith::format::Format;
 use crate::arith::resources::{
-    self, fixed_divider_ab, fixed_dot_product_ab, fixed_multiplier_ab, fixed_scale3_ab, fixed_sqrt,
-    Build, DspKind, Part, Resources,
+    self, fixed_cross3_ab, fixed_divider_ab, fixed_dot_product_ab, fixed_multiplier_ab,
+    fixed_scale3_ab, fixed_sqrt, Build, DspKind, Part, Resources,
 };
 use crate::arith::signals::{Signal, SignalFormats, TunedFormat};
-use crate::geom::ShapeTag;
+use crate::geom::{Paths, ShapeTag};
 
 pub(crate) use traversal::{record_bytes, TraversalMicro};
 
@@ -69,16 +69,20 @@ pub enum UnitKind {
     Divider,
     /// `Sqrt`.
     Sqrt,
+    /// Six multipliers and three subtractors: three 2x2 determinants `a·b − c·d` (a cross
+    /// product, a triangle's edge functions or its sheared vertices).
+    CrossProduct,
 }
 
 impl UnitKind {
     /// Every kind.
-    pub const ALL: [UnitKind; 5] = [
+    pub const ALL: [UnitKind; 6] = [
         UnitKind::DotProduct,
         UnitKind::Multiplier,
         UnitKind::Scale,
         UnitKind::Divider,
         UnitKind::Sqrt,
+        UnitKind::CrossProduct,
     ];
 
     /// Its name in a design file (`dot_product`, ...).
@@ -89,6 +93,7 @@ impl UnitKind {
             UnitKind::Scale => "scale",
             UnitKind::Divider => "divider",
             UnitKind::Sqrt => "sqrt",
+            UnitKind::CrossProduct => "cross_product",
         }
     }
 
@@ -112,6 +117,7 @@ impl UnitKind {
     pub fn multipliers(self) -> u32 {
         match self {
             UnitKind::DotProduct | UnitKind::Scale => 3,
+            UnitKind::CrossProduct => 6,
             UnitKind::Multiplier => 1,
             UnitKind::Divider | UnitKind::Sqrt => 0,
         }
@@ -134,11 +140,38 @@ pub(crate) enum Op {
     SphereSqrt,
     SphereDiv,
     SpherePoint,
+    TriDen,
+    TriNum,
+    TriInside,
+    TriRcp,
+    TriShear,
+    TriXy,
+    TriEdges,
+    TriZ,
+    TriT,
+    TriDiv,
+    TriPoint,
 }
 
 impl Op {
-    /// Every operation of both paths and both algorithms.
-    pub const ALL: [Op; 13] = [
+    /// The triangle path's operations (both algorithms): a design binds all of them or none
+    /// (then it has no triangle path).
+    pub const TRIANGLE: [Op; 11] = [
+        Op::TriDen,
+        Op::TriNum,
+        Op::TriInside,
+        Op::TriRcp,
+        Op::TriShear,
+        Op::TriXy,
+        Op::TriEdges,
+        Op::TriZ,
+        Op::TriT,
+        Op::TriDiv,
+        Op::TriPoint,
+    ];
+
+    /// Every operation of every path and both algorithms.
+    pub const ALL: [Op; 24] = [
         Op::PlaneDen,
         Op::PlaneNum,
         Op::PlaneDiv,
@@ -152,6 +185,17 @@ impl Op {
         Op::SphereSqrt,
         Op::SphereDiv,
         Op::SpherePoint,
+        Op::TriDen,
+        Op::TriNum,
+        Op::TriInside,
+        Op::TriRcp,
+        Op::TriShear,
+        Op::TriXy,
+        Op::TriEdges,
+        Op::TriZ,
+        Op::TriT,
+        Op::TriDiv,
+        Op::TriPoint,
     ];
 
     /// Its name in a design file (`plane.den`, ...).
@@ -170,6 +214,17 @@ impl Op {
             Op::SphereSqrt => "sphere.sqrt",
             Op::SphereDiv => "sphere.div",
             Op::SpherePoint => "sphere.point",
+            Op::TriDen => "triangle.den",
+            Op::TriNum => "triangle.num",
+            Op::TriInside => "triangle.inside",
+            Op::TriRcp => "triangle.rcp",
+            Op::TriShear => "triangle.shear",
+            Op::TriXy => "triangle.xy",
+            Op::TriEdges => "triangle.edges",
+            Op::TriZ => "triangle.z",
+            Op::TriT => "triangle.t",
+            Op::TriDiv => "triangle.div",
+            Op::TriPoint => "triangle.point",
         }
     }
 
@@ -193,18 +248,40 @@ impl Op {
             Op::SphereSqrt => "√Δ",
             Op::SphereDiv => "c/q",
             Op::SpherePoint => "O+t·D",
+            Op::TriDen => "N·D",
+            Op::TriNum => "N·O",
+            Op::TriInside => "edge tests",
+            Op::TriRcp => "1/D.kz",
+            Op::TriShear => "Sx,Sy",
+            Op::TriXy => "sheared A,B,C",
+            Op::TriEdges => "U,V,W",
+            Op::TriZ => "Sz·A.kz",
+            Op::TriT => "T",
+            Op::TriDiv => "num/den",
+            Op::TriPoint => "O+t·D",
         }
     }
     /// The unit kind that performs it, as a private unit.
     pub(crate) fn kind(self) -> UnitKind {
         match self {
-            Op::PlaneDen | Op::PlaneNum | Op::SphereB | Op::SphereMm | Op::SphereVv => {
-                UnitKind::DotProduct
-            }
+            Op::PlaneDen
+            | Op::PlaneNum
+            | Op::SphereB
+            | Op::SphereMm
+            | Op::SphereVv
+            | Op::TriDen
+            | Op::TriNum
+            | Op::TriT => UnitKind::DotProduct,
             Op::SphereR2 | Op::SphereB2 => UnitKind::Multiplier,
-            Op::PlanePoint | Op::SpherePoint | Op::SphereV => UnitKind::Scale,
-            Op::PlaneDiv | Op::SphereDiv => UnitKind::Divider,
+            Op::PlanePoint
+            | Op::SpherePoint
+            | Op::SphereV
+            | Op::TriShear
+            | Op::TriZ
+            | Op::TriPoint => UnitKind::Scale,
+            Op::PlaneDiv | Op::SphereDiv | Op::TriRcp | Op::TriDiv => UnitKind::Divider,
             Op::SphereSqrt => UnitKind::Sqrt,
+            Op::TriInside | Op::TriXy | Op::TriEdges => UnitKind::CrossProduct,
         }
     }
 }
@@ -235,6 +312,20 @@ fn program(tag: ShapeTag, algorithm: Algorithm) -> Program {
             &[&[Op::SphereV], &[Op::SphereVv]],
             &[&[Op::SphereSqrt], &[Op::SphereDiv]],
             &[&[Op::SpherePoint]],
+        ],
+        (ShapeTag::Triangle, Algorithm::Textbook) => [
+            NONE,
+            &[&[Op::TriDen, Op::TriNum]],
+            NONE,
+            &[&[Op::TriDiv], &[Op::TriPoint], &[Op::TriInside]],
+            NONE,
+        ],
+        (ShapeTag::Triangle, Algorithm::Robust) => [
+            NONE,
+            &[&[Op::TriRcp], &[Op::TriShear], &[Op::TriXy]],
+            &[&[Op::TriEdges]],
+            &[&[Op::TriZ], &[Op::TriT], &[Op::TriDiv]],
+            &[&[Op::TriPoint]],
         ],
     }
 }
@@ -371,19 +462,27 @@ pub(crate) struct Micro {
     /// The camera unit, for a design generating rays on the accelerator.
     pub camera: Option<CameraMicro>,
     /// Per path (index `path_index`): stages s1..s5.
-    pub stages: [Vec<StageT>; 2],
-    pub paths: [bool; 2],
+    pub stages: [Vec<StageT>; PATHS],
+    pub paths: [bool; PATHS],
     /// The BVH traversal unit, for a design with a `[traversal]` table.
     pub traversal: Option<TraversalMicro>,
 }
 
+/// `paths` without those `spec` has no units for (a design may leave out the triangle path;
+/// the accelerator refuses a scene that needs it, [`crate::accel::ElabError::NoUnitsFor`]).
+pub(crate) fn supported(paths: Paths, spec: &DesignSpec) -> Paths {
+    let mut p = paths;
+    p.0[ShapeTag::Triangle.index()] &= spec.has_path(ShapeTag::Triangle);
+    p
+}
+
+/// Shape paths: per-path arrays have this many entries.
+pub(crate) const PATHS: usize = 3;
+
 /// Index of a path in per-path arrays.
 #[inline]
 pub(crate) fn path_index(tag: ShapeTag) -> usize {
-    match tag {
-        ShapeTag::Sphere => 0,
-        ShapeTag::Plane => 1,
-    }
+    tag.index()
 }
 
 /// The timing of `op` on `unit`: from the operation's kind, the unit's build and the format,
@@ -424,6 +523,7 @@ fn kind_timing(kind: UnitKind, unit: &UnitSpec, format: Format) -> UnitTiming {
         UnitKind::Scale => timing::scale3(format, style),
         UnitKind::Divider => timing::divider(format, recurrence),
         UnitKind::Sqrt => timing::sqrt(format, recurrence),
+        UnitKind::CrossProduct => timing::cross3(format, style),
     };
     overridden(unit, t)
 }
@@ -456,6 +556,13 @@ pub(crate) fn operand_widths(op: Op, f: &SignalFormats) -> (u32, u32) {
         Op::SphereVv => (w(G::V), w(G::V)),
         Op::SphereSqrt => (w(G::Sqrt), 0),
         Op::SphereDiv => (w(G::T), w(G::Q)),
+        // Triangles are not modeled per signal group (the accelerator refuses them): their
+        // operations are costed at the widest groups they would read.
+        Op::TriDen | Op::TriNum | Op::TriT | Op::TriShear | Op::TriZ | Op::TriPoint => {
+            (w(G::Shape).max(w(G::T)), w(G::Dir).max(w(G::Origin)))
+        }
+        Op::TriInside | Op::TriXy | Op::TriEdges => (w(G::Shape), w(G::Shape)),
+        Op::TriRcp | Op::TriDiv => (w(G::T), w(G::Shape)),
     }
 }
 
@@ -470,16 +577,17 @@ pub(crate) fn port_widths(kind: UnitKind, op: Op, f: &SignalFormats) -> (u32, u3
     }
 }
 
-/// Each unit of the stage programs (for `algorithm` and `paths = [sphere, plane]`) with its
-/// port widths, the widest any of its operations puts there, in the order of first use.
+/// Each unit of the stage programs (for `algorithm` and the paths in use) with its port
+/// widths, the widest any of its operations puts there, in the order of first use.
 pub(crate) fn stage_unit_widths(
     spec: &'static DesignSpec,
     f: &SignalFormats,
     algorithm: Algorithm,
-    paths: [bool; 2],
+    paths: Paths,
 ) -> Vec<(&'static str, (u32, u32))> {
+    let paths = supported(paths, spec);
     let mut widths: Vec<(&'static str, (u32, u32))> = Vec::new();
-    for tag in [ShapeTag::Sphere, ShapeTag::Plane] {
+    for tag in ShapeTag::ALL {
         if !paths[path_index(tag)] {
             continue;
         }
@@ -513,6 +621,7 @@ pub(crate) fn fixed_unit_resources(
         UnitKind::Scale => fixed_scale3_ab(a, b, dsp, build),
         UnitKind::Divider => fixed_divider_ab(a, b, build),
         UnitKind::Sqrt => fixed_sqrt(a, build),
+        UnitKind::CrossProduct => fixed_cross3_ab(a, b, dsp, build),
     }
 }
 
@@ -525,6 +634,7 @@ fn fixed_unit_timing(unit: &UnitSpec, (a, b): (u32, u32)) -> UnitTiming {
         UnitKind::DotProduct => product(timing::ProductUnit::DotProduct),
         UnitKind::Multiplier => product(timing::ProductUnit::Multiplier),
         UnitKind::Scale => product(timing::ProductUnit::Scale),
+        UnitKind::CrossProduct => product(timing::ProductUnit::Cross),
         UnitKind::Divider | UnitKind::Sqrt => timing::fixed_recurrence(a, recurrence),
     };
     overridden(unit, t)
@@ -539,12 +649,18 @@ fn unit_resources(unit: &UnitSpec, format: Format, dsp: DspKind) -> Resources {
         UnitKind::Scale => resources::scale3(format, dsp, build),
         UnitKind::Divider => resources::divider(format, build),
         UnitKind::Sqrt => resources::sqrt(format, build),
+        UnitKind::CrossProduct => resources::cross3(format, dsp, build),
     }
 }
 
 impl Micro {
     /// Elaborate `design` for the paths in use.
-    pub fn new(design: Design, format: Format, algorithm: Algorithm, paths: [bool; 2]) -> Micro {
+    pub fn new(
+        design: Design,
+        format: Format,
+        algorithm: Algorithm,
+        paths: impl Into<Paths>,
+    ) -> Micro {
         Micro::on(design, format, algorithm, paths, design.device.dsp_kind)
     }
 
@@ -553,7 +669,7 @@ impl Micro {
         design: Design,
         format: Format,
         algorithm: Algorithm,
-        paths: [bool; 2],
+        paths: impl Into<Paths>,
         dsp: DspKind,
     ) -> Micro {
         Micro::tuned(design, TunedFormat::Uniform(format), algorithm, paths, dsp)
@@ -570,10 +686,11 @@ impl Micro {
         design: Design,
         format: TunedFormat,
         algorithm: Algorithm,
-        paths: [bool; 2],
+        paths: impl Into<Paths>,
         dsp: DspKind,
     ) -> Micro {
         let spec = design.spec();
+        let paths = supported(paths.into(), spec);
         let signals = match format {
             TunedFormat::Signals(s) => Some(s),
             TunedFormat::Uniform(_) => None,
@@ -593,8 +710,8 @@ impl Micro {
                 .map(|(_, w)| *w)
         };
         let mut units: Vec<UnitInfo> = Vec::new();
-        let mut stages: [Vec<StageT>; 2] = [Vec::new(), Vec::new()];
-        for tag in [ShapeTag::Sphere, ShapeTag::Plane] {
+        let mut stages: [Vec<StageT>; PATHS] = Default::default();
+        for tag in ShapeTag::ALL {
             let pi = path_index(tag);
             if !paths[pi] {
                 continue;
@@ -659,25 +776,23 @@ impl Micro {
             units,
             camera: spec.camera.map(|c| CameraMicro::new(c, format, dsp)),
             stages,
-            paths,
+            paths: paths.0,
             traversal: spec.traversal.map(|t| TraversalMicro::new(t, format, dsp)),
         }
     }
 
-    /// The lanes of stages 2-5: one per shape path in use, or one for both (the paths it
+    /// The lanes of stages 2-5: one per shape path in use, or one for all (the paths it
     /// serves and its hierarchical name).
     pub fn lanes(&self) -> Vec<(Vec<usize>, String)> {
         if self.spec.lane_per_path() {
-            (0..2)
-                .filter(|&p| self.paths[p])
-                .map(|p| {
-                    let tag = if p == 0 { "sphere" } else { "plane" };
-                    (vec![p], format!("top.accel.pipe.{tag}"))
-                })
+            ShapeTag::ALL
+                .into_iter()
+                .filter(|t| self.paths[path_index(*t)])
+                .map(|t| (vec![path_index(t)], format!("top.accel.pipe.{}", t.name())))
                 .collect()
         } else {
             vec![(
-                (0..2).filter(|&p| self.paths[p]).collect(),
+                (0..PATHS).filter(|&p| self.paths[p]).collect(),
                 "top.accel.pipe".to_string(),
             )]
         }
@@ -849,8 +964,9 @@ pub fn fit_per_device(
     d: Design,
     format: TunedFormat,
     algorithm: Algorithm,
-    paths: [bool; 2],
+    paths: impl Into<Paths>,
 ) -> Vec<(Device, Resources, bool)> {
+    let paths = paths.into();
     resources::PARTS
         .iter()
         .map(|p| {

@@ -5,6 +5,7 @@ use serde::Serialize;
 use crate::arith::counters::Counters;
 
 use super::microarch::Device;
+use crate::geom::ShapeTag;
 
 /// Figures of an accelerator so far (all batches).
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -88,6 +89,35 @@ pub struct AccelStats {
     pub traversal: Option<TraversalStats>,
     /// Kernel process activations in the batches (simulation cost).
     pub kernel_activations: u64,
+    /// [`AccelStats::intersection_tests`] per shape path.
+    pub tests_by_shape: TestsByShape,
+}
+
+/// Ray-object tests per shape path (they add up to the tests).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct TestsByShape {
+    /// Ray-sphere tests.
+    pub sphere: u64,
+    /// Ray-plane tests.
+    pub plane: u64,
+    /// Ray-triangle tests.
+    pub triangle: u64,
+}
+
+impl TestsByShape {
+    /// The tests of path `tag`.
+    pub fn get(&self, tag: ShapeTag) -> u64 {
+        match tag {
+            ShapeTag::Sphere => self.sphere,
+            ShapeTag::Plane => self.plane,
+            ShapeTag::Triangle => self.triangle,
+        }
+    }
+
+    /// All of them.
+    pub fn total(&self) -> u64 {
+        self.sphere + self.plane + self.triangle
+    }
 }
 
 /// Use of one unit module.

@@ -7,6 +7,7 @@
 //! | multiplier | [`units::Multiplier::timing`] (DSP48E A/B, M, P registers; cascade) | 1 cycle |
 //! | dot product | [`units::DotProduct::timing`] (pipelined) | 1 cycle |
 //! | scale `O + t·D` | multiplier + one adder (1 cycle fixed; f32 11, f64 14 assumed) | 1 cycle |
+//! | cross product (three `a·b − c·d`) | as scale: the six products in parallel, one subtractor | 1 cycle |
 //! | divider, square root | [`units::Divider::timing`], [`units::Sqrt::timing`] for the implementation | same |
 //!
 //! *Combinational*: the seed's products finish within the stage's clock cycle; that is what
@@ -81,6 +82,12 @@ pub fn scale3(format: Format, style: MultiplierStyle) -> UnitTiming {
     }
 }
 
+/// Six multipliers and one subtractor per determinant (a cross product, a triangle's edge
+/// functions): the products in parallel, so [`scale3`]'s timing.
+pub fn cross3(format: Format, style: MultiplierStyle) -> UnitTiming {
+    scale3(format, style)
+}
+
 /// A fixed-point product unit with an `a`-bit and a `b`-bit operand (a per-signal datapath's
 /// multiplier, dot product or `O + t·D` unit): a `W x W` unit's rules at the DSP48E tiling of
 /// `a x b`, so `a = b = W` is [`multiplier`], [`dot_product`], [`scale3`] of `qI.F` with
@@ -103,7 +110,7 @@ pub fn fixed_product_ab(unit: ProductUnit, a: u32, b: u32, style: MultiplierStyl
                     + match unit {
                         ProductUnit::Multiplier => 0,
                         ProductUnit::DotProduct => 2,
-                        ProductUnit::Scale => 1,
+                        ProductUnit::Scale | ProductUnit::Cross => 1,
                     },
                 initiation_interval_cycles: 1,
             }
@@ -120,6 +127,8 @@ pub enum ProductUnit {
     DotProduct,
     /// Three multipliers and one adder per component.
     Scale,
+    /// Six multipliers and one subtractor per determinant.
+    Cross,
 }
 
 /// A fixed-point recurrence (divider or square root) producing `bits` result bits, one per

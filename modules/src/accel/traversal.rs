@@ -61,7 +61,7 @@ pub(crate) mod node_cache;
 pub(crate) mod walk;
 
 use crate::accel::design::TraversalSpec;
-use crate::accel::microarch::{record_bytes, Micro, TraversalMicro};
+use crate::accel::microarch::{record_bytes, Micro, TraversalMicro, PATHS};
 use crate::accel::pipe::Reservations;
 use crate::arith::format::Format;
 use crate::bvh::LINE_BYTES;
@@ -81,9 +81,9 @@ pub(crate) struct Timing {
     pub slab_latency: u64,
     pub hit_cycles: u64,
     /// Least cycles of a test, by path and deciding stage (0: a hit, else 3 or 4).
-    pub test_cycles: [[u64; 5]; 2],
+    pub test_cycles: [[u64; 5]; PATHS],
     /// Lane of each path (0, or 1 for planes with a lane per path).
-    pub lane_of: [usize; 2],
+    pub lane_of: [usize; PATHS],
     /// A lane's initiation interval (1 with pipelined stages).
     pub lane_ii: u64,
     pub record_bytes: u64,
@@ -93,7 +93,7 @@ pub(crate) struct Timing {
     pub stacks_base: u64,
     /// The pipeline units (indices into the design's units) a test of each path and deciding
     /// stage uses, one entry per operation.
-    pub test_units: [[Vec<u8>; 5]; 2],
+    pub test_units: [[Vec<u8>; 5]; PATHS],
 }
 
 impl Timing {
@@ -114,9 +114,9 @@ impl Timing {
                 .map(crate::accel::test_class::stage_cycles)
                 .sum()
         };
-        let mut test_cycles = [[0u64; 5]; 2];
-        let mut test_units: [[Vec<u8>; 5]; 2] = Default::default();
-        for p in 0..2 {
+        let mut test_cycles = [[0u64; 5]; PATHS];
+        let mut test_units: [[Vec<u8>; 5]; PATHS] = Default::default();
+        for p in 0..PATHS {
             for m in 0..5 {
                 let last = if m == 0 { 5 } else { m };
                 test_cycles[p][m] = cycles(p, last);
@@ -130,7 +130,7 @@ impl Timing {
         let lane_ii = if micro.spec.pipelined_stages {
             1
         } else {
-            (0..2)
+            (0..PATHS)
                 .flat_map(|p| micro.stages[p].iter())
                 .map(crate::accel::test_class::stage_cycles)
                 .max()
@@ -146,7 +146,7 @@ impl Timing {
             slab_latency: tm.slab_latency,
             hit_cycles: tm.spec.node_cache_hit_cycles,
             test_cycles,
-            lane_of: [0, usize::from(micro.spec.lane_per_path())],
+            lane_of: std::array::from_fn(|p| if micro.spec.lane_per_path() { p } else { 0 }),
             lane_ii,
             record_bytes: record,
             cache_records: tm.spec.cache_records,
@@ -168,7 +168,7 @@ pub(crate) struct Machine {
     pub t: Timing,
     recip: Reservations,
     slabs: Vec<Reservations>,
-    lanes: [Reservations; 2],
+    lanes: [Reservations; PATHS],
     pub cache: NodeCache,
     pub dram: Dram,
     /// Operations per pipeline unit (the design's units, in order).
@@ -187,7 +187,7 @@ impl Machine {
             t,
             recip: Reservations::default(),
             slabs: vec![Reservations::default(); spec.slab_units],
-            lanes: [Reservations::default(), Reservations::default()],
+            lanes: Default::default(),
             cache: NodeCache::new(
                 spec.node_cache_bytes,
                 LINE_BYTES as usize,

@@ -92,6 +92,7 @@ pub fn seed(width: u32, height: u32) -> Workload {
                 let mut n = match shape {
                     Shape::Sphere { center, radius } => (p - center) / radius,
                     Shape::Plane { normal, .. } => normal,
+                    Shape::Triangle { p1, p2, p3 } => (p1 - p2).cross(p3 - p2).normalize(),
                 };
                 if n.dot(ray.dir) > 0.0 {
                     n = -n;

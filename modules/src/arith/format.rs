@@ -14,14 +14,19 @@
 //! values of the chosen algorithm, with guard bits:
 //!
 //! 1. `R` = the largest of: `|centre coordinate| + radius` over spheres, `|distance|` over planes,
-//!    and the bound on `|ray origin coordinate|` (at least 1).
+//!    `|vertex coordinate|` over triangles, and the bound on `|ray origin coordinate|` (at
+//!    least 1).
 //! 2. The largest intermediate the algorithm keeps in a `W`-bit register (see
 //!    [`crate::datapath`]): `textbook` stores `c = m·m − r²` and `b²`, up to
 //!    `V = 12·R²` (`|m| ≤ 2√3·R`); `robust` stores only lengths (`m`, `b`, `m − b·D`,
 //!    `q = −b ∓ √Δ`, `t`), up to `V = 4.5·R` (`|q| ≤ |m| + r < 4.5·R`), because it keeps
 //!    `r² − |m − b·D|²` and `c` in the wide accumulator. Planes add nothing squared; a plane
 //!    depth beyond the format's range (a ray nearly parallel to it) overflows the divider, is
-//!    counted and misses.
+//!    counted and misses. Triangles: `textbook` (POV-Ray's) keeps lengths (a unit normal, the
+//!    plane's distance, depths and projected differences) in `W` bits; `robust`
+//!    (watertight) keeps its edge functions and determinant, areas of the sheared triangle,
+//!    in `W` bits: up to `V = 96·R²` (`|sheared coordinate| ≤ 4·R`, three edges of two
+//!    products), whichever algorithm's sphere rule is larger.
 //! 3. Integer bits `I = 1 (sign) + ceil(log2 V) + 2 (guard)`, at least 2.
 //! 4. The first format of [`FixedFormat::ALL`] (32-bit formats first, then most fractional bits
 //!    first) with at least `I` integer bits and at least 8 fractional bits; else an error.
@@ -377,6 +382,7 @@ pub fn coordinate_range(shapes: &[Shape], rays_bound: f64) -> Result<f64, Format
         let e = match *s {
             Shape::Sphere { center, radius } => center.abs().max_element() + radius.abs(),
             Shape::Plane { distance, .. } => distance.abs(),
+            Shape::Triangle { p1, p2, p3 } => p1.abs().max(p2.abs()).max(p3.abs()).max_element(),
         };
         if !e.is_finite() {
             return Err(FormatError::NonFinite);
@@ -400,6 +406,20 @@ pub fn int_bits_needed(range: f64, algorithm: Algorithm) -> u32 {
     (1 + log2 + 2).max(2)
 }
 
+/// [`int_bits_needed`] for a scene with triangles (step 2 of the module docs): `robust`'s
+/// edge functions and determinant are squares in `W` bits (up to `V = 96·R²`), `textbook`'s
+/// triangle keeps lengths only (within its sphere's `12·R²`).
+pub fn int_bits_needed_with_triangles(range: f64, algorithm: Algorithm) -> u32 {
+    let base = int_bits_needed(range, algorithm);
+    match algorithm {
+        Algorithm::Textbook => base,
+        Algorithm::Robust => {
+            let log2 = (96.0 * range * range).log2().ceil().max(0.0) as u32;
+            base.max((1 + log2 + 2).max(2))
+        }
+    }
+}
+
 /// The narrowest fixed format for a scene; see the module docs for the rule.
 pub fn auto_format(
     shapes: &[Shape],
@@ -407,7 +427,12 @@ pub fn auto_format(
     algorithm: Algorithm,
 ) -> Result<Format, FormatError> {
     let range = coordinate_range(shapes, rays_bound)?;
-    let need = int_bits_needed(range, algorithm);
+    let triangles = shapes.iter().any(|s| matches!(s, Shape::Triangle { .. }));
+    let need = if triangles {
+        int_bits_needed_with_triangles(range, algorithm)
+    } else {
+        int_bits_needed(range, algorithm)
+    };
     FixedFormat::ALL
         .iter()
         .copied()

@@ -583,6 +583,13 @@ pub fn fixed_scale3_ab(a: u32, b: u32, dsp: DspKind, build: Build) -> Resources 
     }
 }
 
+/// Three 2x2 determinants `a·b − c·d` for `a`-bit by `b`-bit products (a cross product, a
+/// triangle's edge functions): [`fixed_scale3_ab`]'s three products and three subtractions,
+/// and three more products.
+pub fn fixed_cross3_ab(a: u32, b: u32, dsp: DspKind, build: Build) -> Resources {
+    fixed_scale3_ab(a, b, dsp, build) + fixed_multiplier_ab(a, b, dsp, build).times(3)
+}
+
 /// A radix-2 digit recurrence: `steps` stages of a `stage_bits` adder/subtracter.
 #[derive(Clone, Copy, Debug)]
 struct Recurrence {
@@ -751,6 +758,18 @@ pub fn scale3(format: Format, dsp: DspKind, build: Build) -> Resources {
             }
             _ => float_multiply(f).times(3) + float_add(f).times(3),
         },
+    }
+}
+
+/// Three 2x2 determinants of `format` (fixed: [`fixed_cross3_ab`] at the format's width;
+/// floats: [`scale3`] and three more multipliers).
+pub fn cross3(format: Format, dsp: DspKind, build: Build) -> Resources {
+    match format {
+        Format::Fixed(ff) => {
+            let w = ff.total_bits();
+            fixed_cross3_ab(w, w, dsp, build)
+        }
+        f => scale3(f, dsp, build) + float_multiply(f).times(3),
     }
 }
 

@@ -93,6 +93,22 @@ pub trait Scalar: Copy + PartialOrd + std::fmt::Debug + Send + Sync + 'static {
     fn div_wide(n: Self::Wide, d: Self, c: &mut Counters) -> Self;
     /// `√a` of an accumulator value (the square-root unit's `2W`-bit radicand).
     fn sqrt_wide(a: Self::Wide, c: &mut Counters) -> Self;
+    /// Accumulator `a < b` (a comparator on the accumulators; no subtraction, so nothing to
+    /// count).
+    fn wide_lt(a: Self::Wide, b: Self::Wide) -> bool;
+    /// `a·b − c·d` again when [`Scalar::sub_products`] gave exactly 0: the watertight
+    /// triangle test's fallback for an edge function on the edge (Woop, Benthin and Wald,
+    /// JCGT 2013). Fixed point: the accumulator is exact already, so the same value. `f32`:
+    /// the products and the difference in `f64` (exact products, one rounding), rounded back
+    /// to `f32` (a sign kept, a magnitude below `f32`'s range a signed zero). `f64`: the
+    /// products' rounding errors by fused multiply-add, `(ab − cd)` then being
+    /// `err(ab) − err(cd)` (the rounded products were equal), one rounding. Either way the
+    /// result's sign is that of the exact value, and swapping `(a, b)` with `(c, d)` negates
+    /// it exactly.
+    #[inline]
+    fn sub_products_refined(a: Self, b: Self, c: Self, d: Self, k: &mut Counters) -> Self::Wide {
+        Self::sub_products(a, b, c, d, k)
+    }
 
     /// `self · o`, truncated to the format.
     #[inline]
@@ -109,6 +125,11 @@ pub trait Scalar: Copy + PartialOrd + std::fmt::Debug + Send + Sync + 'static {
     fn sqrt(self, c: &mut Counters) -> Self {
         Self::sqrt_wide(self.widen(), c)
     }
+    /// `a·b − c·d` in the accumulator (two multipliers and a subtractor: a 2x2 determinant).
+    #[inline]
+    fn sub_products(a: Self, b: Self, c: Self, d: Self, k: &mut Counters) -> Self::Wide {
+        Self::wide_sub(a.mul_wide(b, k), c.mul_wide(d, k), k)
+    }
     /// `|self|`.
     #[inline]
     fn abs(self, c: &mut Counters) -> Self {
@@ -121,7 +142,7 @@ pub trait Scalar: Copy + PartialOrd + std::fmt::Debug + Send + Sync + 'static {
 }
 
 macro_rules! float_scalar {
-    ($t:ty, $fmt:expr, $from:expr, $to_word:expr, $from_word:expr) => {
+    ($t:ty, $fmt:expr, $from:expr, $to_word:expr, $from_word:expr, $refine:expr) => {
         impl Scalar for $t {
             type Wide = $t;
             const FORMAT: Format = $fmt;
@@ -219,8 +240,31 @@ macro_rules! float_scalar {
                 }
                 r
             }
+            #[inline]
+            fn wide_lt(a: Self, b: Self) -> bool {
+                a < b
+            }
+            #[inline]
+            fn sub_products_refined(a: Self, b: Self, c: Self, d: Self, _k: &mut Counters) -> Self {
+                $refine(a, b, c, d)
+            }
         }
     };
+}
+
+/// `f32`'s fallback: exact products in `f64`, one rounding, back to `f32`.
+#[inline]
+fn refine_f32(a: f32, b: f32, c: f32, d: f32) -> f32 {
+    (f64::from(a) * f64::from(b) - f64::from(c) * f64::from(d)) as f32
+}
+
+/// `f64`'s fallback: `ab` and `cd` rounded equal (the difference was 0), so the exact
+/// difference is the difference of their rounding errors, each exact by fused multiply-add.
+#[inline]
+fn refine_f64(a: f64, b: f64, c: f64, d: f64) -> f64 {
+    let (ab, cd) = (a * b, c * d);
+    let (eab, ecd) = (a.mul_add(b, -ab), c.mul_add(d, -cd));
+    (ab - cd) + (eab - ecd)
 }
 
 #[inline]
@@ -234,13 +278,21 @@ fn check_float<T: Into<f64> + Copy>(a: T, b: T, r: T, c: &mut Counters) -> T {
     r
 }
 
-float_scalar!(f64, Format::F64, |x: f64| x, f64::to_bits, f64::from_bits);
+float_scalar!(
+    f64,
+    Format::F64,
+    |x: f64| x,
+    f64::to_bits,
+    f64::from_bits,
+    refine_f64
+);
 float_scalar!(
     f32,
     Format::F32,
     |x: f64| x as f32,
     |x: f32| x.to_bits() as u64,
-    |w: u64| f32::from_bits(w as u32)
+    |w: u64| f32::from_bits(w as u32),
+    refine_f32
 );
 
 /// Saturate an `i128` raw value into `W` bits, counting an overflow if needed.
@@ -380,6 +432,10 @@ macro_rules! fixed_scalar {
                 let mag = i128::try_from(q).unwrap_or(i128::MAX);
                 let v = if neg { -mag } else { mag };
                 <$t>::from_bits(clamp_raw(v, <$raw>::MIN as i128, <$raw>::MAX as i128, c) as $raw)
+            }
+            #[inline]
+            fn wide_lt(a: i128, b: i128) -> bool {
+                a < b
             }
             #[inline]
             fn sqrt_wide(a: i128, c: &mut Counters) -> Self {

@@ -51,6 +51,7 @@ use toml::Spanned;
 
 use crate::algorithm::Algorithm;
 use crate::arith::format::{FixedFormat, Format};
+use crate::geom::Paths;
 
 /// A signal group of the datapath (module docs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -151,12 +152,13 @@ impl Signal {
     }
 
     /// Whether the datapath uses the group with `algorithm` on the shape paths in use
-    /// (`paths = [sphere, plane]`).
-    pub fn is_used(self, algorithm: Algorithm, paths: [bool; 2]) -> bool {
-        let [sphere, plane] = paths;
+    /// (`[sphere, plane]` or [`Paths`]; triangles, not tested per group, read `origin`,
+    /// `dir` and `shape` and give `t` and `point`).
+    pub fn is_used(self, algorithm: Algorithm, paths: impl Into<Paths>) -> bool {
+        let Paths([sphere, plane, triangle]) = paths.into();
         match self {
             Signal::Origin | Signal::Dir | Signal::Shape | Signal::T | Signal::Point => {
-                sphere || plane
+                sphere || plane || triangle
             }
             Signal::Normal | Signal::Den | Signal::Num => plane,
             Signal::M | Signal::B | Signal::C | Signal::Disc | Signal::Sqrt => sphere,

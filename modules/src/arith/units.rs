@@ -494,6 +494,8 @@ impl UnitTimings {
 /// | sphere, textbook | `m·D` 3, `m·m` 3, `r²` 1, `b²` 1, point 3: 11 |
 /// | sphere, robust | `m·D` 3, `b·D` 3, `v·v` 3, `r²` 1, `m·m` 3, point 3: 16 |
 /// | plane | `N·D` 3, `N·O` 3, point 3: 9 |
+/// | triangle, textbook | `N·D` 3, `N·O` 3, point 3, edge tests 6: 15 |
+/// | triangle, robust | shear 2, sheared vertices 6, edge functions 6, `Sz·A.kz` 3, `T` 3, point 3: 23 |
 pub fn intersect_products(
     tag: crate::geom::ShapeTag,
     algorithm: crate::algorithm::Algorithm,
@@ -501,6 +503,8 @@ pub fn intersect_products(
     use crate::geom::ShapeTag;
     match (tag, algorithm) {
         (ShapeTag::Plane, _) => 9,
+        (ShapeTag::Triangle, crate::algorithm::Algorithm::Textbook) => 15,
+        (ShapeTag::Triangle, crate::algorithm::Algorithm::Robust) => 23,
         (ShapeTag::Sphere, crate::algorithm::Algorithm::Textbook) => 11,
         (ShapeTag::Sphere, crate::algorithm::Algorithm::Robust) => 16,
     }

@@ -45,6 +45,17 @@ pub(super) fn build(shapes: &[Shape]) -> Result<Bvh, BvhError> {
                 }
                 unbounded.push(object);
             }
+            Shape::Triangle { p1, p2, p3 } => {
+                if !(p1.is_finite() && p2.is_finite() && p3.is_finite()) {
+                    return Err(BvhError::NonFinite { object });
+                }
+                let (lo, hi) = (p1.min(p2).min(p3), p1.max(p2).max(p3));
+                items.push(Item {
+                    object,
+                    bounds: Aabb::outward(lo.to_array(), hi.to_array()),
+                    centroid: ((lo + hi) * 0.5).to_array(),
+                });
+            }
         }
     }
     let mut b = Builder {

@@ -15,8 +15,16 @@ pub enum Miss {
     NegativeDiscriminant,
     /// Stage 3: the origin is outside the sphere and the ray points away (`c > 0`, `b > 0`).
     OutsidePointingAway,
-    /// Stage 3: the ray is parallel to the plane (`|N·D|` below the tolerance).
+    /// Stage 3: the ray is parallel to the plane (`|N·D|` below the tolerance), or to the
+    /// triangle's plane (`textbook`: the same test; `robust`: the determinant `U + V + W` is
+    /// 0), or the triangle is degenerate.
     Parallel,
+    /// Stage 3: the ray passes outside the triangle (`robust`: the edge functions' signs
+    /// differ).
+    OutsideEdges,
+    /// Stage 4: the hit point's projection is outside the triangle (`textbook`: after the
+    /// depth, as POV-Ray 3.7 tests it).
+    OutsideTriangle,
     /// Stage 4: no root (sphere) or depth (plane) in the accepted range; a plane depth (or
     /// robust's `c/q`) beyond the format's range is out of range too.
     DepthOutOfRange,
@@ -26,7 +34,7 @@ impl Miss {
     /// The stage (3 or 4) whose branch decided the miss.
     pub fn stage(self) -> u8 {
         match self {
-            Miss::DepthOutOfRange => 4,
+            Miss::DepthOutOfRange | Miss::OutsideTriangle => 4,
             _ => 3,
         }
     }

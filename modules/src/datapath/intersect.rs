@@ -15,8 +15,9 @@ use super::decision::Outcome;
 use super::mixed::{MixedDatapath, MixedRay, MixedShape, SignalCounters};
 use super::plane::plane_t;
 use super::point::point_at;
-use super::registers::{vec_of, words, DpRay, DpShape, DpShapeKind};
+use super::registers::{triangle_regs, triangle_words, vec_of, words, DpRay, DpShape, DpShapeKind};
 use super::sphere::sphere_t;
+use super::triangle::triangle_t;
 
 /// The intersect-test datapath in one format with one ray-sphere algorithm.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -136,7 +137,7 @@ impl Datapath {
         self.format
     }
 
-    /// The ray-sphere algorithm.
+    /// The ray-sphere and ray-triangle algorithm.
     pub fn algorithm(&self) -> Algorithm {
         self.algorithm
     }
@@ -168,6 +169,7 @@ impl Datapath {
                 normal: words::<S>(normal, c),
                 distance: S::from_host(distance, c).to_word(),
             },
+            Shape::Triangle { p1, p2, p3 } => triangle_words::<S>(p1, p2, p3, c),
         });
         DpShape {
             format: self.format,
@@ -289,6 +291,23 @@ impl Datapath {
                 &mut discarded,
             )
             .map(|t| (t, ShapeTag::Plane)),
+            DpShapeKind::Triangle {
+                p,
+                normal,
+                distance,
+                axis,
+            } => triangle_t(
+                self.algorithm,
+                o,
+                d,
+                &triangle_regs::<S>(p, normal, distance, axis),
+                S::from_word(self.tolerance),
+                S::from_word(self.t_min_plane),
+                t_max,
+                c,
+                &mut discarded,
+            )
+            .map(|t| (t, ShapeTag::Triangle)),
         };
         let hit = decided.map(|(t, tag)| {
             let p = point_at(o, d, t, c);

@@ -30,6 +30,10 @@
 //! operations, so the results and the counters' totals are the same (test
 //! `uniform_is_the_uniform_datapath`).
 //!
+//! Triangles are held (their vertices in `shape`) but not tested per signal group: a test
+//! counts `invalid` in `t` and misses, and the accelerator refuses per-signal formats for a
+//! scene with triangles (give one format).
+//!
 //! Where a depth is beyond `t`'s range (a plane almost parallel to the ray, robust's `c/q` for
 //! a small `q`) the divider's overflow is a miss (robust keeps `t1 = q`), as in the uniform
 //! datapath, and is counted apart ([`crate::datapath::Outcome::overflows_discarded`]).
@@ -313,6 +317,15 @@ impl MixedShape {
                 },
                 frac,
             ),
+            ShapeRegs::Triangle { p, frac } => (
+                DpShapeKind::Triangle {
+                    p: p.map(w),
+                    normal: [0; 3],
+                    distance: 0,
+                    axis: super::triangle::DEGENERATE_AXIS,
+                },
+                [frac, frac],
+            ),
         }
     }
 
@@ -330,6 +343,10 @@ impl MixedShape {
                 distance: distance as i64,
                 frac,
             },
+            DpShapeKind::Triangle { p, .. } => ShapeRegs::Triangle {
+                p: p.map(r),
+                frac: frac[0],
+            },
         };
         MixedShape { kind }
     }
@@ -339,6 +356,7 @@ impl MixedShape {
         match self.kind {
             ShapeRegs::Sphere { .. } => ShapeTag::Sphere,
             ShapeRegs::Plane { .. } => ShapeTag::Plane,
+            ShapeRegs::Triangle { .. } => ShapeTag::Triangle,
         }
     }
 
@@ -360,6 +378,11 @@ impl MixedShape {
             } => Shape::Plane {
                 normal: host3(fx3(normal, frac[0])),
                 distance: fx(distance, frac[1]).to_host(),
+            },
+            ShapeRegs::Triangle { p, frac } => Shape::Triangle {
+                p1: host3(fx3(p[0], frac)),
+                p2: host3(fx3(p[1], frac)),
+                p3: host3(fx3(p[2], frac)),
             },
         }
     }
@@ -406,6 +429,8 @@ enum ShapeRegs {
         distance: i64,
         frac: [u8; 2],
     },
+    /// Vertices in `shape` (held, not tested: the module docs).
+    Triangle { p: [[i64; 3]; 3], frac: u8 },
 }
 
 /// A ray in the datapath's registers (`origin`, `dir`).
@@ -553,6 +578,10 @@ impl MixedDatapath {
                 distance: stored(from_host(distance, sh, &mut k)),
                 frac: [nr.frac as u8, sh.frac as u8],
             },
+            Shape::Triangle { p1, p2, p3 } => ShapeRegs::Triangle {
+                p: [p1, p2, p3].map(|v| load3(v, sh, &mut k)),
+                frac: sh.frac as u8,
+            },
         };
         MixedShape { kind }
     }
@@ -608,6 +637,11 @@ impl MixedDatapath {
                     &mut discarded,
                 )
                 .map(|t| (t, ShapeTag::Plane)),
+            ShapeRegs::Triangle { .. } => {
+                // Not modeled per signal group (module docs): counted invalid, a miss.
+                k.of(Signal::T).invalid += 1;
+                Err(Miss::Parallel)
+            }
         };
         let hit = decided.map(|(t, tag)| {
             let pr = self.r(Signal::Point);

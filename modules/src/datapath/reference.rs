@@ -7,6 +7,7 @@ use crate::geom::{Hit, Ray, Shape};
 
 use super::bounds::Bounds;
 use super::sphere::pick;
+use super::triangle::{reference_triangle, TriangleSetup};
 
 /// The ray-sphere algorithm of the one f64 reference image every error figure (PSNR, pixels
 /// differing, misclassified hits, depth errors) is measured against, whatever algorithm the
@@ -22,8 +23,9 @@ pub fn reference(ray: &Ray, shape: &Shape, algorithm: Algorithm) -> Option<Hit> 
     reference_with(ray, shape, algorithm, &Bounds::for_format(Format::F64))
 }
 
-/// [`reference()`] with explicit bounds (a sphere root counts in `(t_min, t_max]`, a plane
-/// depth in `[t_min, t_max]`, as in the datapath).
+/// [`reference()`] with explicit bounds (a sphere root counts in `(t_min, t_max]`, a plane or
+/// triangle depth in `[t_min, t_max]`, as in the datapath). A triangle's test is POV-Ray 3.7's
+/// (`textbook`) or the watertight one (`robust`), see [`crate::datapath::triangle`].
 pub fn reference_with(
     ray: &Ray,
     shape: &Shape,
@@ -79,6 +81,15 @@ pub fn reference_with(
             }
             t
         }
+        Shape::Triangle { p1, p2, p3 } => reference_triangle(
+            algorithm,
+            ray.origin,
+            ray.dir,
+            &TriangleSetup::of(p1, p2, p3),
+            bounds.parallel_tolerance,
+            bounds.t_min,
+            bounds.t_max,
+        )?,
     };
     Some(Hit {
         t,

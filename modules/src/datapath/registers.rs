@@ -9,6 +9,7 @@ use crate::arith::scalar::{with_scalar, Scalar};
 use crate::geom::{Ray, Shape, ShapeTag};
 
 use super::mixed::{MixedRay, MixedShape};
+use super::triangle::{TriangleRegs, TriangleSetup};
 
 /// A ray in the datapath's format (raw register words), or in a format per signal group (a
 /// per-signal [`crate::datapath::Datapath`]: the words hold the groups' values and
@@ -42,8 +43,21 @@ impl DpRay {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub(crate) enum DpShapeKind {
-    Sphere { center: [u64; 3], radius: u64 },
-    Plane { normal: [u64; 3], distance: u64 },
+    Sphere {
+        center: [u64; 3],
+        radius: u64,
+    },
+    Plane {
+        normal: [u64; 3],
+        distance: u64,
+    },
+    /// The host's [`TriangleSetup`]: vertices, normal, distance, dominant axis.
+    Triangle {
+        p: [[u64; 3]; 3],
+        normal: [u64; 3],
+        distance: u64,
+        axis: u8,
+    },
 }
 
 /// A shape in the datapath's format (an ObjectCache entry).
@@ -62,6 +76,7 @@ impl DpShape {
         match self.kind {
             DpShapeKind::Sphere { .. } => ShapeTag::Sphere,
             DpShapeKind::Plane { .. } => ShapeTag::Plane,
+            DpShapeKind::Triangle { .. } => ShapeTag::Triangle,
         }
     }
 
@@ -70,7 +85,8 @@ impl DpShape {
         self.format
     }
 
-    /// The shape as the datapath holds it, back in host `f64` (exact).
+    /// The shape as the datapath holds it, back in host `f64` (exact; a triangle's vertices
+    /// in the order of its [`TriangleSetup`]).
     pub fn to_host(&self) -> Shape {
         if let Some(f) = self.signal_fracs {
             return MixedShape::from_words(self.kind, f).to_host();
@@ -83,6 +99,11 @@ impl DpShape {
             DpShapeKind::Plane { normal, distance } => Shape::Plane {
                 normal: host3::<S>(normal),
                 distance: S::from_word(distance).to_host(),
+            },
+            DpShapeKind::Triangle { p, .. } => Shape::Triangle {
+                p1: host3::<S>(p[0]),
+                p2: host3::<S>(p[1]),
+                p3: host3::<S>(p[2]),
             },
         })
     }
@@ -105,4 +126,37 @@ pub(crate) fn vec_of<S: Scalar>(w: [u64; 3]) -> [S; 3] {
 pub(crate) fn host3<S: Scalar>(w: [u64; 3]) -> DVec3 {
     let v = vec_of::<S>(w);
     DVec3::new(v[0].to_host(), v[1].to_host(), v[2].to_host())
+}
+
+/// A triangle's ObjectCache words in format `S` (the ShapeLoader: the host's setup rounded to
+/// nearest, as every value it loads).
+pub(crate) fn triangle_words<S: Scalar>(
+    p1: DVec3,
+    p2: DVec3,
+    p3: DVec3,
+    c: &mut Counters,
+) -> DpShapeKind {
+    let s = TriangleSetup::of(p1, p2, p3);
+    DpShapeKind::Triangle {
+        p: s.p.map(|v| words::<S>(v, c)),
+        normal: words::<S>(s.normal, c),
+        distance: S::from_host(s.distance, c).to_word(),
+        axis: s.axis,
+    }
+}
+
+/// The registers of a triangle's words.
+#[inline]
+pub(crate) fn triangle_regs<S: Scalar>(
+    p: [[u64; 3]; 3],
+    normal: [u64; 3],
+    distance: u64,
+    axis: u8,
+) -> TriangleRegs<S> {
+    TriangleRegs {
+        p: p.map(vec_of::<S>),
+        normal: vec_of::<S>(normal),
+        distance: S::from_word(distance),
+        axis,
+    }
 }

@@ -36,6 +36,7 @@ use crate::arith::resources::{
 
 use crate::arith::format::Format;
 use crate::arith::signals::{SignalFormats, TunedFormat};
+use crate::geom::Paths;
 
 /// One unit's widths and resources.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
@@ -51,15 +52,16 @@ pub struct UnitCost {
 }
 
 /// Each unit the design instantiates for `algorithm` and the paths in use
-/// (`paths = [sphere, plane]`), with its widths and resources (module docs): the stage
+/// (`[sphere, plane]` or [`Paths`]), with its widths and resources (module docs): the stage
 /// programs' units in the order of first use, then the camera's and the traversal unit's
 /// (built in [`SignalFormats::nominal`]). These are the units of [`Micro::tuned`].
 pub fn tuned_units(
     design: Design,
     formats: &SignalFormats,
     algorithm: Algorithm,
-    paths: [bool; 2],
+    paths: impl Into<Paths>,
 ) -> Vec<UnitCost> {
+    let paths = paths.into();
     let micro = Micro::tuned(
         design,
         TunedFormat::Signals(*formats),
@@ -92,7 +94,7 @@ pub fn tuned_resources(
     design: Design,
     formats: &SignalFormats,
     algorithm: Algorithm,
-    paths: [bool; 2],
+    paths: impl Into<Paths>,
 ) -> Resources {
     tuned_units(design, formats, algorithm, paths)
         .iter()
@@ -106,7 +108,7 @@ pub fn uniform_resources(
     design: Design,
     format: Format,
     algorithm: Algorithm,
-    paths: [bool; 2],
+    paths: impl Into<Paths>,
 ) -> Resources {
     crate::accel::microarch::Micro::new(design, format, algorithm, paths).resources()
 }
@@ -116,8 +118,9 @@ pub fn format_resources(
     design: Design,
     format: &TunedFormat,
     algorithm: Algorithm,
-    paths: [bool; 2],
+    paths: impl Into<Paths>,
 ) -> Resources {
+    let paths = paths.into();
     match format {
         TunedFormat::Uniform(f) => uniform_resources(design, *f, algorithm, paths),
         TunedFormat::Signals(g) => tuned_resources(design, g, algorithm, paths),

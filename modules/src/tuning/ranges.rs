@@ -145,6 +145,13 @@ impl Ranges {
                 let t = num / den;
                 (t >= t_min).then_some(t)
             }
+            Shape::Triangle { p1, p2, p3 } => {
+                // Triangles are not tested per signal group: only the groups they share.
+                for p in [p1, p2, p3] {
+                    self.see3(G::Shape, p.to_array());
+                }
+                None
+            }
         };
         if let Some(t) = t {
             self.see(G::T, t);

@@ -16,7 +16,7 @@
 use std::cell::RefCell;
 use std::rc::Rc;
 
-use crate::accel::microarch::Micro;
+use crate::accel::microarch::{Micro, PATHS};
 use crate::accel::pipe::{stage_times, Reservations, Units};
 
 /// One deferred request: stage `s` (0-based) of `path` for test `test`, entered at `entry`,
@@ -44,13 +44,13 @@ pub(crate) struct Arbiter {
     units: Rc<Units>,
     micro: Rc<Micro>,
     /// Per path and stage, whether its requests wait for the arbiter.
-    defers: [Vec<bool>; 2],
+    defers: [Vec<bool>; PATHS],
     /// Per path and stage, whether its operations touch a shared unit.
-    shared: [Vec<bool>; 2],
+    shared: [Vec<bool>; PATHS],
     /// Per path and stage, its cycles without contention.
-    least: [Vec<u64>; 2],
+    least: [Vec<u64>; PATHS],
     /// Per path and stage, the units its operations use (bit `unit`).
-    masks: [Vec<u32>; 2],
+    masks: [Vec<u32>; PATHS],
     /// Requests not granted yet.
     pending: RefCell<Vec<Request>>,
     /// Per stage process, its last grant: the cycle its results are ready, or the unit an

@@ -51,7 +51,7 @@ impl Collector {
                 self.idfifo.pop();
                 self.units.release(used);
                 free = entry + 1;
-                env.counts.tests.set(env.counts.tests.get() + 1);
+                env.counts.test(usize::from(id.path));
                 if let Some(hit) = self.tests.result(id.test) {
                     Mutant::keep(env.mutant, &mut best, id.object, hit);
                 }

@@ -153,7 +153,8 @@ impl Host {
         let (env, host, shapes) = (env.clone(), self.clone(), shapes.to_vec());
         env.h.clone().spawn("top.host.load", async move {
             for (i, &shape) in shapes.iter().enumerate() {
-                let Some(at) = host.link.send(&env, host.sizes.shape_bits).await else {
+                let bits = host.sizes.shape_message_bits(shape.tag());
+                let Some(at) = host.link.send(&env, bits).await else {
                     env.counts.mismatch();
                     return;
                 };

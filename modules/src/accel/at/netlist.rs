@@ -11,7 +11,7 @@ use tlm::{Event, Fifo, SimHandle};
 use crate::accel::cache::{IdFifo, ObjectCache};
 use crate::accel::link::Link;
 use crate::accel::messages::{RayIn, Resp, Timed};
-use crate::accel::microarch::Micro;
+use crate::accel::microarch::{Micro, PATHS};
 use crate::accel::mutant::Mutant;
 use crate::accel::pipe::{Units, HOST_RX_DEPTH, PIPE_IN_DEPTH, RX_DEPTH};
 use crate::datapath::Datapath;
@@ -113,7 +113,7 @@ pub(crate) fn build(h: &SimHandle, p: NetlistParams) -> AtTop {
 
     // Lanes: one for both paths, or one per path in use; lane_of[path] = index into lanes.
     let lanes = micro.lanes();
-    let mut lane_of = [0usize; 2];
+    let mut lane_of = [0usize; PATHS];
     for (li, (paths, _)) in lanes.iter().enumerate() {
         for &p in paths {
             lane_of[p] = li;

@@ -9,7 +9,7 @@ use std::rc::Rc;
 use tlm::Fifo;
 
 use crate::accel::cache::ObjectCache;
-use crate::accel::microarch::{path_index, Micro};
+use crate::accel::microarch::{path_index, Micro, PATHS};
 use crate::accel::mutant::Mutant;
 use crate::accel::pipe::{leaves_after, next_free, Units};
 use crate::arith::counters::Counters;
@@ -27,7 +27,7 @@ pub(crate) struct Stage1 {
     /// The lanes' stage-2 input FIFOs.
     pub lanes: Vec<Fifo<Tok>>,
     /// Per path, its lane's index in `lanes`.
-    pub lane_of: [usize; 2],
+    pub lane_of: [usize; PATHS],
     pub rays: Rc<RayRegisters>,
     pub cache: Rc<ObjectCache>,
     /// The result registers it writes.

@@ -587,9 +587,12 @@ fn units(cx: &Ctx<'_>, files: &[Spanned<UnitFile>]) -> Result<Vec<UnitSpec>, Des
             initiation_interval_cycles,
         });
     }
+    let is_bound = |o: &Op| bound.iter().any(|(b, _)| b == o);
+    // The triangle path is optional: all of its operations bound, or none.
+    let triangles = Op::TRIANGLE.iter().any(is_bound);
     let unbound: Vec<&str> = Op::ALL
         .iter()
-        .filter(|o| !bound.iter().any(|(b, _)| b == *o))
+        .filter(|o| !is_bound(o) && (triangles || !Op::TRIANGLE.contains(o)))
         .map(|o| o.id())
         .collect();
     if !unbound.is_empty() {
@@ -597,7 +600,7 @@ fn units(cx: &Ctx<'_>, files: &[Spanned<UnitFile>]) -> Result<Vec<UnitSpec>, Des
         return Err(cx.err(
             span,
             "unit",
-            format!("no unit performs {} (every operation of both shape paths and both algorithms is bound to a unit)", unbound.join(", ")),
+            format!("no unit performs {} (every operation of the sphere and plane paths, for both algorithms, is bound to a unit; so is every triangle operation if any is)", unbound.join(", ")),
         ));
     }
     Ok(units)

@@ -16,7 +16,7 @@ use std::rc::Rc;
 
 use rustc_hash::FxHashMap;
 
-use crate::accel::microarch::Micro;
+use crate::accel::microarch::{Micro, PATHS};
 use crate::accel::pipe::{
     leaves_after, next_free, stage_times, UnitCounts, Units, ANSWER_CYCLES, COLLECT_CYCLES,
     PIPE_IN_DEPTH, RAY_REGISTER_CYCLES,
@@ -147,7 +147,7 @@ const MEMO_LIMIT: usize = 4096;
 pub(crate) struct Schedule {
     micro: Rc<Micro>,
     pub units: Units,
-    lane_of: [usize; 2],
+    lane_of: [usize; PATHS],
     rings: Rings,
     state: State,
     /// The canonical idle state (every ring empty, every time 0).
@@ -169,7 +169,7 @@ impl Schedule {
     pub fn new(micro: Rc<Micro>, id_fifo_capacity: usize) -> Schedule {
         let lanes: Vec<Vec<usize>> = micro.lanes().into_iter().map(|(p, _)| p).collect();
         let names: Vec<String> = micro.units.iter().map(|u| u.name.clone()).collect();
-        let mut lane_of = [0usize; 2];
+        let mut lane_of = [0usize; PATHS];
         for (li, paths) in lanes.iter().enumerate() {
             for &p in paths {
                 lane_of[p] = li;

@@ -158,9 +158,7 @@ impl Shared {
         self.walk.set(w);
         self.counts.add(c);
         self.counts.discarded(discarded);
-        self.counts
-            .tests
-            .set(self.counts.tests.get() + work.tests.len() as u64);
+        self.counts.tests_of(&work.tests);
         best
     }
 }
