@@ -6,7 +6,7 @@ use glam::DVec3;
 use modules::accel::{keep_nearest, BestHit};
 use modules::bvh::{Bvh, BvhError, Node, TraversalCounts, MAX_LEAF, NODE_BYTES, SAH_DEPTH};
 use modules::datapath::{reference, REFERENCE_ALGORITHM};
-use modules::geom::{Ray, Shape};
+use modules::geom::{Ray, Shape, ShapeTag};
 use modules::Algorithm;
 
 #[path = "support/rng.rs"]
@@ -83,6 +83,7 @@ fn traversal_gives_the_brute_force_answer_for_every_ray() {
                 _ => match shapes[rng.below(shapes.len() as u64) as usize] {
                     Shape::Sphere { center, .. } => center,
                     Shape::Plane { .. } => rng.vec(5.0),
+                    Shape::Triangle { p1, .. } => p1,
                 },
             };
             let dir = if k % 17 == 0 {
@@ -138,6 +139,70 @@ fn traversal_gives_the_brute_force_answer_for_every_ray() {
         tests.object_tests * 5 < brute_tests,
         "{tests:?} against {brute_tests}"
     );
+}
+
+/// A random scene with triangles among its spheres: a closed octahedron and loose triangles
+/// of mixed sizes. Triangles are bounded by their vertices' box; the traversal gives every
+/// ray the brute-force answer with both triangle tests.
+#[test]
+fn triangles_are_bounded_and_traversed() {
+    let mut hits = [0u32; 2];
+    for seed in 0..8u64 {
+        let seed = 0x7A1A_0000 + seed;
+        let mut rng = Rng::new(seed);
+        let mut shapes = random_scene(&mut rng);
+        let (c, r) = (rng.vec(10.0), rng.range(0.5, 3.0));
+        let v = [
+            DVec3::X,
+            -DVec3::X,
+            DVec3::Y,
+            -DVec3::Y,
+            DVec3::Z,
+            -DVec3::Z,
+        ]
+        .map(|d| c + d * r);
+        for (a, b) in [(0, 2), (2, 1), (1, 3), (3, 0)] {
+            for z in [4, 5] {
+                shapes.push(Shape::Triangle {
+                    p1: v[a],
+                    p2: v[b],
+                    p3: v[z],
+                });
+            }
+        }
+        for _ in 0..rng.below(60) {
+            let p = rng.vec(20.0);
+            let s = if rng.unit() < 0.2 { 1e-2 } else { 2.0 };
+            shapes.push(Shape::Triangle {
+                p1: p,
+                p2: p + rng.vec(s),
+                p3: p + rng.vec(s),
+            });
+        }
+        let bvh = Bvh::build(&shapes).unwrap();
+        for (i, alg) in [REFERENCE_ALGORITHM, Algorithm::Robust]
+            .into_iter()
+            .enumerate()
+        {
+            for k in 0..400 {
+                let origin = if k % 2 == 0 {
+                    rng.vec(30.0)
+                } else {
+                    c + rng.vec(r * 0.3)
+                };
+                let ray = Ray::new(origin, rng.dir());
+                let mut n = TraversalCounts::default();
+                let want = brute(&shapes, &ray, alg);
+                assert_eq!(
+                    bvh.nearest(&ray, alg, &mut n),
+                    want,
+                    "seed {seed:#x}, {alg}, ray {k}: {ray:?}"
+                );
+                hits[i] += u32::from(want.is_some_and(|h| h.hit.shape == ShapeTag::Triangle));
+            }
+        }
+    }
+    assert!(hits.iter().all(|&h| h > 500), "{hits:?}");
 }
 
 /// Every bounded object in exactly one leaf, leaves of 1..=MAX_LEAF, boxes nested and holding

@@ -115,6 +115,74 @@ pub fn exact(ray: &Ray, shape: &Shape, b: &Bounds) -> Exact {
                 margin,
             }
         }
+        Shape::Triangle { p1, p2, p3 } => {
+            let p = [vec(p1), vec(p2), vec(p3)];
+            let n = cross(&sub(&p[0], &p[1]), &sub(&p[2], &p[1]));
+            let den = dot(&n, &d);
+            if den.is_zero() || n.iter().all(|x| x.is_zero()) {
+                return Exact {
+                    hit: None,
+                    roots: vec![],
+                    margin: 0.0,
+                };
+            }
+            let t = dot(&n, &sub(&p[0], &o)) / &den;
+            let q = [&o[0] + &t * &d[0], &o[1] + &t * &d[1], &o[2] + &t * &d[2]];
+            // Signed distances of the hit point to the three edges' lines, positive on the
+            // triangle's side (the orientation of n), in f64.
+            let nl = f(&dot(&n, &n)).sqrt();
+            let dist: Vec<f64> = (0..3)
+                .map(|i| {
+                    let (a, b) = (&p[i], &p[(i + 1) % 3]);
+                    let e = sub(b, a);
+                    let side = dot(&cross(&e, &sub(&q, a)), &n);
+                    f(&side) / (nl * f(&dot(&e, &e)).sqrt())
+                })
+                .collect();
+            let inside = dist.iter().all(|&x| x >= 0.0) || dist.iter().all(|&x| x <= 0.0);
+            let margin = if dist.iter().all(|&x| x >= 0.0) {
+                dist.iter().cloned().fold(f64::INFINITY, f64::min)
+            } else if dist.iter().all(|&x| x <= 0.0) {
+                -dist.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+            } else {
+                // Outside: minus the largest distance on the wrong side.
+                let flip = if dist.iter().filter(|&&x| x > 0.0).count() >= 2 {
+                    1.0
+                } else {
+                    -1.0
+                };
+                -dist
+                    .iter()
+                    .map(|&x| (-flip * x).max(0.0))
+                    .fold(0.0, f64::max)
+            };
+            let parallel = f(&den.abs()) / nl < b.parallel_tolerance;
+            let hit = (inside && !parallel && in_plane_range(&t)).then(|| f(&t));
+            Exact {
+                hit,
+                roots: vec![f(&t)],
+                margin,
+            }
+        }
+    }
+}
+
+fn cross(a: &V, b: &V) -> V {
+    [
+        &a[1] * &b[2] - &a[2] * &b[1],
+        &a[2] * &b[0] - &a[0] * &b[2],
+        &a[0] * &b[1] - &a[1] * &b[0],
+    ]
+}
+
+/// `|N̂·D|` of a triangle (0 when degenerate), in f64.
+pub fn triangle_cos(ray: &Ray, p: [DVec3; 3]) -> f64 {
+    let n = (p[0] - p[1]).cross(p[2] - p[1]);
+    let l = n.length();
+    if l == 0.0 {
+        0.0
+    } else {
+        (n.dot(ray.dir) / l).abs()
     }
 }
 
@@ -175,6 +243,27 @@ pub fn stated(format: Format, alg: Algorithm, ray: &Ray, shape: &Shape, ex: &Exa
                 t_bound: 16.0 * e * (s + t) / ex.margin.max(e) + 2.0 * e,
             }
         }
+        Shape::Triangle { p1, p2, p3 } => {
+            // Vertices, shear (or normal) and depth rounded: an edge moves by a few units of
+            // the scale, the depth by as many over the cosine.
+            let s = [p1, p2, p3]
+                .iter()
+                .map(|p| (ray.origin - *p).length())
+                .fold(floor, f64::max);
+            let t = ex.roots.first().copied().unwrap_or(0.0).abs();
+            let cos = triangle_cos(ray, [p1, p2, p3]).max(e);
+            // Robust's depth divides by the edge functions' sum, twice the projected area
+            // (at least `|N|·cos`), each edge function rounded at the scale of `S²`.
+            let area2 = (p1 - p2).cross(p3 - p2).length().max(e);
+            let depth = match alg {
+                Algorithm::Textbook => 0.0,
+                Algorithm::Robust => 32.0 * e * t * (s * s + s) / (area2 * cos),
+            };
+            Stated {
+                margin_bound: 64.0 * e * (s + t) / cos,
+                t_bound: 64.0 * e * (s + t) / cos + depth + 2.0 * e,
+            }
+        }
     }
 }
 
@@ -213,9 +302,13 @@ pub fn check(
         .roots
         .iter()
         .any(|r| (r - b.t_min).abs() <= st.t_bound || (r - b.t_max).abs() <= st.t_bound);
-    let near_boundary = match shape {
+    let near_boundary = match *shape {
         Shape::Sphere { .. } => ex.margin.abs() <= st.margin_bound,
         Shape::Plane { .. } => (ex.margin - b.parallel_tolerance).abs() <= st.margin_bound,
+        Shape::Triangle { p1, p2, p3 } => {
+            ex.margin.abs() <= st.margin_bound
+                || triangle_cos(ray, [p1, p2, p3]) <= b.parallel_tolerance + 16.0 * eps(format)
+        }
     };
     let ambiguous = near_end || near_boundary;
     let verdict = judge(format, ray, got, &ex, &st, ambiguous);

@@ -23,7 +23,7 @@ pub struct Case {
     pub t_min: f64,
 }
 
-fn case(name: impl Into<String>, ray: Ray, shape: Shape, t_min: f64) -> Case {
+pub fn case(name: impl Into<String>, ray: Ray, shape: Shape, t_min: f64) -> Case {
     Case {
         name: name.into(),
         ray,
@@ -230,7 +230,7 @@ pub fn suite() -> Vec<Case> {
     v
 }
 
-fn in_range(format: Format, alg: Algorithm, c: &Case, roots: &[f64]) -> bool {
+pub fn in_range(format: Format, alg: Algorithm, c: &Case, roots: &[f64]) -> bool {
     let Format::Fixed(ff) = format else {
         return true;
     };
@@ -245,10 +245,11 @@ fn in_range(format: Format, alg: Algorithm, c: &Case, roots: &[f64]) -> bool {
     int_bits_needed(r, alg) <= ff.int_bits()
 }
 
-fn scale(c: &Case) -> f64 {
+pub fn scale(c: &Case) -> f64 {
     let s = match c.shape {
         Shape::Sphere { center, radius } => (c.ray.origin - center).length().max(radius),
         Shape::Plane { distance, .. } => c.ray.origin.abs().max_element().max(distance.abs()),
+        Shape::Triangle { p1, .. } => (c.ray.origin - p1).length(),
     };
     s.max(1.0)
 }

@@ -6,6 +6,7 @@ mod hard_cases;
 mod misclassification;
 mod properties;
 mod timing;
+mod triangles;
 mod units_bit_true;
 
 #[path = "../support/rng.rs"]

@@ -99,6 +99,7 @@ fn reference_exact(t: &Test, alg: Algorithm, b: &Bounds) -> Exact {
                 margin: den.abs(),
             }
         }
+        Shape::Triangle { .. } => unreachable!("the generator makes no triangles"),
     }
 }
 
@@ -111,6 +112,7 @@ fn agrees(format: Format, alg: Algorithm, t: &Test) -> Result<(), String> {
     let near_boundary = match t.shape {
         Shape::Sphere { .. } => want.margin.abs() <= st.margin_bound,
         Shape::Plane { .. } => (want.margin - b.parallel_tolerance).abs() <= st.margin_bound,
+        Shape::Triangle { .. } => unreachable!("the generator makes no triangles"),
     };
     let near_end = want.roots.iter().any(|r| r.abs() <= st.t_bound);
     if c.any() {

@@ -231,6 +231,7 @@ impl<'s, 'i> RowRenderer<'s, 'i> {
             let mut n = match obj.shape {
                 Shape::Sphere { center, radius } => (p - center) / radius,
                 Shape::Plane { normal, .. } => normal,
+                Shape::Triangle { p1, p2, p3 } => (p1 - p2).cross(p3 - p2).normalize(),
             };
             if n.dot(ray.dir) > 0.0 {
                 n = -n;

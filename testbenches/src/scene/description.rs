@@ -115,6 +115,9 @@ impl Scene {
             let m = match o.shape {
                 Shape::Sphere { center, radius } => center.abs().max_element() + radius,
                 Shape::Plane { distance, .. } => distance.abs().max(1.0),
+                Shape::Triangle { p1, p2, p3 } => {
+                    p1.abs().max(p2.abs()).max(p3.abs()).max_element()
+                }
             };
             shape_max_abs = shape_max_abs.max(m);
         }

@@ -297,6 +297,7 @@ impl Stimulus {
             let ok = s.objects.iter().all(|o| match o {
                 Shape::Sphere { .. } => spheres,
                 Shape::Plane { .. } => planes,
+                Shape::Triangle { .. } => false,
             });
             if ok {
                 return s;
@@ -382,6 +383,7 @@ impl Stimulus {
             (_, Shape::Plane { normal, .. }) => {
                 Ray::new(origin, normal.cross(self.unit()) + normal * 1e-6)
             }
+            (_, Shape::Triangle { p1, p2, p3 }) => Ray::new(origin, (p1 + p2 + p3) / 3.0 - origin),
         };
         if ray.dir.is_finite() && ray.origin.is_finite() {
             ray
