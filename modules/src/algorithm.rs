@@ -1,14 +1,18 @@
-//! The ray-sphere algorithms the datapath implements (see [`crate::datapath`] for their steps).
+//! The algorithms the datapath implements (see [`crate::datapath`] for the sphere's steps and
+//! [`crate::datapath::triangle`] for the triangle's): `textbook` is the seed's sphere test and
+//! POV-Ray 3.7's triangle test, `robust` the Ray Tracing Gems sphere test and the watertight
+//! triangle test (Woop, Benthin and Wald, JCGT 2013). Planes have one test.
 
 use std::fmt;
 use std::str::FromStr;
 
-/// Ray-sphere algorithm.
+/// Ray-sphere and ray-triangle algorithm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Algorithm {
-    /// The seed's test (Ericson 5.3.2, with `c = m·m − r²`).
+    /// The seed's sphere test (Ericson 5.3.2, with `c = m·m − r²`); POV-Ray 3.7's triangle.
     Textbook,
-    /// Ray Tracing Gems ch. 7: discriminant from the perpendicular distance, `q = −b − sign(b)√Δ`.
+    /// Ray Tracing Gems ch. 7: discriminant from the perpendicular distance, `q = −b − sign(b)√Δ`;
+    /// the watertight triangle.
     Robust,
 }
 

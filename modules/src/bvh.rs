@@ -4,7 +4,7 @@
 //! nearest wins, the first on ties).
 //!
 //! # Build
-//! Binned surface-area heuristic over the bounded objects (spheres): at each node the axis of
+//! Binned surface-area heuristic over the bounded objects (spheres, triangles): at each node the axis of
 //! the largest centroid extent (the lowest axis on ties) is cut into [`BINS`] equal bins and
 //! the [`BINS`]` − 1` planes between them are costed as
 //! `COST_TRAVERSAL + COST_OBJECT · (A_L·N_L + A_R·N_R) / A` (`A` surface areas, `N` object
@@ -29,6 +29,10 @@
 //! sphere test rounds too, and may report a hit for a ray that misses the exact sphere by a
 //! few ulps of `|O − C|²/r` (a grazing ray); such a hit can lie outside the exact box. The
 //! randomised tests (`modules/tests/bvh.rs`, the scene test in `testbenches`) find none.
+//! A triangle's box is its vertices' least and greatest coordinates (exact in `f64`), moved
+//! out and rounded to `f32` as a sphere's, its centroid the box's centre. A triangle hit
+//! lies in the triangle's plane within the test's rounding, so the same residual applies
+//! (a hit a few ulps outside an edge that is on the box).
 //!
 //! # Memory layout
 //! [`Bvh::node_bytes`]: [`Bvh::nodes`] as consecutive 32-byte [`Node`]s ([`NODE_BYTES`]; the

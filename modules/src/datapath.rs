@@ -1,4 +1,4 @@
-//! The intersect-test datapath: ray-sphere and ray-plane, bit-true in any [`Format`](crate::arith::format::Format).
+//! The intersect-test datapath: ray-sphere, ray-plane and ray-triangle, bit-true in any [`Format`](crate::arith::format::Format).
 //!
 //! [`Datapath`] converts host shapes and rays once ([`Datapath::load_shape`],
 //! [`Datapath::load_ray`]) and runs [`Datapath::intersect`], which matches on the format once and
@@ -30,10 +30,19 @@
 //! hold, so it is a miss (robust's `t0 = c/q` likewise drops out, leaving `t1`); such an
 //! overflow changes no result and is counted apart ([`Outcome::overflows_discarded`]).
 //!
+//! # Ray-triangle
+//! [`triangle`]: `textbook` is POV-Ray 3.7's test (the host's setup: unit normal, distance,
+//! dominant axis; per test the plane's depth, then the projected point against the three
+//! edges: not watertight), `robust` the watertight test of Woop, Benthin and Wald (shear to
+//! the ray's dominant axis, edge functions with their fallback when one is exactly 0): a ray
+//! through a shared edge or vertex of a closed mesh hits one of its triangles in every format.
+//! A triangle depth counts from `t_min` on, as a plane's.
+//!
 //! # Where a test is decided
 //! [`Datapath::intersect_outcome`] gives, with the result, the branch the format's values
-//! took ([`Miss`]): stage 3 for a negative discriminant, an origin outside pointing away or a
-//! ray parallel to the plane; stage 4 for a depth out of range. The accelerator times each
+//! took ([`Miss`]): stage 3 for a negative discriminant, an origin outside pointing away, a
+//! ray parallel to the plane (or to a triangle's), a watertight triangle test's edge signs;
+//! stage 4 for a depth out of range and POV-Ray's triangle edge tests. The accelerator times each
 //! test by it.
 //! The point is `O + t·D` (multiply-add per component, truncated once).
 //!

@@ -11,6 +11,20 @@
 //! | s4 | `t = num / den` (divider); `t` out of range: miss | `√Δ` (square root) | `√Δ`, then `c / q` (divider) |
 //! | s5 | `O + t·D` (scale) | `O + t·D` (scale) | `O + t·D` (scale) |
 //!
+//! The triangle path (`triangle.*` operations in a design file, all of them or none):
+//!
+//! | stage | triangle `textbook` (POV-Ray 3.7) | triangle `robust` (watertight) |
+//! |---|---|---|
+//! | s2 | `N·D`, `N·O` (dot products) | `1/D.kz` (divider), then `Sx, Sy` (scale), then the sheared `A, B, C` (cross product) |
+//! | s3 | `−(dist + N·O)`; parallel? miss | edge functions `U, V, W` (cross product); signs differ or `det = 0`? miss |
+//! | s4 | `t = num / den` (divider), then `O + t·D` (scale), then the three edge tests (cross product); out of range or outside: miss | `Sz·A.kz` (scale), then `T` (dot), then `T / det` (divider); out of range: miss |
+//! | s5 | (the point is s4's) | `O + t·D` (scale) |
+//!
+//! A cross-product unit is six multipliers and three subtractors (three `a·b − c·d`); its
+//! timing is the scale unit's. A scene with triangles on a design that binds no triangle
+//! operation is refused ([`crate::accel::ElabError::NoUnitsFor`]); a design with
+//! `lanes = 2` has a lane per shape path in use (three with triangles).
+//!
 //! A test that misses at s3 (or s4) leaves the pipeline from that stage (the seed's figure
 //! 10: the paths branch on hit or miss); the collector still takes results in issue order.
 //!
