@@ -100,11 +100,12 @@ pub trait Scalar: Copy + PartialOrd + std::fmt::Debug + Send + Sync + 'static {
     /// triangle test's fallback for an edge function on the edge (Woop, Benthin and Wald,
     /// JCGT 2013). Fixed point: the accumulator is exact already, so the same value. `f32`:
     /// the products and the difference in `f64` (exact products, one rounding), rounded back
-    /// to `f32` (a sign kept, a magnitude below `f32`'s range a signed zero). `f64`: the
-    /// products' rounding errors by fused multiply-add, `(ab − cd)` then being
-    /// `err(ab) − err(cd)` (the rounded products were equal), one rounding. Either way the
-    /// result's sign is that of the exact value, and swapping `(a, b)` with `(c, d)` negates
-    /// it exactly.
+    /// to `f32` (a sign kept, a magnitude below `f32`'s range a signed zero). `f64`:
+    /// `(ab − cd) + (err(ab) − err(cd))` with the products' rounding errors by fused
+    /// multiply-add (where `ab` and `cd` rounded equal, the exact difference of the errors,
+    /// rounded once). The test recomputes all three edge functions when one is 0, as the
+    /// paper does. Either way a zero's sign becomes that of the exact value, and swapping
+    /// `(a, b)` with `(c, d)` negates the result exactly.
     #[inline]
     fn sub_products_refined(a: Self, b: Self, c: Self, d: Self, k: &mut Counters) -> Self::Wide {
         Self::sub_products(a, b, c, d, k)
