@@ -245,6 +245,7 @@ impl<'s, 'i> RowRenderer<'s, 'i> {
             let normal = match o.shape {
                 Shape::Sphere { center, radius } => (b.hit.point - center) / radius,
                 Shape::Plane { normal, .. } => normal,
+                Shape::Triangle { p1, p2, p3 } => (p1 - p2).cross(p3 - p2).normalize(),
             };
             SceneHit {
                 t: b.hit.t,

@@ -412,6 +412,9 @@ impl Scene {
             let m = match o.shape {
                 Shape::Sphere { center, radius } => center.abs().max_element() + radius,
                 Shape::Plane { distance, .. } => distance.abs().max(1.0),
+                Shape::Triangle { p1, p2, p3 } => {
+                    p1.abs().max(p2.abs()).max(p3.abs()).max_element()
+                }
             };
             shape_max_abs = shape_max_abs.max(m);
         }
@@ -423,6 +426,7 @@ impl Scene {
             objects: self.objects.len(),
             spheres: count(ShapeTag::Sphere),
             planes: count(ShapeTag::Plane),
+            triangles: count(ShapeTag::Triangle),
             host_objects: self.host_objects.len(),
             lights: self.lights.len(),
             shape_max_abs_coordinate: shape_max_abs,
@@ -440,6 +444,8 @@ pub struct SceneNeeds {
     pub spheres: usize,
     /// Planes (the ray-plane path is needed if > 0).
     pub planes: usize,
+    /// Triangles (the ray-triangle path is needed if > 0).
+    pub triangles: usize,
     /// Objects tested on the host (shapes the accelerator does not have, CSG).
     pub host_objects: usize,
     /// Lights (each lit hit casts one shadow ray per light and area-light sample).

@@ -254,6 +254,21 @@ impl Parser {
             }
         }
         if top {
+            if let Some(shapes) = accel_mesh(o) {
+                // A mesh of plain triangles: each triangle an object of the accelerator, all
+                // with the mesh's texture.
+                let texture = self.texture_id(o.texture.as_ref(), acc, out);
+                let interior = o.interior.unwrap_or(self.defaults.interior);
+                for shape in shapes {
+                    out.objects.push(Object {
+                        shape,
+                        texture,
+                        interior,
+                        flags: o.flags,
+                    });
+                }
+                return Ok(());
+            }
             if let Some(shape) = accel_shape(o) {
                 let texture = self.texture_id(o.texture.as_ref(), acc, out);
                 out.objects.push(Object {
@@ -382,7 +397,7 @@ fn light_object(l: Light, span: Span) -> ObjectDef {
 /// sphere under translations, rotations and uniform scales, as POV-Ray's sphere keeps its
 /// centre and radius; a plane under any invertible transform), with no CSG modifiers.
 fn accel_shape(o: &ObjectDef) -> Option<Shape> {
-    if o.inverse || !o.clipped_by.is_empty() || o.bounded_by.is_some() {
+    if o.inverse || !o.clipped_by.is_empty() || o.bounded_by.is_some() || o.flags.no_image || o.flags.no_reflection {
         return None;
     }
     let ObjKind::Primitive(p) = &o.kind else {
@@ -400,6 +415,14 @@ fn accel_shape(o: &ObjectDef) -> Option<Shape> {
                 radius: radius * s,
             })
         }
+        (Primitive::Triangle { p1, p2, p3 }, t) => {
+            let (p1, p2, p3) = match t {
+                Some(t) => (t.transform_point(*p1), t.transform_point(*p2), t.transform_point(*p3)),
+                None => (*p1, *p2, *p3),
+            };
+            let s = Shape::Triangle { p1, p2, p3 };
+            (!s.is_degenerate()).then_some(s)
+        }
         (Primitive::Plane { normal, distance }, t) => {
             let (n, d) = match t {
                 None => (*normal, *distance),
@@ -416,6 +439,33 @@ fn accel_shape(o: &ObjectDef) -> Option<Shape> {
         }
         _ => None,
     }
+}
+
+/// The accelerator's triangles of a top-level mesh of plain triangles (no smooth ones, no
+/// CSG modifiers, no flags the accelerator cannot honour), its transform applied to the
+/// vertices as POV-Ray applies it.
+fn accel_mesh(o: &ObjectDef) -> Option<Vec<Shape>> {
+    let ObjKind::Mesh(tris) = &o.kind else {
+        return None;
+    };
+    if o.inverse || !o.clipped_by.is_empty() || o.bounded_by.is_some() || o.flags.no_image || o.flags.no_reflection {
+        return None;
+    }
+    let mut out = Vec::with_capacity(tris.len());
+    for p in tris.iter() {
+        let Primitive::Triangle { p1, p2, p3 } = p else {
+            return None;
+        };
+        let (p1, p2, p3) = match &o.transform {
+            Some(t) => (t.transform_point(*p1), t.transform_point(*p2), t.transform_point(*p3)),
+            None => (*p1, *p2, *p3),
+        };
+        let s = Shape::Triangle { p1, p2, p3 };
+        if !s.is_degenerate() {
+            out.push(s);
+        }
+    }
+    Some(out)
 }
 
 /// The scale factor of a transform that is a rotation, translation and uniform scale.
