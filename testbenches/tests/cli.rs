@@ -228,18 +228,18 @@ fn scene_errors_exit_2_and_name_file_line_column() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(
         dir.path().join("bad.pov"),
-        "sphere { <0,0,0>, 1 }\n  box { 0, 1 }\n",
+        "sphere { <0,0,0>, 1 }\n  julia_fractal { <0.4, 0, 0, 0> }\n",
     )
     .unwrap();
     let o = rtaccel(dir.path(), &["render", "bad.pov"]);
     assert_eq!(o.status.code(), Some(2));
     let e = stderr(&o);
     assert!(
-        e.contains("bad.pov:2:3: unsupported construct `box`"),
+        e.contains("bad.pov:2:3: unsupported construct `julia_fractal`"),
         "{e}"
     );
     assert!(
-        e.contains("box { 0, 1 }"),
+        e.contains("julia_fractal { <0.4, 0, 0, 0> }"),
         "caret snippet shows the line: {e}"
     );
     assert!(!dir.path().join("out").exists(), "no output on failure");

@@ -1,1 +1,1 @@
-box { 0, 1 }
+julia_fractal { <0.4, 0, 0, 0> }

@@ -32,6 +32,15 @@ pub fn summary(s: &JobStats) -> String {
         &group_digits(s.seed.intersection_tests),
         &group_digits(s.intersection_tests),
     );
+    if s.host_tests > 0 {
+        // Only for scenes with objects the accelerator has no path for (the seed's scenes
+        // print as they always did).
+        row(&mut t, "host tests (f64)", "-", &group_digits(s.host_tests));
+        let share = s
+            .accelerated_share
+            .map_or("-".to_string(), |v| format!("{:.1}%", 100.0 * v));
+        row(&mut t, "accelerated share of tests", "100%", &share);
+    }
     row(
         &mut t,
         "rays (primary + shadow)",

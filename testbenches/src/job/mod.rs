@@ -57,7 +57,7 @@ pub use config::{JobConfig, JobError, Pass, DEFAULT_FORMAT};
 pub use intersector::AcceleratorIntersector;
 use intersector::Timed;
 pub use stats::{
-    reference_name, FormatSearch, JobStats, SeedFigures, WallStats, SEED_ACCELERATOR_NS_PER_TEST,
+    reference_name, FormatSearch, JobStats, RaysByKind, SeedFigures, WallStats, SEED_ACCELERATOR_NS_PER_TEST,
     SEED_INTERSECTION_TESTS, SEED_SOFTWARE_NS_PER_TEST,
 };
 
@@ -241,7 +241,7 @@ fn run_model(
         software: software_wall,
         started,
     };
-    let (stats, a) = figures(
+    let (mut stats, a) = figures(
         config,
         &accelerator,
         (&test.counts, test.max_abs_ray_origin),
@@ -250,6 +250,7 @@ fn run_model(
         walls,
         searched.as_ref(),
     );
+    stats.stand_ins = scene.stand_ins.clone();
     Ok(JobOutcome {
         render: test,
         reference,
@@ -405,7 +406,7 @@ pub fn run_job_streamed(
         software: software_wall,
         started,
     };
-    let (stats, a) = figures(
+    let (mut stats, a) = figures(
         config,
         &accelerator,
         (&test.counts, test.max_abs_ray_origin),
@@ -414,6 +415,7 @@ pub fn run_job_streamed(
         walls,
         searched.as_ref(),
     );
+    stats.stand_ins = scene.stand_ins.clone();
     Ok(Some(StreamedJob {
         image,
         error_map,
@@ -532,6 +534,25 @@ fn job_stats(
         link_bytes: a.link_bytes,
         kernel_activations: a.kernel_activations,
         box_tests: a.box_tests,
+        tests_by_shape: a.tests_by_shape,
+        host_tests: counts.host_tests,
+        host_tests_by_shape: counts
+            .host_tests_by_shape
+            .iter()
+            .filter(|(_, n)| *n > 0)
+            .map(|(k, n)| (k.to_string(), n))
+            .collect(),
+        rays_by_kind: RaysByKind {
+            primary: counts.primary_rays,
+            shadow: counts.shadow_rays,
+            reflected: counts.reflected_rays,
+            refracted: counts.refracted_rays,
+        },
+        accelerated_share: {
+            let all = a.intersection_tests + counts.host_tests;
+            (all > 0).then(|| a.intersection_tests as f64 / all as f64)
+        },
+        stand_ins: Vec::new(),
         node_fetches: a.node_fetches,
         node_cache_hit_rate: a.node_cache_hit_rate,
         dram_bytes: a.dram_bytes,

@@ -170,6 +170,21 @@ pub struct JobStats {
     pub max_abs_ray_origin: f64,
     /// Ray-box tests of the traversal unit (0 for the ObjectCache designs).
     pub box_tests: u64,
+    /// The accelerator's ray-object tests by shape path (they add up to `intersection_tests`).
+    pub tests_by_shape: modules::accel::TestsByShape,
+    /// Ray-object tests done on the host (every ray against each object the accelerator has
+    /// no path for; 0 when the design has every shape of the scene).
+    pub host_tests: u64,
+    /// The host's primitive tests by shape (`box`, `cylinder`, ...; inside CSG each
+    /// primitive tested counts).
+    pub host_tests_by_shape: std::collections::BTreeMap<String, u64>,
+    /// Rays by kind: primary, shadow (with their continuations through transparent
+    /// objects), reflected, refracted.
+    pub rays_by_kind: RaysByKind,
+    /// `intersection_tests / (intersection_tests + host_tests)` (`null` without tests).
+    pub accelerated_share: Option<f64>,
+    /// Appearance features rendered with a stand-in (`--stand-in`), one line each.
+    pub stand_ins: Vec<String>,
     /// Node reads of the traversal unit.
     pub node_fetches: u64,
     /// Node cache hits over lookups (`null` without a traversal unit, or untimed).
@@ -185,6 +200,19 @@ pub struct JobStats {
     pub seed: SeedFigures,
     /// Wall-clock figures (not deterministic).
     pub wall: WallStats,
+}
+
+/// Rays the renderer cast, by kind.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct RaysByKind {
+    /// One per pixel.
+    pub primary: u64,
+    /// Towards lights (area lights: one per sample).
+    pub shadow: u64,
+    /// Reflected (`finish { reflection }`).
+    pub reflected: u64,
+    /// Refracted or transmitted (filter, transmit).
+    pub refracted: u64,
 }
 
 /// `--format auto`'s choice: which candidate of the search, and whether it meets the target

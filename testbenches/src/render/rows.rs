@@ -368,7 +368,11 @@ impl<'s, 'i> RowRenderer<'s, 'i> {
                 let Some(hit) = hit else {
                     let mut bg = self.background(ray);
                     if let Some(f) = scene.fog {
-                        bg = DVec3::new(f.color[0], f.color[1], f.color[2]);
+                        // At infinite depth only the fog's filter and transmit let the
+                        // background through.
+                        let fog = DVec3::new(f.color[0], f.color[1], f.color[2]);
+                        let (fil, tr) = (f.color[3], f.color[4]);
+                        bg = (1.0 - fil - tr) * fog + bg * (fil * fog + DVec3::splat(tr));
                     }
                     if first {
                         self.color[task.column] = bg;
@@ -381,10 +385,14 @@ impl<'s, 'i> RowRenderer<'s, 'i> {
                     weight *= lighting::fade(&int, hit.t);
                 }
                 if let Some(f) = scene.fog {
+                    // POV-Ray's constant fog: a share k = exp(-t / distance) of the colour
+                    // behind comes through, the rest is the fog's own colour, whose filter
+                    // and transmit let the light behind through as well.
                     let k = (-hit.t / f.distance).exp();
                     let fog = DVec3::new(f.color[0], f.color[1], f.color[2]);
-                    self.color[task.column] += weight * (1.0 - k) * fog;
-                    weight *= k;
+                    let (fil, tr) = (f.color[3], f.color[4]);
+                    self.color[task.column] += weight * (1.0 - k) * (1.0 - fil - tr) * fog;
+                    weight *= DVec3::splat(k) + (1.0 - k) * (fil * fog + DVec3::splat(tr));
                 }
                 if first {
                     self.counts.primary_hits += 1;

@@ -26,8 +26,8 @@
 //! assert_eq!(scene.objects.len(), 4); // three spheres and the plane: the accelerator's
 //! assert_eq!(scene.host_objects.len(), 1); // the box: the host's
 //!
-//! let err = parse_str("bad.pov", "blob { threshold 0.5 }").unwrap_err();
-//! assert!(err.to_string().starts_with("bad.pov:1:1: unsupported construct `blob`"));
+//! let err = parse_str("bad.pov", "julia_fractal { <0.4, 0, 0, 0> }").unwrap_err();
+//! assert!(err.to_string().starts_with("bad.pov:1:1: unsupported construct `julia_fractal`"));
 //! ```
 
 mod builtins;
