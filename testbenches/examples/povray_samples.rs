@@ -107,7 +107,12 @@ fn short(p: &str) -> String {
 }
 
 fn povray_render(a: &Args, scene: &Path, rel: &str) -> Result<image::RgbImage, String> {
-    let png = a.renders.join(format!("{}-{}x{}.png", rel.replace('/', "__"), a.width, a.height));
+    let png = a.renders.join(format!(
+        "{}-{}x{}.png",
+        rel.replace('/', "__"),
+        a.width,
+        a.height
+    ));
     if !png.is_file() {
         std::fs::create_dir_all(&a.renders).map_err(|e| e.to_string())?;
         let dir = scene.parent().unwrap_or(Path::new("."));
@@ -118,7 +123,12 @@ fn povray_render(a: &Args, scene: &Path, rel: &str) -> Result<image::RgbImage, S
             .arg(format!("+H{}", a.height))
             .args(["-D", "-A", "-P", "+WT1", "-GA"])
             .arg(format!("+I{}", scene.display()))
-            .arg(format!("+O{}", std::path::absolute(&png).map_err(|e| e.to_string())?.display()))
+            .arg(format!(
+                "+O{}",
+                std::path::absolute(&png)
+                    .map_err(|e| e.to_string())?
+                    .display()
+            ))
             .arg(format!("+L{}", dir.display()))
             .current_dir(dir)
             .stdout(std::process::Stdio::null())
@@ -173,9 +183,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         },
                         Ok(r) => {
                             let ours = r.to_rgb8();
-                            let psnr = povray_render(&a, scene, &rel).and_then(|theirs| {
-                                psnr(&ours, &theirs).map_err(|e| e.to_string())
-                            });
+                            let psnr = povray_render(&a, scene, &rel)
+                                .and_then(|theirs| psnr(&ours, &theirs).map_err(|e| e.to_string()));
                             Outcome::Rendered {
                                 psnr,
                                 stand_ins: s.stand_ins.len(),
@@ -218,7 +227,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             Outcome::Stopped { construct, message } => {
                 *blockers.entry(construct.clone()).or_default() += 1;
-                (format!("`{}`", message.replace('|', "\\|").replace('`', "'")), "-".into())
+                (
+                    format!("`{}`", message.replace('|', "\\|").replace('`', "'")),
+                    "-".into(),
+                )
             }
         };
         rows.push_str(&format!("| `{rel}` | {status} | {db} |\n"));
@@ -233,10 +245,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (c, n) in top.iter().take(15) {
         summary.push_str(&format!("- `{c}`: {n}\n"));
     }
-    let table = format!(
-        "{summary}\n| scene | rtaccel | PSNR vs POV-Ray |\n|---|---|---:|\n{rows}"
+    let table = format!("{summary}\n| scene | rtaccel | PSNR vs POV-Ray |\n|---|---|---:|\n{rows}");
+    eprintln!(
+        "{rendered}/{total} render, {db30} >= 30 dB, {db40} >= 40 dB ({:.0} s)",
+        started.elapsed().as_secs_f64()
     );
-    eprintln!("{rendered}/{total} render, {db30} >= 30 dB, {db40} >= 40 dB ({:.0} s)", started.elapsed().as_secs_f64());
     match &a.out {
         Some(path) => {
             let text = std::fs::read_to_string(path)?;

@@ -57,8 +57,8 @@ pub use config::{JobConfig, JobError, Pass, DEFAULT_FORMAT};
 pub use intersector::AcceleratorIntersector;
 use intersector::Timed;
 pub use stats::{
-    reference_name, FormatSearch, JobStats, RaysByKind, SeedFigures, WallStats, SEED_ACCELERATOR_NS_PER_TEST,
-    SEED_INTERSECTION_TESTS, SEED_SOFTWARE_NS_PER_TEST,
+    reference_name, FormatSearch, JobStats, RaysByKind, SeedFigures, WallStats,
+    SEED_ACCELERATOR_NS_PER_TEST, SEED_INTERSECTION_TESTS, SEED_SOFTWARE_NS_PER_TEST,
 };
 
 /// What a job produced.

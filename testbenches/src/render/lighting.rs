@@ -64,7 +64,7 @@ impl LitPoint {
 
     /// The diffuse, phong and specular light `light` adds, seen `toward` it; `None` when the
     /// light is behind the surface (`N·L < EPSILON`: no shadow ray).
-    pub fn from_light(&self, toward: &Toward) -> Option<DVec3> {
+    pub fn lit_by(&self, toward: &Toward) -> Option<DVec3> {
         let f = &self.finish;
         let l = toward.dir;
         let cos = self.normal.dot(l);
@@ -123,7 +123,8 @@ impl LitPoint {
         } else if f.reflection_min == f.reflection_max {
             f.reflection_min
         } else {
-            f.reflection_min + (f.reflection_max - f.reflection_min) * (1.0 - cos).powf(f.reflection_falloff)
+            f.reflection_min
+                + (f.reflection_max - f.reflection_min) * (1.0 - cos).powf(f.reflection_falloff)
         };
         if f.reflection_exponent != 1.0 {
             r = DVec3::new(
@@ -247,7 +248,11 @@ pub(crate) fn toward(light: &Light, p: DVec3) -> Option<Toward> {
     Some(Toward {
         dir,
         distance,
-        color: if scale == 1.0 { light.color } else { light.color * scale },
+        color: if scale == 1.0 {
+            light.color
+        } else {
+            light.color * scale
+        },
     })
 }
 
@@ -280,15 +285,26 @@ pub(crate) fn shadow_targets(light: &Light, p: DVec3) -> Vec<DVec3> {
     let mut out = Vec::with_capacity((n1 * n2) as usize);
     for j in 0..n2 {
         for i in 0..n1 {
-            let mut s = if n1 > 1 { i as f64 / (n1 - 1) as f64 - 0.5 } else { 0.0 };
-            let mut t = if n2 > 1 { j as f64 / (n2 - 1) as f64 - 0.5 } else { 0.0 };
+            let mut s = if n1 > 1 {
+                i as f64 / (n1 - 1) as f64 - 0.5
+            } else {
+                0.0
+            };
+            let mut t = if n2 > 1 {
+                j as f64 / (n2 - 1) as f64 - 0.5
+            } else {
+                0.0
+            };
             if a.circular {
                 // The square's point on the disc of the same extent (concentric mapping).
                 let (x, y) = (2.0 * s, 2.0 * t);
                 let (r, phi) = if x.abs() > y.abs() {
                     (x, std::f64::consts::FRAC_PI_4 * (y / x))
                 } else if y != 0.0 {
-                    (y, std::f64::consts::FRAC_PI_2 - std::f64::consts::FRAC_PI_4 * (x / y))
+                    (
+                        y,
+                        std::f64::consts::FRAC_PI_2 - std::f64::consts::FRAC_PI_4 * (x / y),
+                    )
                 } else {
                     (0.0, 0.0)
                 };

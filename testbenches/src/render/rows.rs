@@ -238,7 +238,13 @@ impl<'s, 'i> RowRenderer<'s, 'i> {
     }
 
     /// The nearest hit over both sets of objects, given the accelerator's answer.
-    fn nearest(&mut self, ray: &Ray, accel: Option<BestHit>, primary: bool, kind: Kind) -> Option<SceneHit> {
+    fn nearest(
+        &mut self,
+        ray: &Ray,
+        accel: Option<BestHit>,
+        primary: bool,
+        kind: Kind,
+    ) -> Option<SceneHit> {
         let scene = self.scene;
         let mut best = accel.map(|b| {
             let o = &scene.objects[b.object as usize];
@@ -269,7 +275,13 @@ impl<'s, 'i> RowRenderer<'s, 'i> {
                 continue;
             }
             self.counts.host_tests += 1;
-            if let Some(i) = h.solid.nearest_with(&gray, geo::MIN_ISECT_DEPTH, t_max, &mut self.host_tests, &mut self.scratch) {
+            if let Some(i) = h.solid.nearest_with(
+                &gray,
+                geo::MIN_ISECT_DEPTH,
+                t_max,
+                &mut self.host_tests,
+                &mut self.scratch,
+            ) {
                 if i.t < t_max {
                     t_max = i.t;
                     best = Some(SceneHit {
@@ -300,7 +312,8 @@ impl<'s, 'i> RowRenderer<'s, 'i> {
             }
             self.counts.host_tests += 1;
             self.scratch.clear();
-            h.solid.all_intersections(&gray, &mut self.scratch, &mut self.host_tests);
+            h.solid
+                .all_intersections(&gray, &mut self.scratch, &mut self.host_tests);
             for i in &self.scratch {
                 if i.no_shadow || i.t < geo::MIN_ISECT_DEPTH || i.t >= limit {
                     continue;
@@ -399,7 +412,16 @@ impl<'s, 'i> RowRenderer<'s, 'i> {
                     self.depth[task.column] = Some(hit.t);
                     self.object[task.column] = Some(hit.object);
                 }
-                self.shade(ray, task, weight, &hit, &mut shadow_rays, &mut pending, &mut next_rays, &mut next_tasks);
+                self.shade(
+                    ray,
+                    task,
+                    weight,
+                    &hit,
+                    &mut shadow_rays,
+                    &mut pending,
+                    &mut next_rays,
+                    &mut next_tasks,
+                );
             }
             self.shadows(shadow_rays, pending)?;
             rays = next_rays;
@@ -483,7 +505,7 @@ impl<'s, 'i> RowRenderer<'s, 'i> {
             let Some(toward) = lighting::toward(light, hit.point) else {
                 continue;
             };
-            let Some(c) = lit.from_light(&toward) else {
+            let Some(c) = lit.lit_by(&toward) else {
                 continue;
             };
             let c = if weight == DVec3::ONE { c } else { weight * c };
@@ -596,12 +618,19 @@ impl<'s, 'i> RowRenderer<'s, 'i> {
 
     /// Traces shadow rays until each reaches its light or an opaque object; transparent
     /// objects on the way filter the light by their transmitted colour.
-    fn shadows(&mut self, mut rays: Vec<Ray>, mut pending: Vec<PendingLight>) -> Result<(), RenderError> {
+    fn shadows(
+        &mut self,
+        mut rays: Vec<Ray>,
+        mut pending: Vec<PendingLight>,
+    ) -> Result<(), RenderError> {
         let scene = self.scene;
         let mut first = true;
         while !rays.is_empty() {
             let columns: Vec<usize> = pending.iter().map(|p| p.column).collect();
-            let t_max: Vec<f64> = pending.iter().map(|p| p.distance - SHADOW_TOLERANCE).collect();
+            let t_max: Vec<f64> = pending
+                .iter()
+                .map(|p| p.distance - SHADOW_TOLERANCE)
+                .collect();
             let blocks = self.accelerate(&rays, &columns, Call::Shadow(&t_max))?;
             if first {
                 self.counts.shadow_rays += rays.len() as u64;
@@ -613,7 +642,7 @@ impl<'s, 'i> RowRenderer<'s, 'i> {
                 let limit = pl.distance - SHADOW_TOLERANCE;
                 let mut blocker = block.filter(|b| b.hit.t < limit).and_then(|b| {
                     let o = &scene.objects[b.object as usize];
-                    (!o.flags.no_shadow).then(|| SceneHit {
+                    (!o.flags.no_shadow).then_some(SceneHit {
                         t: b.hit.t,
                         point: b.hit.point,
                         normal: DVec3::ZERO,
@@ -636,7 +665,8 @@ impl<'s, 'i> RowRenderer<'s, 'i> {
                         }
                         let tex = &scene.textures[b.texture as usize];
                         let s = surface(tex, b.point, DVec3::Y);
-                        let through = DVec3::new(s.color[0], s.color[1], s.color[2]) * s.color[3] + DVec3::splat(s.color[4]);
+                        let through = DVec3::new(s.color[0], s.color[1], s.color[2]) * s.color[3]
+                            + DVec3::splat(s.color[4]);
                         let c = pl.contribution * through;
                         if c.max_element() <= scene.adc_bailout * 1.0e-3 {
                             continue;

@@ -31,7 +31,9 @@ fn value(pd: &PatternDef, p: DVec3) -> f64 {
 
 fn block(pd: &PatternDef, p: DVec3, n: usize) -> usize {
     let q = pd.transform.inverse_transform_point(p);
-    block_index(&pd.pattern, q, &pd.warps).unwrap_or(0).min(n.saturating_sub(1))
+    block_index(&pd.pattern, q, &pd.warps)
+        .unwrap_or(0)
+        .min(n.saturating_sub(1))
 }
 
 /// The two map entries around `v` and the weight of the second.
@@ -83,7 +85,14 @@ fn perturbed(nd: &NormalDef, p: DVec3, n: DVec3) -> DVec3 {
     let t = &nd.pattern.transform;
     let q = t.inverse_transform_point(p);
     let nq = t.inverse_transform_normal(n).normalize_or_zero();
-    let m = perturb_normal(&nd.pattern.pattern, nd.amount, q, nq, &nd.pattern.warps, &nd.pattern.wave);
+    let m = perturb_normal(
+        &nd.pattern.pattern,
+        nd.amount,
+        q,
+        nq,
+        &nd.pattern.warps,
+        &nd.pattern.wave,
+    );
     let back = t.transform_normal(m).normalize_or_zero();
     if back == DVec3::ZERO {
         n
@@ -126,16 +135,24 @@ pub(crate) fn surface(tex: &TextureDef, p: DVec3, n: DVec3) -> Surface {
                 let (f, t) = (top.color[3], top.color[4]);
                 let through = (f + t).clamp(0.0, 1.0);
                 let mut c = [0.0; 5];
-                for k in 0..3 {
+                for (k, ck) in c.iter_mut().enumerate().take(3) {
                     let below = out.color[k] * (f * top.color[k] + t);
-                    c[k] = top.color[k] * (1.0 - through) + below;
+                    *ck = top.color[k] * (1.0 - through) + below;
                 }
                 c[3] = out.color[3] * through;
                 c[4] = out.color[4] * through;
                 out = Surface {
                     color: c,
-                    finish: if through < 1.0 { top.finish } else { out.finish },
-                    normal: if through < 1.0 { top.normal } else { out.normal },
+                    finish: if through < 1.0 {
+                        top.finish
+                    } else {
+                        out.finish
+                    },
+                    normal: if through < 1.0 {
+                        top.normal
+                    } else {
+                        out.normal
+                    },
                 };
             }
             out

@@ -80,7 +80,13 @@ impl Parser {
         }
     }
 
-    fn count(&self, name: &str, a: &[Spanned], n: std::ops::RangeInclusive<usize>, span: Span) -> PResult<()> {
+    fn count(
+        &self,
+        name: &str,
+        a: &[Spanned],
+        n: std::ops::RangeInclusive<usize>,
+        span: Span,
+    ) -> PResult<()> {
         if n.contains(&a.len()) {
             Ok(())
         } else {
@@ -168,13 +174,23 @@ impl Parser {
                 let r = match name {
                     "mod" => {
                         if y == 0.0 {
-                            return self.err(ErrorKind::NonFinite, "mod by zero", span, "divides by zero");
+                            return self.err(
+                                ErrorKind::NonFinite,
+                                "mod by zero",
+                                span,
+                                "divides by zero",
+                            );
                         }
                         x % y
                     }
                     "div" => {
                         if y == 0.0 {
-                            return self.err(ErrorKind::NonFinite, "div by zero", span, "divides by zero");
+                            return self.err(
+                                ErrorKind::NonFinite,
+                                "div by zero",
+                                span,
+                                "divides by zero",
+                            );
                         }
                         (x / y).trunc()
                     }
@@ -182,7 +198,12 @@ impl Parser {
                     _ => x.atan2(y),
                 };
                 if !r.is_finite() {
-                    return self.err(ErrorKind::NonFinite, format!("`{name}` is not finite"), span, "not finite");
+                    return self.err(
+                        ErrorKind::NonFinite,
+                        format!("`{name}` is not finite"),
+                        span,
+                        "not finite",
+                    );
                 }
                 fl(r)
             }
@@ -258,14 +279,25 @@ impl Parser {
             }
             "vdot" | "vlength" | "vnormalize" | "vcross" | "vrotate" | "vaxis_rotate" => {
                 let a = self.args(name, span)?;
-                let n = if matches!(name, "vlength" | "vnormalize") { 1 } else if name == "vaxis_rotate" { 3 } else { 2 };
+                let n = if matches!(name, "vlength" | "vnormalize") {
+                    1
+                } else if name == "vaxis_rotate" {
+                    3
+                } else {
+                    2
+                };
                 self.count(name, &a, n..=n, span)?;
                 let p = self.arg_v(&a[0])?;
                 match name {
                     "vlength" => fl(p.length()),
                     "vnormalize" => {
                         if p.length() == 0.0 {
-                            return self.err(ErrorKind::NonFinite, "vnormalize of a zero vector", a[0].span, "zero length");
+                            return self.err(
+                                ErrorKind::NonFinite,
+                                "vnormalize of a zero vector",
+                                a[0].span,
+                                "zero length",
+                            );
                         }
                         ve(p.normalize())
                     }
@@ -275,7 +307,12 @@ impl Parser {
                     _ => {
                         let axis = self.arg_v(&a[1])?;
                         if axis.length() == 0.0 {
-                            return self.err(ErrorKind::InvalidValue, "vaxis_rotate about a zero axis", a[1].span, "zero axis");
+                            return self.err(
+                                ErrorKind::InvalidValue,
+                                "vaxis_rotate about a zero axis",
+                                a[1].span,
+                                "zero axis",
+                            );
                         }
                         let deg = self.arg_f(&a[2])?;
                         ve(Transform::axis_rotate(axis, deg).transform_point(p))
@@ -292,7 +329,12 @@ impl Parser {
                 self.expect(Tok::LParen, &format!("`(` after `{name}`"))?;
                 let ident = self.next_raw_ident()?;
                 let Some(Value::Array(arr)) = self.lookup(&ident).cloned() else {
-                    return self.err(ErrorKind::Type, format!("`{ident}` is not an array"), span, "not an array");
+                    return self.err(
+                        ErrorKind::Type,
+                        format!("`{ident}` is not an array"),
+                        span,
+                        "not an array",
+                    );
                 };
                 let r = if name == "dimensions" {
                     arr.borrow().dims.len() as f64
@@ -301,7 +343,12 @@ impl Parser {
                     let (d, ds) = self.float_sp()?;
                     let dims = &arr.borrow().dims;
                     if !(d >= 1.0 && (d as usize) <= dims.len()) {
-                        return self.err(ErrorKind::InvalidValue, format!("dimension {d} out of range"), ds, "no such dimension");
+                        return self.err(
+                            ErrorKind::InvalidValue,
+                            format!("dimension {d} out of range"),
+                            ds,
+                            "no such dimension",
+                        );
                     }
                     dims[d as usize - 1] as f64
                 };
@@ -338,13 +385,20 @@ impl Parser {
                 let a = self.args(name, span)?;
                 self.count(name, &a, 5..=5, span)?;
                 let Value::Num(n) = &a[1].v else {
-                    return self.err(ErrorKind::Type, "vstr takes a vector", a[1].span, "not a vector");
+                    return self.err(
+                        ErrorKind::Type,
+                        "vstr takes a vector",
+                        a[1].span,
+                        "not a vector",
+                    );
                 };
                 let dims = self.arg_f(&a[0])? as usize;
                 let sep = self.arg_s(&a[2])?;
                 let (l, p) = (self.arg_f(&a[3])? as i64, self.arg_f(&a[4])? as i64);
                 let n = n.promote(dims.clamp(1, 5) as u8);
-                let parts: Vec<String> = (0..dims.clamp(1, 5)).map(|i| format_str(n.v[i], l, p)).collect();
+                let parts: Vec<String> = (0..dims.clamp(1, 5))
+                    .map(|i| format_str(n.v[i], l, p))
+                    .collect();
                 Value::Str(parts.join(&sep).into())
             }
             "substr" => {
@@ -353,22 +407,51 @@ impl Parser {
                 let s = self.arg_s(&a[0])?;
                 let (start, len) = (self.arg_f(&a[1])?, self.arg_f(&a[2])?);
                 let chars: Vec<char> = s.chars().collect();
-                if !(start >= 1.0 && len >= 0.0 && (start as usize - 1 + len as usize) <= chars.len()) {
-                    return self.err(ErrorKind::InvalidValue, "substr outside the string", span, "out of range");
+                if !(start >= 1.0
+                    && len >= 0.0
+                    && (start as usize - 1 + len as usize) <= chars.len())
+                {
+                    return self.err(
+                        ErrorKind::InvalidValue,
+                        "substr outside the string",
+                        span,
+                        "out of range",
+                    );
                 }
                 let st = start as usize - 1;
-                Value::Str(chars[st..st + len as usize].iter().collect::<String>().into())
+                Value::Str(
+                    chars[st..st + len as usize]
+                        .iter()
+                        .collect::<String>()
+                        .into(),
+                )
             }
             "strupr" | "strlwr" => {
                 let a = self.args(name, span)?;
                 self.count(name, &a, 1..=1, span)?;
                 let s = self.arg_s(&a[0])?;
-                Value::Str(if name == "strupr" { s.to_uppercase() } else { s.to_lowercase() }.into())
+                Value::Str(
+                    if name == "strupr" {
+                        s.to_uppercase()
+                    } else {
+                        s.to_lowercase()
+                    }
+                    .into(),
+                )
             }
             "datetime" | "now" => {
-                return self.unsupported(span, name, "a deterministic expression (the clock is not read)");
+                return self.unsupported(
+                    span,
+                    name,
+                    "a deterministic expression (the clock is not read)",
+                );
             }
-            "array" => return Ok(Some(Spanned { v: self.array_decl(span)?, span })),
+            "array" => {
+                return Ok(Some(Spanned {
+                    v: self.array_decl(span)?,
+                    span,
+                }))
+            }
             _ => return Ok(None),
         };
         out(v, span)
@@ -392,7 +475,11 @@ fn format_str(v: f64, len: i64, prec: i64) -> String {
     if len < 0 {
         let w = (-len) as usize;
         if s.len() < w {
-            let (sign, digits) = if let Some(d) = s.strip_prefix('-') { ("-", d) } else { ("", s.as_str()) };
+            let (sign, digits) = if let Some(d) = s.strip_prefix('-') {
+                ("-", d)
+            } else {
+                ("", s.as_str())
+            };
             return format!("{sign}{}{digits}", "0".repeat(w - s.len()));
         }
         s
@@ -431,7 +518,7 @@ mod tests {
 
     #[test]
     fn str_formats_as_pov_ray() {
-        assert_eq!(format_str(3.14159, 0, 2), "3.14");
+        assert_eq!(format_str(1.23456, 0, 2), "1.23");
         assert_eq!(format_str(7.0, -3, 0), "007");
         assert_eq!(format_str(2.5, 6, 1), "   2.5");
         assert_eq!(parse_leading_float(" 12.5abc"), 12.5);

@@ -251,6 +251,7 @@ pub struct NormalDef {
 
 /// `texture { ... }`.
 #[derive(Clone, Debug, PartialEq)]
+#[allow(clippy::large_enum_variant)] // built once per object and texture; size does not matter
 pub enum TextureDef {
     /// A pigment, an optional normal and a finish.
     Plain {
@@ -401,12 +402,7 @@ impl Scene {
 
     /// What the scene needs from an accelerator: shape paths, object count, coordinate range.
     pub fn needs(&self) -> SceneNeeds {
-        let count = |tag| {
-            self.objects
-                .iter()
-                .filter(|o| o.shape.tag() == tag)
-                .count()
-        };
+        let count = |tag| self.objects.iter().filter(|o| o.shape.tag() == tag).count();
         let mut shape_max_abs = 0.0f64;
         for o in &self.objects {
             let m = match o.shape {

@@ -243,8 +243,16 @@ impl Parser {
         }
         let frame = self.frames.len() - 1;
         let body = self.frames[frame].pos;
-        let ok = if step > 0.0 { start <= end } else { start >= end };
-        self.bind(var.clone(), Value::Num(super::value::Num::float(start)), true);
+        let ok = if step > 0.0 {
+            start <= end
+        } else {
+            start >= end
+        };
+        self.bind(
+            var.clone(),
+            Value::Num(super::value::Num::float(start)),
+            true,
+        );
         if ok {
             self.push_cond(Cond::For {
                 frame,
@@ -319,21 +327,19 @@ impl Parser {
             }
             return Ok(());
         }
-        loop {
-            let (d, at) = self.skip_to(&["case", "range", "else"], opened, "#switch")?;
-            match &*d {
-                "end" => {
-                    self.pop_cond();
-                    return Ok(());
-                }
-                "else" => {
-                    if let Some(Cond::Switch { running, .. }) = self.conds.last_mut() {
-                        *running = true;
-                    }
-                    return Ok(());
-                }
-                _ => return self.case(&d, at),
+        let (d, at) = self.skip_to(&["case", "range", "else"], opened, "#switch")?;
+        match &*d {
+            "end" => {
+                self.pop_cond();
+                Ok(())
             }
+            "else" => {
+                if let Some(Cond::Switch { running, .. }) = self.conds.last_mut() {
+                    *running = true;
+                }
+                Ok(())
+            }
+            _ => self.case(&d, at),
         }
     }
 
@@ -359,10 +365,20 @@ impl Parser {
                     skipped += 1;
                 }
                 let Some(c) = self.conds.last() else {
-                    return self.err(ErrorKind::Syntax, "`#break` outside `#switch` or a loop", span, "nothing to leave");
+                    return self.err(
+                        ErrorKind::Syntax,
+                        "`#break` outside `#switch` or a loop",
+                        span,
+                        "nothing to leave",
+                    );
                 };
                 if let Cond::Macro { .. } = c {
-                    return self.err(ErrorKind::Syntax, "`#break` outside `#switch` or a loop", span, "nothing to leave");
+                    return self.err(
+                        ErrorKind::Syntax,
+                        "`#break` outside `#switch` or a loop",
+                        span,
+                        "nothing to leave",
+                    );
                 }
                 let (_, opened) = cond_name(c);
                 for _ in 0..skipped {
@@ -385,10 +401,18 @@ impl Parser {
         let frame = self.frames.len() - 1;
         match self.pop_cond() {
             Some(Cond::If { .. }) | Some(Cond::Switch { .. }) => Ok(()),
-            Some(Cond::While { frame: f, cond, span: opened }) if f == frame => {
+            Some(Cond::While {
+                frame: f,
+                cond,
+                span: opened,
+            }) if f == frame => {
                 self.frames[f].pos = cond;
                 if self.cond_param()? {
-                    self.push_cond(Cond::While { frame: f, cond, span: opened });
+                    self.push_cond(Cond::While {
+                        frame: f,
+                        cond,
+                        span: opened,
+                    });
                 } else {
                     self.skip_to(&[], opened, "#while")?;
                 }
@@ -414,7 +438,11 @@ impl Parser {
                     }
                 };
                 let next = now + step;
-                self.bind(var.clone(), Value::Num(super::value::Num::float(next)), true);
+                self.bind(
+                    var.clone(),
+                    Value::Num(super::value::Num::float(next)),
+                    true,
+                );
                 let go = if step > 0.0 { next <= end } else { next >= end };
                 if go {
                     self.frames[f].pos = body;
@@ -429,7 +457,9 @@ impl Parser {
                 }
                 Ok(())
             }
-            Some(Cond::Macro { frame: f, .. }) if f == frame && self.frames[f].kind == FrameKind::Macro => {
+            Some(Cond::Macro { frame: f, .. })
+                if f == frame && self.frames[f].kind == FrameKind::Macro =>
+            {
                 self.return_from_macro();
                 Ok(())
             }
@@ -437,7 +467,10 @@ impl Parser {
                 let (what, opened) = cond_name(&c);
                 self.err(
                     ErrorKind::Syntax,
-                    format!("`#end` does not close `{what}` ({}) in this file", self.sources.place(opened)),
+                    format!(
+                        "`#end` does not close `{what}` ({}) in this file",
+                        self.sources.place(opened)
+                    ),
                     span,
                     "mismatched #end",
                 )
@@ -571,7 +604,10 @@ impl Parser {
                         self.defaults.finish = self.finish_block(base)?;
                     }
                     "normal" => self.defaults.normal = Some(self.normal_block(t.span)?),
-                    _ => return self.unexpected(&t, "texture, pigment, finish or normal in `#default`"),
+                    _ => {
+                        return self
+                            .unexpected(&t, "texture, pigment, finish or normal in `#default`")
+                    }
                 },
                 _ => {
                     let _ = span;

@@ -46,10 +46,7 @@ impl Parser {
         if n.n != 1 {
             return self.err(
                 ErrorKind::Type,
-                format!(
-                    "expected a float, found {}",
-                    Value::Num(n).type_name()
-                ),
+                format!("expected a float, found {}", Value::Num(n).type_name()),
                 span,
                 "not a float",
             );
@@ -243,7 +240,10 @@ impl Parser {
                 let t = self.next()?;
                 return self.err(
                     ErrorKind::InvalidValue,
-                    format!("more than {} initialisers for an array dimension", dims[level]),
+                    format!(
+                        "more than {} initialisers for an array dimension",
+                        dims[level]
+                    ),
                     t.span,
                     "one too many",
                 );
@@ -265,7 +265,10 @@ impl Parser {
         if count != dims[level] {
             return self.err(
                 ErrorKind::InvalidValue,
-                format!("{count} initialisers for an array dimension of {}", dims[level]),
+                format!(
+                    "{count} initialisers for an array dimension of {}",
+                    dims[level]
+                ),
                 open.span,
                 "wrong count",
             );
@@ -456,7 +459,10 @@ impl Parser {
             (Value::Num(_), other) | (other, _) => {
                 return self.err(
                     ErrorKind::Type,
-                    format!("`{op}` takes numbers, vectors or colors, found {}", other.type_name()),
+                    format!(
+                        "`{op}` takes numbers, vectors or colors, found {}",
+                        other.type_name()
+                    ),
                     span,
                     "wrong type",
                 )
@@ -465,6 +471,7 @@ impl Parser {
         let n = x.n.max(y.n);
         let (x, y) = (x.promote(n), y.promote(n));
         let mut v = [0.0; 5];
+        #[allow(clippy::needless_range_loop)] // three arrays indexed alike
         for i in 0..n as usize {
             v[i] = match op {
                 '+' => x.v[i] + y.v[i],
@@ -512,7 +519,11 @@ impl Parser {
                 let Value::Num(mut n) = e.v else {
                     return self.err(
                         ErrorKind::Type,
-                        format!("unary {} takes a number, found {}", t.kind.describe(), e.v.type_name()),
+                        format!(
+                            "unary {} takes a number, found {}",
+                            t.kind.describe(),
+                            e.v.type_name()
+                        ),
                         span,
                         "wrong type",
                     );
@@ -521,7 +532,12 @@ impl Parser {
                     Tok::Minus => n.v.iter_mut().for_each(|c| *c = -*c),
                     Tok::Bang => {
                         if n.n != 1 {
-                            return self.err(ErrorKind::Type, "`!` takes a float", span, "not a float");
+                            return self.err(
+                                ErrorKind::Type,
+                                "`!` takes a float",
+                                span,
+                                "not a float",
+                            );
                         }
                         n.v[0] = (n.v[0] == 0.0) as u8 as f64;
                     }
@@ -589,7 +605,11 @@ impl Parser {
             if n.n == 1 || idx >= have {
                 return self.err(
                     ErrorKind::Type,
-                    format!("`.{name}` of {} with {} component(s)", Value::Num(n).type_name(), n.n),
+                    format!(
+                        "`.{name}` of {} with {} component(s)",
+                        Value::Num(n).type_name(),
+                        n.n
+                    ),
                     span,
                     "no such component",
                 );
@@ -642,7 +662,12 @@ impl Parser {
                     match t.kind {
                         Tok::Comma => continue,
                         // POV-Ray's commas between components are optional (`< -1 0 0 >`).
-                        Tok::Number(_) | Tok::Ident(_) | Tok::LParen | Tok::Minus | Tok::Plus | Tok::LAngle => {
+                        Tok::Number(_)
+                        | Tok::Ident(_)
+                        | Tok::LParen
+                        | Tok::Minus
+                        | Tok::Plus
+                        | Tok::LAngle => {
                             self.unget(t);
                             continue;
                         }
@@ -651,7 +676,10 @@ impl Parser {
                             if !(2..=5).contains(&comps.len()) {
                                 return self.err(
                                     ErrorKind::Syntax,
-                                    format!("a vector has 2 to 5 components, this one {}", comps.len()),
+                                    format!(
+                                        "a vector has 2 to 5 components, this one {}",
+                                        comps.len()
+                                    ),
                                     span.to(t.span),
                                     "wrong size",
                                 );

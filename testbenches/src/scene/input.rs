@@ -89,7 +89,12 @@ impl Parser {
     /// Reads raw tokens up to the directive that ends or continues the current conditional at
     /// its nesting level; returns its name and span. `stops` lists the directives that stop
     /// the skip at depth 0 besides `end`.
-    pub(super) fn skip_to(&mut self, stops: &[&str], opened: Span, what: &str) -> PResult<(Rc<str>, Span)> {
+    pub(super) fn skip_to(
+        &mut self,
+        stops: &[&str],
+        opened: Span,
+        what: &str,
+    ) -> PResult<(Rc<str>, Span)> {
         let mut depth = 0usize;
         loop {
             let t = self.raw_next()?;
@@ -98,7 +103,9 @@ impl Parser {
                     "if" | "ifdef" | "ifndef" | "while" | "for" | "switch" | "macro" => depth += 1,
                     "end" if depth > 0 => depth -= 1,
                     "end" => return Ok((d.clone(), t.span)),
-                    other if depth == 0 && stops.contains(&other) => return Ok((d.clone(), t.span)),
+                    other if depth == 0 && stops.contains(&other) => {
+                        return Ok((d.clone(), t.span))
+                    }
                     _ => {}
                 },
                 Tok::Eof => {
@@ -124,7 +131,9 @@ impl Parser {
         if includes >= MAX_INCLUDE_DEPTH {
             return self.err(
                 ErrorKind::Limit,
-                format!("includes nested deeper than {MAX_INCLUDE_DEPTH} files (an include cycle?)"),
+                format!(
+                    "includes nested deeper than {MAX_INCLUDE_DEPTH} files (an include cycle?)"
+                ),
                 span,
                 "one include too many",
             );
@@ -224,7 +233,10 @@ impl Parser {
                 "one call too many",
             );
         }
-        self.expect(Tok::LParen, &format!("`(` after the macro name `{}`", m.name))?;
+        self.expect(
+            Tok::LParen,
+            &format!("`(` after the macro name `{}`", m.name),
+        )?;
         let mut args = Vec::new();
         if !self.eat(&Tok::RParen)? {
             loop {

@@ -5,9 +5,7 @@
 
 use glam::DVec3;
 
-use super::description::{
-    Finish, Interior, NormalDef, PatternDef, PigmentDef, TextureDef,
-};
+use super::description::{Finish, Interior, NormalDef, PatternDef, PigmentDef, TextureDef};
 use super::error::{ErrorKind, Span};
 use super::lexer::Tok;
 use super::parser::{PResult, Parser};
@@ -62,10 +60,12 @@ impl Parser {
                 self.used(&w)?;
             } else if let Some(pattern) = self.pattern_start(w)? {
                 self.next()?;
-                return self.patterned(pattern, first.span, Selects::Texture).map(|p| match p {
-                    Patterned::Texture(t) => t,
-                    _ => unreachable!("texture patterns yield textures"),
-                });
+                return self
+                    .patterned(pattern, first.span, Selects::Texture)
+                    .map(|p| match p {
+                        Patterned::Texture(t) => t,
+                        _ => unreachable!("texture patterns yield textures"),
+                    });
             } else if matches!(&**w, "material_map" | "tiles" | "image_pattern") {
                 return self.unsupported(first.span, w, "a texture rtaccel implements");
             }
@@ -96,7 +96,9 @@ impl Parser {
                 "pigment" => *pigment = self.pigment_block_from(t.span, Some(pigment.clone()))?,
                 "normal" => *normal = Some(self.normal_block_from(t.span, normal.clone())?),
                 "finish" => *finish = self.finish_block(*finish)?,
-                "uv_mapping" => return self.unsupported(t.span, &w, "a texture modifier rtaccel implements"),
+                "uv_mapping" => {
+                    return self.unsupported(t.span, &w, "a texture modifier rtaccel implements")
+                }
                 _ => {
                     self.unget(t);
                     let _ = span;
@@ -112,7 +114,11 @@ impl Parser {
     }
 
     /// `pigment { ... }` starting from `base` when the block only modifies it.
-    pub(super) fn pigment_block_from(&mut self, span: Span, base: Option<PigmentDef>) -> PResult<PigmentDef> {
+    pub(super) fn pigment_block_from(
+        &mut self,
+        span: Span,
+        base: Option<PigmentDef>,
+    ) -> PResult<PigmentDef> {
         let open = self.expect(Tok::LBrace, "`{` after `pigment`")?;
         self.enter(open.span)?;
         let p = self.pigment_body(span, base)?;
@@ -135,11 +141,32 @@ impl Parser {
                     self.used(&w)?;
                 } else if let Some(pattern) = self.pattern_start(&w)? {
                     self.next()?;
-                    return self.patterned(pattern, first.span, Selects::Pigment).map(|p| match p {
-                        Patterned::Pigment(p) => p,
-                        _ => unreachable!("pigment patterns yield pigments"),
-                    });
-                } else if matches!(&*w, "image_map" | "function" | "image_pattern" | "density_file" | "pigment_pattern" | "object" | "slope" | "aoi" | "average" | "julia" | "mandel" | "magnet" | "facets" | "tiling" | "pavement" | "cubic" | "density" ) {
+                    return self.patterned(pattern, first.span, Selects::Pigment).map(
+                        |p| match p {
+                            Patterned::Pigment(p) => p,
+                            _ => unreachable!("pigment patterns yield pigments"),
+                        },
+                    );
+                } else if matches!(
+                    &*w,
+                    "image_map"
+                        | "function"
+                        | "image_pattern"
+                        | "density_file"
+                        | "pigment_pattern"
+                        | "object"
+                        | "slope"
+                        | "aoi"
+                        | "average"
+                        | "julia"
+                        | "mandel"
+                        | "magnet"
+                        | "facets"
+                        | "tiling"
+                        | "pavement"
+                        | "cubic"
+                        | "density"
+                ) {
                     self.next()?;
                     if self.peek()?.kind == Tok::LBrace {
                         self.skip_block(&w)?;
@@ -148,7 +175,16 @@ impl Parser {
                     pig = PigmentDef::Solid([0.5, 0.5, 0.5, 0.0, 0.0]);
                     self.pattern_modifiers_skip()?;
                     return Ok(pig);
-                } else if !matches!(&*w, "translate" | "rotate" | "scale" | "matrix" | "transform" | "quick_color" | "quick_colour") {
+                } else if !matches!(
+                    &*w,
+                    "translate"
+                        | "rotate"
+                        | "scale"
+                        | "matrix"
+                        | "transform"
+                        | "quick_color"
+                        | "quick_colour"
+                ) {
                     let c = self.color5()?;
                     pig = PigmentDef::Solid(c);
                 }
@@ -180,16 +216,27 @@ impl Parser {
                     // A declared patterned pigment with a new colour map.
                     let map = self.color_map_block()?;
                     pig = match pig {
-                        PigmentDef::Map(pd, _) | PigmentDef::List(pd, _) | PigmentDef::PigmentMap(pd, _) => PigmentDef::Map(pd, map),
-                        PigmentDef::Solid(_) => return self.unsupported(t.span, "color_map", "a pattern before its color_map"),
+                        PigmentDef::Map(pd, _)
+                        | PigmentDef::List(pd, _)
+                        | PigmentDef::PigmentMap(pd, _) => PigmentDef::Map(pd, map),
+                        PigmentDef::Solid(_) => {
+                            return self.unsupported(
+                                t.span,
+                                "color_map",
+                                "a pattern before its color_map",
+                            )
+                        }
                     };
                 }
                 _ => {
                     // Pattern modifiers on a declared patterned pigment.
-                    if let PigmentDef::Map(pd, _) | PigmentDef::List(pd, _) | PigmentDef::PigmentMap(pd, _) = &mut pig {
+                    if let PigmentDef::Map(pd, _)
+                    | PigmentDef::List(pd, _)
+                    | PigmentDef::PigmentMap(pd, _) = &mut pig
+                    {
                         let mut parts = PatternParts {
                             pattern: pd.pattern,
-                            transform: pd.transform.clone(),
+                            transform: pd.transform,
                             warps: pd.warps,
                             wave: pd.wave,
                         };
@@ -274,13 +321,23 @@ impl Parser {
 
     /// A pattern whose keyword was taken, its parameters, maps and modifiers; yields a pigment,
     /// a normal or a texture.
-    fn patterned(&mut self, mut pattern: Pattern, span: Span, selects: Selects) -> PResult<Patterned> {
+    fn patterned(
+        &mut self,
+        mut pattern: Pattern,
+        span: Span,
+        selects: Selects,
+    ) -> PResult<Patterned> {
         // Parameters right after the keyword.
         match &mut pattern {
             Pattern::Gradient(v) => {
                 let (g, gs) = self.vector_sp()?;
                 if g.length() == 0.0 {
-                    return self.err(ErrorKind::InvalidValue, "gradient vector must not be zero", gs, "zero vector");
+                    return self.err(
+                        ErrorKind::InvalidValue,
+                        "gradient vector must not be zero",
+                        gs,
+                        "zero vector",
+                    );
                 }
                 *v = g;
             }
@@ -289,7 +346,10 @@ impl Parser {
         }
         // `spiral1 5, 1.6` in a normal: the arms, then the amount.
         let mut amount: Option<f64> = None;
-        if matches!(selects, Selects::Normal) && matches!(pattern, Pattern::Spiral1(_) | Pattern::Spiral2(_)) && self.eat(&Tok::Comma)? {
+        if matches!(selects, Selects::Normal)
+            && matches!(pattern, Pattern::Spiral1(_) | Pattern::Spiral2(_))
+            && self.eat(&Tok::Comma)?
+        {
             amount = Some(self.float()?);
         }
         let block = pattern.is_block();
@@ -332,10 +392,30 @@ impl Parser {
                             list_tex.push((**tx).clone());
                         }
                     }
-                    (_, Some(w)) if !super::keywords::is_keyword(w) || matches!(w, "color" | "colour" | "rgb" | "rgbf" | "rgbt" | "rgbft" | "srgb" | "red" | "green" | "blue") => {
+                    (_, Some(w))
+                        if !super::keywords::is_keyword(w)
+                            || matches!(
+                                w,
+                                "color"
+                                    | "colour"
+                                    | "rgb"
+                                    | "rgbf"
+                                    | "rgbt"
+                                    | "rgbft"
+                                    | "srgb"
+                                    | "red"
+                                    | "green"
+                                    | "blue"
+                            ) =>
+                    {
                         list_pig.push(PigmentDef::Solid(self.color5()?));
                     }
-                    (_, None) if matches!(t.kind, Tok::LAngle | Tok::Number(_) | Tok::LParen | Tok::Minus) => {
+                    (_, None)
+                        if matches!(
+                            t.kind,
+                            Tok::LAngle | Tok::Number(_) | Tok::LParen | Tok::Minus
+                        ) =>
+                    {
                         list_pig.push(PigmentDef::Solid(self.color5()?));
                     }
                     _ => break,
@@ -345,7 +425,9 @@ impl Parser {
         if matches!(selects, Selects::Normal) && amount.is_none() {
             // `bumps 0.5`: the amount right after the pattern.
             let t = self.peek()?;
-            if matches!(t.kind, Tok::Number(_) | Tok::LParen | Tok::Minus) || matches!(&t.kind, Tok::Ident(w) if matches!(self.lookup(w), Some(Value::Num(n)) if n.is_float())) {
+            if matches!(t.kind, Tok::Number(_) | Tok::LParen | Tok::Minus)
+                || matches!(&t.kind, Tok::Ident(w) if matches!(self.lookup(w), Some(Value::Num(n)) if n.is_float()))
+            {
                 amount = Some(self.float()?);
             }
         }
@@ -416,7 +498,11 @@ impl Parser {
                 let n = pd.pattern.block_count();
                 while l.len() < n {
                     // POV-Ray's defaults for missing block colours.
-                    let defaults = [[0.0, 0.0, 1.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0, 0.0]];
+                    let defaults = [
+                        [0.0, 0.0, 1.0, 0.0, 0.0],
+                        [0.0, 1.0, 0.0, 0.0, 0.0],
+                        [1.0, 0.0, 0.0, 0.0, 0.0],
+                    ];
                     l.push(PigmentDef::Solid(defaults[l.len() % 3]));
                 }
                 PigmentDef::List(pd, l)
@@ -434,7 +520,12 @@ impl Parser {
                 TextureDef::List(pd, list_tex)
             } else {
                 let _ = span;
-                return self.err(ErrorKind::Syntax, "a patterned texture needs a texture_map or a texture per block", span, "no textures");
+                return self.err(
+                    ErrorKind::Syntax,
+                    "a patterned texture needs a texture_map or a texture per block",
+                    span,
+                    "no textures",
+                );
             }),
         })
     }
@@ -446,7 +537,9 @@ impl Parser {
             "octaves" => parts.warps.octaves = (self.float()? as i32).clamp(1, 10),
             "omega" => parts.warps.omega = self.float()?,
             "lambda" => parts.warps.lambda = self.float()?,
-            "noise_generator" => parts.warps.noise_generator = NoiseGenerator::from_number(self.float()? as i32),
+            "noise_generator" => {
+                parts.warps.noise_generator = NoiseGenerator::from_number(self.float()? as i32)
+            }
             "frequency" => parts.wave.frequency = self.float()?,
             "phase" => parts.wave.phase = self.float()?,
             "ramp_wave" => parts.wave.wave = WaveType::Ramp,
@@ -487,7 +580,13 @@ impl Parser {
                 }
             }
             "form" | "metric" | "offset" | "solid" => {
-                if let Pattern::Crackle { form, metric, offset, solid } = &mut parts.pattern {
+                if let Pattern::Crackle {
+                    form,
+                    metric,
+                    offset,
+                    solid,
+                } = &mut parts.pattern
+                {
                     match w {
                         "form" => *form = self.vector()?,
                         "metric" => *metric = self.float()?,
@@ -507,11 +606,22 @@ impl Parser {
                         loop {
                             let t = self.next()?;
                             match &t.kind {
-                                Tok::Ident(k) if &**k == "octaves" => parts.warps.octaves = (self.float()? as i32).clamp(1, 10),
-                                Tok::Ident(k) if &**k == "omega" => parts.warps.omega = self.float()?,
-                                Tok::Ident(k) if &**k == "lambda" => parts.warps.lambda = self.float()?,
+                                Tok::Ident(k) if &**k == "octaves" => {
+                                    parts.warps.octaves = (self.float()? as i32).clamp(1, 10)
+                                }
+                                Tok::Ident(k) if &**k == "omega" => {
+                                    parts.warps.omega = self.float()?
+                                }
+                                Tok::Ident(k) if &**k == "lambda" => {
+                                    parts.warps.lambda = self.float()?
+                                }
                                 Tok::RBrace => break,
-                                _ => return self.unexpected(&t, "octaves, omega, lambda or `}` in `warp { turbulence }`"),
+                                _ => {
+                                    return self.unexpected(
+                                        &t,
+                                        "octaves, omega, lambda or `}` in `warp { turbulence }`",
+                                    )
+                                }
                             }
                         }
                     }
@@ -519,7 +629,11 @@ impl Parser {
                         let k = k.clone();
                         self.unget(t);
                         let _ = open;
-                        return self.unsupported(span, &format!("warp {{ {k} }}"), "warp { turbulence }");
+                        return self.unsupported(
+                            span,
+                            &format!("warp {{ {k} }}"),
+                            "warp { turbulence }",
+                        );
                     }
                     _ => return self.unexpected(&t, "a warp type"),
                 }
@@ -563,16 +677,30 @@ impl Parser {
             }
         }
         if entries.is_empty() {
-            return self.err(ErrorKind::InvalidValue, "a color_map needs at least one entry", open.span, "empty");
+            return self.err(
+                ErrorKind::InvalidValue,
+                "a color_map needs at least one entry",
+                open.span,
+                "empty",
+            );
         }
         if entries.len() > 256 {
-            return self.err(ErrorKind::Limit, "a color_map has at most 256 entries (POV-Ray's limit)", open.span, "too many entries");
+            return self.err(
+                ErrorKind::Limit,
+                "a color_map has at most 256 entries (POV-Ray's limit)",
+                open.span,
+                "too many entries",
+            );
         }
         Ok(ColorMap::new(entries))
     }
 
     /// `KEYWORD { [v ENTRY] ... }` for pigment and texture maps.
-    fn map_block<T: Clone>(&mut self, what: &str, mut entry: impl FnMut(&mut Parser, Span) -> PResult<T>) -> PResult<Vec<(f64, T)>> {
+    fn map_block<T: Clone>(
+        &mut self,
+        what: &str,
+        mut entry: impl FnMut(&mut Parser, Span) -> PResult<T>,
+    ) -> PResult<Vec<(f64, T)>> {
         let open = self.expect(Tok::LBrace, &format!("`{{` after `{what}`"))?;
         let mut out = Vec::new();
         loop {
@@ -590,7 +718,12 @@ impl Parser {
             }
         }
         if out.is_empty() {
-            return self.err(ErrorKind::InvalidValue, format!("a {what} needs at least one entry"), open.span, "empty");
+            return self.err(
+                ErrorKind::InvalidValue,
+                format!("a {what} needs at least one entry"),
+                open.span,
+                "empty",
+            );
         }
         Ok(out)
     }
@@ -624,7 +757,18 @@ impl Parser {
                         Patterned::Normal(n) => n,
                         _ => unreachable!("normal patterns yield normals"),
                     }
-                } else if matches!(&*w, "bump_map" | "function" | "image_pattern" | "facets" | "slope" | "average" | "crackle" | "spiral1" | "spiral2") {
+                } else if matches!(
+                    &*w,
+                    "bump_map"
+                        | "function"
+                        | "image_pattern"
+                        | "facets"
+                        | "slope"
+                        | "average"
+                        | "crackle"
+                        | "spiral1"
+                        | "spiral2"
+                ) {
                     if self.peek()?.kind == Tok::LBrace {
                         self.skip_block(&w)?;
                     }
@@ -634,7 +778,10 @@ impl Parser {
                     self.pattern_modifiers_skip()?;
                     self.expect(Tok::RBrace, "`}` to close `normal`")?;
                     self.leave();
-                    return Ok(NormalDef { pattern: none_pattern(), amount: 0.0 });
+                    return Ok(NormalDef {
+                        pattern: none_pattern(),
+                        amount: 0.0,
+                    });
                 } else if let Some(b) = base.clone() {
                     self.unget(first);
                     b
@@ -662,7 +809,7 @@ impl Parser {
             }
             let mut parts = PatternParts {
                 pattern: n.pattern.pattern,
-                transform: n.pattern.transform.clone(),
+                transform: n.pattern.transform,
                 warps: n.pattern.warps,
                 wave: n.pattern.wave,
             };
@@ -734,7 +881,12 @@ impl Parser {
                 "roughness" => {
                     let (r, rs) = self.float_sp()?;
                     if r <= 0.0 {
-                        return self.err(ErrorKind::InvalidValue, "roughness must be > 0", rs, "not positive");
+                        return self.err(
+                            ErrorKind::InvalidValue,
+                            "roughness must be > 0",
+                            rs,
+                            "not positive",
+                        );
                     }
                     f.roughness = r;
                 }
@@ -773,7 +925,9 @@ impl Parser {
         let (min, max) = if p.kind == Tok::Comma {
             self.next()?;
             (first, self.rgb()?)
-        } else if matches!(p.kind, Tok::Number(_) | Tok::LAngle) || matches!(&p.kind, Tok::Ident(w) if matches!(&**w, "rgb" | "color" | "colour")) {
+        } else if matches!(p.kind, Tok::Number(_) | Tok::LAngle)
+            || matches!(&p.kind, Tok::Ident(w) if matches!(&**w, "rgb" | "color" | "colour"))
+        {
             (first, self.rgb()?)
         } else {
             (first, first)
@@ -831,7 +985,10 @@ impl Parser {
     }
 
     /// `material { texture {} interior {} }` (the keyword taken).
-    pub(super) fn material_block(&mut self, span: Span) -> PResult<(Option<TextureDef>, Option<Interior>)> {
+    pub(super) fn material_block(
+        &mut self,
+        span: Span,
+    ) -> PResult<(Option<TextureDef>, Option<Interior>)> {
         self.expect(Tok::LBrace, "`{` after `material`")?;
         let mut tex: Option<TextureDef> = None;
         let mut int: Option<Interior> = None;
@@ -860,7 +1017,9 @@ impl Parser {
                         None => x,
                     });
                 }
-                "interior" => int = Some(self.interior_block(int.unwrap_or(self.defaults.interior))?),
+                "interior" => {
+                    int = Some(self.interior_block(int.unwrap_or(self.defaults.interior))?)
+                }
                 _ => match self.lookup(&w) {
                     Some(Value::Material(m)) => {
                         tex = m.0.clone();
@@ -877,6 +1036,7 @@ impl Parser {
     }
 }
 
+#[allow(clippy::large_enum_variant)] // one value per pattern statement
 enum Patterned {
     Pigment(PigmentDef),
     Normal(NormalDef),
@@ -912,7 +1072,9 @@ pub(crate) fn transform_pigment(p: &mut PigmentDef, t: &Transform) {
 /// Applies a transform to a texture's patterns (pigment, normal, maps, layers).
 pub(crate) fn transform_texture(x: &mut TextureDef, t: &Transform) {
     match x {
-        TextureDef::Plain { pigment, normal, .. } => {
+        TextureDef::Plain {
+            pigment, normal, ..
+        } => {
             transform_pigment(pigment, t);
             if let Some(n) = normal {
                 n.pattern.transform = n.pattern.transform.then(t);

@@ -70,7 +70,7 @@ impl ObjectDef {
     pub fn transform(&mut self, t: &Transform) {
         self.transform = Some(match &self.transform {
             Some(old) => old.then(t),
-            None => t.clone(),
+            None => *t,
         });
         if let Some(tex) = &mut self.texture {
             transform_texture(tex, t);
@@ -141,17 +141,24 @@ impl Parser {
                             self.used(&w.clone())?;
                             (*o).clone()
                         }
-                        Some(Value::Unsupported(what)) => return self.unsupported(t.span, what, "an object rtaccel implements"),
-                        Some(Value::Light(l)) => ObjectDef::new(ObjKind::Light((*l).clone()), t.span),
+                        Some(Value::Unsupported(what)) => {
+                            return self.unsupported(t.span, what, "an object rtaccel implements")
+                        }
+                        Some(Value::Light(l)) => ObjectDef::new(ObjKind::Light(*l), t.span),
                         Some(other) => {
                             return self.err(
                                 ErrorKind::Type,
-                                format!("`object {{ {w} }}` needs an object, `{w}` is {}", other.type_name()),
+                                format!(
+                                    "`object {{ {w} }}` needs an object, `{w}` is {}",
+                                    other.type_name()
+                                ),
                                 t.span,
                                 "not an object",
                             )
                         }
-                        None if OBJECT_KEYWORDS.contains(&&**w) => self.object(&w.clone(), t.span)?,
+                        None if OBJECT_KEYWORDS.contains(&&**w) => {
+                            self.object(&w.clone(), t.span)?
+                        }
                         None => return self.unexpected(&t, "an object identifier or an object"),
                     },
                     _ => return self.unexpected(&t, "an object identifier or an object"),
@@ -218,7 +225,12 @@ impl Parser {
                 self.eat(&Tok::Comma)?;
                 let distance = self.float()?;
                 if normal.length() == 0.0 {
-                    return self.err(ErrorKind::InvalidValue, "plane normal must not be zero", ns, "zero vector");
+                    return self.err(
+                        ErrorKind::InvalidValue,
+                        "plane normal must not be zero",
+                        ns,
+                        "zero vector",
+                    );
                 }
                 Primitive::Plane {
                     normal: normal.normalize(),
@@ -238,10 +250,20 @@ impl Parser {
                 self.eat(&Tok::Comma)?;
                 let (radius, rs) = self.float_sp()?;
                 if (cap - base).length() == 0.0 {
-                    return self.err(ErrorKind::InvalidValue, "cylinder base and cap must differ", rs, "degenerate cylinder");
+                    return self.err(
+                        ErrorKind::InvalidValue,
+                        "cylinder base and cap must differ",
+                        rs,
+                        "degenerate cylinder",
+                    );
                 }
                 let open = self.eat_word("open")?;
-                Primitive::Cylinder { base, cap, radius, open }
+                Primitive::Cylinder {
+                    base,
+                    cap,
+                    radius,
+                    open,
+                }
             }
             "cone" => {
                 let base = self.vector()?;
@@ -252,7 +274,12 @@ impl Parser {
                 self.eat(&Tok::Comma)?;
                 let (cap_radius, rs) = self.float_sp()?;
                 if (cap - base).length() == 0.0 {
-                    return self.err(ErrorKind::InvalidValue, "cone base and cap must differ", rs, "degenerate cone");
+                    return self.err(
+                        ErrorKind::InvalidValue,
+                        "cone base and cap must differ",
+                        rs,
+                        "degenerate cone",
+                    );
                 }
                 let open = self.eat_word("open")?;
                 Primitive::Cone {
@@ -269,9 +296,18 @@ impl Parser {
                 let (normal, ns) = self.vector_sp()?;
                 self.eat(&Tok::Comma)?;
                 let radius = self.float()?;
-                let hole_radius = if self.eat(&Tok::Comma)? { self.float()? } else { 0.0 };
+                let hole_radius = if self.eat(&Tok::Comma)? {
+                    self.float()?
+                } else {
+                    0.0
+                };
                 if normal.length() == 0.0 {
-                    return self.err(ErrorKind::InvalidValue, "disc normal must not be zero", ns, "zero vector");
+                    return self.err(
+                        ErrorKind::InvalidValue,
+                        "disc normal must not be zero",
+                        ns,
+                        "zero vector",
+                    );
                 }
                 Primitive::Disc {
                     center,
@@ -285,19 +321,32 @@ impl Parser {
                 self.eat(&Tok::Comma)?;
                 let minor = self.float()?;
                 let sturm = self.eat_word("sturm")?;
-                Primitive::Torus { major, minor, sturm }
+                Primitive::Torus {
+                    major,
+                    minor,
+                    sturm,
+                }
             }
             "polygon" => {
                 let (n, ns) = self.float_sp()?;
-                if !(n >= 3.0 && n <= 1.0e6) {
-                    return self.err(ErrorKind::InvalidValue, "a polygon needs at least 3 points", ns, "too few points");
+                if !(3.0..=1.0e6).contains(&n) {
+                    return self.err(
+                        ErrorKind::InvalidValue,
+                        "a polygon needs at least 3 points",
+                        ns,
+                        "too few points",
+                    );
                 }
                 let mut points = Vec::new();
                 for _ in 0..n as usize {
                     self.eat(&Tok::Comma)?;
                     let (v, _) = self.num("a polygon point")?;
                     let v = v.promote(3);
-                    points.push(DVec3::new(v.v[0], v.v[1], if v.n == 2 { 0.0 } else { v.v[2] }));
+                    points.push(DVec3::new(
+                        v.v[0],
+                        v.v[1],
+                        if v.n == 2 { 0.0 } else { v.v[2] },
+                    ));
                 }
                 Primitive::Polygon { points }
             }
@@ -350,7 +399,12 @@ impl Parser {
         if v > 0.0 {
             Ok(())
         } else {
-            self.err(ErrorKind::InvalidValue, format!("{what} must be > 0, is {v}"), span, "not positive")
+            self.err(
+                ErrorKind::InvalidValue,
+                format!("{what} must be > 0, is {v}"),
+                span,
+                "not positive",
+            )
         }
     }
 
@@ -377,13 +431,20 @@ impl Parser {
             let open = self.expect(Tok::LBrace, "`{` after the mesh's triangle")?;
             let p = self.primitive(&w, open.span)?;
             if self.eat_word("texture")? {
-                return self.unsupported(self.last_span, "texture", "one texture per mesh (per-triangle textures are not implemented)");
+                return self.unsupported(
+                    self.last_span,
+                    "texture",
+                    "one texture per mesh (per-triangle textures are not implemented)",
+                );
             }
             self.expect(Tok::RBrace, "`}` to close the triangle")?;
             if !degenerate(&p) {
                 tris.push(p);
             } else {
-                eprintln!("{}: warning: degenerate triangle dropped from the mesh", self.sources.place(open.span));
+                eprintln!(
+                    "{}: warning: degenerate triangle dropped from the mesh",
+                    self.sources.place(open.span)
+                );
             }
         }
         Ok(ObjectDef::new(ObjKind::Mesh(Rc::new(tris)), span))
@@ -420,20 +481,37 @@ impl Parser {
                         let mut idx = [0usize; 3];
                         for (k, c) in [v.x, v.y, v.z].into_iter().enumerate() {
                             if !(c >= 0.0 && c.fract() == 0.0 && c < 1.0e9) {
-                                return p.err(ErrorKind::InvalidValue, format!("index {c} is not a non-negative integer"), s, "bad index");
+                                return p.err(
+                                    ErrorKind::InvalidValue,
+                                    format!("index {c} is not a non-negative integer"),
+                                    s,
+                                    "bad index",
+                                );
                             }
                             idx[k] = c as usize;
                         }
                         Ok((idx, s))
                     })?;
-                    let (spans, idx): (Vec<Span>, Vec<[usize; 3]>) = list.into_iter().map(|(i, s)| (s, i)).unzip();
-                    let limit = if &*w == "normal_indices" { normals.len() } else { vertices.len() };
+                    let (spans, idx): (Vec<Span>, Vec<[usize; 3]>) =
+                        list.into_iter().map(|(i, s)| (s, i)).unzip();
+                    let limit = if &*w == "normal_indices" {
+                        normals.len()
+                    } else {
+                        vertices.len()
+                    };
                     if &*w != "uv_indices" {
                         for (i, s) in idx.iter().zip(&spans) {
                             if let Some(bad) = i.iter().find(|&&k| k >= limit) {
                                 return self.err(
                                     ErrorKind::InvalidValue,
-                                    format!("{w}: index {bad} out of range ({limit} {} given before)", if &*w == "normal_indices" { "normals" } else { "vertices" }),
+                                    format!(
+                                        "{w}: index {bad} out of range ({limit} {} given before)",
+                                        if &*w == "normal_indices" {
+                                            "normals"
+                                        } else {
+                                            "vertices"
+                                        }
+                                    ),
                                     *s,
                                     "out of range",
                                 );
@@ -449,7 +527,9 @@ impl Parser {
                 "inside_vector" => {
                     self.vector()?;
                 }
-                "texture_list" => return self.unsupported(t.span, "texture_list", "one texture per mesh"),
+                "texture_list" => {
+                    return self.unsupported(t.span, "texture_list", "one texture per mesh")
+                }
                 _ => {
                     self.unget(t);
                     break;
@@ -457,7 +537,16 @@ impl Parser {
             }
         }
         if !normal_faces.is_empty() && normal_faces.len() != faces.len() {
-            return self.err(ErrorKind::InvalidValue, format!("normal_indices has {} entries, face_indices {}", normal_faces.len(), faces.len()), span, "counts differ");
+            return self.err(
+                ErrorKind::InvalidValue,
+                format!(
+                    "normal_indices has {} entries, face_indices {}",
+                    normal_faces.len(),
+                    faces.len()
+                ),
+                span,
+                "counts differ",
+            );
         }
         if normal_faces.is_empty() && !normals.is_empty() && normals.len() == vertices.len() {
             normal_faces = faces.clone();
@@ -481,7 +570,10 @@ impl Parser {
                 },
             };
             if degenerate(&p) {
-                eprintln!("{}: warning: degenerate triangle (face {k}) dropped from the mesh", self.sources.place(span));
+                eprintln!(
+                    "{}: warning: degenerate triangle (face {k}) dropped from the mesh",
+                    self.sources.place(span)
+                );
             } else {
                 tris.push(p);
             }
@@ -490,17 +582,31 @@ impl Parser {
     }
 
     /// `{ N, item, item, ... }`: never allocates for `N` before the items are there.
-    fn counted<T>(&mut self, what: &str, mut item: impl FnMut(&mut Parser) -> PResult<T>) -> PResult<Vec<T>> {
+    fn counted<T>(
+        &mut self,
+        what: &str,
+        mut item: impl FnMut(&mut Parser) -> PResult<T>,
+    ) -> PResult<Vec<T>> {
         self.expect(Tok::LBrace, &format!("`{{` after `{what}`"))?;
         let (n, ns) = self.float_sp()?;
         if !(n >= 0.0 && n.fract() == 0.0) {
-            return self.err(ErrorKind::InvalidValue, format!("{what}: count {n} is not a non-negative integer"), ns, "bad count");
+            return self.err(
+                ErrorKind::InvalidValue,
+                format!("{what}: count {n} is not a non-negative integer"),
+                ns,
+                "bad count",
+            );
         }
         let mut out = Vec::new();
         for _ in 0..n as u64 {
             self.eat(&Tok::Comma)?;
             if self.peek()?.kind == Tok::RBrace {
-                return self.err(ErrorKind::InvalidValue, format!("{what} declares {n} entries, {} follow", out.len()), ns, "count larger than the data");
+                return self.err(
+                    ErrorKind::InvalidValue,
+                    format!("{what} declares {n} entries, {} follow", out.len()),
+                    ns,
+                    "count larger than the data",
+                );
             }
             out.push(item(self)?);
         }
@@ -554,27 +660,50 @@ impl Parser {
                             normal,
                             finish,
                         } => match &*w {
-                            "pigment" => *pigment = self.pigment_block_from(t.span, Some(pigment.clone()))?,
+                            "pigment" => {
+                                *pigment = self.pigment_block_from(t.span, Some(pigment.clone()))?
+                            }
                             "normal" => *normal = Some(self.normal_block(t.span)?),
                             _ => *finish = self.finish_block(*finish)?,
                         },
                         TextureDef::Layered(layers) => {
                             let last = layers.last_mut().expect("layers");
-                            if let TextureDef::Plain { pigment, normal, finish } = last {
+                            if let TextureDef::Plain {
+                                pigment,
+                                normal,
+                                finish,
+                            } = last
+                            {
                                 match &*w {
-                                    "pigment" => *pigment = self.pigment_block_from(t.span, Some(pigment.clone()))?,
+                                    "pigment" => {
+                                        *pigment =
+                                            self.pigment_block_from(t.span, Some(pigment.clone()))?
+                                    }
                                     "normal" => *normal = Some(self.normal_block(t.span)?),
                                     _ => *finish = self.finish_block(*finish)?,
                                 }
                             } else {
-                                return self.unsupported(t.span, &w, "a texture modifier on a plain texture");
+                                return self.unsupported(
+                                    t.span,
+                                    &w,
+                                    "a texture modifier on a plain texture",
+                                );
                             }
                         }
-                        _ => return self.unsupported(t.span, &w, "a texture modifier on a plain texture"),
+                        _ => {
+                            return self.unsupported(
+                                t.span,
+                                &w,
+                                "a texture modifier on a plain texture",
+                            )
+                        }
                     }
                     obj.texture = Some(tex);
                 }
-                "interior" => obj.interior = Some(self.interior_block(obj.interior.unwrap_or(self.defaults.interior))?),
+                "interior" => {
+                    obj.interior =
+                        Some(self.interior_block(obj.interior.unwrap_or(self.defaults.interior))?)
+                }
                 "material" => {
                     let (tex, int) = self.material_block(t.span)?;
                     if let Some(tex) = tex {
@@ -599,7 +728,10 @@ impl Parser {
                     // Accepted after the shape's parameters, as POV-Ray does; `open` after
                     // them sets the flag of a cylinder or cone.
                     if &*w == "open" {
-                        if let ObjKind::Primitive(Primitive::Cylinder { open, .. } | Primitive::Cone { open, .. }) = &mut obj.kind {
+                        if let ObjKind::Primitive(
+                            Primitive::Cylinder { open, .. } | Primitive::Cone { open, .. },
+                        ) = &mut obj.kind
+                        {
                             *open = true;
                         }
                     }
@@ -613,18 +745,27 @@ impl Parser {
                     if objs.len() == 1 {
                         obj.bounded_by = Some(Box::new(objs.remove(0)));
                     } else if !objs.is_empty() {
-                        obj.bounded_by = Some(Box::new(ObjectDef::new(ObjKind::Csg(CsgOp::Intersection, objs), t.span)));
+                        obj.bounded_by = Some(Box::new(ObjectDef::new(
+                            ObjKind::Csg(CsgOp::Intersection, objs),
+                            t.span,
+                        )));
                     }
                 }
                 "photons" | "radiosity" => {
                     self.skip_block(&w)?;
-                    self.stand_in(t.span, &w, "nothing (no photon map or radiosity is computed)")?;
+                    self.stand_in(
+                        t.span,
+                        &w,
+                        "nothing (no photon map or radiosity is computed)",
+                    )?;
                 }
                 "interior_texture" => {
                     self.texture_block(t.span)?;
                     self.stand_in(t.span, &w, "the outside texture")?;
                 }
-                "uv_mapping" | "uv_vectors" => return self.unsupported(t.span, &w, "an object modifier rtaccel implements"),
+                "uv_mapping" | "uv_vectors" => {
+                    return self.unsupported(t.span, &w, "an object modifier rtaccel implements")
+                }
                 _ => {
                     self.unget(t);
                     return Ok(());
@@ -659,8 +800,10 @@ impl Parser {
         let t = self.peek()?;
         let starts_value = match &t.kind {
             Tok::Number(_) | Tok::LParen | Tok::Bang => true,
-            Tok::Ident(w) => matches!(&**w, "on" | "off" | "true" | "false" | "yes" | "no")
-                || matches!(self.lookup(w), Some(Value::Num(n)) if n.is_float()),
+            Tok::Ident(w) => {
+                matches!(&**w, "on" | "off" | "true" | "false" | "yes" | "no")
+                    || matches!(self.lookup(w), Some(Value::Num(n)) if n.is_float())
+            }
             _ => false,
         };
         if starts_value {
@@ -676,8 +819,21 @@ impl Parser {
         let t = self.peek()?;
         let starts = match &t.kind {
             Tok::Number(_) | Tok::LParen | Tok::Minus | Tok::Plus => true,
-            Tok::Ident(w) => matches!(self.lookup(w), Some(Value::Num(n)) if n.is_float())
-                || matches!(&**w, "pi" | "abs" | "sqrt" | "min" | "max" | "pow" | "int" | "mod" | "sin" | "cos"),
+            Tok::Ident(w) => {
+                matches!(self.lookup(w), Some(Value::Num(n)) if n.is_float())
+                    || matches!(
+                        &**w,
+                        "pi" | "abs"
+                            | "sqrt"
+                            | "min"
+                            | "max"
+                            | "pow"
+                            | "int"
+                            | "mod"
+                            | "sin"
+                            | "cos"
+                    )
+            }
             _ => false,
         };
         if starts {
@@ -696,7 +852,14 @@ impl Parser {
             match t.kind {
                 Tok::LBrace => depth += 1,
                 Tok::RBrace => depth -= 1,
-                Tok::Eof => return self.err(ErrorKind::Syntax, format!("`{what}` block is not closed"), open.span, "opened here"),
+                Tok::Eof => {
+                    return self.err(
+                        ErrorKind::Syntax,
+                        format!("`{what}` block is not closed"),
+                        open.span,
+                        "opened here",
+                    )
+                }
                 _ => {}
             }
         }
@@ -720,7 +883,14 @@ impl Parser {
                 let (n, s) = self.matrix_values()?;
                 match Transform::matrix(n) {
                     Some(t) => t,
-                    None => return self.err(ErrorKind::InvalidValue, "matrix is singular", s, "no inverse"),
+                    None => {
+                        return self.err(
+                            ErrorKind::InvalidValue,
+                            "matrix is singular",
+                            s,
+                            "no inverse",
+                        )
+                    }
                 }
             }
             "transform" => self.transform_value(span)?,
@@ -748,7 +918,7 @@ impl Parser {
         let t = self.next()?;
         if let Tok::Ident(w) = &t.kind {
             return match self.lookup(w) {
-                Some(Value::Transform(tr)) => Ok((**tr).clone()),
+                Some(Value::Transform(tr)) => Ok(**tr),
                 _ => self.unexpected(&t, "a transform identifier or `{`"),
             };
         }
@@ -784,7 +954,9 @@ impl Parser {
 /// A triangle with no area (POV-Ray drops these from meshes with a warning).
 pub(crate) fn degenerate(p: &Primitive) -> bool {
     let (a, b, c) = match p {
-        Primitive::Triangle { p1, p2, p3 } | Primitive::SmoothTriangle { p1, p2, p3, .. } => (*p1, *p2, *p3),
+        Primitive::Triangle { p1, p2, p3 } | Primitive::SmoothTriangle { p1, p2, p3, .. } => {
+            (*p1, *p2, *p3)
+        }
         _ => return false,
     };
     (b - a).cross(c - a).length() < 1.0e-20_f64.max(0.0)
@@ -795,7 +967,9 @@ pub(crate) fn transform_light(l: &mut Light, t: &Transform) {
     use super::description::LightKind;
     l.position = t.transform_point(l.position);
     match &mut l.kind {
-        LightKind::Spot { point_at, .. } | LightKind::Cylinder { point_at, .. } => *point_at = t.transform_point(*point_at),
+        LightKind::Spot { point_at, .. } | LightKind::Cylinder { point_at, .. } => {
+            *point_at = t.transform_point(*point_at)
+        }
         LightKind::Point => {}
     }
     if let Some(p) = &mut l.parallel {

@@ -16,6 +16,9 @@ use super::value::Value;
 
 pub(super) type PResult<T> = Result<T, SceneError>;
 
+/// A stand-in met while a value was declared: where, the construct, what renders instead.
+pub(super) type StandIn = (Span, String, String);
+
 /// Deepest include nesting (POV-Ray's own limit is 32 open files).
 pub(super) const MAX_INCLUDE_DEPTH: usize = 32;
 /// Deepest macro invocation nesting.
@@ -47,7 +50,11 @@ pub(super) enum Cond {
     /// skips to `#end`.
     If { span: Span },
     /// In a `#while` body: `#end` goes back to the condition at `cond` in frame `frame`.
-    While { frame: usize, cond: usize, span: Span },
+    While {
+        frame: usize,
+        cond: usize,
+        span: Span,
+    },
     /// In a `#for` body.
     For {
         frame: usize,
@@ -58,7 +65,11 @@ pub(super) enum Cond {
         span: Span,
     },
     /// In a `#switch`: `true` while running a matching clause.
-    Switch { value: f64, running: bool, span: Span },
+    Switch {
+        value: f64,
+        running: bool,
+        span: Span,
+    },
     /// In the body of the macro invoked in frame `frame`.
     Macro { frame: usize, span: Span },
 }
@@ -130,9 +141,9 @@ pub(super) struct Parser {
     /// `assumed_gamma` once set (srgb colours need it).
     pub assumed_gamma: Option<f64>,
     /// Stand-ins met while a declaration is read (one list per declaration in progress).
-    pub declaring: Vec<Vec<(Span, String, String)>>,
+    pub declaring: Vec<Vec<StandIn>>,
     /// The stand-ins each declared identifier needs when it is used.
-    pub taint: HashMap<Rc<str>, Rc<Vec<(Span, String, String)>>>,
+    pub taint: HashMap<Rc<str>, Rc<Vec<StandIn>>>,
 }
 
 impl Parser {
@@ -154,7 +165,9 @@ impl Parser {
         label: &str,
         help: impl Into<String>,
     ) -> PResult<T> {
-        Err(self.sources.error(kind, msg, span, label, Some(help.into())))
+        Err(self
+            .sources
+            .error(kind, msg, span, label, Some(help.into())))
     }
 
     /// The next token, directives and macro calls acted on.
@@ -186,13 +199,18 @@ impl Parser {
             let f = &self.frames[top];
             let raw = &f.tokens[f.pos.min(f.tokens.len() - 1)];
             match &raw.kind {
-                Tok::Directive(d) if &**d == "end" && matches!(self.conds.last(), Some(Cond::Macro { frame, .. }) if *frame == top) => {
+                Tok::Directive(d)
+                    if &**d == "end"
+                        && matches!(self.conds.last(), Some(Cond::Macro { frame, .. }) if *frame == top) =>
+                {
                     let t = self.raw_next()?;
                     self.directive("end", t.span)?;
                 }
                 Tok::Directive(_) | Tok::Eof => return Ok(None),
                 // A macro call is a new construct, not an operator of this one.
-                Tok::Ident(w) if matches!(self.lookup(w), Some(Value::Macro(_))) => return Ok(None),
+                Tok::Ident(w) if matches!(self.lookup(w), Some(Value::Macro(_))) => {
+                    return Ok(None)
+                }
                 _ => return self.next().map(Some),
             }
         }
@@ -292,7 +310,10 @@ impl Parser {
             return Ok(());
         }
         if self.opts.stand_in {
-            let line = format!("{}: `{name}` rendered as {stand_in}", self.sources.place(span));
+            let line = format!(
+                "{}: `{name}` rendered as {stand_in}",
+                self.sources.place(span)
+            );
             if !self.stand_ins.contains(&line) {
                 self.stand_ins.push(line);
             }
@@ -343,11 +364,7 @@ impl Parser {
 
     /// `#declare` (global) or `#local` (the most local table).
     pub(super) fn bind(&mut self, name: Rc<str>, value: Value, local: bool) {
-        let table = if local {
-            self.symbols.len() - 1
-        } else {
-            0
-        };
+        let table = if local { self.symbols.len() - 1 } else { 0 };
         self.symbols[table].insert(name, value);
     }
 }

@@ -74,14 +74,20 @@ impl Parser {
             let zero_check = |p: &mut Parser, name: &str| -> PResult<(DVec3, Span)> {
                 let (v, s) = p.vector_sp()?;
                 if v.length() < POV_EPSILON {
-                    return p.err(ErrorKind::InvalidValue, format!("camera `{name}` must not be a zero vector"), s, "zero vector");
+                    return p.err(
+                        ErrorKind::InvalidValue,
+                        format!("camera `{name}` must not be a zero vector"),
+                        s,
+                        "zero vector",
+                    );
                 }
                 Ok((v, s))
             };
             match &*w {
                 "perspective" => projection = Projection::Perspective,
                 "orthographic" => projection = Projection::Orthographic,
-                "fisheye" | "ultra_wide_angle" | "omnimax" | "panoramic" | "cylinder" | "spherical" | "mesh_camera" => {
+                "fisheye" | "ultra_wide_angle" | "omnimax" | "panoramic" | "cylinder"
+                | "spherical" | "mesh_camera" => {
                     return self.unsupported(t.span, &w, "a perspective or orthographic camera")
                 }
                 "location" => location = Some(self.vector()?),
@@ -89,7 +95,12 @@ impl Parser {
                 "angle" => {
                     let (a, s) = self.float_sp()?;
                     if !(a > 0.0 && a < 180.0) {
-                        return self.err(ErrorKind::InvalidValue, "camera angle must be > 0 and < 180 degrees", s, "out of range");
+                        return self.err(
+                            ErrorKind::InvalidValue,
+                            "camera angle must be > 0 and < 180 degrees",
+                            s,
+                            "out of range",
+                        );
                     }
                     angle = Some((a, s));
                     // `angle H, V` is not read: POV-Ray takes the second for spherical cameras.
@@ -120,7 +131,8 @@ impl Parser {
         let mut up = up.unwrap_or(base.up);
         let sky_v = sky.map_or(DVec3::Y, |s| s.0);
         if let Some((a, _)) = angle {
-            direction = direction.normalize() * (right.length() / (a.to_radians() / 2.0).tan() / 2.0);
+            direction =
+                direction.normalize() * (right.length() / (a.to_radians() / 2.0).tan() / 2.0);
         }
         if let Some((look, lspan)) = look_at {
             let direction_length = direction.length();
@@ -129,7 +141,12 @@ impl Parser {
             let handedness = up.cross(direction).dot(right);
             let dir = look - location;
             if dir.length_squared() < POV_EPSILON {
-                return self.err(ErrorKind::InvalidValue, "camera location and look_at must be different", lspan, "same point as location");
+                return self.err(
+                    ErrorKind::InvalidValue,
+                    "camera location and look_at must be different",
+                    lspan,
+                    "same point as location",
+                );
             }
             let dir = dir.normalize();
             let mut new_right = sky_v.cross(dir);
@@ -144,7 +161,11 @@ impl Parser {
             let r = new_right.normalize();
             up = dir.cross(r) * up_length;
             direction = dir * direction_length;
-            right = if handedness > 0.0 { r * right_length } else { -r * right_length };
+            right = if handedness > 0.0 {
+                r * right_length
+            } else {
+                -r * right_length
+            };
         }
         if projection == Projection::Orthographic && ((!had_up && !had_right) || angle.is_some()) {
             // The image plane sized to cover what the perspective camera would at look_at.
@@ -169,7 +190,12 @@ impl Parser {
             cam.up = tr.transform_direction(cam.up);
         }
         if cam.right.cross(cam.up).length() <= 1.0e-10 || cam.direction.length() <= 1.0e-10 {
-            return self.err(ErrorKind::InvalidValue, "camera right and up must not be parallel", span, "degenerate camera");
+            return self.err(
+                ErrorKind::InvalidValue,
+                "camera right and up must not be parallel",
+                span,
+                "degenerate camera",
+            );
         }
         Ok(cam)
     }
@@ -224,7 +250,9 @@ impl Parser {
                 "point_at" => {
                     let p = self.vector()?;
                     match &mut l.kind {
-                        LightKind::Spot { point_at, .. } | LightKind::Cylinder { point_at, .. } => *point_at = p,
+                        LightKind::Spot { point_at, .. } | LightKind::Cylinder { point_at, .. } => {
+                            *point_at = p
+                        }
                         LightKind::Point => {}
                     }
                     if l.parallel.is_some() {
@@ -234,7 +262,18 @@ impl Parser {
                 "radius" | "falloff" | "tightness" => {
                     let v = self.float()?;
                     match &mut l.kind {
-                        LightKind::Spot { radius, falloff, tightness, .. } | LightKind::Cylinder { radius, falloff, tightness, .. } => match &*w {
+                        LightKind::Spot {
+                            radius,
+                            falloff,
+                            tightness,
+                            ..
+                        }
+                        | LightKind::Cylinder {
+                            radius,
+                            falloff,
+                            tightness,
+                            ..
+                        } => match &*w {
                             "radius" => *radius = v,
                             "falloff" => *falloff = v,
                             _ => *tightness = v,
@@ -244,7 +283,9 @@ impl Parser {
                 }
                 "parallel" => {
                     let at = match l.kind {
-                        LightKind::Spot { point_at, .. } | LightKind::Cylinder { point_at, .. } => point_at,
+                        LightKind::Spot { point_at, .. } | LightKind::Cylinder { point_at, .. } => {
+                            point_at
+                        }
                         LightKind::Point => DVec3::ZERO,
                     };
                     l.parallel = Some(at);
@@ -258,7 +299,12 @@ impl Parser {
                     self.eat(&Tok::Comma)?;
                     let s2 = self.float()?;
                     if !(1.0..=1024.0).contains(&s1) || !(1.0..=1024.0).contains(&s2) {
-                        return self.err(ErrorKind::InvalidValue, "area_light sizes must be 1 to 1024", s1s, "out of range");
+                        return self.err(
+                            ErrorKind::InvalidValue,
+                            "area_light sizes must be 1 to 1024",
+                            s1s,
+                            "out of range",
+                        );
                     }
                     l.area = Some(AreaLight {
                         axis1,
@@ -333,7 +379,12 @@ impl Parser {
                 "assumed_gamma" => {
                     let (v, s) = self.float_sp()?;
                     if v <= 0.0 {
-                        return self.err(ErrorKind::InvalidValue, "assumed_gamma must be > 0", s, "not positive");
+                        return self.err(
+                            ErrorKind::InvalidValue,
+                            "assumed_gamma must be > 0",
+                            s,
+                            "not positive",
+                        );
                     }
                     g.assumed_gamma = Some(v);
                     self.assumed_gamma = Some(v);
@@ -341,32 +392,35 @@ impl Parser {
                 "ambient_light" => g.ambient_light = self.rgb()?,
                 "max_trace_level" => g.max_trace_level = self.float()?.clamp(1.0, 256.0) as u32,
                 "adc_bailout" => g.adc_bailout = self.float()?,
-                "number_of_waves" | "noise_generator" | "max_intersections" | "hf_gray_16" | "irid_wavelength" | "charset" | "string_encoding" => {
-                    match &*w {
-                        "irid_wavelength" => {
-                            self.rgb()?;
-                        }
-                        "charset" => {
-                            self.next()?;
-                        }
-                        "string_encoding" => {
-                            self.string_expr()?;
-                        }
-                        "hf_gray_16" => {
-                            self.opt_bool()?;
-                        }
-                        _ => {
-                            self.float()?;
-                        }
+                "number_of_waves" | "noise_generator" | "max_intersections" | "hf_gray_16"
+                | "irid_wavelength" | "charset" | "string_encoding" => match &*w {
+                    "irid_wavelength" => {
+                        self.rgb()?;
                     }
-                }
+                    "charset" => {
+                        self.next()?;
+                    }
+                    "string_encoding" => {
+                        self.string_expr()?;
+                    }
+                    "hf_gray_16" => {
+                        self.opt_bool()?;
+                    }
+                    _ => {
+                        self.float()?;
+                    }
+                },
                 "radiosity" | "photons" | "subsurface" | "mm_per_unit" => {
                     if &*w == "mm_per_unit" {
                         self.float()?;
                     } else {
                         self.skip_block(&w)?;
                     }
-                    self.stand_in(t.span, &w, "nothing (ambient light only, no global illumination)")?;
+                    self.stand_in(
+                        t.span,
+                        &w,
+                        "nothing (ambient light only, no global illumination)",
+                    )?;
                 }
                 _ => return self.unexpected(&t, "a global setting or `}`"),
             }
@@ -389,7 +443,9 @@ impl Parser {
             };
             match &*w {
                 "distance" => f.distance = self.float()?,
-                _ if !super::keywords::is_keyword(&w) || matches!(&*w, "red" | "green" | "blue" | "filter" | "transmit") => {
+                _ if !super::keywords::is_keyword(&w)
+                    || matches!(&*w, "red" | "green" | "blue" | "filter" | "transmit") =>
+                {
                     self.unget(t);
                     f.color = self.color5()?;
                 }
@@ -415,7 +471,12 @@ impl Parser {
             }
         }
         if f.distance <= 0.0 {
-            return self.err(ErrorKind::InvalidValue, "fog distance must be > 0", span, "no distance");
+            return self.err(
+                ErrorKind::InvalidValue,
+                "fog distance must be > 0",
+                span,
+                "no distance",
+            );
         }
         Ok(f)
     }

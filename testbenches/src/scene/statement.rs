@@ -8,9 +8,7 @@ use std::rc::Rc;
 use glam::DVec3;
 use modules::geom::Shape;
 
-use super::description::{
-    Camera, HostObject, Light, Object, ObjectFlags, Scene, TextureDef,
-};
+use super::description::{Camera, HostObject, Light, Object, ObjectFlags, Scene, TextureDef};
 use super::error::{ErrorKind, Span};
 use super::lexer::Tok;
 use super::material::transform_texture;
@@ -38,7 +36,12 @@ impl Parser {
                 Tok::Eof => return Ok(c),
                 Tok::Ident(w) => w.clone(),
                 Tok::Semicolon => continue,
-                _ => return self.unexpected(&t, "a scene statement (camera, light_source, an object, ...)"),
+                _ => {
+                    return self.unexpected(
+                        &t,
+                        "a scene statement (camera, light_source, an object, ...)",
+                    )
+                }
             };
             match &*w {
                 "camera" => {
@@ -82,7 +85,10 @@ impl Parser {
                     Some(other) => {
                         return self.err(
                             ErrorKind::Syntax,
-                            format!("`{w}` ({}) cannot start a scene statement", other.type_name()),
+                            format!(
+                                "`{w}` ({}) cannot start a scene statement",
+                                other.type_name()
+                            ),
                             t.span,
                             "not a statement",
                         )
@@ -118,7 +124,10 @@ impl Parser {
             }
             _ if UNSUPPORTED_SHAPES.contains(&w) => {
                 // Declared, not yet used: an error only if the scene uses it.
-                let name = *UNSUPPORTED_SHAPES.iter().find(|s| **s == w).expect("listed");
+                let name = *UNSUPPORTED_SHAPES
+                    .iter()
+                    .find(|s| **s == w)
+                    .expect("listed");
                 kw(self)?;
                 self.skip_block(w)?;
                 Value::Unsupported(name)
@@ -189,7 +198,11 @@ impl Parser {
                     while self.next()?.kind != Tok::RParen {}
                 }
                 self.skip_block(w)?;
-                Value::Unsupported(if w == "function" { "a function" } else { "a spline" })
+                Value::Unsupported(if w == "function" {
+                    "a function"
+                } else {
+                    "a spline"
+                })
             }
             "array" => {
                 kw(self)?;
@@ -234,7 +247,13 @@ impl Parser {
     }
 
     /// Places one object under the transform `acc` of its ancestors.
-    fn place(&mut self, o: &ObjectDef, acc: &Transform, top: bool, out: &mut Assembly) -> PResult<()> {
+    fn place(
+        &mut self,
+        o: &ObjectDef,
+        acc: &Transform,
+        top: bool,
+        out: &mut Assembly,
+    ) -> PResult<()> {
         if let ObjKind::Light(l) = &o.kind {
             let mut l = *l;
             super::object::transform_light(&mut l, acc);
@@ -244,7 +263,7 @@ impl Parser {
         // Lights inside CSG light the scene wherever they are.
         let full = match &o.transform {
             Some(t) => t.then(acc),
-            None => acc.clone(),
+            None => *acc,
         };
         if let ObjKind::Csg(_, children) = &o.kind {
             for ch in children {
@@ -279,7 +298,8 @@ impl Parser {
                 });
                 return Ok(());
             }
-            if matches!(o.kind, ObjKind::Csg(_, ref ch) if ch.iter().all(|c| matches!(c.kind, ObjKind::Light(_)))) {
+            if matches!(o.kind, ObjKind::Csg(_, ref ch) if ch.iter().all(|c| matches!(c.kind, ObjKind::Light(_))))
+            {
                 return Ok(());
             }
             let texture = self.texture_id(None, acc, out);
@@ -306,7 +326,7 @@ impl Parser {
 
     /// The host-side solid of an object under `acc` (its ancestors' transform).
     fn solid(&mut self, o: &ObjectDef, acc: &Transform, out: &mut Assembly) -> PResult<Solid> {
-        let own = o.transform.clone().unwrap_or_else(Transform::identity);
+        let own = o.transform.unwrap_or_else(Transform::identity);
         let full = own.then(acc);
         let mut s = match &o.kind {
             ObjKind::Primitive(p) => self.prim_solid(p.clone(), o.span)?,
@@ -366,7 +386,14 @@ impl Parser {
     }
 
     fn prim_solid(&self, p: Primitive, span: Span) -> PResult<Solid> {
-        Solid::primitive(p).or_else(|e| self.err(ErrorKind::InvalidValue, e.to_string(), span, "in this object"))
+        Solid::primitive(p).or_else(|e| {
+            self.err(
+                ErrorKind::InvalidValue,
+                e.to_string(),
+                span,
+                "in this object",
+            )
+        })
     }
 }
 
@@ -397,7 +424,12 @@ fn light_object(l: Light, span: Span) -> ObjectDef {
 /// sphere under translations, rotations and uniform scales, as POV-Ray's sphere keeps its
 /// centre and radius; a plane under any invertible transform), with no CSG modifiers.
 fn accel_shape(o: &ObjectDef) -> Option<Shape> {
-    if o.inverse || !o.clipped_by.is_empty() || o.bounded_by.is_some() || o.flags.no_image || o.flags.no_reflection {
+    if o.inverse
+        || !o.clipped_by.is_empty()
+        || o.bounded_by.is_some()
+        || o.flags.no_image
+        || o.flags.no_reflection
+    {
         return None;
     }
     let ObjKind::Primitive(p) = &o.kind else {
@@ -417,7 +449,11 @@ fn accel_shape(o: &ObjectDef) -> Option<Shape> {
         }
         (Primitive::Triangle { p1, p2, p3 }, t) => {
             let (p1, p2, p3) = match t {
-                Some(t) => (t.transform_point(*p1), t.transform_point(*p2), t.transform_point(*p3)),
+                Some(t) => (
+                    t.transform_point(*p1),
+                    t.transform_point(*p2),
+                    t.transform_point(*p3),
+                ),
                 None => (*p1, *p2, *p3),
             };
             let s = Shape::Triangle { p1, p2, p3 };
@@ -448,7 +484,12 @@ fn accel_mesh(o: &ObjectDef) -> Option<Vec<Shape>> {
     let ObjKind::Mesh(tris) = &o.kind else {
         return None;
     };
-    if o.inverse || !o.clipped_by.is_empty() || o.bounded_by.is_some() || o.flags.no_image || o.flags.no_reflection {
+    if o.inverse
+        || !o.clipped_by.is_empty()
+        || o.bounded_by.is_some()
+        || o.flags.no_image
+        || o.flags.no_reflection
+    {
         return None;
     }
     let mut out = Vec::with_capacity(tris.len());
@@ -457,7 +498,11 @@ fn accel_mesh(o: &ObjectDef) -> Option<Vec<Shape>> {
             return None;
         };
         let (p1, p2, p3) = match &o.transform {
-            Some(t) => (t.transform_point(*p1), t.transform_point(*p2), t.transform_point(*p3)),
+            Some(t) => (
+                t.transform_point(*p1),
+                t.transform_point(*p2),
+                t.transform_point(*p3),
+            ),
             None => (*p1, *p2, *p3),
         };
         let s = Shape::Triangle { p1, p2, p3 };
