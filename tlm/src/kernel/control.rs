@@ -76,6 +76,7 @@ impl Kernel {
             let mut s = self.sched.borrow_mut();
             if let Some(m) = s.meta.get_mut(p as usize) {
                 m.set_disabled(op == Control::Disable);
+                s.flags_set(p);
             }
             return;
         }
@@ -126,6 +127,8 @@ impl Kernel {
     ) -> bool {
         self.urgent.set(false);
         self.install_spawned(tasks);
+        // Requests take processes one by one.
+        self.expand_blocks(cur, pos);
         // Where the next process made runnable goes in `cur`.
         let mut ins = pos;
         loop {
@@ -297,6 +300,7 @@ impl Kernel {
                 return;
             }
             m.set_scheduled(true);
+            s.flags_set(p);
         }
         if self.current.get() == NO_PROC && cur.is_empty() {
             if method {

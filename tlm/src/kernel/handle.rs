@@ -111,11 +111,14 @@ impl SimHandle {
         let id = self
             .k
             .add_process_with(name, Body::Method(Box::new(f)), true, dont_initialize);
-        let mut evs = self.k.events.borrow_mut();
-        for &e in &sensitivity {
-            evs[e as usize].methods.push(id);
+        if let [e] = sensitivity[..] {
+            self.k.join_group(id, e);
+        } else {
+            let mut evs = self.k.events.borrow_mut();
+            for &e in &sensitivity {
+                evs[e as usize].methods.push(id);
+            }
         }
-        drop(evs);
         self.k.process_id(id)
     }
     /// The hierarchical name of a process (empty for a thread that returned and whose slot

@@ -76,7 +76,15 @@ pub(crate) struct Meta {
     pub(crate) static_waiting: bool,
     /// Synchronous reset is on: a resettable thread restarts when it resumes.
     pub(crate) sync_reset: bool,
+    /// The method group the process belongs to ([`NO_GROUP`] if none; see
+    /// [`Group`](super::scheduler::Group)).
+    pub(crate) group: u32,
+    /// Its place in the group (registration order).
+    pub(crate) group_index: u32,
 }
+
+/// No method group ([`Meta::group`]).
+pub(crate) const NO_GROUP: u32 = u32::MAX;
 
 /// [`Meta::flags`]: a method already in the run list of the coming evaluation phase.
 pub(crate) const SCHEDULED: u8 = 1;

@@ -7,7 +7,7 @@ use std::task::{Context, Waker};
 use super::batch::Batch;
 use super::error::{Limit, RunStats, SimError};
 use super::process::{Body, ProcId, NO_PROC};
-use super::scheduler::Sched;
+use super::scheduler::{Sched, BLOCK_MARK};
 use super::state::Kernel;
 use super::time_queue::{TimeQueue, NO_SECOND, SINGLE};
 use crate::time::SimTime;
@@ -185,6 +185,8 @@ impl Kernel {
         // Process futures stay borrowed for the whole run (spawns go to `spawned`).
         let mut tasks = self.tasks.borrow_mut();
         let mut spare = Batch::default();
+        // The members of the method group whose block runs.
+        let mut block: Vec<ProcId> = Vec::new();
         // With method processes, each evaluation phase alternates passes over the runnable
         // methods and the runnable threads (SystemC's order); `cur` is then filled by
         // `Sched::next_pass`. Without methods, `cur` is simply the whole run list.
@@ -204,7 +206,10 @@ impl Kernel {
         // Whether the run ended between two delta cycles (see `Kernel::delta_count`).
         let mut between = false;
         let outcome: Result<(), SimError> = 'run: loop {
-            if GENERAL && methods_pass && self.run_methods(&mut tasks, &cur, &mut pos, &mut left) {
+            if GENERAL
+                && methods_pass
+                && self.run_methods(&mut tasks, &mut cur, &mut pos, &mut left, &mut block)
+            {
                 self.current.set(NO_PROC);
                 if self.apply_controls(&mut tasks, &mut cur, pos) {
                     stopped = true;
@@ -429,7 +434,9 @@ impl Kernel {
             }
         };
         {
-            // Give what is left of the run list back (a run ended by the activation limit).
+            // Give what is left of the run list back (a run ended by the activation limit),
+            // with no block marker left.
+            self.expand_blocks(&mut cur, pos);
             let mut s = self.sched.borrow_mut();
             if pos < cur.len() {
                 // By kind, each in order: what is left of `cur` first.
@@ -465,18 +472,26 @@ impl Kernel {
 
     /// Run the methods of `cur` from `pos` on, until its end, a process that is not a plain
     /// method, the activation limit (`left`) or a process-control request (returns `true`
-    /// then: the caller applies it); the scheduler loop's activation, specialised.
+    /// then: the caller applies it); the scheduler loop's activation, specialised. A block
+    /// marker runs its group's members ([`Kernel::run_block`]).
     #[inline(always)]
     fn run_methods(
         &self,
-        tasks: &mut [Body],
-        cur: &[ProcId],
+        tasks: &mut Vec<Body>,
+        cur: &mut Vec<ProcId>,
         pos: &mut usize,
         left: &mut u64,
+        block: &mut Vec<ProcId>,
     ) -> bool {
         while let Some(&p) = cur.get(*pos) {
             if *left == 0 {
                 return false;
+            }
+            if p & BLOCK_MARK != 0 {
+                if self.run_block(tasks, p & !BLOCK_MARK, cur, pos, left, block) {
+                    return true;
+                }
+                continue;
             }
             let Some(Body::Method(f)) = tasks.get_mut(p as usize) else {
                 return false;
@@ -491,6 +506,118 @@ impl Kernel {
             }
         }
         false
+    }
+
+    /// Run the block of method group `g` (its marker at `cur[pos]`): every member, the last
+    /// registered first, with no flag to update (they were clean when the block was
+    /// queued). With fewer activations `left` than members, or when a process-control
+    /// request comes (returns `true`), the members still to run replace the marker in `cur`
+    /// one by one ([`Sched::expand_block`]).
+    fn run_block(
+        &self,
+        tasks: &mut Vec<Body>,
+        g: u32,
+        cur: &mut Vec<ProcId>,
+        pos: &mut usize,
+        left: &mut u64,
+        block: &mut Vec<ProcId>,
+    ) -> bool {
+        {
+            let s = self.sched.borrow();
+            let evs = self.events.borrow();
+            let ev = &evs[s.groups[g as usize].event as usize];
+            block.clear();
+            block.extend_from_slice(&ev.methods[..ev.grouped as usize]);
+        }
+        if self.has_spawned.get() {
+            self.install_spawned(tasks);
+        }
+        let n = block.len();
+        if (n as u64) > *left {
+            self.expand_block_at(g, &block[..], cur, *pos);
+            return false;
+        }
+        *left -= n as u64;
+        *pos += 1;
+        for i in (0..n).rev() {
+            let p = block[i];
+            self.current.set(p);
+            match tasks.get_mut(p as usize) {
+                Some(Body::Method(f)) => f(),
+                Some(body) => self.run_other_member(p, body),
+                None => {}
+            }
+            if self.urgent.get() {
+                // The members still to run go one by one, before the rest of `cur`.
+                *left += i as u64;
+                *pos -= 1;
+                self.expand_block_at(g, &block[..i], cur, *pos);
+                return true;
+            }
+        }
+        let mut s = self.sched.borrow_mut();
+        s.groups[g as usize].pending = false;
+        s.pending_blocks -= 1;
+        false
+    }
+
+    /// A member of a running block whose body is not a plain method (a suspended or killed
+    /// method): its activation as the scheduler loop makes it, scheduled as the trigger
+    /// would have left it.
+    #[cold]
+    #[inline(never)]
+    fn run_other_member(&self, p: ProcId, body: &mut Body) {
+        {
+            let mut s = self.sched.borrow_mut();
+            s.meta[p as usize].set_scheduled(true);
+            s.flags_set(p);
+        }
+        if let Body::Gated(gate) = body {
+            let mut cx = Context::from_waker(Waker::noop());
+            self.run_gated(p, gate, &mut cx);
+        }
+    }
+
+    /// Replace the block marker of group `g` at `cur[at]` by its members `members`, the last
+    /// registered first, each scheduled.
+    #[cold]
+    #[inline(never)]
+    fn expand_block_at(&self, g: u32, members: &[ProcId], cur: &mut Vec<ProcId>, at: usize) {
+        let mut expanded = Vec::with_capacity(members.len());
+        self.sched
+            .borrow_mut()
+            .expand_block(g, members, &mut expanded);
+        cur.splice(at..at + 1, expanded);
+    }
+
+    /// Expand every pending block marker of `cur[pos..]` and of the runnable methods into
+    /// its members (before process control, which takes processes one by one, and at the
+    /// end of a run).
+    pub(crate) fn expand_blocks(&self, cur: &mut Vec<ProcId>, pos: usize) {
+        if self.sched.borrow().pending_blocks == 0 {
+            return;
+        }
+        let mut s = self.sched.borrow_mut();
+        let evs = self.events.borrow();
+        let s = &mut *s;
+        let expand = |s: &mut Sched, list: &[ProcId], out: &mut Vec<ProcId>| {
+            for &p in list {
+                if p & BLOCK_MARK == 0 {
+                    out.push(p);
+                    continue;
+                }
+                let g = p & !BLOCK_MARK;
+                let ev = &evs[s.groups[g as usize].event as usize];
+                s.expand_block(g, &ev.methods[..ev.grouped as usize], out);
+            }
+        };
+        let mut out = Vec::with_capacity(cur.len() - pos);
+        expand(s, &cur[pos..], &mut out);
+        cur.truncate(pos);
+        cur.append(&mut out);
+        let methods = std::mem::take(&mut s.runnable_methods);
+        expand(s, &methods, &mut out);
+        s.runnable_methods = out;
     }
 
     /// The delta notification phase in [`DeltaOrder::Reference`](crate::DeltaOrder): the

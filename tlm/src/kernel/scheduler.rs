@@ -4,7 +4,7 @@
 use std::cell::RefCell;
 
 use super::batch::{Batch, EVENT_MARK, FILL};
-use super::process::{EventId, Meta, ProcId, NO_PROC, SCHEDULED};
+use super::process::{EventId, Meta, ProcId, NO_GROUP, NO_PROC, SCHEDULED};
 use super::time_queue::TimeQueue;
 use crate::time::SimTime;
 
@@ -19,8 +19,13 @@ pub(crate) struct EventData {
     /// Processes waiting on the event (dynamic sensitivity), each with the wait generation
     /// it registered with (see [`Meta::gen`]).
     pub(crate) waiters: Vec<(ProcId, u32)>,
-    /// Methods statically sensitive to the event, in registration order.
+    /// Methods statically sensitive to the event, in registration order; the first
+    /// [`EventData::grouped`] form the event's method group.
     pub(crate) methods: Vec<ProcId>,
+    /// The event's method group ([`NO_GROUP`] if none).
+    pub(crate) group: u32,
+    /// How many of `methods` (the first) are in the group.
+    pub(crate) grouped: u32,
     /// Threads statically sensitive to the event, in registration order.
     pub(crate) threads: Vec<ProcId>,
     pub(crate) pending: Pending,
@@ -30,6 +35,28 @@ pub(crate) struct EventData {
     /// One more than the delta count at the last trigger (0: never triggered).
     pub(crate) stamp: u64,
 }
+
+/// A method group: the methods statically sensitive to one event and to nothing else (the
+/// first of [`EventData::methods`], made so at their creation). While none of them is
+/// scheduled, waits on a `next_trigger` or is disabled (`clean`), the event's trigger makes
+/// them all runnable by one block marker ([`BLOCK_MARK`] with the group's index) in the run
+/// list: the scheduler loop runs the members from the last registered to the first, as the
+/// trigger would have queued them, and sets no flag for them (`pending` stands for their
+/// `SCHEDULED` flags until the block ran). Anything that needs the members one by one (a
+/// process-control request, the activation limit, the end of a run) first expands the
+/// block into its members ([`Sched::expand_block`]).
+pub(crate) struct Group {
+    /// The event whose `methods` hold the members.
+    pub(crate) event: EventId,
+    /// No member had a flag set since this was last checked.
+    pub(crate) clean: bool,
+    /// A block marker of the group is in a run list, or its block is running: the members
+    /// that have not run in it are scheduled.
+    pub(crate) pending: bool,
+}
+
+/// The high bit of a run list entry that stands for a method group's block.
+pub(crate) const BLOCK_MARK: u32 = EVENT_MARK;
 
 /// Hot scheduler state, behind one `RefCell` so that each kernel operation borrows once.
 #[derive(Default)]
@@ -63,6 +90,10 @@ pub(crate) struct Sched {
     pub(crate) update_keys: Vec<u64>,
     /// Whether `update_keys` is out of order.
     pub(crate) update_wakes_unsorted: bool,
+    /// Method groups by index.
+    pub(crate) groups: Vec<Group>,
+    /// How many groups are pending.
+    pub(crate) pending_blocks: u32,
 }
 
 /// What a trigger does with one waiter entry ([`Sched::sort_waiter`]).
@@ -91,7 +122,13 @@ impl Sched {
     pub(crate) fn trigger(&mut self, id: EventId, ev: &mut EventData, delta: u64, current: ProcId) {
         ev.stamp = delta + 1;
         if !ev.methods.is_empty() {
-            self.trigger_methods(&ev.methods, current);
+            let (block, rest) = ev.methods.split_at(ev.grouped as usize);
+            if !rest.is_empty() {
+                self.trigger_methods(rest, current);
+            }
+            if !block.is_empty() {
+                self.trigger_group(ev.group, block, current);
+            }
         }
         if ev.threads.is_empty() {
             match ev.waiters.len() {
@@ -135,8 +172,84 @@ impl Sched {
                     continue;
                 }
                 meta.flags = SCHEDULED;
+                let g = meta.group;
+                if g != NO_GROUP {
+                    self.groups[g as usize].clean = false;
+                }
                 self.runnable_methods.push(m);
             }
+        }
+    }
+
+    /// Trigger the members of method group `g` (`block`, in registration order): by one
+    /// block marker when the group is clean and the running process is none of them, else
+    /// one by one ([`Sched::trigger_group_slow`]).
+    #[inline(always)]
+    fn trigger_group(&mut self, g: u32, block: &[ProcId], current: ProcId) {
+        let group = &self.groups[g as usize];
+        if group.clean
+            && !group.pending
+            && (current == NO_PROC || self.meta[current as usize].group != g)
+        {
+            self.push_block(g);
+        } else {
+            self.trigger_group_slow(g, block, current);
+        }
+    }
+
+    #[inline(always)]
+    fn push_block(&mut self, g: u32) {
+        self.groups[g as usize].pending = true;
+        self.pending_blocks += 1;
+        self.runnable_methods.push(BLOCK_MARK | g);
+    }
+
+    /// [`Sched::trigger_group`] when the group is pending, not known to be clean or the
+    /// running process is a member.
+    #[inline(never)]
+    fn trigger_group_slow(&mut self, g: u32, block: &[ProcId], current: ProcId) {
+        let member = current != NO_PROC && self.meta[current as usize].group == g;
+        let group = &self.groups[g as usize];
+        if group.pending {
+            // Its members not run yet are scheduled; the block started only if the running
+            // process is a member (blocks run to their end), and then the members
+            // registered after it ran already and are triggered as any method.
+            if member {
+                let at = self.meta[current as usize].group_index as usize;
+                self.trigger_methods(&block[at..], current);
+            }
+            return;
+        }
+        if !group.clean && block.iter().all(|&m| self.meta[m as usize].flags == 0) {
+            self.groups[g as usize].clean = true;
+        }
+        if self.groups[g as usize].clean && !member {
+            self.push_block(g);
+        } else {
+            self.trigger_methods(block, current);
+        }
+    }
+
+    /// Method `p`'s flags were set: its group (if any) is no longer known to be clean.
+    #[inline(always)]
+    pub(crate) fn flags_set(&mut self, p: ProcId) {
+        let g = self.meta[p as usize].group;
+        if g != NO_GROUP {
+            self.groups[g as usize].clean = false;
+        }
+    }
+
+    /// The members of pending group `g` (`block`, in registration order) as run list
+    /// entries, the last registered first, each scheduled; the group is no longer pending.
+    pub(crate) fn expand_block(&mut self, g: u32, block: &[ProcId], out: &mut Vec<ProcId>) {
+        let group = &mut self.groups[g as usize];
+        debug_assert!(group.pending);
+        group.pending = false;
+        group.clean = false;
+        self.pending_blocks -= 1;
+        for &m in block.iter().rev() {
+            self.meta[m as usize].set_scheduled(true);
+            out.push(m);
         }
     }
 
@@ -227,6 +340,7 @@ impl Sched {
                 return;
             }
             meta.set_scheduled(true);
+            self.flags_set(p);
             self.runnable_methods.push(p);
             return;
         }

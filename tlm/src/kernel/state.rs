@@ -10,9 +10,10 @@ use super::control::{Control, Factory, ParkedTable};
 use super::error::{Report, SimError};
 use super::order::DeltaOrder;
 use super::process::{
-    Body, ChanId, EventId, Meta, NameArena, ProcId, WaitOn, DYNAMIC, NO_EVENT, NO_PROC, SCHEDULED,
+    Body, ChanId, EventId, Meta, NameArena, ProcId, WaitOn, DYNAMIC, NO_EVENT, NO_GROUP, NO_PROC,
+    SCHEDULED,
 };
-use super::scheduler::{EventData, Pending, Sched};
+use super::scheduler::{EventData, Group, Pending, Sched};
 use crate::time::SimTime;
 use crate::trace::TraceState;
 
@@ -320,6 +321,8 @@ impl Kernel {
             waiters: Vec::new(),
             methods: Vec::new(),
             threads: Vec::new(),
+            group: NO_GROUP,
+            grouped: 0,
             pending: Pending::None,
             token: 0,
             delta_at: 0,
@@ -473,6 +476,8 @@ impl Kernel {
             timed_out: false,
             static_waiting: false,
             sync_reset: false,
+            group: NO_GROUP,
+            group_index: 0,
         };
         if reused.is_some() {
             let m = &mut s.meta[id as usize];
@@ -494,6 +499,36 @@ impl Kernel {
             self.attention.set(true);
         }
         id
+    }
+
+    /// Make method `p` statically sensitive to event `e` alone: a member of the event's
+    /// method group while every method sensitive to `e` so far is one (and the group is not
+    /// pending), else sensitive as any method.
+    pub(crate) fn join_group(&self, p: ProcId, e: EventId) {
+        let mut evs = self.events.borrow_mut();
+        let mut s = self.sched.borrow_mut();
+        let s = &mut *s;
+        let ev = &mut evs[e as usize];
+        let joins = ev.grouped as usize == ev.methods.len()
+            && (ev.group == NO_GROUP || !s.groups[ev.group as usize].pending);
+        if joins {
+            if ev.group == NO_GROUP {
+                ev.group = u32::try_from(s.groups.len()).expect("tlm: too many method groups");
+                s.groups.push(Group {
+                    event: e,
+                    clean: true,
+                    pending: false,
+                });
+            }
+            let m = &mut s.meta[p as usize];
+            m.group = ev.group;
+            m.group_index = ev.grouped;
+            if m.flags != 0 {
+                s.groups[ev.group as usize].clean = false;
+            }
+            ev.grouped += 1;
+        }
+        ev.methods.push(p);
     }
 
     /// A thread returned: its slot is free for a later process.

@@ -238,6 +238,7 @@ impl Kernel {
             assert!(m.method, "tlm: next_trigger called from a thread process");
             m.gen = m.gen.wrapping_add(1);
             m.set_dynamic(true);
+            s.flags_set(p);
         }
         self.wait_on_list(p, events, all, timeout);
     }
