@@ -172,30 +172,48 @@ impl<T: Clone + PartialEq + 'static> Signal<T> {
     #[inline(always)]
     pub fn write(&self, v: T) {
         let inner = &*self.inner;
-        if inner.policy == WriterPolicy::OneWriter && !self.check_writer() {
+        // The writer recorded is the running process (or no process writes and none wrote
+        // yet): nothing to check.
+        if inner.writer.get() != inner.h.k.current.get() {
+            return self.write_checked(v);
+        }
+        self.write_unchecked(v);
+    }
+    /// [`Signal::write`] by another process than the one recorded, from outside processes,
+    /// or to a signal of [`WriterPolicy::ManyWriters`].
+    #[inline(never)]
+    fn write_checked(&self, v: T) {
+        if self.inner.policy == WriterPolicy::OneWriter && !self.check_writer() {
             return;
         }
-        let epoch = inner.h.k.epoch();
+        self.write_unchecked(v);
+    }
+    #[inline(always)]
+    fn write_unchecked(&self, v: T) {
+        let inner = &*self.inner;
+        let k = &*inner.h.k;
+        let epoch = k.epoch();
         let mut vals = inner.vals.borrow_mut();
-        if inner.written.get() != epoch {
-            // The first write of this evaluation phase: the last write's value is current.
-            let (old, new) = &mut *vals;
-            std::mem::swap(old, new);
-            inner.written.set(epoch);
-            if inner.changed.get().is_some() {
-                self.request_update();
-            } else {
-                inner.h.k.quiet_write.set(epoch);
-            }
+        if inner.written.get() == epoch {
+            vals.1 = v;
+            return;
         }
-        vals.1 = v;
+        // The first write of this evaluation phase: the last write's value is current.
+        inner.written.set(epoch);
+        let (old, new) = &mut *vals;
+        *old = std::mem::replace(new, v);
+        drop(vals);
+        if inner.changed.get().is_some() {
+            self.request_update();
+        } else {
+            k.quiet_write.set(epoch);
+        }
     }
     #[inline(never)]
     fn request_update(&self) {
         self.inner.h.k.request_update(self.inner.clone());
     }
     /// Whether the running process may write (recording it as the writer).
-    #[inline(always)]
     fn check_writer(&self) -> bool {
         let k = &self.inner.h.k;
         let p = k.current.get();
