@@ -5,9 +5,11 @@
 use std::cell::{Cell, RefCell};
 use std::collections::BTreeMap;
 use std::rc::Rc;
-use std::task::Context;
+use std::future::Future;
+use std::pin::Pin;
+use std::task::{Context, Poll};
 
-use super::process::{Body, ProcId, Task, NO_PROC};
+use super::process::{finished, Bodies, Body, ProcId, Task, NO_PROC};
 use super::state::Kernel;
 use super::time_queue::{NO_SECOND, SINGLE};
 
@@ -25,9 +27,10 @@ pub(crate) enum Control {
     Yield,
 }
 
-/// A suspended process's state. Once a process is suspended, its body moves in here and
-/// [`Body::Gated`] takes its place in the body table; the kernel runs the body only while
-/// the process is not suspended, and otherwise records the wake-up.
+/// A suspended process's state. Once a process is suspended, its body moves in here: a
+/// thread's future is replaced by the gate's own ([`Gate`]), a method's call by
+/// [`Bodies::held`]; the kernel runs the body only while the process is not suspended,
+/// and otherwise records the wake-up.
 #[derive(Default)]
 pub(crate) struct GateState {
     pub(crate) inner: RefCell<Option<Body>>,
@@ -38,24 +41,50 @@ pub(crate) struct GateState {
     pub(crate) run_once: Cell<bool>,
 }
 
-impl Kernel {
-    /// Run the activation of gated process `p` (its body unless it is held); returns
-    /// whether the process finished.
-    #[cold]
-    #[inline(never)]
-    pub(crate) fn run_gated(&self, p: ProcId, st: &GateState, cx: &mut Context<'_>) -> bool {
-        if st.suspended.get() && !st.run_once.replace(false) {
-            st.ready.set(true);
-            return false;
+impl GateState {
+    /// Whether the activation is held (recorded to run when released).
+    fn holds(&self) -> bool {
+        if self.suspended.get() && !self.run_once.replace(false) {
+            self.ready.set(true);
+            return true;
+        }
+        false
+    }
+}
+
+/// The stand-in future of a gated thread: polls the thread's future unless it is held.
+struct Gate(Rc<GateState>);
+
+impl Future for Gate {
+    type Output = ();
+    fn poll(self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<()> {
+        let st = &*self.0;
+        if st.holds() {
+            return Poll::Pending;
         }
         match st.inner.borrow_mut().as_mut() {
-            Some(Body::Thread(task)) => task.as_mut().poll(cx).is_ready(),
-            Some(Body::Method(f)) => {
-                self.method_started(p);
-                f();
-                false
-            }
-            _ => false,
+            Some(Body::Thread(task)) => task.as_mut().poll(cx),
+            _ => Poll::Pending,
+        }
+    }
+}
+
+impl Kernel {
+    /// Run the activation of method `p` whose call is held ([`Bodies::held`]): by its
+    /// gate unless the gate holds it; a killed method does nothing.
+    #[cold]
+    #[inline(never)]
+    pub(crate) fn run_held_method(&self, p: ProcId) {
+        let Some(st) = self.parked.borrow().get(&p).cloned() else {
+            return;
+        };
+        if st.holds() {
+            return;
+        }
+        let mut inner = st.inner.borrow_mut();
+        if let Some(Body::Method(f)) = inner.as_mut() {
+            self.method_started(p);
+            f();
         }
     }
 }
@@ -121,7 +150,7 @@ impl Kernel {
     /// list). Returns whether an immediate stop was requested.
     pub(crate) fn apply_controls(
         &self,
-        tasks: &mut Vec<Body>,
+        tasks: &mut Bodies,
         cur: &mut Vec<ProcId>,
         pos: usize,
     ) -> bool {
@@ -145,7 +174,7 @@ impl Kernel {
 
     fn apply(
         &self,
-        tasks: &mut Vec<Body>,
+        tasks: &mut Bodies,
         cur: &mut Vec<ProcId>,
         ins: &mut usize,
         p: ProcId,
@@ -163,8 +192,16 @@ impl Kernel {
             Control::Kill => {
                 self.parked.borrow_mut().remove(&p);
                 self.forget_waits(p, cur, pos);
-                self.sched.borrow_mut().meta[i].done = true;
-                let old = std::mem::replace(&mut tasks[i], Body::Finished);
+                let method = {
+                    let mut s = self.sched.borrow_mut();
+                    s.meta[i].done = true;
+                    s.meta[i].method
+                };
+                let old = (
+                    std::mem::replace(&mut tasks.threads[i], finished()),
+                    tasks.methods[i].take(),
+                );
+                tasks.held[i] = method;
                 drop(old);
                 if let Some(g) = gate {
                     let inner = g.inner.borrow_mut().take();
@@ -195,7 +232,7 @@ impl Kernel {
                         g.ready.set(false);
                         g.run_once.set(g.suspended.get());
                     }
-                    None => drop(std::mem::replace(&mut tasks[i], Body::Thread(fresh))),
+                    None => drop(std::mem::replace(&mut tasks.threads[i], fresh)),
                 }
                 self.make_runnable_now(cur, ins, p);
                 self.notify_reset_event(p);
@@ -203,7 +240,16 @@ impl Kernel {
             Control::Suspend => {
                 let g = gate.unwrap_or_else(|| {
                     let g = Rc::new(GateState::default());
-                    let body = std::mem::replace(&mut tasks[i], Body::Gated(g.clone()));
+                    let body = match tasks.methods[i].take() {
+                        Some(f) => {
+                            tasks.held[i] = true;
+                            Body::Method(f)
+                        }
+                        None => {
+                            let gate: Task = Box::pin(Gate(g.clone()));
+                            Body::Thread(std::mem::replace(&mut tasks.threads[i], gate))
+                        }
+                    };
                     *g.inner.borrow_mut() = Some(body);
                     self.parked.borrow_mut().insert(p, g.clone());
                     g
@@ -318,18 +364,12 @@ impl Kernel {
 
     /// Move the bodies of the processes created while `tasks` was borrowed into it.
     #[inline]
-    pub(crate) fn install_spawned(&self, tasks: &mut Vec<Body>) {
+    pub(crate) fn install_spawned(&self, tasks: &mut Bodies) {
         if !self.has_spawned.replace(false) {
             return;
         }
         for (p, body) in self.spawned.borrow_mut().drain(..) {
-            let i = p as usize;
-            if i < tasks.len() {
-                tasks[i] = body;
-            } else {
-                debug_assert_eq!(i, tasks.len());
-                tasks.push(body);
-            }
+            tasks.set(p, body);
         }
     }
 

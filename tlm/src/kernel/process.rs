@@ -33,16 +33,60 @@ pub(crate) enum WaitOn {
 
 pub(crate) type Task = Pin<Box<dyn Future<Output = ()>>>;
 
-/// What the kernel runs for a process.
+/// What the kernel runs for a process (as it is handed to the body table, [`Bodies`]).
 pub(crate) enum Body {
     /// A thread: its future, polled on each activation.
     Thread(Task),
     /// A method: a plain call on each activation, run to completion.
     Method(Box<dyn FnMut()>),
-    /// A suspended (or once suspended) process: its body is held by the gate.
-    Gated(std::rc::Rc<super::control::GateState>),
     /// A finished or killed process (or the idle process): nothing to run.
     Finished,
+}
+
+/// The stand-in future of a finished process, of a method or of a suspended method in
+/// [`Bodies::threads`] (zero-sized: no allocation; never ready).
+pub(crate) fn finished() -> Task {
+    Box::pin(std::future::pending())
+}
+
+/// The process bodies by slot: every process's future in `threads` (the one table a model
+/// of threads alone reads: an activation is one indirect call, with no kind to test), and
+/// the methods' calls in `methods`. A suspended thread's future is held by a gate whose own
+/// future takes its place; a suspended method's call is held by its gate, and `held` marks
+/// it (and a killed method).
+#[derive(Default)]
+pub(crate) struct Bodies {
+    pub(crate) threads: Vec<Task>,
+    pub(crate) methods: Vec<Option<Box<dyn FnMut()>>>,
+    pub(crate) held: Vec<bool>,
+}
+
+impl Bodies {
+    pub(crate) fn len(&self) -> usize {
+        self.threads.len()
+    }
+    /// Put `body` in slot `i` (a new slot when `i` is the number of slots).
+    pub(crate) fn set(&mut self, i: ProcId, body: Body) {
+        let (task, method) = match body {
+            Body::Thread(t) => (t, None),
+            Body::Method(f) => (finished(), Some(f)),
+            Body::Finished => (finished(), None),
+        };
+        let i = i as usize;
+        if i < self.threads.len() {
+            let old = (
+                std::mem::replace(&mut self.threads[i], task),
+                std::mem::replace(&mut self.methods[i], method),
+            );
+            self.held[i] = false;
+            drop(old);
+        } else {
+            debug_assert_eq!(i, self.threads.len());
+            self.threads.push(task);
+            self.methods.push(method);
+            self.held.push(false);
+        }
+    }
 }
 
 #[derive(Clone, Copy)]

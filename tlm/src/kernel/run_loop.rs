@@ -6,7 +6,7 @@ use std::task::{Context, Waker};
 
 use super::batch::Batch;
 use super::error::{Limit, RunStats, SimError};
-use super::process::{Body, ProcId, NO_PROC};
+use super::process::{finished, Bodies, ProcId, NO_PROC};
 use super::scheduler::{Sched, BLOCK_MARK};
 use super::state::Kernel;
 use super::time_queue::{TimeQueue, NO_SECOND, SINGLE};
@@ -395,35 +395,30 @@ impl Kernel {
                 });
             };
             left = l;
-            let body = match tasks.get_mut(p as usize) {
-                Some(body) => body,
-                None => {
-                    self.install_spawned(&mut tasks);
-                    &mut tasks[p as usize]
-                }
-            };
+            if p as usize >= tasks.len() {
+                self.install_spawned(&mut tasks);
+            }
             // No user code runs between activations, so `current` is reset only when the
             // loop ends (by `_outside`, also on unwinding).
             self.current.set(p);
-            let returned = match body {
-                Body::Method(f) => {
+            let i = p as usize;
+            let returned = if !GENERAL {
+                // No method exists: every body is a thread's future (or a stand-in).
+                tasks.threads[i].as_mut().poll(&mut cx).is_ready()
+            } else {
+                if let Some(f) = &mut tasks.methods[i] {
                     self.method_started(p);
                     f();
                     false
+                } else if tasks.held[i] {
+                    self.run_held_method(p);
+                    false
+                } else {
+                    tasks.threads[i].as_mut().poll(&mut cx).is_ready()
                 }
-                Body::Thread(fut) => fut.as_mut().poll(&mut cx).is_ready(),
-                Body::Gated(g) => self.run_gated(p, g, &mut cx),
-                Body::Finished => false,
             };
             if returned {
-                // Drop the finished future outside any process (`current_process()` is `None`).
-                self.current.set(NO_PROC);
-                self.sched.borrow_mut().meta[p as usize].done = true;
-                tasks[p as usize] = Body::Finished;
-                if let Some(te) = self.terminated_event_if_any(p) {
-                    self.notify_immediate(te);
-                }
-                self.free_slot(p);
+                self.thread_returned(&mut tasks, p);
             }
             if self.urgent.get() {
                 self.current.set(NO_PROC);
@@ -431,12 +426,20 @@ impl Kernel {
                     stopped = true;
                     break 'run Ok(());
                 }
+                if !GENERAL && self.has_methods.get() {
+                    // A method was created (and made runnable now): continue in the general
+                    // loop.
+                    restart = true;
+                    break 'run Ok(());
+                }
             }
         };
         {
             // Give what is left of the run list back (a run ended by the activation limit),
             // with no block marker left.
-            self.expand_blocks(&mut cur, pos);
+            if GENERAL || self.has_methods.get() {
+                self.expand_blocks(&mut cur, pos);
+            }
             let mut s = self.sched.borrow_mut();
             if pos < cur.len() {
                 // By kind, each in order: what is left of `cur` first.
@@ -470,6 +473,20 @@ impl Kernel {
         })
     }
 
+    /// Thread `p` returned: it is done and its slot free; its future is dropped outside
+    /// any process (`current_process()` is `None`).
+    #[inline(never)]
+    fn thread_returned(&self, tasks: &mut Bodies, p: ProcId) {
+        self.current.set(NO_PROC);
+        self.sched.borrow_mut().meta[p as usize].done = true;
+        let old = std::mem::replace(&mut tasks.threads[p as usize], finished());
+        drop(old);
+        if let Some(te) = self.terminated_event_if_any(p) {
+            self.notify_immediate(te);
+        }
+        self.free_slot(p);
+    }
+
     /// Run the methods of `cur` from `pos` on, until its end, a process that is not a plain
     /// method, the activation limit (`left`) or a process-control request (returns `true`
     /// then: the caller applies it); the scheduler loop's activation, specialised. A block
@@ -477,7 +494,7 @@ impl Kernel {
     #[inline(always)]
     fn run_methods(
         &self,
-        tasks: &mut Vec<Body>,
+        tasks: &mut Bodies,
         cur: &mut Vec<ProcId>,
         pos: &mut usize,
         left: &mut u64,
@@ -493,7 +510,7 @@ impl Kernel {
                 }
                 continue;
             }
-            let Some(Body::Method(f)) = tasks.get_mut(p as usize) else {
+            let Some(Some(f)) = tasks.methods.get_mut(p as usize) else {
                 return false;
             };
             *pos += 1;
@@ -515,7 +532,7 @@ impl Kernel {
     /// one by one ([`Sched::expand_block`]).
     fn run_block(
         &self,
-        tasks: &mut Vec<Body>,
+        tasks: &mut Bodies,
         g: u32,
         cur: &mut Vec<ProcId>,
         pos: &mut usize,
@@ -542,10 +559,10 @@ impl Kernel {
         for i in (0..n).rev() {
             let p = block[i];
             self.current.set(p);
-            match tasks.get_mut(p as usize) {
-                Some(Body::Method(f)) => f(),
-                Some(body) => self.run_other_member(p, body),
-                None => {}
+            match tasks.methods.get_mut(p as usize) {
+                Some(Some(f)) => f(),
+                Some(None) if tasks.held[p as usize] => self.run_held_member(p),
+                _ => {}
             }
             if self.urgent.get() {
                 // The members still to run go one by one, before the rest of `cur`.
@@ -561,21 +578,18 @@ impl Kernel {
         false
     }
 
-    /// A member of a running block whose body is not a plain method (a suspended or killed
-    /// method): its activation as the scheduler loop makes it, scheduled as the trigger
-    /// would have left it.
+    /// A member of a running block whose call is held (a suspended or killed method): its
+    /// activation as the scheduler loop makes it, scheduled as the trigger would have left
+    /// it.
     #[cold]
     #[inline(never)]
-    fn run_other_member(&self, p: ProcId, body: &mut Body) {
+    fn run_held_member(&self, p: ProcId) {
         {
             let mut s = self.sched.borrow_mut();
             s.meta[p as usize].set_scheduled(true);
             s.flags_set(p);
         }
-        if let Body::Gated(gate) = body {
-            let mut cx = Context::from_waker(Waker::noop());
-            self.run_gated(p, gate, &mut cx);
-        }
+        self.run_held_method(p);
     }
 
     /// Replace the block marker of group `g` at `cur[at]` by its members `members`, the last

@@ -10,7 +10,7 @@ use super::control::{Control, Factory, ParkedTable};
 use super::error::{Report, SimError};
 use super::order::DeltaOrder;
 use super::process::{
-    Body, ChanId, EventId, Meta, NameArena, ProcId, WaitOn, DYNAMIC, NO_EVENT, NO_GROUP, NO_PROC,
+    Bodies, Body, ChanId, EventId, Meta, NameArena, ProcId, WaitOn, DYNAMIC, NO_EVENT, NO_GROUP, NO_PROC,
     SCHEDULED,
 };
 use super::scheduler::{EventData, Group, Pending, Sched};
@@ -57,9 +57,9 @@ pub(crate) struct Kernel {
     pub(crate) current: Cell<ProcId>,
     pub(crate) stop: Cell<bool>,
     pub(crate) sched: RefCell<Sched>,
-    /// Process bodies by slot; borrowed for a whole run. A finished process's body is
-    /// [`Body::Finished`] (never run again: nothing can wake a finished process).
-    pub(crate) tasks: RefCell<Vec<Body>>,
+    /// Process bodies by slot; borrowed for a whole run. A finished process's body is a
+    /// stand-in (never run again: nothing can wake a finished process).
+    pub(crate) tasks: RefCell<Bodies>,
     /// Processes created while `tasks` is borrowed, with their slots; moved into `tasks`
     /// before they run.
     pub(crate) spawned: RefCell<Vec<(ProcId, Body)>>,
@@ -444,8 +444,7 @@ impl Kernel {
             }
         };
         match self.tasks.try_borrow_mut() {
-            Ok(mut tasks) if reused.is_some() => tasks[id as usize] = body,
-            Ok(mut tasks) => tasks.push(body),
+            Ok(mut tasks) => tasks.set(id, body),
             // Created from inside a process: the scheduler loop owns `tasks`.
             Err(_) => {
                 self.spawned.borrow_mut().push((id, body));
