@@ -10,8 +10,8 @@ use super::control::{Control, Factory, ParkedTable};
 use super::error::{Report, SimError};
 use super::order::DeltaOrder;
 use super::process::{
-    Bodies, Body, ChanId, EventId, Meta, NameArena, ProcId, WaitOn, DYNAMIC, NO_EVENT, NO_GROUP, NO_PROC,
-    SCHEDULED,
+    Bodies, Body, ChanId, EventId, Meta, NameArena, ProcId, WaitOn, DYNAMIC, NO_EVENT, NO_GROUP,
+    NO_PROC, SCHEDULED,
 };
 use super::scheduler::{EventData, Group, Pending, Sched};
 use crate::time::SimTime;

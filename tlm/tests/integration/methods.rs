@@ -355,3 +355,95 @@ fn a_signal_without_listeners_keeps_evaluate_update_semantics() {
     assert!(!sim.pending_activity_at_current_time());
     assert_eq!(quiet.read(), 5);
 }
+
+/// The methods statically sensitive to one event alone form a group, triggered as one
+/// block while none of them is scheduled, waits on a `next_trigger` or is disabled: the
+/// same model with the group defeated (each method also sensitive to an event that never
+/// triggers, so that every trigger takes the methods one by one) gives the same log, in
+/// both delta orders, with members that notify their own event during the block, wait on
+/// `next_trigger`, suspend, disable, reset and kill each other, and with runs cut by the
+/// activation limit in the middle of a block.
+#[test]
+fn method_groups_behave_as_methods_one_by_one() {
+    use std::cell::RefCell;
+    use tlm::{DeltaOrder, Limits, ProcessId};
+
+    fn model(grouped: bool, order: DeltaOrder, limit: Option<u64>) -> Vec<String> {
+        let mut sim = Simulation::with_order(order);
+        let h = sim.handle();
+        let log = Log::default();
+        let tick = Event::new(&h, "top.tick");
+        let other = Event::new(&h, "top.other");
+        let never = Event::new(&h, "top.never");
+        let ids: Rc<RefCell<Vec<ProcessId>>> = Rc::default();
+        for i in 0..6usize {
+            let (l, hh, t, o, all) = (
+                log.clone(),
+                h.clone(),
+                tick.clone(),
+                other.clone(),
+                ids.clone(),
+            );
+            let mut k = 0u32;
+            let mut b = h.process(&format!("top.m{i}")).sensitive(&tick);
+            if !grouped {
+                b = b.sensitive(&never);
+            }
+            if i % 2 == 1 {
+                b = b.dont_initialize();
+            }
+            let id = b.method(move || {
+                k += 1;
+                l.push(format!("m{i} #{k} at {} d{}", hh.now(), hh.delta_count()));
+                let id = |j: usize| all.borrow()[j];
+                match (i, k) {
+                    (1, 2) | (1, 6) => t.notify(),
+                    (2, 4) | (2, 7) => hh.next_trigger(&o),
+                    (3, 3) => hh.disable(id(4)),
+                    (3, 5) => hh.enable(id(4)),
+                    (4, 2) => hh.reset(id(5)),
+                    (0, 5) => hh.suspend(id(1)),
+                    (0, 7) => hh.resume(id(1)),
+                    (5, 9) => hh.kill(id(0)),
+                    (5, 10) => t.notify_delta(),
+                    _ => {}
+                }
+            });
+            ids.borrow_mut().push(id);
+        }
+        let (l, hh, t, o) = (log.clone(), h.clone(), tick.clone(), other.clone());
+        sim.spawn("top.driver", async move {
+            for step in 0..10u32 {
+                t.notify_delta();
+                hh.wait(SimTime::ZERO).await;
+                t.notify_after(ns(1));
+                hh.wait(ns(1)).await;
+                if step % 3 == 2 {
+                    o.notify_delta();
+                }
+                hh.wait(SimTime::ZERO).await;
+                l.push(format!("driver {step} at {}", hh.now()));
+                t.notify();
+            }
+        });
+        if let Some(n) = limit {
+            sim.set_limits(Limits {
+                max_time: None,
+                max_events: Some(n),
+            });
+            while let Err(e) = sim.run() {
+                log.push(format!("stopped: {e}"));
+            }
+        } else {
+            sim.run().unwrap();
+        }
+        log.lines()
+    }
+    for order in [DeltaOrder::AsMade, DeltaOrder::Reference] {
+        for limit in [None, Some(4), Some(7), Some(11)] {
+            let grouped = model(true, order, limit);
+            assert_eq!(grouped, model(false, order, limit), "{order:?} {limit:?}");
+            assert!(grouped.len() > 40, "{grouped:?}");
+        }
+    }
+}
