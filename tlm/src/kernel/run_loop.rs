@@ -222,9 +222,8 @@ impl Kernel {
                     p
                 }
                 None => {
-                    if self.has_spawned.get() {
-                        self.install_spawned(&mut tasks);
-                    }
+                    // (Processes spawned by an activation are installed right after it:
+                    // a spawn during a run sets `urgent`.)
                     let mut s = self.sched.borrow_mut();
                     pos = 0;
                     let with_methods = GENERAL && self.has_methods.get();
@@ -286,8 +285,7 @@ impl Kernel {
                             );
                             self.count_if_empty(cur.is_empty() && s.runnable_methods.is_empty());
                         } else {
-                            std::mem::swap(&mut cur, &mut s.next.words);
-                            s.next.words.clear();
+                            s.take_next(&mut cur);
                         }
                         true
                     } else {
@@ -395,17 +393,25 @@ impl Kernel {
                 });
             };
             left = l;
-            if p as usize >= tasks.len() {
-                self.install_spawned(&mut tasks);
-            }
-            // No user code runs between activations, so `current` is reset only when the
-            // loop ends (by `_outside`, also on unwinding).
-            self.current.set(p);
             let i = p as usize;
             let returned = if !GENERAL {
                 // No method exists: every body is a thread's future (or a stand-in).
-                tasks.threads[i].as_mut().poll(&mut cx).is_ready()
+                let fut = match tasks.threads.get_mut(i) {
+                    Some(fut) => fut,
+                    None => {
+                        self.install_spawned(&mut tasks);
+                        &mut tasks.threads[i]
+                    }
+                };
+                // No user code runs between activations, so `current` is reset only when
+                // the loop ends (by `_outside`, also on unwinding).
+                self.current.set(p);
+                fut.as_mut().poll(&mut cx).is_ready()
             } else {
+                if i >= tasks.len() {
+                    self.install_spawned(&mut tasks);
+                }
+                self.current.set(p);
                 if let Some(f) = &mut tasks.methods[i] {
                     self.method_started(p);
                     f();

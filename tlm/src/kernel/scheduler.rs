@@ -456,6 +456,14 @@ impl Sched {
         }
     }
 
+    /// The next delta cycle's wake-ups (a batch without event notifications) as the run
+    /// list `cur` (exhausted).
+    #[inline(never)]
+    pub(crate) fn take_next(&mut self, cur: &mut Vec<ProcId>) {
+        std::mem::swap(cur, &mut self.next.words);
+        self.next.words.clear();
+    }
+
     /// Add a wake-up of `p` that the update phase makes, with its order `key` (see
     /// [`Sched::update_keys`]).
     #[inline(always)]
