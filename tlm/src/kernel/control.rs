@@ -9,7 +9,7 @@ use std::pin::Pin;
 use std::rc::Rc;
 use std::task::{Context, Poll};
 
-use super::process::{finished, Bodies, Body, ProcId, Task, NO_PROC};
+use super::process::{Bodies, Body, ProcId, Task, NO_PROC};
 use super::state::Kernel;
 use super::time_queue::{NO_SECOND, SINGLE};
 
@@ -197,11 +197,7 @@ impl Kernel {
                     s.meta[i].done = true;
                     s.meta[i].method
                 };
-                let old = (
-                    std::mem::replace(&mut tasks.threads[i], finished()),
-                    tasks.methods[i].take(),
-                );
-                tasks.held[i] = method;
+                let old = tasks.kill(i, method);
                 drop(old);
                 if let Some(g) = gate {
                     let inner = g.inner.borrow_mut().take();
@@ -240,11 +236,8 @@ impl Kernel {
             Control::Suspend => {
                 let g = gate.unwrap_or_else(|| {
                     let g = Rc::new(GateState::default());
-                    let body = match tasks.methods[i].take() {
-                        Some(f) => {
-                            tasks.held[i] = true;
-                            Body::Method(f)
-                        }
+                    let body = match tasks.take_method(i) {
+                        Some(f) => Body::Method(f),
                         None => {
                             let gate: Task = Box::pin(Gate(g.clone()));
                             Body::Thread(std::mem::replace(&mut tasks.threads[i], gate))

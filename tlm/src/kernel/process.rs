@@ -65,8 +65,20 @@ impl Bodies {
     pub(crate) fn len(&self) -> usize {
         self.threads.len()
     }
-    /// Put `body` in slot `i` (a new slot when `i` is the number of slots).
+    /// Put `body` in slot `i` (a new slot when `i` is the number of slots). `methods` and
+    /// `held` reach only as far as the last slot that held a method (a model of threads
+    /// alone never grows them).
+    #[inline]
     pub(crate) fn set(&mut self, i: ProcId, body: Body) {
+        match body {
+            Body::Thread(t) if i as usize == self.threads.len() && self.methods.is_empty() => {
+                self.threads.push(t)
+            }
+            body => self.set_any(i, body),
+        }
+    }
+    #[inline(never)]
+    fn set_any(&mut self, i: ProcId, body: Body) {
         let (task, method) = match body {
             Body::Thread(t) => (t, None),
             Body::Method(f) => (finished(), Some(f)),
@@ -74,18 +86,48 @@ impl Bodies {
         };
         let i = i as usize;
         if i < self.threads.len() {
-            let old = (
-                std::mem::replace(&mut self.threads[i], task),
-                std::mem::replace(&mut self.methods[i], method),
-            );
-            self.held[i] = false;
+            let old = std::mem::replace(&mut self.threads[i], task);
             drop(old);
         } else {
             debug_assert_eq!(i, self.threads.len());
             self.threads.push(task);
-            self.methods.push(method);
-            self.held.push(false);
         }
+        if method.is_some() && self.methods.len() <= i {
+            self.methods.resize_with(i + 1, || None);
+            self.held.resize(i + 1, false);
+        }
+        if i < self.methods.len() {
+            let old = std::mem::replace(&mut self.methods[i], method);
+            drop(old);
+            self.held[i] = false;
+        }
+    }
+    /// The call of method `i`, unless held (or `i` is a thread).
+    #[inline(always)]
+    pub(crate) fn method(&mut self, i: usize) -> Option<&mut Box<dyn FnMut()>> {
+        self.methods.get_mut(i).and_then(|m| m.as_mut())
+    }
+    /// Whether slot `i` is a method whose call is held (suspended or killed).
+    #[inline(always)]
+    pub(crate) fn is_held(&self, i: usize) -> bool {
+        self.held.get(i).copied().unwrap_or(false)
+    }
+    /// Take method `i`'s call (to hold it); `None` for a thread.
+    pub(crate) fn take_method(&mut self, i: usize) -> Option<Box<dyn FnMut()>> {
+        let f = self.methods.get_mut(i)?.take()?;
+        self.held[i] = true;
+        Some(f)
+    }
+    /// Slot `i` (a method if `method`) was killed: a method's call is dropped and held
+    /// from now on. Returns what is dropped.
+    pub(crate) fn kill(&mut self, i: usize, method: bool) -> (Task, Option<Box<dyn FnMut()>>) {
+        let task = std::mem::replace(&mut self.threads[i], finished());
+        let mut call = None;
+        if method {
+            call = self.methods[i].take();
+            self.held[i] = true;
+        }
+        (task, call)
     }
 }
 
@@ -125,6 +167,8 @@ pub(crate) struct Meta {
     pub(crate) group: u32,
     /// Its place in the group (registration order).
     pub(crate) group_index: u32,
+    /// The slot's incarnation: how many processes had the slot before this one.
+    pub(crate) incarnation: u32,
 }
 
 /// No method group ([`Meta::group`]).
@@ -187,11 +231,20 @@ pub(crate) struct NameArena {
 
 impl NameArena {
     /// Name slot `i` (a new slot when `i` is the number of slots).
+    #[inline]
     pub(crate) fn set(&mut self, i: ProcId, name: &str) {
-        let i = i as usize;
         let start = self.text.len();
         self.text.push_str(name);
         let span = (start, self.text.len());
+        if i as usize == self.spans.len() {
+            self.spans.push(span);
+        } else {
+            self.rename(i as usize, span);
+        }
+    }
+    /// Slot `i` (reused) has the name at `span` now.
+    #[inline(never)]
+    fn rename(&mut self, i: usize, span: (usize, usize)) {
         if i < self.spans.len() {
             let (a, b) = std::mem::replace(&mut self.spans[i], span);
             self.garbage += b - a;

@@ -412,11 +412,11 @@ impl Kernel {
                     self.install_spawned(&mut tasks);
                 }
                 self.current.set(p);
-                if let Some(f) = &mut tasks.methods[i] {
+                if let Some(f) = tasks.method(i) {
                     self.method_started(p);
                     f();
                     false
-                } else if tasks.held[i] {
+                } else if tasks.is_held(i) {
                     self.run_held_method(p);
                     false
                 } else {
@@ -516,7 +516,7 @@ impl Kernel {
                 }
                 continue;
             }
-            let Some(Some(f)) = tasks.methods.get_mut(p as usize) else {
+            let Some(f) = tasks.method(p as usize) else {
                 return false;
             };
             *pos += 1;
@@ -565,10 +565,10 @@ impl Kernel {
         for i in (0..n).rev() {
             let p = block[i];
             self.current.set(p);
-            match tasks.methods.get_mut(p as usize) {
-                Some(Some(f)) => f(),
-                Some(None) if tasks.held[p as usize] => self.run_held_member(p),
-                _ => {}
+            if let Some(f) = tasks.method(p as usize) {
+                f();
+            } else if tasks.is_held(p as usize) {
+                self.run_held_member(p);
             }
             if self.urgent.get() {
                 // The members still to run go one by one, before the rest of `cur`.

@@ -62,8 +62,6 @@ pub(crate) const BLOCK_MARK: u32 = EVENT_MARK;
 #[derive(Default)]
 pub(crate) struct Sched {
     pub(crate) meta: Vec<Meta>,
-    /// Each slot's incarnation: how many processes had the slot before its current one.
-    pub(crate) incarnation: Vec<u32>,
     /// Method processes made runnable for the current (or the first) evaluation phase and
     /// not yet taken by the scheduler loop, in order (they run in passes before the
     /// threads).

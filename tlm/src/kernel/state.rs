@@ -477,17 +477,21 @@ impl Kernel {
             sync_reset: false,
             group: NO_GROUP,
             group_index: 0,
+            incarnation: 0,
         };
         if reused.is_some() {
             let m = &mut s.meta[id as usize];
             // The slot's wait generation goes on counting: waiter entries left by its
             // earlier processes stay stale.
             let gen = m.gen.wrapping_add(1);
-            *m = Meta { gen, ..meta };
-            s.incarnation[id as usize] = s.incarnation[id as usize].wrapping_add(1);
+            let incarnation = m.incarnation.wrapping_add(1);
+            *m = Meta {
+                gen,
+                incarnation,
+                ..meta
+            };
         } else {
             s.meta.push(meta);
-            s.incarnation.push(0);
         }
         if !dont_initialize {
             if method {
@@ -561,7 +565,7 @@ impl Kernel {
     #[inline]
     pub(crate) fn slot(&self, p: super::ProcessId) -> Option<ProcId> {
         let s = self.sched.borrow();
-        (s.incarnation.get(p.slot as usize) == Some(&p.inc)).then_some(p.slot)
+        (s.meta.get(p.slot as usize).map(|m| m.incarnation) == Some(p.inc)).then_some(p.slot)
     }
 
     /// The handle of the process in slot `p` now.
@@ -569,7 +573,7 @@ impl Kernel {
     pub(crate) fn process_id(&self, p: ProcId) -> super::ProcessId {
         super::ProcessId {
             slot: p,
-            inc: self.sched.borrow().incarnation[p as usize],
+            inc: self.sched.borrow().meta[p as usize].incarnation,
         }
     }
 
