@@ -257,7 +257,9 @@ impl<T: Clone + PartialEq + 'static> Signal<T> {
     #[inline(always)]
     pub fn read(&self) -> T {
         let inner = &*self.inner;
-        let vals = inner.vals.borrow();
+        // No borrow of the values outlives a signal operation, so the exclusive borrow (a
+        // compare with zero, cheaper than the shared one's count) never conflicts.
+        let vals = inner.vals.borrow_mut();
         if inner.written.get() == inner.h.k.epoch() {
             vals.0.clone()
         } else {

@@ -562,13 +562,13 @@ impl Kernel {
         }
         *left -= n as u64;
         *pos += 1;
-        for i in (0..n).rev() {
-            let p = block[i];
+        let (methods, held) = (&mut tasks.methods[..], &tasks.held[..]);
+        for (i, &p) in block.iter().enumerate().rev() {
             self.current.set(p);
-            if let Some(f) = tasks.method(p as usize) {
-                f();
-            } else if tasks.is_held(p as usize) {
-                self.run_held_member(p);
+            match methods.get_mut(p as usize) {
+                Some(Some(f)) => f(),
+                _ if held.get(p as usize) == Some(&true) => self.run_held_member(p),
+                _ => {}
             }
             if self.urgent.get() {
                 // The members still to run go one by one, before the rest of `cur`.
