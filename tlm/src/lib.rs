@@ -281,12 +281,25 @@
 //! Single-threaded; kernel state behind a few `RefCell`s, no `unsafe`. A wait allocates
 //! nothing: run lists are vectors of process ids swapped whole between phases, and the
 //! scheduler loop owns the list it works through (running the next process takes no borrow).
-//! A method's activation is a call through its boxed closure; the runnable methods and
-//! threads wait in separate lists, so an evaluation phase's passes are swaps, and a pass of
-//! methods runs in a loop of its own. A [`Signal`] keeps the value before its last write and
-//! the value written, with the epoch of the write: a read picks one by comparing epochs, and
-//! until its value-changed event exists (someone asked for [`Signal::changed`] or the edge
-//! events) a write requests no update at all (nothing could observe the notification).
+//! The process bodies are two tables: every process's future (a thread's, or a stand-in),
+//! which is all a model of threads alone reads (an activation is one indirect call), and
+//! the methods' calls. A method's activation is a call through its boxed closure; the
+//! runnable methods and threads wait in separate lists, so an evaluation phase's passes are
+//! swaps, and a pass of methods runs in a loop of its own. The methods statically sensitive
+//! to one event and to nothing else (made so at their creation, in a row) form the event's
+//! method group: while none of them is scheduled, waits on a `next_trigger` or is disabled,
+//! the event's trigger queues the whole group as one block entry, and the loop runs its
+//! members from the last registered to the first (the order the trigger would have queued
+//! them in) with no flag to set or clear per member (a clock edge's registers cost a call
+//! each). Anything that needs the members one by one (a member notifying its own event
+//! during the block, a process-control request, the activation limit, the end of a run)
+//! expands the block into its members first, so the order and the semantics are those of
+//! methods triggered one by one (tested against exactly that). A [`Signal`] keeps the value
+//! before its last write and the value written, with the epoch of the write: a read picks
+//! one by comparing epochs, and until its value-changed event exists (someone asked for
+//! [`Signal::changed`] or the edge events) a write requests no update at all (nothing could
+//! observe the notification); a write by the process recorded as the signal's writer checks
+//! nothing more.
 //! The loop is generic over the model's needs: without method processes and in plain runs it
 //! has no pass splitting and no run-style checks, and each [`DeltaOrder`] has its own loop.
 //! The timed queue has one entry per distinct

@@ -55,7 +55,9 @@ struct SignalInner<T> {
     /// The value before the last write and the value it wrote: while the write's
     /// evaluation phase lasts (`written` is the current epoch) the value is the first and the
     /// second is pending; after its update phase, the value is the second. A write in a
-    /// later phase swaps them first, so no value is copied.
+    /// later phase moves the second into the first place. Reads and writes borrow them
+    /// exclusively (the cheaper check) and no borrow outlives the operation; a `Clone` or
+    /// `Drop` of `T` that reads the same signal panics.
     vals: RefCell<(T, T)>,
     /// The epoch ([`Kernel::epoch`]) of the last write (`u64::MAX` before any).
     written: Cell<u64>,
