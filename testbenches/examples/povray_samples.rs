@@ -165,6 +165,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 image_width: a.width,
                 image_height: a.height,
                 stand_in: false,
+                max_tokens: testbenches::scene::DEFAULT_MAX_TOKENS,
             };
             let outcome = match parse_file_with(scene, &opts) {
                 Err(e) => {

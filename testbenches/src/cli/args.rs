@@ -73,6 +73,7 @@ impl ModelArgs {
             image_width: self.size.width,
             image_height: self.size.height,
             stand_in: self.stand_in,
+            max_tokens: crate::scene::DEFAULT_MAX_TOKENS,
         }
     }
 }

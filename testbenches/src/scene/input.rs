@@ -7,9 +7,7 @@ use std::rc::Rc;
 
 use super::error::{ErrorKind, SourceFile, Span};
 use super::lexer::{tokenize, Tok, Token};
-use super::parser::{
-    Cond, Frame, FrameKind, PResult, Parser, MAX_INCLUDE_DEPTH, MAX_MACRO_DEPTH, MAX_TOKENS,
-};
+use super::parser::{Cond, Frame, FrameKind, PResult, Parser, MAX_INCLUDE_DEPTH, MAX_MACRO_DEPTH};
 use super::value::Value;
 
 impl Parser {
@@ -69,11 +67,12 @@ impl Parser {
     /// The next token of the top frame as written (no directive acted on).
     pub(super) fn raw_next(&mut self) -> PResult<Token> {
         self.tokens_read += 1;
-        if self.tokens_read > MAX_TOKENS {
+        if self.tokens_read > self.opts.max_tokens {
             let span = self.last_span;
+            let max = self.opts.max_tokens;
             return self.err(
                 ErrorKind::Limit,
-                format!("the scene read more than {MAX_TOKENS} tokens (a loop that never ends?)"),
+                format!("the scene read more than {max} tokens (a loop that never ends?)"),
                 span,
                 "still parsing here",
             );

@@ -57,7 +57,7 @@ pub use description::{
     TextureDef,
 };
 pub use error::{ErrorKind, LocatedError, SceneError, Span};
-pub use parser::ParseOptions;
+pub use parser::{ParseOptions, DEFAULT_MAX_TOKENS};
 
 use error::{SourceFile, Sources};
 use lexer::tokenize;

@@ -25,8 +25,9 @@ pub(super) const MAX_INCLUDE_DEPTH: usize = 32;
 pub(super) const MAX_MACRO_DEPTH: usize = 1000;
 /// Deepest nesting of expressions and blocks (parentheses, braces) within one statement.
 pub(super) const MAX_NESTING: usize = 400;
-/// Tokens a parse may read in all (loops included) before it is stopped as runaway.
-pub(super) const MAX_TOKENS: u64 = 400_000_000;
+/// Tokens a parse may read in all (loops included) before it is stopped as runaway, by
+/// default: the largest of POV-Ray's sample scenes reads far fewer.
+pub const DEFAULT_MAX_TOKENS: u64 = 100_000_000;
 
 /// Where the next token comes from: a file, or a macro's body.
 pub(super) struct Frame {
@@ -98,6 +99,9 @@ pub struct ParseOptions {
     /// Render unsupported appearance features (patterns, media, radiosity, photons) with a
     /// documented stand-in instead of stopping; geometry is never approximated.
     pub stand_in: bool,
+    /// Tokens the parse may read in all, loops and macro calls included, before it stops
+    /// as runaway (a `#while` that never ends).
+    pub max_tokens: u64,
 }
 
 impl Default for ParseOptions {
@@ -109,6 +113,7 @@ impl Default for ParseOptions {
             image_width: 320,
             image_height: 240,
             stand_in: false,
+            max_tokens: DEFAULT_MAX_TOKENS,
         }
     }
 }
