@@ -153,7 +153,7 @@ pub use error::{does_not_fit, ElabError, RunError};
 pub use host_port::{Answer, HostPort};
 pub use link::{LinkParams, LinkPreset, MessageSizes};
 pub use microarch::{design_info, presets, Device, PresetInfo, UnitInfo, UnitKind};
-pub use mutant::Mutant;
+pub use mutant::{Mutant, MutantTarget};
 pub use nearest::{keep_nearest, keep_nearest_any_order, BestHit};
 pub use stats::{AccelStats, TestsByShape, TraversalStats, UnitStats};
 pub use test_class::TestClass;

@@ -23,7 +23,7 @@ use super::link::{self, MessageSizes};
 use super::lt;
 use super::messages::Results;
 use super::microarch::{self, Micro};
-use super::mutant::Mutant;
+use super::mutant::{Mutant, MutantTarget};
 use super::nearest::{keep_nearest, BestHit};
 use super::pipe::Units;
 use super::stats::{AccelStats, TestsByShape, TraversalStats, UnitStats};
@@ -102,7 +102,19 @@ impl Accelerator {
                 capacity: config.cache_capacity,
             });
         }
-        if traversal && config.fault.is_some() {
+        if let Some(Fault::Mutant(m)) = &config.fault {
+            if m.target() == MutantTarget::Arithmetic || !m.applies_to(config.preset) {
+                return Err(ElabError::Config(format!(
+                    "mutant {m} is not a fault of design {}: {}",
+                    config.preset.name(),
+                    if m.target() == MutantTarget::Arithmetic {
+                        "it is switched on in the arithmetic (modules::arith::mutation)"
+                    } else {
+                        "it changes a unit the design does not have"
+                    }
+                )));
+            }
+        } else if traversal && config.fault.is_some() {
             return Err(ElabError::Config(
                 "fault injection is modeled on the ObjectCache designs, not the traversal unit"
                     .into(),
@@ -202,6 +214,11 @@ impl Accelerator {
                         link,
                         window: config.rays_in_flight,
                         quantum: config.lt_quantum,
+                        mutant: match &config.fault {
+                            Some(Fault::Mutant(m)) => Some(*m),
+                            _ => None,
+                        },
+                        observe: config.observe,
                     },
                     &mut c,
                 )?;

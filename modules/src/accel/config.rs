@@ -120,6 +120,13 @@ pub struct AccelConfig {
     /// either (shared units are arbitrated by test age, not by process order); traces differ
     /// only in the order of records within a delta cycle.
     pub delta_order: DeltaOrder,
+    /// Observation ports for monitors (`At`, the traversal unit): its memory requests (a
+    /// slice each on `top.accel.dram`, from the request to its answer), the node cache's hits,
+    /// uses, fills and evictions, the boxes each node step hit and each leaf's size are
+    /// recorded when recording is on. Off, none of these probes is declared and nothing
+    /// changes; on, a run lasts until the last memory answer (a spill's write may end after
+    /// the last ray's answer).
+    pub observe: bool,
 }
 
 impl AccelConfig {
@@ -144,6 +151,7 @@ impl AccelConfig {
             fault: None,
             format_auto: false,
             delta_order: DeltaOrder::AsMade,
+            observe: false,
         }
     }
 }

@@ -62,6 +62,7 @@ pub(crate) mod walk;
 
 use crate::accel::design::TraversalSpec;
 use crate::accel::microarch::{record_bytes, Micro, TraversalMicro, PATHS};
+use crate::accel::mutant::Mutant;
 use crate::accel::pipe::Reservations;
 use crate::arith::format::Format;
 use crate::bvh::LINE_BYTES;
@@ -162,6 +163,23 @@ impl Timing {
     }
 }
 
+/// What the observation ports see (`AccelConfig::observe`), each at its time.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) enum Obs {
+    /// Memory request `id` made (what it reads or writes).
+    DramBegin { id: u64, what: String },
+    /// Memory request `id` answered (its last beat read or written).
+    DramEnd { id: u64 },
+    /// A node-cache lookup hit `line`.
+    Hit { line: u64 },
+    /// The data of a hit on `line` used.
+    Use { line: u64 },
+    /// `line`'s data arrived from memory.
+    Fill { line: u64 },
+    /// `line` evicted to make room.
+    Evict { line: u64 },
+}
+
 /// The shared state the timing rule books: units, lanes, node cache, memory.
 #[derive(Clone, Debug)]
 pub(crate) struct Machine {
@@ -176,11 +194,26 @@ pub(crate) struct Machine {
     /// Reciprocals formed, and box tests per slab unit.
     pub recip_ops: u64,
     pub slab_ops: Vec<u64>,
+    /// A traversal mutant of the `At` model ([`Mutant::StaleNodeLine`],
+    /// [`Mutant::UnmergedMiss`], [`Mutant::LostSpill`] change the machine).
+    mutant: Option<Mutant>,
+    /// Observations not yet taken (`Some` when observing), with their times in picoseconds.
+    obs: Option<Vec<(u64, Obs)>>,
+    requests: u64,
 }
 
 impl Machine {
-    pub fn new(t: Timing, spec: &TraversalSpec, units: usize) -> Machine {
+    pub fn new(
+        t: Timing,
+        spec: &TraversalSpec,
+        units: usize,
+        mutant: Option<Mutant>,
+        observe: bool,
+    ) -> Machine {
         Machine {
+            mutant,
+            obs: observe.then(Vec::new),
+            requests: 0,
             unit_ops: vec![0; units],
             recip_ops: 0,
             slab_ops: vec![0; spec.slab_units],
@@ -195,6 +228,27 @@ impl Machine {
             ),
             dram: Dram::new(&spec.dram),
         }
+    }
+
+    /// The observations made since the last call (none when not observing).
+    pub fn take_obs(&mut self) -> Vec<(u64, Obs)> {
+        self.obs.as_mut().map(std::mem::take).unwrap_or_default()
+    }
+
+    fn note(&mut self, ps: u64, o: impl FnOnce() -> Obs) {
+        if let Some(v) = &mut self.obs {
+            v.push((ps, o()));
+        }
+    }
+
+    /// A memory request at `t_ps` (see [`Dram::request`]), observed as `what`.
+    fn request(&mut self, t_ps: u64, addr: u64, bytes: u64, what: impl FnOnce() -> String) -> u64 {
+        let done = self.dram.request(t_ps, addr, bytes);
+        let id = self.requests;
+        self.requests += 1;
+        self.note(t_ps, || Obs::DramBegin { id, what: what() });
+        self.note(done, || Obs::DramEnd { id });
+        done
     }
 
     /// Forget unit reservations ending by cycle `before` (no step starts before it).
@@ -220,13 +274,35 @@ impl Machine {
 
     /// Reads memory line `line` through the cache at cycle `c`: the cycle its data is in.
     fn read_line(&mut self, line: u64, c: u64) -> u64 {
-        match self.cache.lookup(line) {
-            Lookup::Hit { ready_ps } => (c + self.t.hit_cycles).max(self.cycle_of(ready_ps)),
-            Lookup::Miss => {
-                let done = self
-                    .dram
-                    .request(c * self.t.period_ps, line * LINE_BYTES, LINE_BYTES);
+        let p = self.t.period_ps;
+        let look = match self.cache.lookup(line) {
+            Lookup::Hit { ready_ps }
+                if self.mutant == Some(Mutant::UnmergedMiss) && ready_ps > c * p =>
+            {
+                Lookup::Miss { evicted: None }
+            }
+            l => l,
+        };
+        match look {
+            Lookup::Hit { ready_ps } => {
+                let d = if self.mutant == Some(Mutant::StaleNodeLine) {
+                    c + self.t.hit_cycles
+                } else {
+                    (c + self.t.hit_cycles).max(self.cycle_of(ready_ps))
+                };
+                self.note(c * p, || Obs::Hit { line });
+                self.note(d * p, || Obs::Use { line });
+                d
+            }
+            Lookup::Miss { evicted } => {
+                if let Some(e) = evicted {
+                    self.note(c * p, || Obs::Evict { line: e });
+                }
+                let done = self.request(c * p, line * LINE_BYTES, LINE_BYTES, || {
+                    format!("read line {line}")
+                });
                 self.cache.filled(line, done);
+                self.note(done, || Obs::Fill { line });
                 self.cycle_of(done) + 1
             }
         }
@@ -292,11 +368,11 @@ impl Machine {
                 let d = self.read_node(0, c);
                 self.boxes(1, d)
             }
-            Step::Children { a, b } => {
+            Step::Children { a, b, .. } => {
                 let d = self.read_node(a, c).max(self.read_node(b, c));
                 self.boxes(2, d)
             }
-            Step::Leaf { entry, count } => {
+            Step::Leaf { entry, count, .. } => {
                 let now = take(usize::from(count));
                 let addr = self.t.objects_base + u64::from(entry) * self.t.record_bytes;
                 let bytes = u64::from(count) * self.t.record_bytes;
@@ -307,20 +383,28 @@ impl Machine {
                         .max()
                         .unwrap_or(c)
                 } else {
-                    let done = self.dram.request(c * self.t.period_ps, addr, bytes);
+                    let done = self.request(c * self.t.period_ps, addr, bytes, || {
+                        format!("read records {addr:#x}+{bytes}")
+                    });
                     self.cycle_of(done)
                 };
                 self.tests(now, d)
             }
-            Step::Spill => {
-                let addr = self.t.stacks_base + slot as u64 * 4096;
-                self.dram.request(c * self.t.period_ps, addr, 8);
+            Step::Spill { entry } => {
+                if self.mutant != Some(Mutant::LostSpill) {
+                    let addr = self.stack_entry(slot, entry);
+                    self.request(c * self.t.period_ps, addr, 8, || {
+                        format!("write stack slot {slot} entry {entry}")
+                    });
+                }
                 c + 1
             }
-            Step::Pop { refill } => {
+            Step::Pop { refill, entry } => {
                 if refill {
-                    let addr = self.t.stacks_base + slot as u64 * 4096;
-                    let done = self.dram.request(c * self.t.period_ps, addr, 8);
+                    let addr = self.stack_entry(slot, entry);
+                    let done = self.request(c * self.t.period_ps, addr, 8, || {
+                        format!("read stack slot {slot} entry {entry}")
+                    });
                     self.cycle_of(done).max(c + 1)
                 } else {
                     c + 1
@@ -329,3 +413,14 @@ impl Machine {
         }
     }
 }
+
+impl Machine {
+    /// The memory address of spilled entry `entry` of slot `slot` (8 bytes an entry, 4 KiB a
+    /// slot's area).
+    fn stack_entry(&self, slot: usize, entry: u16) -> u64 {
+        self.t.stacks_base + slot as u64 * STACK_AREA_BYTES + u64::from(entry) * 8
+    }
+}
+
+/// Bytes of each ray slot's stack spill area.
+const STACK_AREA_BYTES: u64 = 4096;

@@ -43,6 +43,7 @@ use fixed::{FixedI32, FixedI64};
 
 use crate::arith::counters::Counters;
 use crate::arith::format::{FixedFormat, FixedKind, Format};
+use crate::arith::mutation::{self, ArithMutation};
 
 /// A datapath number format. All operations count their exceptions in `c`.
 pub trait Scalar: Copy + PartialOrd + std::fmt::Debug + Send + Sync + 'static {
@@ -238,6 +239,13 @@ macro_rules! float_scalar {
                 let r = a.sqrt();
                 if r.is_nan() && !a.is_nan() {
                     c.invalid += 1;
+                }
+                if mutation::active() == Some(ArithMutation::SqrtRoundsUp)
+                    && r.is_finite()
+                    && r.mul_add(r, -a) != 0.0
+                {
+                    // r > 0 (an inexact root): one more in the bits is the next value up.
+                    return <$t>::from_bits(r.to_bits() + 1);
                 }
                 r
             }
@@ -445,7 +453,10 @@ macro_rules! fixed_scalar {
                     return <$t>::ZERO;
                 }
                 // The radicand has 2F fractional bits, so the root has F: no shift needed.
-                let root = (a as u128).isqrt() as i128;
+                let mut root = (a as u128).isqrt() as i128;
+                if mutation::active() == Some(ArithMutation::SqrtRoundsUp) && root * root != a {
+                    root += 1;
+                }
                 <$t>::from_bits(clamp_raw(root, 0, <$raw>::MAX as i128, c) as $raw)
             }
         }

@@ -1,5 +1,11 @@
 //! Functional coverage: named bins with hit counts, a table, and JSON
-//! (`{"bins": {"<name>": {"hits": N, "description": "..."}}, "hit": H, "total": T}`).
+//! (`{"bins": {"<name>": {"hits": N, "description": "...", "ignored": "REASON"}}, "hit": H,
+//! "ignored": I, "total": T}`; `ignored` only on an ignored bin). A bin is *ignored* (UVM's
+//! `ignore_bins`) when no legal input reaches it; its reason says why, and it does not count
+//! towards closure ([`Coverage::closed`]). Runs merge ([`Coverage::merge`], from JSON with
+//! [`Coverage::from_json`]), and [`Coverage::to_lcov`] writes the bins as an LCOV tracefile
+//! over a listing of them ([`Coverage::listing`]), for LCOV's `genhtml` or any viewer of
+//! LCOV data.
 //!
 //! [`Coverage::attach`] adds the bins a design's trace can hit (IdFifo full, back-pressure on
 //! each stage FIFO, each unit busy, each link message kind, the cache rewound after a scene
@@ -16,6 +22,12 @@
 //! assert_eq!((c.hit_bins(), c.len()), (1, 2));
 //! assert!(c.table().contains("path.sphere.hit"));
 //! assert_eq!(c.to_json()["bins"]["path.sphere.hit"]["hits"], 3);
+//! c.ignore("hit.tie", "no scene has two objects");
+//! assert!(c.closed());
+//! let mut total = Coverage::from_json(&c.to_json()).unwrap();
+//! total.merge(&c);
+//! assert_eq!(total.bin("path.sphere.hit").unwrap().hits, 6);
+//! assert!(total.to_lcov("cov.bins").contains("DA:1,6"));
 //! ```
 
 use std::cell::RefCell;
@@ -38,6 +50,8 @@ pub struct Bin {
     pub hits: u64,
     /// What it counts.
     pub description: String,
+    /// Why no legal input reaches it, when it is ignored.
+    pub ignored: Option<String>,
 }
 
 /// Coverage bins by name (sorted).
@@ -67,7 +81,12 @@ impl Coverage {
         self.bins.entry(name.to_string()).or_insert_with(|| Bin {
             hits: 0,
             description: description.to_string(),
+            ignored: None,
         });
+    }
+    /// Declare bin `name` ignored: no legal input reaches it, for `reason`.
+    pub fn ignore(&mut self, name: &str, reason: &str) {
+        self.bins.entry(name.to_string()).or_default().ignored = Some(reason.to_string());
     }
     /// Count `n` hits of a declared bin (an undeclared one is declared).
     pub fn hit(&mut self, name: &str, n: u64) {
@@ -89,17 +108,144 @@ impl Coverage {
     pub fn is_empty(&self) -> bool {
         self.bins.is_empty()
     }
-    /// Bins hit at least once.
+    /// Bins hit at least once, ignored bins left out.
     pub fn hit_bins(&self) -> usize {
-        self.bins.values().filter(|b| b.hits > 0).count()
+        self.bins
+            .values()
+            .filter(|b| b.hits > 0 && b.ignored.is_none())
+            .count()
     }
-    /// Hit bins over declared bins (0 with none).
+    /// Bins declared ignored.
+    pub fn ignored_bins(&self) -> usize {
+        self.bins.values().filter(|b| b.ignored.is_some()).count()
+    }
+    /// Bins that count: declared and not ignored.
+    pub fn coverable(&self) -> usize {
+        self.len() - self.ignored_bins()
+    }
+    /// Hit bins over the bins that count (0 with none).
     pub fn ratio(&self) -> f64 {
-        if self.bins.is_empty() {
+        if self.coverable() == 0 {
             0.0
         } else {
-            self.hit_bins() as f64 / self.bins.len() as f64
+            self.hit_bins() as f64 / self.coverable() as f64
         }
+    }
+    /// Whether every bin that counts was hit.
+    pub fn closed(&self) -> bool {
+        self.hit_bins() == self.coverable()
+    }
+    /// The bins that count and were not hit.
+    pub fn holes(&self) -> Vec<&str> {
+        self.bins
+            .iter()
+            .filter(|(_, b)| b.hits == 0 && b.ignored.is_none())
+            .map(|(n, _)| n.as_str())
+            .collect()
+    }
+    /// Ignored bins that were hit anyway (their reason is wrong).
+    pub fn ignored_but_hit(&self) -> Vec<&str> {
+        self.bins
+            .iter()
+            .filter(|(_, b)| b.hits > 0 && b.ignored.is_some())
+            .map(|(n, _)| n.as_str())
+            .collect()
+    }
+
+    /// Add `other`'s runs: hits summed bin by bin; a bin stays ignored only if every run
+    /// declaring it ignored it (a run where it could be reached makes it count).
+    pub fn merge(&mut self, other: &Coverage) {
+        for (n, b) in &other.bins {
+            match self.bins.get_mut(n) {
+                Some(mine) => {
+                    mine.hits += b.hits;
+                    if b.ignored.is_none() {
+                        mine.ignored = None;
+                    }
+                    if mine.description.is_empty() {
+                        mine.description.clone_from(&b.description);
+                    }
+                }
+                None => {
+                    self.bins.insert(n.clone(), b.clone());
+                }
+            }
+        }
+    }
+
+    /// Read the JSON form ([`Coverage::to_json`]).
+    pub fn from_json(v: &serde_json::Value) -> Result<Coverage, String> {
+        let bins = v
+            .get("bins")
+            .and_then(serde_json::Value::as_object)
+            .ok_or("no `bins` object")?;
+        let mut c = Coverage::new();
+        for (n, b) in bins {
+            let hits = b
+                .get("hits")
+                .and_then(serde_json::Value::as_u64)
+                .ok_or_else(|| format!("bin `{n}`: no `hits` count"))?;
+            let description = b
+                .get("description")
+                .and_then(serde_json::Value::as_str)
+                .unwrap_or_default()
+                .to_string();
+            let ignored = match b.get("ignored") {
+                None => None,
+                Some(r) => Some(
+                    r.as_str()
+                        .ok_or_else(|| format!("bin `{n}`: `ignored` is not a reason"))?
+                        .to_string(),
+                ),
+            };
+            c.bins.insert(
+                n.clone(),
+                Bin {
+                    hits,
+                    description,
+                    ignored,
+                },
+            );
+        }
+        Ok(c)
+    }
+
+    /// The listing the LCOV tracefile refers to: one bin a line (line `k` the `k`-th bin by
+    /// name), its name and what it counts, or why it is ignored.
+    pub fn listing(&self) -> String {
+        let mut s = String::new();
+        for (n, b) in &self.bins {
+            match &b.ignored {
+                Some(r) => {
+                    let _ = writeln!(s, "{n}  // ignored: {r}");
+                }
+                None => {
+                    let _ = writeln!(s, "{n}  // {}", b.description);
+                }
+            }
+        }
+        s
+    }
+
+    /// An LCOV tracefile (`genhtml`'s input) over the listing `source` (a path as the viewer
+    /// will find it, [`Coverage::listing`]'s text): each bin that counts is a line with its
+    /// hits (`DA:`), ignored bins are lines without data; `LH`/`LF` are the bins hit and the
+    /// bins that count.
+    pub fn to_lcov(&self, source: &str) -> String {
+        let mut s = String::from(
+            "TN:rtaccel_verify
+",
+        );
+        let _ = writeln!(s, "SF:{source}");
+        for (k, b) in self.bins.values().enumerate() {
+            if b.ignored.is_none() {
+                let _ = writeln!(s, "DA:{},{}", k + 1, b.hits);
+            }
+        }
+        let _ = writeln!(s, "LH:{}", self.hit_bins());
+        let _ = writeln!(s, "LF:{}", self.coverable());
+        s.push_str("end_of_record\n");
+        s
     }
     /// A scene is about to be reloaded into the same accelerator.
     pub fn scene_reloaded(&mut self) {
@@ -112,15 +258,21 @@ impl Coverage {
         let mut s = String::new();
         let _ = writeln!(s, "{:<w$}  {:>10}  what", "bin", "hits");
         for (n, b) in &self.bins {
-            let mark = if b.hits == 0 { "  <- not hit" } else { "" };
+            let mark = match (&b.ignored, b.hits) {
+                (Some(r), 0) => format!("  (ignored: {r})"),
+                (Some(r), _) => format!("  <- ignored but hit (ignored: {r})"),
+                (None, 0) => "  <- not hit".to_string(),
+                (None, _) => String::new(),
+            };
             let _ = writeln!(s, "{n:<w$}  {:>10}  {}{mark}", b.hits, b.description);
         }
         let _ = writeln!(
             s,
-            "coverage: {} of {} bins hit ({:.1}%)",
+            "coverage: {} of {} bins hit ({:.1}%), {} ignored",
             self.hit_bins(),
-            self.len(),
-            100.0 * self.ratio()
+            self.coverable(),
+            100.0 * self.ratio(),
+            self.ignored_bins()
         );
         s
     }
@@ -131,13 +283,19 @@ impl Coverage {
             .bins
             .iter()
             .map(|(n, b)| {
-                (
-                    n.clone(),
-                    json!({"hits": b.hits, "description": b.description}),
-                )
+                let mut v = json!({"hits": b.hits, "description": b.description});
+                if let Some(r) = &b.ignored {
+                    v["ignored"] = json!(r);
+                }
+                (n.clone(), v)
             })
             .collect();
-        json!({"bins": bins, "hit": self.hit_bins(), "total": self.len()})
+        json!({
+            "bins": bins,
+            "hit": self.hit_bins(),
+            "ignored": self.ignored_bins(),
+            "total": self.len()
+        })
     }
 
     /// Declare the bins of `acc`'s trace and attach their monitors to `m`. Back-pressure

@@ -5,9 +5,12 @@
 //! - [`monitor`]: callbacks and streams by hierarchical name, with simulated time.
 //! - [`checks`]: the protocol checks, as monitors.
 //! - [`scoreboard`]: bit-exact comparison with the golden model; accuracy against `f64`.
+//! - [`exact`]: the exact reference (every operation exact, rounded by the format's rule).
 //! - [`coverage`]: bins, the table, JSON.
 //! - [`random`]: seeded scene and ray generators, [`random::Constraints`].
-//! - [`regression`]: all of them together, [`regression::run`].
+//! - [`regression`]: all of them together, [`regression::run`]; [`traversal`] and
+//!   [`traversal_checks`]: the regression, checks and coverage of a design with a BVH
+//!   traversal unit.
 //!
 //! The testbench's own processes drive the accelerator through
 //! `modules::accel::Accelerator::host_port` and run with `Accelerator::run_processes`;
@@ -15,10 +18,13 @@
 
 pub mod checks;
 pub mod coverage;
+pub mod exact;
 pub mod monitor;
 pub mod random;
 pub mod regression;
 pub mod scoreboard;
+pub mod traversal;
+pub mod traversal_checks;
 
 pub use checks::{ProtocolChecks, Violation};
 pub use coverage::Coverage;

@@ -112,13 +112,16 @@ impl Default for Constraints {
 }
 
 impl Constraints {
-    /// The defaults, with far coordinates drawn near `format`'s largest value (fixed point;
-    /// the floats' range is beyond any scene's).
+    /// The defaults, with far coordinates drawn near the edge of `format`'s range: its
+    /// largest value in fixed point and `f32`, `1e160` in `f64` (where squares overflow).
+    /// Far objects there overflow the datapath's products: counted overflows, and in floating
+    /// point the infinities' differences count `invalid`.
     pub fn for_format(format: Format) -> Constraints {
         Constraints {
             format_edge: match format {
                 Format::Fixed(f) => f.max_value(),
-                Format::F32 | Format::F64 => 0.0,
+                Format::F32 => f64::from(f32::MAX),
+                Format::F64 => 1e160,
             },
             ..Constraints::default()
         }
@@ -390,5 +393,216 @@ impl Stimulus {
         } else {
             random(self)
         }
+    }
+}
+
+/// What kind of scene the traversal unit's regression draws ([`Stimulus::bvh_scene`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BvhSceneKind {
+    /// Many spheres of mixed sizes in a box, a few exact duplicates (ties).
+    Field,
+    /// Over a thousand small spheres: a memory image larger than the node cache (evictions).
+    Dense,
+    /// Spheres, up to four planes (the unbounded registers) and far spheres.
+    Mixed,
+    /// Tight clusters of small spheres, duplicates, and a big sphere around some of them.
+    Clusters,
+    /// Planes only: the hierarchy is empty, every ray tests the unbounded registers alone.
+    PlanesOnly,
+    /// Spheres along an axis, each 8 times the previous one's size and distance: a hierarchy
+    /// that peels one sphere a level, deeper than the traversal unit's on-chip stack (a
+    /// range only floating point holds: drawn in `f32` and `f64` only).
+    Chain,
+}
+
+/// A drawn scene for the traversal unit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BvhScene {
+    /// Its kind.
+    pub kind: BvhSceneKind,
+    /// The objects, id = position.
+    pub objects: Vec<Shape>,
+}
+
+/// A shadow ray: the ray and its depth bound (the light's distance).
+pub type ShadowRay = (Ray, f64);
+
+/// Spheres in the [`BvhSceneKind::Chain`].
+pub const CHAIN_SPHERES: i32 = 40;
+
+impl Stimulus {
+    /// Scene number `index` for the traversal unit (a session's: both its scenes are of one
+    /// kind): its kind in turn ([`BvhSceneKind::Chain`]
+    /// only when `deep` allows it, that is in floating point).
+    pub fn bvh_scene(&mut self, index: usize, deep: bool) -> BvhScene {
+        let mut kinds = vec![
+            BvhSceneKind::Field,
+            BvhSceneKind::Dense,
+            BvhSceneKind::Mixed,
+            BvhSceneKind::Clusters,
+            BvhSceneKind::PlanesOnly,
+        ];
+        if deep {
+            kinds.push(BvhSceneKind::Chain);
+        }
+        self.bvh_scene_of(kinds[index % kinds.len()])
+    }
+
+    /// A scene of `kind` for the traversal unit.
+    pub fn bvh_scene_of(&mut self, kind: BvhSceneKind) -> BvhScene {
+        let extent = self.constraints.extent.max(1.0) * 2.0;
+        let mut v = Vec::new();
+        match kind {
+            BvhSceneKind::Field => {
+                let n = self.rng.random_range(20..=150);
+                for _ in 0..n {
+                    let s = self.bvh_sphere(extent, 3.0);
+                    v.push(s);
+                    if self.rng.random_bool(0.05) {
+                        v.push(s);
+                    }
+                }
+            }
+            BvhSceneKind::Dense => {
+                for _ in 0..self.rng.random_range(1200..=1600) {
+                    let s = self.bvh_sphere(extent, 0.6);
+                    v.push(s);
+                }
+            }
+            BvhSceneKind::Mixed => {
+                let n = self.rng.random_range(10..=80);
+                for _ in 0..n {
+                    let s = if self.rng.random_bool(0.1) && self.constraints.far > 0.0 {
+                        self.far_sphere()
+                    } else {
+                        self.bvh_sphere(extent, 4.0)
+                    };
+                    v.push(s);
+                }
+                for _ in 0..self.rng.random_range(1..=4) {
+                    v.push(self.plane());
+                }
+            }
+            BvhSceneKind::Clusters => {
+                for _ in 0..self.rng.random_range(2..=5) {
+                    let c = self.point(extent);
+                    let big = self.rng.random_range(2.0..6.0);
+                    if self.rng.random_bool(0.5) {
+                        v.push(Shape::Sphere {
+                            center: c,
+                            radius: big,
+                        });
+                    }
+                    for _ in 0..self.rng.random_range(4..=30) {
+                        let s = Shape::Sphere {
+                            center: c + self.point(big),
+                            radius: self.rng.random_range(0.05..0.8),
+                        };
+                        v.push(s);
+                        if self.rng.random_bool(0.1) {
+                            v.push(s);
+                        }
+                    }
+                }
+            }
+            BvhSceneKind::PlanesOnly => {
+                for _ in 0..self.rng.random_range(1..=4) {
+                    v.push(self.plane());
+                }
+            }
+            BvhSceneKind::Chain => {
+                let axis = self.axis();
+                for k in 0..CHAIN_SPHERES {
+                    let x = 8f64.powi(k);
+                    v.push(Shape::Sphere {
+                        center: axis * x,
+                        radius: x * 0.5,
+                    });
+                }
+            }
+        }
+        BvhScene { kind, objects: v }
+    }
+
+    /// A scene of `like`'s kind using only the shape kinds its objects use (so it can be
+    /// loaded into an accelerator elaborated for it).
+    pub fn bvh_scene_like(&mut self, like: &BvhScene) -> BvhScene {
+        let spheres = like
+            .objects
+            .iter()
+            .any(|s| matches!(s, Shape::Sphere { .. }));
+        let planes = like
+            .objects
+            .iter()
+            .any(|s| matches!(s, Shape::Plane { .. }));
+        loop {
+            let s = self.bvh_scene_of(like.kind);
+            let ok = s.objects.iter().all(|o| match o {
+                Shape::Sphere { .. } => spheres,
+                Shape::Plane { .. } => planes,
+            });
+            if ok {
+                return s;
+            }
+        }
+    }
+
+    fn axis(&mut self) -> DVec3 {
+        let axes = [DVec3::X, DVec3::Y, DVec3::Z];
+        axes[self.rng.random_range(0..3)]
+    }
+
+    fn bvh_sphere(&mut self, extent: f64, max_r: f64) -> Shape {
+        let center = self.point(extent);
+        let radius = if self.rng.random_bool(0.3) {
+            f64::from(self.rng.random_range(1..=(max_r as u32).max(1)))
+        } else {
+            self.rng.random_range(0.1..=max_r)
+        };
+        Shape::Sphere { center, radius }
+    }
+
+    /// `n` primary rays for a traversal scene of `kind`: the kinds of [`Stimulus::ray`], and
+    /// for a [`BvhSceneKind::Chain`] rays along its axis from the small end, through every box.
+    pub fn bvh_rays(&mut self, kind: BvhSceneKind, objects: &[Shape], n: usize) -> Vec<Ray> {
+        (0..n)
+            .map(|_| match (kind, objects.first()) {
+                (BvhSceneKind::Chain, Some(Shape::Sphere { center, .. }))
+                    if self.rng.random_bool(0.7) =>
+                {
+                    let axis = center.normalize_or_zero();
+                    let jitter = self.unit() * 0.01;
+                    Ray::new(axis * 0.3 + jitter, axis + jitter * 0.1)
+                }
+                _ => self.ray(objects),
+            })
+            .collect()
+    }
+
+    /// `n` shadow rays for `objects`: from a primary ray's origin (or a point on a sphere)
+    /// towards a light drawn in a box twice the scene's, bounded by the light's distance.
+    pub fn shadow_rays(
+        &mut self,
+        kind: BvhSceneKind,
+        objects: &[Shape],
+        n: usize,
+    ) -> Vec<ShadowRay> {
+        let extent = self.constraints.extent.max(1.0) * 3.0;
+        let mut out = Vec::with_capacity(n);
+        while out.len() < n {
+            let from = match objects.get(self.rng.random_range(0..objects.len().max(1))) {
+                Some(Shape::Sphere { center, radius }) if self.rng.random_bool(0.4) => {
+                    *center + self.unit() * *radius
+                }
+                _ => self.bvh_rays(kind, objects, 1)[0].origin,
+            };
+            let light = self.point(extent);
+            let to = light - from;
+            let d = to.length();
+            if d > 1e-3 && d.is_finite() {
+                out.push((Ray::new(from, to), d));
+            }
+        }
+        out
     }
 }

@@ -13,8 +13,10 @@ use std::fmt;
 use std::rc::Rc;
 
 use modules::accel::{
-    AccelConfig, Accelerator, Answer, Design, ElabError, Fault, Fidelity, Mutant, RunError,
+    AccelConfig, Accelerator, Answer, Design, ElabError, Fault, Fidelity, Mutant, MutantTarget,
+    RunError,
 };
+use modules::arith::mutation::with_mutation;
 use modules::format::{Format, FormatChoice};
 use modules::geom::{Ray, Shape};
 use modules::Algorithm;
@@ -23,6 +25,7 @@ use rand_pcg::Pcg64;
 
 use super::checks::{ProtocolChecks, Violation};
 use super::coverage::Coverage;
+use super::exact::ExactReference;
 use super::monitor::Monitors;
 use super::random::{Constraints, Stimulus};
 use super::scoreboard::{bit_mismatch, counters_mismatch, Accuracy, Scoreboard};
@@ -109,7 +112,7 @@ impl VerifyConfig {
         s
     }
 
-    fn accel_config(&self) -> AccelConfig {
+    pub(crate) fn accel_config(&self) -> AccelConfig {
         let mut c = AccelConfig::new(self.preset);
         c.format = self.format;
         c.algorithm = self.algorithm;
@@ -117,7 +120,10 @@ impl VerifyConfig {
         c.check_device = false;
         c.rays_in_flight = MAX_WINDOW;
         c.rays_bound = self.constraints.far.max(self.constraints.extent) * 1.5;
-        c.fault = self.mutant.map(Fault::Mutant);
+        c.fault = self
+            .mutant
+            .filter(|m| m.target() != MutantTarget::Arithmetic)
+            .map(Fault::Mutant);
         c
     }
 }
@@ -198,20 +204,92 @@ impl fmt::Display for VerifyError {
 
 impl std::error::Error for VerifyError {}
 
-/// Run the regression.
+/// Run the regression: [`super::traversal`]'s for a design with a traversal unit, else the
+/// ObjectCache designs'. An arithmetic mutant is switched on for the run
+/// ([`modules::arith::mutation`]), in the model and the golden model alike.
 pub fn run(cfg: &VerifyConfig) -> Result<VerifyReport, VerifyError> {
+    if let Some(m) = cfg.mutant {
+        if !m.applies_to(cfg.preset) {
+            let names: Vec<&str> = Mutant::for_design(cfg.preset)
+                .iter()
+                .map(|m| m.name())
+                .collect();
+            return Err(VerifyError::Config(format!(
+                "mutant {m} does not apply to design {} (its mutants: {})",
+                cfg.preset.name(),
+                names.join(", ")
+            )));
+        }
+    }
+    with_mutation(cfg.mutant.and_then(Mutant::arith), || {
+        if cfg.preset.traversal.is_some() {
+            check_config(cfg)?;
+            super::traversal::run(cfg)
+        } else {
+            run_object_cache(cfg)
+        }
+    })
+}
+
+fn check_config(cfg: &VerifyConfig) -> Result<(), VerifyError> {
     if cfg.fidelity == Fidelity::Untimed {
         return Err(VerifyError::Config(
             "the scoreboard compares a timed model (at or lt) with the untimed golden model".into(),
         ));
     }
-    if cfg.mutant.is_some() && cfg.fidelity != Fidelity::At {
+    if cfg
+        .mutant
+        .is_some_and(|m| m.target() != MutantTarget::Arithmetic)
+        && cfg.fidelity != Fidelity::At
+    {
         return Err(VerifyError::Config("mutants need the `at` fidelity".into()));
     }
+    Ok(())
+}
+
+/// The bins of the datapath's exception counters, with the ones no legal input reaches in
+/// `format` ignored.
+pub(crate) fn declare_counter_bins(c: &mut Coverage, format: Format) {
+    c.declare("counters.overflow", "datapath overflows counted");
+    c.declare("counters.div_by_zero", "datapath divisions by zero counted");
+    c.declare("counters.invalid", "datapath invalid operations counted");
+    c.ignore(
+        "counters.div_by_zero",
+        "every divisor is checked before the divider: an axis with d = 0 is parallel (no \
+         reciprocal), a plane with |N.D| below the parallel tolerance (above 0 in every format) \
+         misses first, the robust algorithm decides q = 0 without dividing",
+    );
+    if let Format::Fixed(_) = format {
+        c.ignore(
+            "counters.invalid",
+            "in fixed point only a NaN input counts invalid (a negative discriminant is \
+             decided before the square root, 0/0 never reaches the divider), and the host's \
+             rays and shapes are finite",
+        );
+    }
+}
+
+/// An exact reference's verdict as a scoreboard detail.
+pub(crate) fn exact_mismatch(r: Result<(), String>) -> Option<String> {
+    r.err().map(|d| format!("exact reference mismatch: {d}"))
+}
+
+fn run_object_cache(cfg: &VerifyConfig) -> Result<VerifyReport, VerifyError> {
+    if cfg.fidelity == Fidelity::Untimed {
+        return Err(VerifyError::Config(
+            "the scoreboard compares a timed model (at or lt) with the untimed golden model".into(),
+        ));
+    }
+    check_config(cfg)?;
+    let FormatChoice::Exact(format) = cfg.format else {
+        return Err(VerifyError::Config(
+            "verify checks one format (f64, f32, qI.F)".into(),
+        ));
+    };
     let mut stim = Stimulus::new(cfg.seed, cfg.constraints.clone());
     let mut rng = Pcg64::seed_from_u64(cfg.seed ^ 0x05ee_d0f5_cee5);
     let cov = Rc::new(RefCell::new(Coverage::new()));
-    declare_answer_bins(&mut cov.borrow_mut());
+    declare_answer_bins(&mut cov.borrow_mut(), format);
     let mut report = VerifyReport {
         rays: 0,
         tests: 0,
@@ -281,7 +359,7 @@ pub fn run(cfg: &VerifyConfig) -> Result<VerifyReport, VerifyError> {
     Ok(report)
 }
 
-fn declare_answer_bins(c: &mut Coverage) {
+fn declare_answer_bins(c: &mut Coverage, format: Format) {
     for path in ["sphere", "plane"] {
         c.declare(&format!("path.{path}.hit"), "a test of this shape path hit");
         c.declare(
@@ -298,15 +376,14 @@ fn declare_answer_bins(c: &mut Coverage) {
         "the nearest hit is a sphere around the origin",
     );
     c.declare("hit.tie", "two objects hit at the same depth (bits)");
-    c.declare("counters.overflow", "datapath overflows counted");
-    c.declare("counters.div_by_zero", "datapath divisions by zero counted");
-    c.declare("counters.invalid", "datapath invalid operations counted");
+    declare_counter_bins(c, format);
 }
 
 /// One accelerator with its golden model and monitors, for a scene and its reload.
 struct Session {
     dut: Accelerator,
     sb: Scoreboard,
+    exact: ExactReference,
     monitors: Monitors,
     checks: Option<ProtocolChecks>,
     cov: Rc<RefCell<Coverage>>,
@@ -328,6 +405,7 @@ impl Session {
         let config = cfg.accel_config();
         let dut = Accelerator::elaborate(config.clone(), objects).map_err(VerifyError::Elab)?;
         let sb = Scoreboard::new(&config, objects).map_err(VerifyError::Elab)?;
+        let exact = ExactReference::new(&dut.datapath(), objects);
         let mut monitors = Monitors::new();
         let mut checks = None;
         if let Some(h) = dut.sim_handle().filter(|_| cfg.fidelity == Fidelity::At) {
@@ -360,6 +438,7 @@ impl Session {
         Ok(Session {
             dut,
             sb,
+            exact,
             monitors,
             checks,
             cov: cov.clone(),
@@ -373,6 +452,7 @@ impl Session {
     /// `Ok(Some(_))`: the load ran but failed a check.
     fn load(&mut self, objects: &[Shape]) -> Result<Option<Violation>, VerifyError> {
         self.sb.load_scene(objects).map_err(VerifyError::Elab)?;
+        self.exact = ExactReference::new(&self.dut.datapath(), objects);
         if self.checks.is_none() {
             return match self.dut.load_scene(objects) {
                 Ok(()) => Ok(None),
@@ -488,6 +568,9 @@ impl Session {
         for (i, r) in rays.iter().enumerate() {
             if let Some(d) = bit_mismatch(got[i], want[i]) {
                 return Err(v("scoreboard", Some(base + i as u64), d));
+            }
+            if let Some(d) = exact_mismatch(self.exact.check_nearest(r, want[i])) {
+                return Err(v("exact-reference", Some(base + i as u64), d));
             }
             self.sb.measure(r, want[i]);
         }

@@ -141,6 +141,19 @@ impl Scoreboard {
     pub fn golden(&mut self, rays: &[Ray]) -> Result<Vec<Option<BestHit>>, RunError> {
         self.golden.find_intersections(rays)
     }
+    /// The golden answers of shadow rays, each with its depth bound
+    /// ([`Accelerator::find_shadow_intersections`]).
+    pub fn golden_shadow(
+        &mut self,
+        rays: &[Ray],
+        t_max: &[f64],
+    ) -> Result<Vec<Option<BestHit>>, RunError> {
+        self.golden.find_shadow_intersections(rays, t_max)
+    }
+    /// The `f64` reference's nearest hit of `ray` in the loaded scene.
+    pub fn reference_nearest(&mut self, ray: &Ray) -> Option<BestHit> {
+        self.reference.find_intersections(std::slice::from_ref(ray))[0]
+    }
     /// The golden model's counters so far (loads included).
     pub fn counters(&self) -> Counters {
         self.golden.stats().counters

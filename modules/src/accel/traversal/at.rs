@@ -3,11 +3,12 @@
 //! (`top.accel.trav.slotK`), each walking its ray step by step through the timing rule at
 //! the simulated time, so units, node cache and memory see requests in time order.
 
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
+use std::collections::BTreeMap;
 use std::rc::Rc;
 
-use tlm::trace::{Kind, Probe, Value};
-use tlm::{Fifo, SimHandle, SimTime};
+use tlm::trace::{Kind, Probe, Track, Value};
+use tlm::{Event, Fifo, SimHandle, SimTime};
 
 use crate::accel::at::env::{set_state, state_probe};
 use crate::accel::nearest::BestHit;
@@ -15,6 +16,108 @@ use crate::geom::Ray;
 
 use super::engine::{Shared, TravBatch};
 use super::walk::{RayWork, Step};
+use super::Obs;
+
+/// The process that records the observation ports' future observations at their times.
+pub(crate) const OBSERVER: &str = "top.accel.trav.observer";
+
+/// The observation ports (`AccelConfig::observe`): probes, the memory's slice track, and the
+/// observations waiting for their time.
+struct Observer {
+    h: SimHandle,
+    dram: Track,
+    hit: Probe,
+    used: Probe,
+    fill: Probe,
+    evict: Probe,
+    boxes: Probe,
+    leaf: Probe,
+    pending: RefCell<BTreeMap<(u64, u64), Obs>>,
+    seq: Cell<u64>,
+    wake: Event,
+}
+
+impl Observer {
+    fn new(h: &SimHandle) -> Rc<Observer> {
+        let o = Rc::new(Observer {
+            h: h.clone(),
+            dram: h.track("top.accel.dram"),
+            hit: h.probe("top.accel.trav.cache.hit", Kind::Int),
+            used: h.probe("top.accel.trav.cache.use", Kind::Int),
+            fill: h.probe("top.accel.trav.cache.fill", Kind::Int),
+            evict: h.probe("top.accel.trav.cache.evict", Kind::Int),
+            boxes: h.probe("top.accel.trav.boxes", Kind::Int),
+            leaf: h.probe("top.accel.trav.leaf", Kind::Int),
+            pending: RefCell::new(BTreeMap::new()),
+            seq: Cell::new(0),
+            wake: Event::new(h, "top.accel.trav.observer.wake"),
+        });
+        let me = o.clone();
+        h.spawn_daemon(OBSERVER, async move {
+            loop {
+                me.wake.wait().await;
+                let now = me.h.now().as_ps();
+                loop {
+                    let first = me.pending.borrow().first_key_value().map(|(k, _)| *k);
+                    match first {
+                        Some(k) if k.0 <= now => {
+                            let obs = me.pending.borrow_mut().remove(&k);
+                            if let Some(obs) = obs {
+                                me.record(&obs);
+                            }
+                        }
+                        Some(k) => {
+                            me.wake.notify_after(SimTime::from_ps(k.0 - now));
+                            break;
+                        }
+                        None => break,
+                    }
+                }
+            }
+        });
+        o
+    }
+
+    fn record(&self, o: &Obs) {
+        match o {
+            Obs::DramBegin { id, what } => self.dram.begin(what, *id),
+            Obs::DramEnd { id } => self.dram.end(*id),
+            Obs::Hit { line } => self.hit.set(Value::Int(*line as i64)),
+            Obs::Use { line } => self.used.set(Value::Int(*line as i64)),
+            Obs::Fill { line } => self.fill.set(Value::Int(*line as i64)),
+            Obs::Evict { line } => self.evict.set(Value::Int(*line as i64)),
+        }
+    }
+
+    /// Observations of a step made at `now`: recorded now, or when their time comes.
+    fn accept(&self, now: u64, obs: Vec<(u64, Obs)>) {
+        let mut first = None;
+        for (ps, o) in obs {
+            if ps <= now {
+                self.record(&o);
+            } else {
+                let seq = self.seq.get();
+                self.seq.set(seq + 1);
+                self.pending.borrow_mut().insert((ps, seq), o);
+                first = Some(first.map_or(ps, |f: u64| f.min(ps)));
+            }
+        }
+        if let Some(ps) = first {
+            // An earlier pending notification wins (SystemC's rule), so the daemon wakes at
+            // the first observation due.
+            self.wake.notify_after(SimTime::from_ps(ps - now));
+        }
+    }
+
+    /// A step's own figures: the boxes a node step hit, a leaf's size.
+    fn step(&self, step: Step) {
+        match step {
+            Step::Children { hits, .. } => self.boxes.set(Value::Int(i64::from(hits))),
+            Step::Leaf { size, .. } => self.leaf.set(Value::Int(i64::from(size))),
+            _ => {}
+        }
+    }
+}
 
 /// A ray message: its batch index, the ray, its shadow bound, when it is delivered.
 #[derive(Clone)]
@@ -58,6 +161,7 @@ impl TravAt {
         let misses = h.probe("top.accel.trav.cache.misses", Kind::Int);
         let queue = h.probe("top.accel.dram.queue", Kind::Int);
         let rays = h.track("top.accel.rays");
+        let observer = shared.observe.then(|| Observer::new(h));
         // The link's receive end: a delivered message enters the ray queue at the next cycle.
         {
             let (h2, link_in, rayq) = (h.clone(), link_in.clone(), rayq.clone());
@@ -83,6 +187,7 @@ impl TravAt {
                 (h.clone(), shared.clone(), rayq.clone(), answers.clone());
             let (hits, misses, queue, rays) =
                 (hits.clone(), misses.clone(), queue.clone(), rays.clone());
+            let observer = observer.clone();
             h.spawn_daemon(&name, async move {
                 let mut work = RayWork::default();
                 let until = |c: u64| {
@@ -102,7 +207,7 @@ impl TravAt {
                     let mut tests: &[(usize, u8)] = &work.tests;
                     for (&step, &depth) in work.steps.iter().zip(&work.depths) {
                         let c = h2.now().as_ps().div_ceil(period_ps);
-                        let done = {
+                        let (done, obs) = {
                             let mut machine = shared.machine.borrow_mut();
                             machine.prune(c.saturating_sub(1));
                             let done = machine.step(step, k, &mut tests, c);
@@ -112,11 +217,17 @@ impl TravAt {
                                 let q = machine.dram.queue_at(c * period_ps);
                                 queue.set(Value::Int(q as i64));
                             }
-                            done
+                            (done, machine.take_obs())
                         };
+                        if let Some(o) = observer.as_ref().filter(|_| h2.is_recording()) {
+                            o.accept(h2.now().as_ps(), obs);
+                        }
                         if probes.state.is_recording() {
                             set_state(&probes.state, state_of(step));
                             probes.stack.set(Value::Int(i64::from(depth)));
+                            if let Some(o) = &observer {
+                                o.step(step);
+                            }
                         }
                         let dt = until(done);
                         if dt > SimTime::ZERO {
@@ -229,7 +340,8 @@ fn state_of(step: Step) -> &'static str {
         Step::Unbounded { .. } => "planes",
         Step::Root | Step::Children { .. } => "node",
         Step::Leaf { .. } => "leaf",
-        Step::Spill => "spill",
-        Step::Pop { .. } => "pop",
+        Step::Spill { .. } => "spill",
+        Step::Pop { refill: true, .. } => "refill",
+        Step::Pop { refill: false, .. } => "pop",
     }
 }

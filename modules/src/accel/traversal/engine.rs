@@ -11,6 +11,7 @@ use crate::accel::counts::Counts;
 use crate::accel::error::ElabError;
 use crate::accel::link::Link;
 use crate::accel::microarch::Micro;
+use crate::accel::mutant::Mutant;
 use crate::accel::nearest::BestHit;
 use crate::arith::counters::Counters;
 use crate::bvh::Bvh;
@@ -36,17 +37,36 @@ pub(crate) struct TravParams {
     pub link: Link,
     pub window: usize,
     pub quantum: SimTime,
+    /// A traversal mutant (`At` only).
+    pub mutant: Option<Mutant>,
+    /// Observation ports on (`At`).
+    pub observe: bool,
+}
+
+/// What a load needs besides the shapes.
+#[derive(Clone, Copy)]
+struct LoadParams {
+    dp: Datapath,
+    t_min: f64,
+    period_ps: u64,
+    mutant: Option<Mutant>,
+    observe: bool,
 }
 
 /// The hierarchy over `shapes`, loaded for the datapath, and the timing rule's machine.
 fn load(
     micro: &Micro,
     shapes: &[Shape],
-    dp: Datapath,
-    t_min: f64,
-    period_ps: u64,
+    lp: LoadParams,
     c: &mut Counters,
 ) -> Result<(LoadedBvh, Machine), ElabError> {
+    let LoadParams {
+        dp,
+        t_min,
+        period_ps,
+        mutant,
+        observe,
+    } = lp;
     let Some(tm) = &micro.traversal else {
         return Err(ElabError::Config("the design has no traversal unit".into()));
     };
@@ -59,7 +79,8 @@ fn load(
     }
     let format = dp.format();
     let slab = SlabUnit::with_t_range(format, t_min, f64::INFINITY);
-    let loaded = LoadedBvh::load(&bvh, shapes, dp, slab, tm.spec.stack_depth, c);
+    let mut loaded = LoadedBvh::load(&bvh, shapes, dp, slab, tm.spec.stack_depth, c);
+    loaded.mutant = mutant;
     let timing = Timing::new(
         micro,
         tm,
@@ -68,7 +89,7 @@ fn load(
         bvh.nodes().len() as u64,
         bvh.objects().len() as u64,
     );
-    let machine = Machine::new(timing, &tm.spec, micro.units.len());
+    let machine = Machine::new(timing, &tm.spec, micro.units.len(), mutant, observe);
     Ok((loaded, machine))
 }
 
@@ -97,7 +118,15 @@ pub(crate) fn elaborate(
     p: TravParams,
     c: &mut Counters,
 ) -> Result<(TravEngine, SimTime), ElabError> {
-    let (loaded, machine) = load(micro, shapes, p.dp, p.t_min, p.period_ps, c)?;
+    let at = p.fidelity == Fidelity::At;
+    let lp = LoadParams {
+        dp: p.dp,
+        t_min: p.t_min,
+        period_ps: p.period_ps,
+        mutant: p.mutant.filter(|_| at),
+        observe: p.observe && at,
+    };
+    let (loaded, machine) = load(micro, shapes, lp, c)?;
     let slots = micro.traversal.as_ref().map_or(1, |t| t.spec.ray_slots);
     let unbounded = loaded.unbounded.len();
     let w = p.dp.format().total_bits();
@@ -111,6 +140,8 @@ pub(crate) fn elaborate(
         shadow_ray_bits,
         slots,
         slot_free: RefCell::new(vec![0; slots]),
+        mutant: lp.mutant,
+        observe: lp.observe,
     });
     let mode = match p.fidelity {
         Fidelity::Untimed => Mode::Untimed,
@@ -147,6 +178,10 @@ pub(crate) struct Shared {
     pub slots: usize,
     /// `Lt`: the cycle each slot takes its next ray.
     pub slot_free: RefCell<Vec<u64>>,
+    /// The traversal mutant (`At`).
+    pub mutant: Option<Mutant>,
+    /// Observation ports on (`At`).
+    pub observe: bool,
 }
 
 impl Shared {
@@ -235,7 +270,14 @@ impl TravEngine {
             let l = self.shared.loaded.borrow();
             (l.dp, self.shared.machine.borrow().t.period_ps)
         };
-        let (loaded, machine) = load(micro, shapes, dp, t_min, period_ps, c)?;
+        let lp = LoadParams {
+            dp,
+            t_min,
+            period_ps,
+            mutant: self.shared.mutant,
+            observe: self.shared.observe,
+        };
+        let (loaded, machine) = load(micro, shapes, lp, c)?;
         let unbounded = loaded.unbounded.len();
         *self.shared.loaded.borrow_mut() = loaded;
         *self.shared.machine.borrow_mut() = machine;
@@ -277,6 +319,9 @@ impl TravEngine {
         ];
         let mut processes = vec!["top.accel.trav.rx".to_string()];
         processes.extend((0..self.shared.slots).map(|k| format!("top.accel.trav.slot{k}")));
+        if self.shared.observe {
+            processes.push(at::OBSERVER.to_string());
+        }
         processes.push("top.host.send".into());
         processes.push("top.host.recv".into());
         (fifos, processes)

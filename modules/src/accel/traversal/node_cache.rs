@@ -18,9 +18,10 @@ pub(crate) enum Lookup {
     /// The line is present (its data ready at this time, picoseconds; in the past for a
     /// plain hit).
     Hit { ready_ps: u64 },
-    /// Not present: a way was allocated; the caller fetches the line and calls
+    /// Not present: a way was allocated (evicting `evicted`, the set's least recently used
+    /// line, when the set was full); the caller fetches the line and calls
     /// [`NodeCache::filled`].
-    Miss,
+    Miss { evicted: Option<u64> },
 }
 
 /// The node cache's state and counts.
@@ -64,12 +65,14 @@ impl NodeCache {
             ready_ps: u64::MAX,
             used: self.clock,
         };
+        let mut evicted = None;
         if set.len() < self.ways {
             set.push(way);
         } else if let Some(lru) = set.iter_mut().min_by_key(|w| w.used) {
+            evicted = Some(lru.line);
             *lru = way;
         }
-        Lookup::Miss
+        Lookup::Miss { evicted }
     }
 
     /// The fetched data of `line` arrives at `ready_ps`.
@@ -98,15 +101,17 @@ mod tests {
     fn lru_evicts_the_least_recently_used_way() {
         // One set of two ways.
         let mut c = NodeCache::new(128, 64, 2);
-        assert_eq!(c.lookup(1), Lookup::Miss);
+        let miss = Lookup::Miss { evicted: None };
+        assert_eq!(c.lookup(1), miss);
         c.filled(1, 10);
-        assert_eq!(c.lookup(2), Lookup::Miss);
+        assert_eq!(c.lookup(2), miss);
         c.filled(2, 20);
         assert_eq!(c.lookup(1), Lookup::Hit { ready_ps: 10 });
-        assert_eq!(c.lookup(3), Lookup::Miss); // evicts 2, the least recent
+        // Evicts 2, the least recent.
+        assert_eq!(c.lookup(3), Lookup::Miss { evicted: Some(2) });
         c.filled(3, 30);
         assert_eq!(c.lookup(1), Lookup::Hit { ready_ps: 10 });
-        assert_eq!(c.lookup(2), Lookup::Miss);
+        assert_eq!(c.lookup(2), Lookup::Miss { evicted: Some(3) });
         assert_eq!((c.hits, c.misses), (2, 4));
         assert_eq!(c.hit_rate(), Some(1.0 / 3.0));
     }
@@ -114,12 +119,12 @@ mod tests {
     #[test]
     fn a_pending_line_reports_when_it_arrives() {
         let mut c = NodeCache::new(4096, 64, 4);
-        assert_eq!(c.lookup(7), Lookup::Miss);
+        assert_eq!(c.lookup(7), Lookup::Miss { evicted: None });
         assert_eq!(c.lookup(7), Lookup::Hit { ready_ps: u64::MAX });
         c.filled(7, 500);
         assert_eq!(c.lookup(7), Lookup::Hit { ready_ps: 500 });
         // Lines map to sets by their low bits: 16 sets, 7 and 23 share one.
-        assert_eq!(c.lookup(23), Lookup::Miss);
+        assert_eq!(c.lookup(23), Lookup::Miss { evicted: None });
         assert_eq!(c.lookup(7), Lookup::Hit { ready_ps: 500 });
     }
 }

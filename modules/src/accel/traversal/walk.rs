@@ -2,6 +2,7 @@
 //! the hierarchy as loaded ([`LoadedBvh`]), its answer, and the list of its steps
 //! ([`Step`]) that the timing rule turns into cycles.
 
+use crate::accel::mutant::Mutant;
 use crate::accel::nearest::{keep_nearest_any_order, BestHit};
 use crate::arith::counters::Counters;
 use crate::bvh::{Bvh, Node, LINE_BYTES, NODE_BYTES};
@@ -19,16 +20,18 @@ pub(crate) enum Step {
     /// The root's node read and its box tested.
     Root,
     /// An interior node's two children read (both ports of the node cache) and their boxes
-    /// tested.
-    Children { a: u32, b: u32 },
+    /// tested; `hits`: how many of the two boxes the ray meets.
+    Children { a: u32, b: u32, hits: u8 },
     /// A leaf's object records read from memory (`entry`: the first of the leaf's run of the
-    /// object list) and `count` tests issued (the next of [`RayWork::tests`]).
-    Leaf { entry: u32, count: u16 },
-    /// The far child pushed on a full stack: its oldest entry written to memory.
-    Spill,
-    /// A node popped from the on-chip stack; `refill`: a spilled entry is read back from
-    /// memory into the slot it frees.
-    Pop { refill: bool },
+    /// object list) and `count` tests issued (the next of [`RayWork::tests`]) of its `size`
+    /// objects (fewer when a shadow ray stops at a hit).
+    Leaf { entry: u32, count: u16, size: u16 },
+    /// The far child pushed on a full stack: its oldest entry written to memory, as spilled
+    /// entry `entry` of the slot's area (0 the oldest).
+    Spill { entry: u16 },
+    /// A node popped from the on-chip stack; `refill`: spilled entry `entry` (the newest in
+    /// memory) is read back into the slot it frees.
+    Pop { refill: bool, entry: u16 },
 }
 
 /// A ray's walk: its steps, and the shape path and deciding stage of each object test.
@@ -83,6 +86,9 @@ pub(crate) struct LoadedBvh {
     pub records: Vec<(u32, DpShape)>,
     pub unbounded: Vec<(u32, DpShape)>,
     pub stack_depth: usize,
+    /// A traversal mutant of the `At` model ([`Mutant::FarChildSkipped`],
+    /// [`Mutant::LostSpill`] change the walk).
+    pub mutant: Option<Mutant>,
 }
 
 /// One object test of a walk: the test, its record in the work, its counts.
@@ -115,6 +121,7 @@ impl LoadedBvh {
             records,
             unbounded,
             stack_depth,
+            mutant: None,
         }
     }
 
@@ -229,6 +236,7 @@ impl LoadedBvh {
                                 Step::Leaf {
                                     entry: node.index,
                                     count: k,
+                                    size: node.count,
                                 },
                                 stack.len(),
                             );
@@ -237,11 +245,12 @@ impl LoadedBvh {
                             }
                         } else {
                             let (a, b) = (index + 1, node.index);
-                            work.push(Step::Children { a, b }, stack.len());
                             counts.node_fetches += 2;
                             counts.box_tests += 2;
                             let ta = self.slab.test(&sray, &self.boxes[a as usize], c, &mut n);
                             let tb = self.slab.test(&sray, &self.boxes[b as usize], c, &mut n);
+                            let hits = u8::from(ta.is_some()) + u8::from(tb.is_some());
+                            work.push(Step::Children { a, b, hits }, stack.len());
                             let next = match (ta, tb) {
                                 (Some(ta), Some(tb)) => {
                                     let (near, far) = if tb < ta {
@@ -249,12 +258,24 @@ impl LoadedBvh {
                                     } else {
                                         ((a, ta), (b, tb))
                                     };
-                                    stack.push(far);
+                                    if self.mutant != Some(Mutant::FarChildSkipped) {
+                                        stack.push(far);
+                                    }
                                     if let Some(d) = work.depths.last_mut() {
                                         *d = stack.len() as u16;
                                     }
                                     if stack.len() > self.stack_depth {
-                                        work.push(Step::Spill, stack.len());
+                                        let entry = stack.len() - self.stack_depth - 1;
+                                        if self.mutant == Some(Mutant::LostSpill) {
+                                            // The oldest entry is dropped, not written.
+                                            stack.remove(0);
+                                        }
+                                        work.push(
+                                            Step::Spill {
+                                                entry: u16::try_from(entry).unwrap_or(u16::MAX),
+                                            },
+                                            stack.len(),
+                                        );
                                         counts.spills += 1;
                                     }
                                     work.max_stack = work.max_stack.max(stack.len());
@@ -274,9 +295,15 @@ impl LoadedBvh {
                         break;
                     };
                     // The on-chip part holds the newest `stack_depth` entries.
+                    let refill = stack.len() >= self.stack_depth;
                     work.push(
                         Step::Pop {
-                            refill: stack.len() >= self.stack_depth,
+                            refill,
+                            entry: if refill {
+                                u16::try_from(stack.len() - self.stack_depth).unwrap_or(u16::MAX)
+                            } else {
+                                0
+                            },
                         },
                         stack.len(),
                     );
