@@ -4,8 +4,13 @@
 
 use std::process::{Command, Output};
 
-use modules::accel::{Design, Fidelity, Mutant};
-use testbenches::verify::{self, VerifyConfig};
+use modules::accel::{Design, Fidelity, Mutant, MutantTarget};
+use modules::datapath::{Counters, Datapath};
+use modules::format::{Format, FormatChoice};
+use modules::Algorithm;
+use testbenches::verify::exact::ExactReference;
+use testbenches::verify::random::{Constraints, Stimulus};
+use testbenches::verify::{self, Coverage, VerifyConfig};
 
 fn rtaccel(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_rtaccel"))
@@ -33,6 +38,9 @@ fn the_regression_passes_with_ninety_percent_of_its_bins_hit() {
     let c = &r.coverage;
     assert!(c.len() >= 10, "seed {}: {} bins", cfg.seed, c.len());
     assert!(c.ratio() >= 0.9, "seed {}:\n{}", cfg.seed, c.table());
+    // Closed: every bin hit or ignored, and no ignored bin hit.
+    assert!(c.closed(), "seed {}: holes {:?}", cfg.seed, c.holes());
+    assert!(c.ignored_but_hit().is_empty(), "seed {}", cfg.seed);
     for bin in [
         "path.sphere.hit",
         "path.sphere.miss_s3",
@@ -86,7 +94,7 @@ fn the_loosely_timed_model_and_other_presets_pass_too() {
 
 #[test]
 fn every_mutant_is_caught_at_the_default_seed() {
-    for m in Mutant::ALL {
+    for m in Mutant::for_design(Design::seed_parallel()) {
         let cfg = VerifyConfig {
             mutant: Some(m),
             rays: MUTANT_RAYS,
@@ -135,10 +143,25 @@ fn the_command_lists_mutants_writes_coverage_and_keeps_its_exit_statuses() {
     assert!(names.len() >= 4, "{names:?}");
     assert_eq!(
         names,
-        Mutant::ALL
+        Mutant::for_design(Design::seed_parallel())
             .iter()
             .map(|m| m.to_string())
             .collect::<Vec<_>>()
+    );
+    let out = rtaccel(&["verify", "--list-mutants", "--preset", "bvh"]);
+    let bvh: Vec<String> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(str::to_string)
+        .collect();
+    assert_eq!(
+        bvh,
+        [
+            "far-child-skipped",
+            "stale-node-line",
+            "unmerged-miss",
+            "lost-spill",
+            "sqrt-rounds-up"
+        ]
     );
 
     let dir = tempfile::tempdir().unwrap();
@@ -182,6 +205,15 @@ fn the_command_lists_mutants_writes_coverage_and_keeps_its_exit_statuses() {
         &["verify", "--fidelity", "untimed"],
         &["verify", "--fidelity", "lt", "--mutant", "short-unit"],
         &["verify", "--format", "auto"],
+        &["verify", "--preset", "bvh", "--mutant", "short-unit"],
+        &["verify", "--mutant", "lost-spill"],
+        &[
+            "verify",
+            "--merge-coverage",
+            "missing.json",
+            "--out",
+            "x.json",
+        ],
     ] {
         let out = rtaccel(bad);
         assert_eq!(
@@ -191,4 +223,214 @@ fn the_command_lists_mutants_writes_coverage_and_keeps_its_exit_statuses() {
             String::from_utf8_lossy(&out.stderr)
         );
     }
+}
+
+fn bvh() -> Design {
+    "bvh".parse().unwrap()
+}
+
+#[test]
+fn the_traversal_units_regression_passes_with_its_coverage_closed() {
+    for format in ["q16.16", "f32"] {
+        let f: Format = format.parse().unwrap();
+        let cfg = VerifyConfig::with_format(bvh(), f);
+        let r = verify::run(&cfg).unwrap();
+        assert!(
+            r.failure.is_none(),
+            "seed {} {format}: {}",
+            cfg.seed,
+            r.failure.unwrap()
+        );
+        let c = &r.coverage;
+        assert!(
+            c.closed(),
+            "seed {} {format}: holes {:?}\n{}",
+            cfg.seed,
+            c.holes(),
+            c.table()
+        );
+        assert!(c.ignored_but_hit().is_empty(), "seed {} {format}", cfg.seed);
+        for bin in [
+            "trav.cache.hit",
+            "trav.cache.miss",
+            "trav.cache.evict",
+            "trav.children.both",
+            "trav.leaf.size4",
+            "shadow.first_hit",
+            "trav.origin_in_root_box",
+            "trav.children.none",
+        ] {
+            assert!(c.bin(bin).is_some_and(|b| b.hits > 0), "{format}: {bin}");
+        }
+        // Floating point reaches the spills (a chain scene) and invalid operations (far
+        // objects); fixed point cannot, and says why.
+        let spills = c.bin("trav.stack.spill").unwrap();
+        let invalid = c.bin("counters.invalid").unwrap();
+        if format == "f32" {
+            assert!(spills.hits > 0 && spills.ignored.is_none());
+            assert!(c.bin("trav.stack.refill").unwrap().hits > 0);
+            assert!(invalid.hits > 0 && invalid.ignored.is_none());
+        } else {
+            assert!(spills.ignored.is_some() && invalid.ignored.is_some());
+        }
+        assert!(c.bin("counters.div_by_zero").unwrap().ignored.is_some());
+    }
+}
+
+#[test]
+fn every_traversal_mutant_is_caught_at_the_default_seed() {
+    for m in Mutant::for_design(bvh()) {
+        // Spills need a hierarchy deeper than the stack, which only floating point holds.
+        let format = if m == Mutant::LostSpill {
+            "f32"
+        } else {
+            "q16.16"
+        };
+        let cfg = VerifyConfig {
+            mutant: Some(m),
+            ..VerifyConfig::with_format(bvh(), format.parse().unwrap())
+        };
+        let r = verify::run(&cfg).unwrap();
+        let Some(f) = r.failure else {
+            panic!("seed {}: mutant {m} ({format}) was not caught", cfg.seed);
+        };
+        let want = match m {
+            Mutant::FarChildSkipped => "scoreboard",
+            Mutant::StaleNodeLine | Mutant::UnmergedMiss => "cache-fill",
+            Mutant::LostSpill => "stack-spill",
+            _ => "exact-reference",
+        };
+        assert_eq!(f.violation.check, want, "seed {}: {m}: {f}", cfg.seed);
+        assert!(f.reproducer.contains(&format!("--mutant {m}")), "{f}");
+        eprintln!("{m}: {}", f.violation);
+    }
+}
+
+#[test]
+fn only_the_exact_reference_catches_the_arithmetic_mutant() {
+    assert_eq!(Mutant::SqrtRoundsUp.target(), MutantTarget::Arithmetic);
+    for design in [Design::seed_parallel(), bvh()] {
+        let cfg = VerifyConfig {
+            mutant: Some(Mutant::SqrtRoundsUp),
+            rays: 300,
+            ..VerifyConfig::new(design)
+        };
+        let f = verify::run(&cfg).unwrap().failure.expect("caught");
+        // The timed model and the golden model agree (both mutated): the scoreboard passed
+        // the ray, the exact reference did not.
+        assert_eq!(f.violation.check, "exact-reference", "{f}");
+        let text = f.to_string();
+        assert!(text.contains("exact reference mismatch"), "{text}");
+        assert!(
+            text.contains("ray: origin") && text.contains("seed 7"),
+            "{text}"
+        );
+        assert!(text.contains("reproduce: rtaccel verify"), "{text}");
+    }
+}
+
+#[test]
+fn the_exact_reference_agrees_with_the_datapath_bit_for_bit() {
+    let seed = std::env::var("RTACCEL_TEST_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(11u64);
+    for format in Format::all() {
+        let mut stim = Stimulus::new(seed, Constraints::for_format(format));
+        for alg in Algorithm::ALL {
+            let dp = Datapath::new(format, alg).with_t_range(1e-6, f64::INFINITY);
+            for scene in 0..4 {
+                let objects = stim.scene(scene).objects;
+                let exact = ExactReference::new(&dp, &objects);
+                for ray in stim.rays(&objects, 8) {
+                    for shape in &objects {
+                        let mut c = Counters::default();
+                        let got = dp.test(&ray, shape, &mut c);
+                        let want = exact.test(&ray, shape);
+                        let bits = |h: Option<modules::geom::Hit>| {
+                            h.map(|h| (h.t.to_bits(), h.point.to_array().map(f64::to_bits)))
+                        };
+                        assert_eq!(
+                            bits(got),
+                            bits(want),
+                            "seed {seed} (RTACCEL_TEST_SEED): {format} {alg}: {ray:?} {shape:?}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn coverage_merges_across_runs_and_is_written_as_lcov() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = dir.path().join("a.json");
+    let b = dir.path().join("b.json");
+    let p = |x: &std::path::Path| x.to_str().unwrap().to_string();
+    for (file, extra) in [(&a, vec![]), (&b, vec!["--format", "f32"])] {
+        let mut args = vec!["verify", "--preset", "bvh", "--rays", "600"];
+        args.extend(extra);
+        let f = p(file);
+        args.extend(["--coverage", f.as_str()]);
+        let out = rtaccel(&args);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let out_json = dir.path().join("all.json");
+    let lcov = dir.path().join("all.info");
+    let out = rtaccel(&[
+        "verify",
+        "--merge-coverage",
+        &p(&a),
+        &p(&b),
+        "--out",
+        &p(&out_json),
+        "--lcov",
+        &p(&lcov),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let read = |f: &std::path::Path| {
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(f).unwrap()).unwrap();
+        Coverage::from_json(&v).unwrap()
+    };
+    let (ca, cb, all) = (read(&a), read(&b), read(&out_json));
+    let hits = |c: &Coverage, n: &str| c.bin(n).map_or(0, |b| b.hits);
+    for (n, _) in all.bins() {
+        assert_eq!(hits(&all, n), hits(&ca, n) + hits(&cb, n), "{n}");
+    }
+    // Ignored in q16.16, reached in f32: the merged bin counts.
+    assert!(ca.bin("counters.invalid").unwrap().ignored.is_some());
+    assert!(all.bin("counters.invalid").unwrap().ignored.is_none());
+    assert!(all.bin("counters.div_by_zero").unwrap().ignored.is_some());
+    let info = std::fs::read_to_string(&lcov).unwrap();
+    assert!(
+        info.starts_with("TN:rtaccel_verify\nSF:all.bins.txt\n"),
+        "{info}"
+    );
+    assert!(info.ends_with("end_of_record\n"));
+    assert!(info.contains(&format!("LF:{}\n", all.coverable())));
+    let listing = std::fs::read_to_string(dir.path().join("all.bins.txt")).unwrap();
+    assert_eq!(listing.lines().count(), all.len());
+    let das = info.lines().filter(|l| l.starts_with("DA:")).count();
+    assert_eq!(das, all.coverable());
+}
+
+#[test]
+fn a_format_choice_of_auto_is_refused_by_the_library_too() {
+    let cfg = VerifyConfig {
+        format: FormatChoice::Auto,
+        ..VerifyConfig::new(bvh())
+    };
+    assert!(verify::run(&cfg).is_err());
 }
