@@ -100,6 +100,21 @@ pub const REGISTRY: &[Generator] = &[
         make: Make::Section(|t| Ok(fenced("text", &t.rtaccel_ok(&["verify", "--list-mutants"])?))),
     },
     Generator {
+        name: "verify-mutants-bvh",
+        what: "`rtaccel verify --list-mutants --preset bvh`",
+        make: Make::Section(|t| {
+            Ok(fenced(
+                "text",
+                &t.rtaccel_ok(&["verify", "--list-mutants", "--preset", "bvh"])?,
+            ))
+        }),
+    },
+    Generator {
+        name: "verify-figures",
+        what: "the regression's figures at seed 7 per design and format (`rtaccel verify`)",
+        make: Make::Section(verify_figures),
+    },
+    Generator {
         name: "stats-json",
         what: "the --stats JSON of the default job, wall-clock values masked",
         make: Make::Section(stats_json),
@@ -252,6 +267,64 @@ fn mask_wall(stdout: &str) -> (String, usize) {
         out.push('\n');
     }
     (out, masked)
+}
+
+/// The runs of [`verify_figures`]: the arguments after `rtaccel verify`.
+const VERIFY_RUNS: &[&[&str]] = &[
+    &["--seed", "7", "--rays", "3000"],
+    &["--preset", "seed-shared", "--seed", "7", "--rays", "3000"],
+    &["--preset", "pipelined", "--seed", "7", "--rays", "3000"],
+    &["--preset", "bvh", "--seed", "7", "--rays", "3000"],
+    &[
+        "--preset", "bvh", "--format", "f32", "--seed", "7", "--rays", "3000",
+    ],
+];
+
+/// A table of the regression's figures, one run a row, read from what `rtaccel verify`
+/// prints (its first line and its coverage line).
+fn verify_figures(t: &Tools) -> Result<String, Error> {
+    let mut s = String::from(
+        "| `rtaccel verify` | rays | tests | scenes | trace records monitored | bins hit | bins ignored |\n\
+         |---|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for args in VERIFY_RUNS {
+        let mut all = vec!["verify"];
+        all.extend_from_slice(args);
+        let out = t.rtaccel_ok(&all)?;
+        let first = out.lines().next().unwrap_or_default();
+        let figures = first
+            .split_once(": ")
+            .map(|(_, f)| f)
+            .ok_or_else(|| format!("rtaccel {}: no figures in `{first}`", all.join(" ")))?;
+        let n: Vec<u64> = figures
+            .split(", ")
+            .filter_map(|f| f.split_whitespace().next()?.parse().ok())
+            .collect();
+        let cov = out
+            .lines()
+            .find_map(|l| l.strip_prefix("coverage: "))
+            .ok_or_else(|| format!("rtaccel {}: no coverage line", all.join(" ")))?;
+        // "H of C bins hit (P%), I ignored"
+        let w: Vec<&str> = cov.split_whitespace().collect();
+        if n.len() != 4 || w.len() < 7 {
+            return Err(format!(
+                "rtaccel {}: unexpected summary `{first}` / `{cov}`",
+                all.join(" ")
+            ));
+        }
+        s += &format!(
+            "| `{}` | {} | {} | {} | {} | {} of {} | {} |\n",
+            args.join(" "),
+            digits(n[0]),
+            digits(n[1]),
+            digits(n[2]),
+            digits(n[3]),
+            w[0],
+            w[2],
+            w[6]
+        );
+    }
+    Ok(s)
 }
 
 fn sample_run(t: &Tools) -> Result<String, Error> {
