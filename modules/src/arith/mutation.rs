@@ -9,7 +9,7 @@
 //! use modules::datapath::Counters;
 //! use modules::scalar::Scalar;
 //! let two: f32 = 2.0;
-//! let root = |c: &mut Counters| two.sqrt(c);
+//! let root = |c: &mut Counters| Scalar::sqrt(two, c);
 //! let mut c = Counters::default();
 //! let exact = root(&mut c);
 //! let up = with_mutation(Some(ArithMutation::SqrtRoundsUp), || root(&mut c));

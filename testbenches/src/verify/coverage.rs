@@ -27,7 +27,8 @@
 //! let mut total = Coverage::from_json(&c.to_json()).unwrap();
 //! total.merge(&c);
 //! assert_eq!(total.bin("path.sphere.hit").unwrap().hits, 6);
-//! assert!(total.to_lcov("cov.bins").contains("DA:1,6"));
+//! // Line 2 of the listing (bins by name: `hit.tie`, ignored, has no data).
+//! assert!(total.to_lcov("cov.bins").contains("DA:2,6\nLH:1\nLF:1\n"));
 //! ```
 
 use std::cell::RefCell;
