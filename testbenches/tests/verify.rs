@@ -343,7 +343,7 @@ fn the_exact_reference_agrees_with_the_datapath_bit_for_bit() {
                 let objects = stim.scene(scene).objects;
                 let exact = ExactReference::new(&dp, &objects);
                 for ray in stim.rays(&objects, 8) {
-                    for shape in &objects {
+                    for shape in objects.iter().filter(|s| ExactReference::models(s)) {
                         let mut c = Counters::default();
                         let got = dp.test(&ray, shape, &mut c);
                         let want = exact.test(&ray, shape);

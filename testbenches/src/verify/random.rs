@@ -527,20 +527,10 @@ impl Stimulus {
     /// A scene of `like`'s kind using only the shape kinds its objects use (so it can be
     /// loaded into an accelerator elaborated for it).
     pub fn bvh_scene_like(&mut self, like: &BvhScene) -> BvhScene {
-        let spheres = like
-            .objects
-            .iter()
-            .any(|s| matches!(s, Shape::Sphere { .. }));
-        let planes = like
-            .objects
-            .iter()
-            .any(|s| matches!(s, Shape::Plane { .. }));
+        let tags: Vec<_> = like.objects.iter().map(Shape::tag).collect();
         loop {
             let s = self.bvh_scene_of(like.kind);
-            let ok = s.objects.iter().all(|o| match o {
-                Shape::Sphere { .. } => spheres,
-                Shape::Plane { .. } => planes,
-            });
+            let ok = s.objects.iter().all(|o| tags.contains(&o.tag()));
             if ok {
                 return s;
             }
