@@ -125,7 +125,7 @@ fn check_report_of_the_seed_scene() {
 #[test]
 fn f64_renders_match_pov_rays_own_renders() {
     for name in [
-        "seed", "spheres", "far", "grazing", "many", "many-1k", "features",
+        "seed", "spheres", "far", "grazing", "many", "many-1k", "features", "shapes",
     ] {
         let scene = parse_file(path(&format!("{name}.pov"))).unwrap();
         let r = render(

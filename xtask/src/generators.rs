@@ -197,7 +197,9 @@ pub fn find(name: &str) -> Option<&'static Generator> {
 }
 
 /// The scenes of the tables, in order.
-pub const SCENES: &[&str] = &["seed", "spheres", "far", "grazing", "many", "features"];
+pub const SCENES: &[&str] = &[
+    "seed", "spheres", "far", "grazing", "many", "features", "shapes",
+];
 
 /// A fenced block. Always with a language: in a Rust doc comment an untagged block would be
 /// compiled as a doctest.
