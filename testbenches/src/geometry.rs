@@ -2,12 +2,15 @@
 //!
 //! Every algorithm follows POV-Ray 3.7's own (the per-shape tolerances, the box's side
 //! selection, the cone's canonical space, the quartic solver, the polygon's crossing test, the
-//! triangle's dominant-axis test, the CSG rules), so that a picture rendered through this module
-//! matches POV-Ray's.
+//! triangle's dominant-axis test, the spline segments and bounding cylinders of prisms, lathes
+//! and surfaces of revolution, the superellipsoid's sampling, the blob's field intervals, the
+//! CSG rules), so that a picture rendered through this module matches POV-Ray's.
 //!
 //! - [`Transform`]: POV-Ray's `TRANSFORM` (a 4x4 affine matrix in POV-Ray's row-vector
 //!   convention and its inverse) with POV-Ray's constructors.
-//! - [`Primitive`]: the shapes as a scene describes them; [`Shape`]: one prepared for tests.
+//! - [`Primitive`]: the shapes as a scene describes them (sphere, plane, box, cylinder, cone,
+//!   disc, torus, polygon, triangles, quadric, poly/cubic/quartic, prism, lathe, sor,
+//!   superellipsoid, blob); [`Shape`]: one prepared for tests.
 //! - [`Solid`]: a primitive or a CSG node with its transform, `inverse`, `clipped_by`,
 //!   `bounded_by`, texture and `no_shadow`; [`Solid::all_intersections`], [`Solid::inside`],
 //!   [`Solid::nearest`].

@@ -1,19 +1,27 @@
 //! The primitives: [`Primitive`] as a scene gives them, [`Shape`] prepared for ray tests
 //! (POV-Ray's parse-time set-up: sorted box corners, the cone's canonical frame, the
-//! polygon's plane, the triangle's dominant axis), and the per-shape test counts.
+//! polygon's plane, the triangle's dominant axis, the spline segments of prisms, lathes and
+//! surfaces of revolution, the blob's components), and the per-shape test counts.
 
+pub mod blob;
 pub mod boxes;
 pub mod cone;
 pub mod disc;
+pub mod lathe;
 pub mod plane;
+pub mod poly;
 pub mod polygon;
+pub mod prism;
 pub mod quadric;
+pub mod sor;
 pub mod sphere;
+mod spline;
+pub mod superellipsoid;
 pub mod torus;
 pub mod triangle;
 
-use super::{Aabb, Ray};
-use glam::DVec3;
+use super::{Aabb, Ray, Transform};
+use glam::{DVec2, DVec3};
 use std::fmt;
 
 /// A primitive shape with the parameters of its POV-Ray 3.7 statement.
@@ -72,6 +80,120 @@ pub enum Primitive {
         linear: DVec3,
         constant: f64,
     },
+    /// `poly { order, <coefficients> }`, `cubic { <20 coefficients> }` (order 3) and
+    /// `quartic { <35 coefficients> }` (order 4): the sum of `c x^i y^j z^k` over
+    /// `i + j + k <= order`, the coefficients in POV-Ray's order (`i` falling from the order,
+    /// then `j`, then `k`: `x⁴, x³y, x³z, x³, x²y², x²yz, x²y, x²z², ...`), which must number
+    /// [`poly::term_count`]`(order)`. Order 2 to 35.
+    Poly {
+        order: u32,
+        coefficients: Vec<f64>,
+        sturm: bool,
+    },
+    /// `prism { sweep spline height1, height2, n, points [open] }`: the points `(x, z)` of
+    /// the outline as written.
+    Prism {
+        sweep: Sweep,
+        spline: SplineKind,
+        height1: f64,
+        height2: f64,
+        points: Vec<DVec2>,
+        open: bool,
+        sturm: bool,
+    },
+    /// `lathe { spline n, points }`: the points `(radius, height)` as written.
+    Lathe {
+        spline: SplineKind,
+        points: Vec<DVec2>,
+        sturm: bool,
+    },
+    /// `sor { n, points [open] }`: the points `(radius, height)` as written.
+    Sor {
+        points: Vec<DVec2>,
+        open: bool,
+        sturm: bool,
+    },
+    /// `superellipsoid { <e, n> }`.
+    Superellipsoid { e: f64, n: f64 },
+    /// `blob { threshold T components }` (POV-Ray's default threshold is 1).
+    Blob {
+        threshold: f64,
+        components: Vec<BlobComponent>,
+        sturm: bool,
+    },
+}
+
+/// The spline of a `prism` or `lathe` (POV-Ray's default is `linear_spline`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SplineKind {
+    #[default]
+    Linear,
+    Quadratic,
+    Cubic,
+    Bezier,
+}
+
+impl SplineKind {
+    fn name(self) -> &'static str {
+        match self {
+            SplineKind::Linear => "linear",
+            SplineKind::Quadratic => "quadratic",
+            SplineKind::Cubic => "cubic",
+            SplineKind::Bezier => "Bezier",
+        }
+    }
+}
+
+/// How a `prism` sweeps its outline (POV-Ray's default is `linear_sweep`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Sweep {
+    #[default]
+    Linear,
+    Conic,
+}
+
+/// One component of a `blob`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BlobComponent {
+    /// Its shape.
+    pub shape: BlobShape,
+    /// `strength`: the field at the centre (or the axis); negative ones carve.
+    pub strength: f64,
+    /// The component's own transforms composed in order (`translate`, `rotate`, `scale`,
+    /// `matrix`, `transform` inside the component), applied before the blob's.
+    pub transform: Option<Transform>,
+}
+
+/// The shape of a blob component.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BlobShape {
+    /// `sphere { center, radius, [strength] S }` (and the old `component S, radius, center`).
+    Sphere { center: DVec3, radius: f64 },
+    /// `cylinder { base, apex, radius, [strength] S }`: with half-sphere ends.
+    Cylinder {
+        base: DVec3,
+        apex: DVec3,
+        radius: f64,
+    },
+}
+
+impl Primitive {
+    /// Sets the `sturm` flag of the shapes that have one (POV-Ray takes `sturm [on|off]` as
+    /// an object modifier); returns whether this one has it.
+    pub fn set_sturm(&mut self, on: bool) -> bool {
+        match self {
+            Primitive::Torus { sturm, .. }
+            | Primitive::Poly { sturm, .. }
+            | Primitive::Prism { sturm, .. }
+            | Primitive::Lathe { sturm, .. }
+            | Primitive::Sor { sturm, .. }
+            | Primitive::Blob { sturm, .. } => {
+                *sturm = on;
+                true
+            }
+            _ => false,
+        }
+    }
 }
 
 /// Why a primitive can't be prepared (POV-Ray stops parsing with these errors).
@@ -83,15 +205,83 @@ pub enum GeometryError {
     DegenerateCone,
     /// `polygon` with fewer than three points: "Polygon needs at least three points."
     PolygonTooFewPoints,
+    /// `poly` with an order outside 2..=35: "Order of poly is out of range."
+    PolyOrder,
+    /// `poly` whose coefficients do not number `(n+1)(n+2)(n+3)/6` for order `n`.
+    PolyCoefficients,
+    /// `prism` with too few points for its spline (POV-Ray's message per spline kind).
+    PrismPoints(SplineKind),
+    /// `prism` whose outline runs out of points in a segment: "Too few points in prism."
+    PrismTooFewPoints,
+    /// `lathe` with too few points for its spline (POV-Ray's message per spline kind).
+    LathePoints(SplineKind),
+    /// `lathe` with a negative radius other than at its ends: "Incorrect point in lathe."
+    LathePoint,
+    /// `sor` with fewer than four points.
+    SorTooFewPoints,
+    /// `sor` with a negative radius or heights not increasing: "Incorrect point in surface
+    /// of revolution."
+    SorPoint,
+    /// `blob` without components: "Need at least one component in a blob."
+    BlobEmpty,
+    /// A blob cylinder whose ends coincide: "Degenerate cylindrical component in blob."
+    BlobCylinder,
 }
 
 impl fmt::Display for GeometryError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            GeometryError::DegeneratePlane => "Degenerate plane normal.",
-            GeometryError::DegenerateCone => "Degenerate cone/cylinder.",
-            GeometryError::PolygonTooFewPoints => "Polygon needs at least three points.",
-        })
+        match self {
+            GeometryError::PrismPoints(SplineKind::Bezier) => {
+                f.write_str("Prism with Bezier splines must have four points per segment.")
+            }
+            GeometryError::PrismPoints(k) => {
+                let n = match k {
+                    SplineKind::Linear => "three",
+                    SplineKind::Quadratic => "five",
+                    _ => "six",
+                };
+                write!(
+                    f,
+                    "Prism with {} splines must have at least {n} points.",
+                    k.name()
+                )
+            }
+            GeometryError::LathePoints(SplineKind::Bezier) => {
+                f.write_str("Lathe with Bezier splines must have four points per segment.")
+            }
+            // POV-Ray 3.7 names the prism in its lathe message for cubic splines.
+            GeometryError::LathePoints(SplineKind::Cubic) => {
+                f.write_str("Prism with cubic splines must have at least four points.")
+            }
+            GeometryError::LathePoints(k) => {
+                let n = if *k == SplineKind::Linear {
+                    "two"
+                } else {
+                    "three"
+                };
+                write!(
+                    f,
+                    "Lathe with {} splines must have at least {n} points.",
+                    k.name()
+                )
+            }
+            other => f.write_str(match other {
+                GeometryError::DegeneratePlane => "Degenerate plane normal.",
+                GeometryError::DegenerateCone => "Degenerate cone/cylinder.",
+                GeometryError::PolygonTooFewPoints => "Polygon needs at least three points.",
+                GeometryError::PolyOrder => "Order of poly is out of range.",
+                GeometryError::PolyCoefficients => "Wrong number of poly coefficients.",
+                GeometryError::PrismTooFewPoints => "Too few points in prism.",
+                GeometryError::LathePoint => "Incorrect point in lathe.",
+                GeometryError::SorTooFewPoints => {
+                    "Surface of revolution must have at least four points."
+                }
+                GeometryError::SorPoint => "Incorrect point in surface of revolution.",
+                GeometryError::BlobEmpty => "Need at least one component in a blob.",
+                GeometryError::BlobCylinder => "Degenerate cylindrical component in blob.",
+                _ => unreachable!("handled above"),
+            }),
+        }
     }
 }
 
@@ -111,11 +301,17 @@ pub enum ShapeKind {
     Triangle,
     SmoothTriangle,
     Quadric,
+    Poly,
+    Prism,
+    Lathe,
+    Sor,
+    Superellipsoid,
+    Blob,
 }
 
 impl ShapeKind {
     /// Every kind, in index order.
-    pub const ALL: [ShapeKind; 11] = [
+    pub const ALL: [ShapeKind; 17] = [
         ShapeKind::Sphere,
         ShapeKind::Plane,
         ShapeKind::Box,
@@ -127,6 +323,12 @@ impl ShapeKind {
         ShapeKind::Triangle,
         ShapeKind::SmoothTriangle,
         ShapeKind::Quadric,
+        ShapeKind::Poly,
+        ShapeKind::Prism,
+        ShapeKind::Lathe,
+        ShapeKind::Sor,
+        ShapeKind::Superellipsoid,
+        ShapeKind::Blob,
     ];
 
     /// The POV-Ray keyword.
@@ -143,6 +345,13 @@ impl ShapeKind {
             ShapeKind::Triangle => "triangle",
             ShapeKind::SmoothTriangle => "smooth_triangle",
             ShapeKind::Quadric => "quadric",
+            // `cubic`, `quartic` and `poly` alike.
+            ShapeKind::Poly => "poly",
+            ShapeKind::Prism => "prism",
+            ShapeKind::Lathe => "lathe",
+            ShapeKind::Sor => "sor",
+            ShapeKind::Superellipsoid => "superellipsoid",
+            ShapeKind::Blob => "blob",
         }
     }
 
@@ -200,6 +409,12 @@ enum Prepared {
     Triangle(triangle::Triangle),
     SmoothTriangle(triangle::SmoothTriangle),
     Quadric(quadric::Quadric),
+    Poly(poly::Poly),
+    Prism(prism::Prism),
+    Lathe(lathe::Lathe),
+    Sor(sor::Sor),
+    Superellipsoid(superellipsoid::Superellipsoid),
+    Blob(blob::Blob),
 }
 
 /// A primitive prepared for ray tests, with the warnings POV-Ray would give for it.
@@ -299,6 +514,72 @@ impl Shape {
                 ShapeKind::Quadric,
                 Prepared::Quadric(quadric::Quadric::new(*square, *mixed, *linear, *constant)),
             ),
+            Primitive::Poly {
+                order,
+                coefficients,
+                sturm,
+            } => {
+                let n = *order as usize;
+                if !(2..=super::solver::MAX_ORDER).contains(&n) {
+                    return Err(GeometryError::PolyOrder);
+                }
+                if coefficients.len() != poly::term_count(n) {
+                    return Err(GeometryError::PolyCoefficients);
+                }
+                (
+                    ShapeKind::Poly,
+                    Prepared::Poly(poly::Poly::new(n, coefficients, *sturm)),
+                )
+            }
+            Primitive::Prism {
+                sweep,
+                spline,
+                height1,
+                height2,
+                points,
+                open,
+                sturm,
+            } => {
+                let p = prism::Prism::new(
+                    *sweep,
+                    *spline,
+                    *height1,
+                    *height2,
+                    points,
+                    *open,
+                    *sturm,
+                    &mut warnings,
+                )?;
+                (ShapeKind::Prism, Prepared::Prism(p))
+            }
+            Primitive::Lathe {
+                spline,
+                points,
+                sturm,
+            } => (
+                ShapeKind::Lathe,
+                Prepared::Lathe(lathe::Lathe::new(*spline, points, *sturm)?),
+            ),
+            Primitive::Sor {
+                points,
+                open,
+                sturm,
+            } => (
+                ShapeKind::Sor,
+                Prepared::Sor(sor::Sor::new(points, *open, *sturm)?),
+            ),
+            Primitive::Superellipsoid { e, n } => (
+                ShapeKind::Superellipsoid,
+                Prepared::Superellipsoid(superellipsoid::Superellipsoid::new(*e, *n)),
+            ),
+            Primitive::Blob {
+                threshold,
+                components,
+                sturm,
+            } => (
+                ShapeKind::Blob,
+                Prepared::Blob(blob::Blob::new(*threshold, components, *sturm)?),
+            ),
         };
         let surface = match &prepared {
             Prepared::Sphere(s) => s.bounds(),
@@ -310,7 +591,12 @@ impl Shape {
             Prepared::Polygon(p) => p.bounds(),
             Prepared::Triangle(t) => t.bounds(),
             Prepared::SmoothTriangle(t) => t.bounds(),
-            Prepared::Quadric(_) => Aabb::INFINITE,
+            Prepared::Quadric(_) | Prepared::Poly(_) => Aabb::INFINITE,
+            Prepared::Prism(p) => p.bounds(),
+            Prepared::Lathe(l) => l.bounds(),
+            Prepared::Sor(s) => s.bounds(),
+            Prepared::Superellipsoid(s) => s.bounds(),
+            Prepared::Blob(b) => b.bounds(),
         }
         .padded();
         Ok(Shape {
@@ -333,7 +619,8 @@ impl Shape {
     }
 
     /// The warnings POV-Ray 3.7 gives when parsing it ("Polygon not closed. Closing it.",
-    /// "Degenerate triangle. Please remove.").
+    /// "Degenerate triangle. Please remove.", "Linear prism not closed. Closing it.",
+    /// "Prism not closed. Ignoring it.").
     pub fn warnings(&self) -> &[&'static str] {
         &self.warnings
     }
@@ -352,7 +639,8 @@ impl Shape {
             }
             Prepared::Plane(p) => p.inside_bounds(inverted),
             _ if inverted => Aabb::INFINITE,
-            Prepared::Disc(_) | Prepared::Quadric(_) => Aabb::INFINITE,
+            Prepared::Disc(_) | Prepared::Quadric(_) | Prepared::Poly(_) => Aabb::INFINITE,
+            Prepared::Blob(b) if b.inside_everywhere_else() => Aabb::INFINITE,
             _ => self.surface,
         }
     }
@@ -380,6 +668,12 @@ impl Shape {
             Prepared::Triangle(t) => t.intersect(ray, emit),
             Prepared::SmoothTriangle(t) => t.intersect(ray, emit),
             Prepared::Quadric(q) => q.intersect(ray, inverted, emit),
+            Prepared::Poly(p) => p.intersect(ray, emit),
+            Prepared::Prism(p) => p.intersect(ray, emit),
+            Prepared::Lathe(l) => l.intersect(ray, emit),
+            Prepared::Sor(s) => s.intersect(ray, emit),
+            Prepared::Superellipsoid(s) => s.intersect(ray, emit),
+            Prepared::Blob(b) => b.intersect(ray, emit),
         }
     }
 
@@ -394,6 +688,12 @@ impl Shape {
             Prepared::Torus(t) => t.inside(p) != inverted,
             Prepared::Polygon(_) | Prepared::Triangle(_) | Prepared::SmoothTriangle(_) => false,
             Prepared::Quadric(q) => q.inside(p, inverted),
+            Prepared::Poly(q) => q.inside(p) != inverted,
+            Prepared::Prism(q) => q.inside(p) != inverted,
+            Prepared::Lathe(q) => q.inside(p) != inverted,
+            Prepared::Sor(q) => q.inside(p) != inverted,
+            Prepared::Superellipsoid(q) => q.inside(p) != inverted,
+            Prepared::Blob(q) => q.inside(p) != inverted,
         }
     }
 }
@@ -451,6 +751,240 @@ mod tests {
         assert_eq!(c.get(ShapeKind::Torus), 2);
         assert_eq!(c.total(), 2);
         assert!(c.iter().any(|(n, v)| n == "torus" && v == 2));
+    }
+
+    /// The shapes added for POV-Ray's sample scenes, turned and scaled: along random rays,
+    /// every hit is where the inside changes, and its normal crosses the surface.
+    #[test]
+    fn new_shapes_hits_are_boundaries() {
+        use super::super::{Ray, Solid, Transform};
+        use rand::{RngExt, SeedableRng};
+        use rand_pcg::Pcg64;
+        let v2 = DVec2::new;
+        let torus = {
+            // (x² + y² + z² + R² - r²)² - 4R²(x² + z²), R = 0.7, r = 0.3.
+            let (k, f) = (0.49 - 0.09, 4.0 * 0.49);
+            let mut c = vec![0.0; 35];
+            let idx = |i: usize, j: usize, kk: usize| {
+                let mut n = 0;
+                for a in (0..=4usize).rev() {
+                    for b in (0..=4 - a).rev() {
+                        for e in (0..=4 - a - b).rev() {
+                            if (a, b, e) == (i, j, kk) {
+                                return n;
+                            }
+                            n += 1;
+                        }
+                    }
+                }
+                unreachable!()
+            };
+            for (v, i, j, kk) in [
+                (1.0, 4, 0, 0),
+                (1.0, 0, 4, 0),
+                (1.0, 0, 0, 4),
+                (2.0, 2, 2, 0),
+                (2.0, 2, 0, 2),
+                (2.0, 0, 2, 2),
+                (2.0 * k - f, 2, 0, 0),
+                (2.0 * k, 0, 2, 0),
+                (2.0 * k - f, 0, 0, 2),
+                (k * k, 0, 0, 0),
+            ] {
+                c[idx(i, j, kk)] = v;
+            }
+            Primitive::Poly {
+                order: 4,
+                coefficients: c,
+                sturm: false,
+            }
+        };
+        let star: Vec<DVec2> = (0..=10)
+            .map(|i| {
+                let a = std::f64::consts::TAU * i as f64 / 10.0;
+                let r = if i % 2 == 0 { 1.0 } else { 0.45 };
+                v2(r * a.cos(), r * a.sin())
+            })
+            .collect();
+        let shapes = vec![
+            torus,
+            Primitive::Prism {
+                sweep: Sweep::Linear,
+                spline: SplineKind::Linear,
+                height1: -0.5,
+                height2: 0.5,
+                points: star.clone(),
+                open: false,
+                sturm: false,
+            },
+            Primitive::Prism {
+                sweep: Sweep::Conic,
+                spline: SplineKind::Linear,
+                height1: 0.2,
+                height2: 1.0,
+                points: star,
+                open: false,
+                sturm: false,
+            },
+            Primitive::Prism {
+                sweep: Sweep::Linear,
+                spline: SplineKind::Cubic,
+                height1: 0.0,
+                height2: 0.6,
+                points: vec![
+                    v2(-0.8, 0.6),
+                    v2(-0.6, -0.7),
+                    v2(0.7, -0.5),
+                    v2(0.5, 0.8),
+                    v2(-0.8, 0.6),
+                    v2(-0.6, -0.7),
+                    v2(0.7, -0.5),
+                ],
+                open: false,
+                sturm: true,
+            },
+            Primitive::Lathe {
+                spline: SplineKind::Bezier,
+                points: vec![
+                    v2(0.0, -0.8),
+                    v2(1.2, -0.8),
+                    v2(0.1, 0.0),
+                    v2(0.6, 0.4),
+                    v2(0.6, 0.4),
+                    v2(0.9, 0.7),
+                    v2(0.3, 0.9),
+                    v2(0.0, 0.9),
+                ],
+                sturm: false,
+            },
+            Primitive::Lathe {
+                spline: SplineKind::Cubic,
+                points: vec![
+                    v2(0.2, -1.2),
+                    v2(0.0, -1.0),
+                    v2(0.8, -0.7),
+                    v2(0.4, 0.0),
+                    v2(0.9, 0.6),
+                    v2(0.0, 0.9),
+                    v2(-0.2, 1.0),
+                ],
+                sturm: true,
+            },
+            Primitive::Sor {
+                points: vec![
+                    v2(0.3, -1.2),
+                    v2(0.6, -1.0),
+                    v2(0.9, -0.4),
+                    v2(0.3, 0.2),
+                    v2(0.7, 0.8),
+                    v2(0.5, 1.2),
+                ],
+                open: false,
+                sturm: false,
+            },
+            Primitive::Superellipsoid { e: 0.4, n: 2.2 },
+            Primitive::Blob {
+                threshold: 0.6,
+                components: vec![
+                    BlobComponent {
+                        shape: BlobShape::Sphere {
+                            center: DVec3::new(-0.4, 0.0, 0.0),
+                            radius: 0.8,
+                        },
+                        strength: 1.0,
+                        transform: None,
+                    },
+                    BlobComponent {
+                        shape: BlobShape::Sphere {
+                            center: DVec3::new(0.0, 0.3, 0.0),
+                            radius: 0.5,
+                        },
+                        strength: 1.5,
+                        transform: Some(
+                            Transform::scale(DVec3::new(1.0, 2.0, 0.7))
+                                .then(&Transform::translate(DVec3::new(0.4, 0.0, 0.0))),
+                        ),
+                    },
+                    BlobComponent {
+                        shape: BlobShape::Cylinder {
+                            base: DVec3::new(-0.6, -0.5, 0.2),
+                            apex: DVec3::new(0.7, 0.4, -0.3),
+                            radius: 0.4,
+                        },
+                        strength: 2.0,
+                        transform: Some(Transform::rotate(DVec3::new(0.0, 0.0, 20.0))),
+                    },
+                    BlobComponent {
+                        shape: BlobShape::Sphere {
+                            center: DVec3::new(0.0, 0.0, 0.0),
+                            radius: 0.4,
+                        },
+                        strength: -1.0,
+                        transform: None,
+                    },
+                ],
+                sturm: false,
+            },
+        ];
+        let seed = 0x5eed_0701_u64;
+        let mut rng = Pcg64::seed_from_u64(seed);
+        let v = |rng: &mut Pcg64, s: f64| {
+            DVec3::new(
+                rng.random_range(-s..s),
+                rng.random_range(-s..s),
+                rng.random_range(-s..s),
+            )
+        };
+        for (case, p) in shapes.into_iter().enumerate() {
+            let kind = Shape::new(p.clone()).unwrap().kind();
+            let tr = Transform::rotate(v(&mut rng, 90.0))
+                .then(&Transform::scale(DVec3::new(1.2, 0.8, 1.0)))
+                .then(&Transform::translate(v(&mut rng, 0.3)));
+            let solid = Solid::primitive(p).unwrap().transformed(&tr);
+            let mut seen = 0;
+            for _ in 0..300 {
+                let o = v(&mut rng, 1.0).normalize() * 4.0;
+                let target = v(&mut rng, 0.8);
+                let r = Ray::new(o, (target - o) * rng.random_range(0.5..2.0));
+                let h = test_util::hits_of(&solid, &r);
+                seen += h.len();
+                for (i, hit) in h.iter().enumerate() {
+                    assert_eq!(hit.shape, kind);
+                    let close = |j: usize| h.get(j).is_some_and(|o| (o.t - hit.t).abs() < 4e-3);
+                    let grazing = hit.normal.dot(r.dir.normalize()).abs() < 0.2;
+                    // The cubic of a surface of revolution is badly conditioned for rays
+                    // nearly across its axis (its leading term goes with the cube of the
+                    // direction's y): POV-Ray's closed form loses digits there.
+                    let flat = kind == ShapeKind::Sor
+                        && tr.inverse_transform_direction(r.dir).normalize().y.abs() < 0.1;
+                    if flat {
+                        continue;
+                    }
+                    if grazing || close(i + 1) || (i > 0 && close(i - 1)) {
+                        continue;
+                    }
+                    // Poly counts a thin band around its surface as inside; the closed-form
+                    // cubics of sor and prism lose some digits on nearly flat rays.
+                    let step = if kind == ShapeKind::Poly { 1e-3 } else { 1e-4 };
+                    let eps = step / r.dir.length();
+                    let before = solid.inside(r.at(hit.t - eps));
+                    let after = solid.inside(r.at(hit.t + eps));
+                    assert!(
+                        before != after,
+                        "seed {seed:#x} case {case} ({kind:?}): hit at {} is not a boundary ({hit:?})",
+                        hit.t
+                    );
+                    assert!((hit.normal.length() - 1.0).abs() < 1e-9);
+                    let behind = solid.inside(hit.point - hit.normal * step);
+                    let ahead = solid.inside(hit.point + hit.normal * step);
+                    assert!(
+                        behind != ahead,
+                        "seed {seed:#x} case {case} ({kind:?}): normal along the surface at {hit:?}"
+                    );
+                }
+            }
+            assert!(seen > 100, "seed {seed:#x} case {case}: only {seen} hits");
+        }
     }
 
     #[test]

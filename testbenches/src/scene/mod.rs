@@ -41,8 +41,10 @@ mod lexer;
 mod library;
 mod material;
 mod object;
+mod parsed;
 mod parser;
 mod settings;
+mod shapes_more;
 mod statement;
 mod value;
 

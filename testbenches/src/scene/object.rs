@@ -7,76 +7,13 @@ use std::rc::Rc;
 
 use glam::DVec3;
 
-use super::description::{Interior, Light, ObjectFlags, TextureDef};
+use super::description::{Light, TextureDef};
 use super::error::{ErrorKind, Span};
 use super::lexer::Tok;
-use super::material::transform_texture;
+pub(crate) use super::parsed::{CsgOp, ObjKind, ObjectDef};
 use super::parser::{PResult, Parser};
 use super::value::Value;
 use crate::geometry::{Primitive, Transform};
-
-/// The CSG operations.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum CsgOp {
-    Union,
-    Merge,
-    Intersection,
-    Difference,
-}
-
-/// What an object is.
-#[derive(Clone, Debug)]
-pub(crate) enum ObjKind {
-    Primitive(Primitive),
-    /// `mesh`/`mesh2`: triangles stored once, shared by every copy of the object.
-    Mesh(Rc<Vec<Primitive>>),
-    Csg(CsgOp, Vec<ObjectDef>),
-    Light(Light),
-}
-
-/// An object before it is placed in the scene.
-#[derive(Clone, Debug)]
-pub(crate) struct ObjectDef {
-    pub kind: ObjKind,
-    /// From the object's space to its parent's (all transforms so far, in order).
-    pub transform: Option<Transform>,
-    /// Already placed in the parent's space.
-    pub texture: Option<TextureDef>,
-    pub interior: Option<Interior>,
-    pub inverse: bool,
-    pub clipped_by: Vec<ObjectDef>,
-    pub bounded_by: Option<Box<ObjectDef>>,
-    pub flags: ObjectFlags,
-    /// Where the object's statement starts.
-    pub span: Span,
-}
-
-impl ObjectDef {
-    fn new(kind: ObjKind, span: Span) -> ObjectDef {
-        ObjectDef {
-            kind,
-            transform: None,
-            texture: None,
-            interior: None,
-            inverse: false,
-            clipped_by: Vec::new(),
-            bounded_by: None,
-            flags: ObjectFlags::default(),
-            span,
-        }
-    }
-
-    /// Applies a transform after everything so far.
-    pub fn transform(&mut self, t: &Transform) {
-        self.transform = Some(match &self.transform {
-            Some(old) => old.then(t),
-            None => *t,
-        });
-        if let Some(tex) = &mut self.texture {
-            transform_texture(tex, t);
-        }
-    }
-}
 
 /// The keywords that start an object.
 pub(super) const OBJECT_KEYWORDS: &[&str] = &[
@@ -91,6 +28,15 @@ pub(super) const OBJECT_KEYWORDS: &[&str] = &[
     "triangle",
     "smooth_triangle",
     "quadric",
+    "cubic",
+    "quartic",
+    "poly",
+    "polynomial",
+    "prism",
+    "lathe",
+    "sor",
+    "superellipsoid",
+    "blob",
     "mesh",
     "mesh2",
     "union",
@@ -103,19 +49,10 @@ pub(super) const OBJECT_KEYWORDS: &[&str] = &[
 
 /// Shapes of POV-Ray that are not implemented: an error naming them.
 pub(super) const UNSUPPORTED_SHAPES: &[&str] = &[
-    "blob",
     "height_field",
     "isosurface",
     "julia_fractal",
-    "lathe",
-    "prism",
-    "sor",
-    "superellipsoid",
     "text",
-    "cubic",
-    "quartic",
-    "poly",
-    "polynomial",
     "parametric",
     "sphere_sweep",
     "bicubic_patch",
@@ -212,6 +149,9 @@ impl Parser {
     }
 
     fn primitive(&mut self, word: &str, span: Span) -> PResult<Primitive> {
+        if let Some(p) = self.more_primitive(word, span)? {
+            return Ok(p);
+        }
         let p = match word {
             "sphere" => {
                 let center = self.vector()?;
@@ -724,16 +664,24 @@ impl Parser {
                         self.opt_bool()?;
                     }
                 }
-                "sturm" | "open" => {
-                    // Accepted after the shape's parameters, as POV-Ray does; `open` after
-                    // them sets the flag of a cylinder or cone.
-                    if &*w == "open" {
-                        if let ObjKind::Primitive(
-                            Primitive::Cylinder { open, .. } | Primitive::Cone { open, .. },
-                        ) = &mut obj.kind
-                        {
-                            *open = true;
-                        }
+                "sturm" => {
+                    // An object modifier in POV-Ray 3.7: the shape's root solver.
+                    let on = self.opt_bool()?;
+                    if let ObjKind::Primitive(p) = &mut obj.kind {
+                        p.set_sturm(on);
+                    }
+                }
+                "hierarchy" => {
+                    // Only POV-Ray's speed depends on it.
+                    self.opt_bool()?;
+                }
+                "open" => {
+                    // Accepted after the shape's parameters, as POV-Ray does.
+                    if let ObjKind::Primitive(
+                        Primitive::Cylinder { open, .. } | Primitive::Cone { open, .. },
+                    ) = &mut obj.kind
+                    {
+                        *open = true;
                     }
                 }
                 "clipped_by" => {

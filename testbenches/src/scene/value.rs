@@ -7,7 +7,7 @@ use super::description::{
     Camera, ColorMapDef, Finish, Interior, Light, NormalDef, PigmentDef, TextureDef,
 };
 use super::error::Span;
-use super::object::ObjectDef;
+use super::parsed::ObjectDef;
 use crate::geometry::Transform;
 
 /// Largest number of elements an array may have (all dimensions together): a scene that asks
