@@ -2,6 +2,8 @@
 //! and the `rtaccel` CLI.
 //!
 //! - [`scene`]: the POV-Ray 3.7 subset (`scenes/README.md`), parsed into a validated [`scene::Scene`].
+//! - [`mesh_file`]: OBJ and PLY models read into one mesh (vertices once, triangles as
+//!   indices), framed as a scene, written as a POV-Ray `mesh2` include.
 //! - [`render`]: POV-Ray's camera and shading; every ray goes through a [`render::Intersector`].
 //! - [`testbench`]: the testbench API (drive rays and scenes into the accelerator, check
 //!   answers, times and cycles, capture and snapshot the trace); [`waves`]: VCD, GTKWave save
@@ -35,6 +37,7 @@
 pub mod cli;
 pub mod geometry;
 pub mod job;
+pub mod mesh_file;
 pub mod numbers;
 pub mod output;
 pub mod pattern;

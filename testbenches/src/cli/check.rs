@@ -5,16 +5,20 @@ use std::path::{Path, PathBuf};
 use modules::Algorithm;
 use tlm::Limits;
 
+use modules::accel::Elaboration;
+
 use super::args::{job_config, ModelArgs};
 use super::error::{job_error, CliError};
+use super::load::load_scene;
 use super::stdout::stdout;
 use crate::job::{self, JobConfig};
-use crate::scene::{parse_file_with, Scene};
+use crate::mesh_file::Mesh;
+use crate::scene::Scene;
 
 /// `rtaccel check`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct CheckArgs {
-    /// Scene file.
+    /// Scene file, or an OBJ or PLY model (by its extension), framed as `render` frames it.
     pub scene: PathBuf,
     /// The accelerator to elaborate (`--size` sets the f64 pass that measures how far ray
     /// origins reach, for `--format auto`).
@@ -23,17 +27,26 @@ pub struct CheckArgs {
 }
 
 pub fn run_check(args: &CheckArgs) -> Result<(), CliError> {
-    let scene = parse_file_with(&args.scene, &args.model.parse_options())?;
+    let loaded = load_scene(&args.scene, &args.model)?;
     let config = job_config(&args.scene, &args.model, Limits::default(), None);
-    let text = check_text(&args.scene, &scene, &config)?;
+    let text = check_text(&args.scene, &loaded.scene, loaded.mesh.as_ref(), &config)?;
     stdout(&text)
 }
 
 /// What `rtaccel check` prints: the scene's needs, then the accelerator elaborated for it
-/// (shape paths, cache, resolved format, units, multipliers). The ray-origin bound for `auto`
+/// (shape paths, cache, resolved format, units, multipliers), and for a model the bytes a
+/// triangle takes on the host and in the modeled memory. The ray-origin bound for `auto`
 /// comes from an f64 pass at the configured size, as `render` measures it.
-pub fn check_text(path: &Path, scene: &Scene, config: &JobConfig) -> Result<String, CliError> {
+pub fn check_text(
+    path: &Path,
+    scene: &Scene,
+    mesh: Option<&Mesh>,
+    config: &JobConfig,
+) -> Result<String, CliError> {
     let mut t = check_report(&path.display().to_string(), scene);
+    if let Some(mesh) = mesh {
+        t.push_str(&mesh_host_text(mesh));
+    }
     let (reference, _) = job::render_reference(scene, config, &mut |_, _, _| {})
         .map_err(|e| job_error(path, config, e))?;
     let bound = job::rays_bound(scene, &reference);
@@ -51,7 +64,57 @@ pub fn check_text(path: &Path, scene: &Scene, config: &JobConfig) -> Result<Stri
     let acc = job::elaborate(scene, config, bound).map_err(|e| job_error(path, config, e))?;
     t.push_str("elaboration:\n");
     t.push_str(&acc.elaboration().to_string());
+    if let Some(mesh) = mesh {
+        t.push_str(&mesh_memory_text(mesh, acc.elaboration()));
+    }
     Ok(t)
+}
+
+/// The model's figures on the host: its store, vertices and indices, per triangle.
+pub fn mesh_host_text(mesh: &Mesh) -> String {
+    let vb = std::mem::size_of::<glam::DVec3>();
+    let ib = std::mem::size_of::<[u32; 3]>();
+    format!(
+        "model: {} ({}): {} vertices, {} faces, {} triangles ({} of zero area dropped)\n\
+         bytes per triangle on the host: {:.2} (the mesh store: {} vertices x {vb} B + {} \
+         triangles x {ib} B of indices = {} B)\n",
+        mesh.file,
+        mesh.kind,
+        mesh.vertices.len(),
+        mesh.faces,
+        mesh.triangles.len(),
+        mesh.dropped.len(),
+        mesh.host_bytes_per_triangle(),
+        mesh.vertices.len(),
+        mesh.triangles.len(),
+        mesh.vertices.len() * vb + mesh.triangles.len() * ib,
+    )
+}
+
+/// The model's figures in the modeled memory: the triangle's record (its shape message, the
+/// setup the datapath's format and algorithm need, as the ObjectCache slot holds it), and for
+/// a design with a traversal unit the memory image per triangle.
+pub fn mesh_memory_text(mesh: &Mesh, e: &Elaboration) -> String {
+    let mut t = String::new();
+    if let Some(bits) = e.messages.triangle_bits {
+        t.push_str(&format!(
+            "bytes per triangle in the modeled memory: {} (the triangle record of format {}, \
+             algorithm {}: {bits} bits, as the link carries it and an ObjectCache slot holds it)\n",
+            bits / 8,
+            e.format,
+            e.algorithm
+        ));
+    }
+    if let Some(tr) = &e.traversal {
+        t.push_str(&format!(
+            "bytes per triangle in the traversal unit's memory image: {:.2} ({} B of nodes and \
+             object records over {} triangles)\n",
+            tr.image_bytes as f64 / mesh.triangles.len().max(1) as f64,
+            tr.image_bytes,
+            mesh.triangles.len()
+        ));
+    }
+    t
 }
 
 /// The text `rtaccel check` prints.
@@ -67,10 +130,18 @@ pub fn check_report(name: &str, scene: &Scene) -> String {
     if n.planes > 0 {
         paths.push("ray-plane");
     }
+    if n.triangles > 0 {
+        paths.push("ray-triangle");
+    }
     let mut t = String::new();
     t.push_str(&format!("scene: {name}\n"));
+    let triangles = if n.triangles > 0 {
+        format!(", triangles {}", n.triangles)
+    } else {
+        String::new()
+    };
     t.push_str(&format!(
-        "objects: {} (spheres {}, planes {})\n",
+        "objects: {} (spheres {}, planes {}{triangles})\n",
         n.objects, n.spheres, n.planes
     ));
     t.push_str(&format!(

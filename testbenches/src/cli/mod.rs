@@ -32,6 +32,8 @@ mod check;
 mod error;
 mod interrupt;
 mod intersect;
+mod load;
+mod mesh2;
 mod presets;
 mod progress;
 mod render;
@@ -53,6 +55,8 @@ pub use args::{
 pub use check::{check_report, check_text, CheckArgs};
 pub use error::{job_error, CliError};
 pub use intersect::{intersect_once, IntersectArgs};
+pub use load::{load_scene, Loaded};
+pub use mesh2::Mesh2Args;
 pub use presets::PresetsArgs;
 pub use progress::RowProgress;
 pub use render::{RenderArgs, DEFAULT_SCENE};
@@ -90,6 +94,9 @@ pub enum Command {
     /// Per-signal word lengths for a scene: range analysis and an error-driven search under a
     /// PSNR target; writes tuned.toml, tune.csv (the Pareto front) and tune.png.
     Tune(TuneArgs),
+    /// Write an OBJ or PLY model as a POV-Ray mesh2 include (and, with --scene, the scene
+    /// rtaccel renders of it) so POV-Ray renders the same triangles.
+    Mesh2(Mesh2Args),
 }
 
 /// Entry point of the binary: parses `args`, runs, prints errors with miette, returns the status.
@@ -128,6 +135,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Report(args)) => report::run_report(&args),
         Some(Command::Verify(args)) => verify::run_verify(&args),
         Some(Command::Tune(args)) => tune::run_tune(&args),
+        Some(Command::Mesh2(args)) => mesh2::run_mesh2(&args),
     }
 }
 

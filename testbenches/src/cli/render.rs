@@ -9,13 +9,13 @@ use tlm::{Limits, SimTime};
 use super::args::{job_config, parse_sim_time, parse_stall_fifo, parse_stuck_unit, ModelArgs};
 use super::error::{io_error, job_error, wave_error, CliError};
 use super::interrupt;
+use super::load::load_scene;
 use super::progress::RowProgress;
 use super::stdout::stdout;
 use super::summary::summary;
 use crate::job::{self, Pass};
 use crate::output::{self, Staged};
 use crate::render::RenderSummary;
-use crate::scene::parse_file_with;
 use crate::waves::{
     centre_row_rays_in, parse_ray_range, WaveError, WaveOptions, WaveStreams, DEFAULT_TRACE_RAYS,
     DEFAULT_TRACE_RAY_COUNT,
@@ -27,7 +27,8 @@ pub const DEFAULT_SCENE: &str = "scenes/seed.pov";
 /// `rtaccel render`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct RenderArgs {
-    /// Scene file (default scenes/seed.pov).
+    /// Scene file (default scenes/seed.pov), or an OBJ or PLY model (by its extension),
+    /// rendered framed by its bounds under one light.
     pub scene: Option<PathBuf>,
     /// The accelerator.
     #[command(flatten)]
@@ -103,7 +104,7 @@ pub fn default_output(scene: &Path, suffix: &str) -> PathBuf {
 
 pub fn run_render(args: &RenderArgs) -> Result<(), CliError> {
     let path = scene_path(&args.scene);
-    let scene = parse_file_with(&path, &args.model.parse_options())?;
+    let scene = load_scene(&path, &args.model)?.scene;
     for line in &scene.stand_ins {
         eprintln!("stand-in: {line}");
     }
