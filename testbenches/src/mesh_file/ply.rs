@@ -346,10 +346,16 @@ pub(super) fn read<R: BufRead>(file: &str, source: R, size: u64) -> Result<Mesh,
 /// A parser's message on one line, without its line prefix (the location says it) and
 /// without the copy of the input it quotes.
 fn first_line(s: &str) -> String {
-    let s = match s.split_once(": ") {
+    let mut s = match s.split_once(": ") {
         Some((l, rest)) if l.starts_with("Line ") => rest,
         _ => s,
-    };
+    }
+    .to_string();
+    // The quoted input line, which may hold its own line end.
+    if let Some(i) = s.find("String: '") {
+        let end = s[i + 9..].find('\'').map_or(s.len(), |j| i + 9 + j + 1);
+        s.replace_range(i..end, "");
+    }
     s.lines()
         .map(|l| l.trim().trim_end_matches([',', ' ']))
         .filter(|l| !l.is_empty() && !l.starts_with("String:"))

@@ -190,8 +190,8 @@ fn ply_ascii_and_both_binary_orders_read_the_same_mesh() {
 fn ply_degenerate_faces_name_their_line_or_byte_offset() {
     let faces: [&[u32]; 2] = [&[0, 1, 2], &[0, 0, 1]];
     let m = ply(&ply_file("ascii", &PYRAMID, &faces)).unwrap();
-    // 13 header lines, 5 vertex lines, then the faces.
-    assert_eq!(m.warnings(), vec!["m.ply:20: warning: degenerate triangle (face 1) dropped from the mesh"]);
+    // 14 header lines, 5 vertex lines, then the faces.
+    assert_eq!(m.warnings(), vec!["m.ply:21: warning: degenerate triangle (face 1) dropped from the mesh"]);
     let bytes = ply_file("binary_little_endian", &PYRAMID, &faces);
     let header = bytes.windows(11).position(|w| w == b"end_header\n").unwrap() + 11;
     let m = ply(&bytes).unwrap();
@@ -218,7 +218,7 @@ fn bad_ply_files_name_the_line_or_the_byte_offset() {
     let cut = good_bin.len() - 8 - 5;
     check(
         &good_bin[..cut],
-        Some(Location::Byte((cut - 13) as u64)),
+        Some(Location::Byte((cut - 8) as u64)),
         "the file ends in `face` element 4 of the 5",
     );
     let text = String::from_utf8(good_ascii.clone()).unwrap();
@@ -226,18 +226,19 @@ fn bad_ply_files_name_the_line_or_the_byte_offset() {
     check(
         lines[..20].join("\n").as_bytes(),
         Some(Location::Line(21)),
-        "ends in `face` element 2",
+        "ends in `face` element 1",
     );
     // Out of range, NaN, too few vertices, negative, not a number.
     let bad_face: [&[u32]; 1] = [&[0, 1, 9]];
     check(
         &ply_file("ascii", &PYRAMID, &bad_face),
-        Some(Location::Line(19)),
+        Some(Location::Line(20)),
         "vertex index 9 out of range (5 vertices)",
     );
+    // "big" is three bytes shorter than "little" in the header.
     check(
         &ply_file("binary_big_endian", &PYRAMID, &bad_face),
-        Some(Location::Byte((header + 5 * 13) as u64)),
+        Some(Location::Byte((header - 3 + 5 * 13) as u64)),
         "vertex index 9 out of range",
     );
     let mut nan = PYRAMID;
@@ -247,15 +248,19 @@ fn bad_ply_files_name_the_line_or_the_byte_offset() {
         Some(Location::Byte((header + 3 * 13) as u64)),
         "vertex 3 has a coordinate that is not finite",
     );
+    // Rust writes an infinite f32 as `inf`, which the PLY grammar takes for no number; an
+    // exponent too large for an f32 reads as infinite.
     let mut inf = PYRAMID;
     inf[0][2] = f32::INFINITY;
-    check(&ply_file("ascii", &inf, &PYRAMID_FACES), Some(Location::Line(14)), "not finite");
+    check(&ply_file("ascii", &inf, &PYRAMID_FACES), Some(Location::Line(15)), "`vertex` element 0");
+    let big = text.replace("-1 0 -1 255", "-1 0 1e999 255");
+    check(big.as_bytes(), Some(Location::Line(15)), "vertex 0 has a coordinate that is not finite");
     let two: [&[u32]; 1] = [&[0, 1]];
-    check(&ply_file("ascii", &PYRAMID, &two), Some(Location::Line(19)), "face 0 has 2 vertices");
+    check(&ply_file("ascii", &PYRAMID, &two), Some(Location::Line(20)), "face 0 has 2 vertices");
     let negative = text.replace("3 0 4 1\n", "3 0 -4 1\n");
-    check(negative.as_bytes(), Some(Location::Line(20)), "vertex index -4 out of range");
+    check(negative.as_bytes(), Some(Location::Line(21)), "vertex index -4 out of range");
     let word = text.replace("1 0 1 255", "1 zero 1 255");
-    check(word.as_bytes(), Some(Location::Line(16)), "`vertex` element 2");
+    check(word.as_bytes(), Some(Location::Line(17)), "`vertex` element 2");
     // A header line that is no PLY.
     let garbage = text.replace("property uchar red", "propertee uchar red");
     check(garbage.as_bytes(), Some(Location::Line(8)), "PLY header");
