@@ -4,7 +4,8 @@
 //! `tobj` accepts or reports without a line: coordinates that are NaN or infinite, faces of
 //! fewer than three vertices, vertex indices out of range (checked, as `tobj` does, against
 //! the vertices read by the end of the face's group, so a face may name a vertex given after
-//! it in its group). Materials are not read (`mtllib` names no file that is opened).
+//! it in its group). Materials are not read (`mtllib` names no file that is opened); comment
+//! and material lines may hold any bytes, group and object names any bytes beyond ASCII.
 
 use std::io::{BufRead, Read};
 
@@ -27,6 +28,8 @@ pub(super) fn read(file: &str, bytes: &[u8]) -> Result<Mesh, MeshError> {
         ignore_lines: false,
         ..Default::default()
     };
+    let filtered = for_tobj(bytes);
+    let bytes = &filtered[..];
     let mut reader = Tracked { bytes, pos: 0 };
     let (models, _materials) = tobj::load_obj_buf(&mut reader, &opts, |_| {
         Err(tobj::LoadError::OpenFileFailed)
@@ -88,6 +91,45 @@ pub(super) fn read(file: &str, bytes: &[u8]) -> Result<Mesh, MeshError> {
         return Err(mismatch(file));
     }
     Mesh::build(file, "OBJ".to_string(), vertices, polys)
+}
+
+/// The first word of a line, for lines that may not be UTF-8.
+fn keyword(line: &[u8]) -> &[u8] {
+    let start = line.iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(line.len());
+    let rest = &line[start..];
+    let end = rest.iter().position(|b| b.is_ascii_whitespace()).unwrap_or(rest.len());
+    &rest[..end]
+}
+
+/// Lines whose text the mesh does not need, where other tools put any bytes: comments, and
+/// material names and libraries (materials are not read).
+fn is_free_text(kw: &[u8]) -> bool {
+    kw.starts_with(b"#") || kw == b"usemtl" || kw == b"mtllib"
+}
+
+/// Names of groups, objects and smoothing groups: read for their boundaries only.
+fn is_name(kw: &[u8]) -> bool {
+    kw == b"g" || kw == b"o" || kw == b"s"
+}
+
+/// The bytes `tobj` reads: comment and material lines blanked (spaces, so lines and offsets
+/// stay), bytes beyond ASCII in names made `_` (`tobj` takes only UTF-8 text).
+fn for_tobj(bytes: &[u8]) -> Vec<u8> {
+    let mut out = bytes.to_vec();
+    let mut start = 0;
+    for raw in bytes.split(|&b| b == b'\n') {
+        let line = &mut out[start..start + raw.len()];
+        let kw = keyword(raw);
+        if is_free_text(kw) {
+            line.fill(b' ');
+        } else if is_name(kw) {
+            for b in line.iter_mut().filter(|b| !b.is_ascii()) {
+                *b = b'_';
+            }
+        }
+        start += raw.len() + 1;
+    }
+    out
 }
 
 fn mismatch(file: &str) -> MeshError {
@@ -162,8 +204,19 @@ fn scan(file: &str, bytes: &[u8]) -> Result<Vec<FaceLine>, MeshError> {
     };
     for (n, raw) in bytes.split(|&b| b == b'\n').enumerate() {
         let line = n as u64 + 1;
-        let text = std::str::from_utf8(raw)
-            .map_err(|e| err(line, format!("not UTF-8 text ({e})")))?;
+        let kw = keyword(raw);
+        if is_free_text(kw) {
+            continue;
+        }
+        let lossy;
+        let text = match std::str::from_utf8(raw) {
+            Ok(t) => t,
+            Err(_) if is_name(kw) => {
+                lossy = String::from_utf8_lossy(raw);
+                &lossy
+            }
+            Err(e) => return Err(err(line, format!("not UTF-8 text ({e})"))),
+        };
         let mut words = text.split_whitespace();
         match words.next() {
             Some("v") => {

@@ -191,7 +191,13 @@ pub(super) fn read<R: BufRead>(file: &str, source: R, size: u64) -> Result<Mesh,
     let header: Header = Parser::<Skip>::new().read_header(&mut reader).map_err(|e| {
         err(
             e.line().map(|l| Location::Line(l as u64)),
-            format!("PLY header: {}", first_line(&e.to_string())),
+            if e.to_string().contains("Couldn't parse line") {
+                "not a PLY header line (ply, format, comment, obj_info, element, property or \
+                 end_header)"
+                    .to_string()
+            } else {
+                format!("PLY header: {}", first_line(&e.to_string()))
+            },
         )
     })?;
     let header_bytes = reader.get_ref().pos;

@@ -110,6 +110,10 @@ fn bad_obj_files_name_the_line() {
         assert!(e.to_string().starts_with(&format!("m.obj:{line}: ")), "{e}");
         assert!(e.to_string().contains(what), "{text:?}: {e}");
     }
+    // Comments, material lines and names may hold other bytes than UTF-8; geometry may not.
+    let latin1 = b"# caf\xe9\nmtllib caf\xe9.mtl\ng caf\xe9\nusemtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    let m = Mesh::from_bytes("m.obj", MeshFormat::Obj, latin1).unwrap();
+    assert_eq!(m.triangles.len(), 1);
     let e = Mesh::from_bytes("m.obj", MeshFormat::Obj, b"v 0 0 0\nv \xff 0 0\n").unwrap_err();
     assert_eq!(at_line(&e), Some(2), "{e}");
     assert!(e.to_string().contains("not UTF-8"), "{e}");
@@ -263,7 +267,7 @@ fn bad_ply_files_name_the_line_or_the_byte_offset() {
     check(word.as_bytes(), Some(Location::Line(17)), "`vertex` element 2");
     // A header line that is no PLY.
     let garbage = text.replace("property uchar red", "propertee uchar red");
-    check(garbage.as_bytes(), Some(Location::Line(8)), "PLY header");
+    check(garbage.as_bytes(), Some(Location::Line(8)), "not a PLY header line");
     check(b"ply\nformat ascii 1.0\nelement vertex 1\n", Some(Location::Line(4)), "end_header");
     check(b"", None, "PLY header");
 }
