@@ -312,7 +312,11 @@ impl Mesh {
     /// The least and greatest coordinates of the triangles' vertices (`None` without
     /// triangles).
     pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
-        let mut it = self.triangles.iter().flatten().map(|&i| self.vertices[i as usize]);
+        let mut it = self
+            .triangles
+            .iter()
+            .flatten()
+            .map(|&i| self.vertices[i as usize]);
         let first = it.next()?;
         Some(it.fold((first, first), |(lo, hi), v| (lo.min(v), hi.max(v))))
     }

@@ -25,12 +25,24 @@ fn tetra_ply_binary() -> Vec<u8> {
 property double y\nproperty double z\nelement face 5\nproperty list uchar uint vertex_indices\n\
 end_header\n"
         .to_vec();
-    for v in [[0.0f64, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, 1.0], [0.0, 0.0, 1.0], [0.5, 1.0, 0.5]] {
+    for v in [
+        [0.0f64, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 0.0, 1.0],
+        [0.0, 0.0, 1.0],
+        [0.5, 1.0, 0.5],
+    ] {
         for c in v {
             b.extend(c.to_be_bytes());
         }
     }
-    for f in [&[0u32, 1, 2, 3][..], &[0, 4, 1], &[1, 4, 2], &[2, 4, 3], &[3, 4, 0]] {
+    for f in [
+        &[0u32, 1, 2, 3][..],
+        &[0, 4, 1],
+        &[1, 4, 2],
+        &[2, 4, 3],
+        &[3, 4, 0],
+    ] {
         b.push(f.len() as u8);
         for i in f {
             b.extend(i.to_be_bytes());
@@ -47,19 +59,51 @@ fn a_model_renders_and_checks_framed_by_its_bounds() {
     let out = rtaccel(dir.path(), &["check", "tetra.obj"]);
     let (stdout, stderr) = (text(&out.stdout), text(&out.stderr));
     assert!(out.status.success(), "{stderr}");
-    assert!(stderr.contains("tetra.obj:12: warning: degenerate triangle (face 5) dropped from the mesh"), "{stderr}");
-    assert!(stderr.contains("framing: bounds centre <0.5, 0.5, 0.5>"), "{stderr}");
+    assert!(
+        stderr
+            .contains("tetra.obj:12: warning: degenerate triangle (face 5) dropped from the mesh"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("framing: bounds centre <0.5, 0.5, 0.5>"),
+        "{stderr}"
+    );
     assert!(stderr.contains("framing: one point light"), "{stderr}");
-    assert!(stdout.contains("objects: 6 (spheres 0, planes 0, triangles 6)"), "{stdout}");
-    assert!(stdout.contains("shape paths needed: ray-triangle"), "{stdout}");
+    assert!(
+        stdout.contains("objects: 6 (spheres 0, planes 0, triangles 6)"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("shape paths needed: ray-triangle"),
+        "{stdout}"
+    );
     // 5 vertices x 24 B + 6 triangles x 12 B over 6 triangles; q16.16 textbook's record.
-    assert!(stdout.contains("bytes per triangle on the host: 32.00"), "{stdout}");
+    assert!(
+        stdout.contains("bytes per triangle on the host: 32.00"),
+        "{stdout}"
+    );
     assert!(stdout.contains("bytes per triangle in the modeled memory: 56 (the triangle record of format q16.16, algorithm textbook: 448 bits"), "{stdout}");
-    let out = rtaccel(dir.path(), &["check", "tetra.ply", "--preset", "bvh", "--algorithm", "robust"]);
+    let out = rtaccel(
+        dir.path(),
+        &[
+            "check",
+            "tetra.ply",
+            "--preset",
+            "bvh",
+            "--algorithm",
+            "robust",
+        ],
+    );
     let stdout = text(&out.stdout);
     assert!(out.status.success(), "{}", text(&out.stderr));
-    assert!(stdout.contains("(PLY binary big endian): 5 vertices, 5 faces, 6 triangles"), "{stdout}");
-    assert!(stdout.contains("bytes per triangle in the traversal unit's memory image"), "{stdout}");
+    assert!(
+        stdout.contains("(PLY binary big endian): 5 vertices, 5 faces, 6 triangles"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("bytes per triangle in the traversal unit's memory image"),
+        "{stdout}"
+    );
 
     // The OBJ and the PLY are the same model: the same image.
     for m in ["tetra.obj", "tetra.ply"] {
@@ -78,18 +122,47 @@ fn mesh2_writes_an_include_and_a_scene_that_render_the_same_image() {
     std::fs::write(dir.path().join("tetra.obj"), TETRA_OBJ).unwrap();
     let out = rtaccel(
         dir.path(),
-        &["mesh2", "tetra.obj", "--out", "tetra.inc", "--scene", "tetra.pov", "--size", "32x24"],
+        &[
+            "mesh2",
+            "tetra.obj",
+            "--out",
+            "tetra.inc",
+            "--scene",
+            "tetra.pov",
+            "--size",
+            "32x24",
+        ],
     );
     assert!(out.status.success(), "{}", text(&out.stderr));
-    assert_eq!(text(&out.stdout), "TETRA: 5 vertices, 6 triangles\nwrote tetra.inc, tetra.pov\n");
+    assert_eq!(
+        text(&out.stdout),
+        "TETRA: 5 vertices, 6 triangles\nwrote tetra.inc, tetra.pov\n"
+    );
     let inc = std::fs::read_to_string(dir.path().join("tetra.inc")).unwrap();
-    assert!(inc.starts_with("// TETRA: 5 vertices, 6 triangles, written by rtaccel mesh2 from tetra.obj"), "{inc}");
-    assert!(inc.contains("#declare TETRA = mesh2 {\n  vertex_vectors {\n    5,\n    <0.0, 0.0, 0.0>,"), "{inc}");
-    assert!(inc.contains("  face_indices {\n    6,\n    <0, 1, 2>,"), "{inc}");
+    assert!(
+        inc.starts_with(
+            "// TETRA: 5 vertices, 6 triangles, written by rtaccel mesh2 from tetra.obj"
+        ),
+        "{inc}"
+    );
+    assert!(
+        inc.contains("#declare TETRA = mesh2 {\n  vertex_vectors {\n    5,\n    <0.0, 0.0, 0.0>,"),
+        "{inc}"
+    );
+    assert!(
+        inc.contains("  face_indices {\n    6,\n    <0, 1, 2>,"),
+        "{inc}"
+    );
     let pov = std::fs::read_to_string(dir.path().join("tetra.pov")).unwrap();
-    assert!(pov.contains("#include \"tetra.inc\"") && pov.contains("object { TETRA texture"), "{pov}");
+    assert!(
+        pov.contains("#include \"tetra.inc\"") && pov.contains("object { TETRA texture"),
+        "{pov}"
+    );
     for (scene, png) in [("tetra.obj", "a.png"), ("tetra.pov", "b.png")] {
-        let out = rtaccel(dir.path(), &["render", scene, "--size", "32x24", "--out", png]);
+        let out = rtaccel(
+            dir.path(),
+            &["render", scene, "--size", "32x24", "--out", png],
+        );
         assert!(out.status.success(), "{scene}: {}", text(&out.stderr));
     }
     assert_eq!(
@@ -133,5 +206,8 @@ fn bad_models_exit_2_naming_the_file_and_the_place() {
             assert!(!stderr.contains("panicked"), "{stderr}");
         }
     }
-    assert!(!dir.path().join("out").exists(), "nothing written for a bad model");
+    assert!(
+        !dir.path().join("out").exists(),
+        "nothing written for a bad model"
+    );
 }

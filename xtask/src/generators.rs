@@ -189,6 +189,11 @@ pub const REGISTRY: &[Generator] = &[
         what: "`rtaccel tune --help`",
         make: Make::Section(|t| help(t, &["tune"])),
     },
+    Generator {
+        name: "help-mesh2",
+        what: "`rtaccel mesh2 --help`",
+        make: Make::Section(|t| help(t, &["mesh2"])),
+    },
 ];
 
 /// The generator named `name`.

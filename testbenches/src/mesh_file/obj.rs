@@ -31,25 +31,25 @@ pub(super) fn read(file: &str, bytes: &[u8]) -> Result<Mesh, MeshError> {
     let filtered = for_tobj(bytes);
     let bytes = &filtered[..];
     let mut reader = Tracked { bytes, pos: 0 };
-    let (models, _materials) = tobj::load_obj_buf(&mut reader, &opts, |_| {
-        Err(tobj::LoadError::OpenFileFailed)
-    })
-    .map_err(|e| {
-        let at = line_at(bytes, reader.pos);
-        let hint = match e {
-            tobj::LoadError::FaceTexCoordOutOfBounds
-            | tobj::LoadError::FaceNormalOutOfBounds
-            | tobj::LoadError::FaceColorOutOfBounds => {
-                " (in a face of the group that ends at this line)"
-            }
-            _ => "",
-        };
-        MeshError {
-            file: file.to_string(),
-            at: Some(Location::Line(at)),
-            message: format!("{e}{hint}"),
-        }
-    })?;
+    let (models, _materials) =
+        tobj::load_obj_buf(&mut reader, &opts, |_| Err(tobj::LoadError::OpenFileFailed)).map_err(
+            |e| {
+                let at = line_at(bytes, reader.pos);
+                let hint = match e {
+                    tobj::LoadError::FaceTexCoordOutOfBounds
+                    | tobj::LoadError::FaceNormalOutOfBounds
+                    | tobj::LoadError::FaceColorOutOfBounds => {
+                        " (in a face of the group that ends at this line)"
+                    }
+                    _ => "",
+                };
+                MeshError {
+                    file: file.to_string(),
+                    at: Some(Location::Line(at)),
+                    message: format!("{e}{hint}"),
+                }
+            },
+        )?;
     let mut vertices = Vec::new();
     let mut polys = Polygons::default();
     let mut next = lines.iter();
@@ -95,9 +95,15 @@ pub(super) fn read(file: &str, bytes: &[u8]) -> Result<Mesh, MeshError> {
 
 /// The first word of a line, for lines that may not be UTF-8.
 fn keyword(line: &[u8]) -> &[u8] {
-    let start = line.iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(line.len());
+    let start = line
+        .iter()
+        .position(|b| !b.is_ascii_whitespace())
+        .unwrap_or(line.len());
     let rest = &line[start..];
-    let end = rest.iter().position(|b| b.is_ascii_whitespace()).unwrap_or(rest.len());
+    let end = rest
+        .iter()
+        .position(|b| b.is_ascii_whitespace())
+        .unwrap_or(rest.len());
     &rest[..end]
 }
 
@@ -225,9 +231,9 @@ fn scan(file: &str, bytes: &[u8]) -> Result<Vec<FaceLine>, MeshError> {
                     let w = words.next().ok_or_else(|| {
                         err(line, format!("vertex has {k} coordinates; expected x y z"))
                     })?;
-                    *slot = w
-                        .parse()
-                        .map_err(|_| err(line, format!("vertex coordinate `{w}` is not a number")))?;
+                    *slot = w.parse().map_err(|_| {
+                        err(line, format!("vertex coordinate `{w}` is not a number"))
+                    })?;
                 }
                 let rest: Vec<&str> = words.collect();
                 if let [w] = rest[..] {
@@ -276,9 +282,7 @@ fn scan(file: &str, bytes: &[u8]) -> Result<Vec<FaceLine>, MeshError> {
                     if resolved < 0 {
                         return Err(err(
                             line,
-                            format!(
-                                "vertex index {i} out of range: {vertices} vertices before it"
-                            ),
+                            format!("vertex index {i} out of range: {vertices} vertices before it"),
                         ));
                     }
                     max = max.max(resolved);

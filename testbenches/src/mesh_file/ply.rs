@@ -188,18 +188,20 @@ pub(super) fn read<R: BufRead>(file: &str, source: R, size: u64) -> Result<Mesh,
         inner: source,
         pos: 0,
     });
-    let header: Header = Parser::<Skip>::new().read_header(&mut reader).map_err(|e| {
-        err(
-            e.line().map(|l| Location::Line(l as u64)),
-            if e.to_string().contains("Couldn't parse line") {
-                "not a PLY header line (ply, format, comment, obj_info, element, property or \
+    let header: Header = Parser::<Skip>::new()
+        .read_header(&mut reader)
+        .map_err(|e| {
+            err(
+                e.line().map(|l| Location::Line(l as u64)),
+                if e.to_string().contains("Couldn't parse line") {
+                    "not a PLY header line (ply, format, comment, obj_info, element, property or \
                  end_header)"
-                    .to_string()
-            } else {
-                format!("PLY header: {}", first_line(&e.to_string()))
-            },
-        )
-    })?;
+                        .to_string()
+                } else {
+                    format!("PLY header: {}", first_line(&e.to_string()))
+                },
+            )
+        })?;
     let header_bytes = reader.get_ref().pos;
     // The reader stands on the line after `end_header`.
     let header_lines = (reader.line() as u64).saturating_sub(1);
@@ -226,7 +228,10 @@ pub(super) fn read<R: BufRead>(file: &str, source: R, size: u64) -> Result<Mesh,
         }
     }
     let Some(vdef) = header.elements.get("vertex") else {
-        return Err(err(None, "the header declares no `vertex` element".to_string()));
+        return Err(err(
+            None,
+            "the header declares no `vertex` element".to_string(),
+        ));
     };
     for axis in ["x", "y", "z"] {
         match vdef.properties.get(axis).map(|p| &p.data_type) {
@@ -234,7 +239,12 @@ pub(super) fn read<R: BufRead>(file: &str, source: R, size: u64) -> Result<Mesh,
             Some(PropertyType::List(..)) => {
                 return Err(err(None, format!("the vertex property `{axis}` is a list")))
             }
-            None => return Err(err(None, format!("the vertex element has no `{axis}` property"))),
+            None => {
+                return Err(err(
+                    None,
+                    format!("the vertex element has no `{axis}` property"),
+                ))
+            }
         }
     }
     if let Some(fdef) = header.elements.get("face") {

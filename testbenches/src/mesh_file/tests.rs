@@ -28,13 +28,24 @@ fn obj_quads_are_fanned_and_vertices_kept_once() {
     let v = |i: u32| m.vertices[i as usize];
     // The first face, fanned from its first vertex.
     assert_eq!(
-        [v(m.triangles[0][0]), v(m.triangles[0][1]), v(m.triangles[0][2])],
-        [DVec3::new(-1.0, -1.0, -1.0), DVec3::new(1.0, -1.0, -1.0), DVec3::new(1.0, 1.0, -1.0)]
+        [
+            v(m.triangles[0][0]),
+            v(m.triangles[0][1]),
+            v(m.triangles[0][2])
+        ],
+        [
+            DVec3::new(-1.0, -1.0, -1.0),
+            DVec3::new(1.0, -1.0, -1.0),
+            DVec3::new(1.0, 1.0, -1.0)
+        ]
     );
     assert_eq!(v(m.triangles[1][2]), DVec3::new(-1.0, 1.0, -1.0));
     assert_eq!(m.bounds(), Some((DVec3::splat(-1.0), DVec3::splat(1.0))));
     // 8 vertices of 24 bytes and 12 triangles of 12: 24 bytes a triangle.
-    assert_eq!(m.host_bytes_per_triangle(), (8.0 * 24.0 + 12.0 * 12.0) / 12.0);
+    assert_eq!(
+        m.host_bytes_per_triangle(),
+        (8.0 * 24.0 + 12.0 * 12.0) / 12.0
+    );
 }
 
 #[test]
@@ -80,17 +91,35 @@ fn many_degenerate_triangles_are_listed_up_to_a_limit() {
     let m = obj(&text).unwrap();
     let w = m.warnings();
     assert_eq!(w.len(), MAX_LISTED_WARNINGS + 1);
-    assert_eq!(w[MAX_LISTED_WARNINGS], "m.obj: warning: 10 more degenerate triangles dropped (30 in all)");
-    assert!(Framing::of(&m, 4, 3).unwrap_err().to_string().contains("no triangles"));
+    assert_eq!(
+        w[MAX_LISTED_WARNINGS],
+        "m.obj: warning: 10 more degenerate triangles dropped (30 in all)"
+    );
+    assert!(Framing::of(&m, 4, 3)
+        .unwrap_err()
+        .to_string()
+        .contains("no triangles"));
 }
 
 #[test]
 fn bad_obj_files_name_the_line() {
     let cases: &[(&str, u64, &str)] = &[
-        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", 4, "vertex index 4 out of range"),
-        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\ng next\nv 0 0 1\n", 4, "out of range"),
+        (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n",
+            4,
+            "vertex index 4 out of range",
+        ),
+        (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\ng next\nv 0 0 1\n",
+            4,
+            "out of range",
+        ),
         ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", 4, "index 0"),
-        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -4\n", 4, "index -4 out of range"),
+        (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -4\n",
+            4,
+            "index -4 out of range",
+        ),
         ("v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n", 3, "not finite"),
         ("v 0 0 0\nv 1 inf 0\n", 2, "not finite"),
         ("v 0 0 0\nv 1e999 0 0\n", 2, "not finite"),
@@ -98,7 +127,11 @@ fn bad_obj_files_name_the_line() {
         ("v 0 0 0\nv 1 0 0\nf 1 2\n", 3, "face has 2 vertices"),
         ("v 0 0 0\nf\n", 2, "face has 0 vertices"),
         ("v 0 0 0\nv 1 0 0\nv 0 1", 3, "vertex has 2 coordinates"),
-        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n", 4, "does not start with a vertex index"),
+        (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n",
+            4,
+            "does not start with a vertex index",
+        ),
         ("v 0 0 0\nv 1 0 0\nv 0 1 0 0\n", 3, "w is 0"),
         ("v 0 0 0\nv 1 0 0 0.5 0.5\n", 2, "color parse error"),
         ("v 0 0 0\nvn 1 0\n", 2, "normal parse error"),
@@ -111,7 +144,8 @@ fn bad_obj_files_name_the_line() {
         assert!(e.to_string().contains(what), "{text:?}: {e}");
     }
     // Comments, material lines and names may hold other bytes than UTF-8; geometry may not.
-    let latin1 = b"# caf\xe9\nmtllib caf\xe9.mtl\ng caf\xe9\nusemtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    let latin1 =
+        b"# caf\xe9\nmtllib caf\xe9.mtl\ng caf\xe9\nusemtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
     let m = Mesh::from_bytes("m.obj", MeshFormat::Obj, latin1).unwrap();
     assert_eq!(m.triangles.len(), 1);
     let e = Mesh::from_bytes("m.obj", MeshFormat::Obj, b"v 0 0 0\nv \xff 0 0\n").unwrap_err();
@@ -169,7 +203,13 @@ const PYRAMID: [[f32; 3]; 5] = [
     [-1.0, 0.0, 1.0],
     [0.0, 1.5, 0.1],
 ];
-const PYRAMID_FACES: [&[u32]; 5] = [&[0, 1, 2, 3], &[0, 4, 1], &[1, 4, 2], &[2, 4, 3], &[3, 4, 0]];
+const PYRAMID_FACES: [&[u32]; 5] = [
+    &[0, 1, 2, 3],
+    &[0, 4, 1],
+    &[1, 4, 2],
+    &[2, 4, 3],
+    &[3, 4, 0],
+];
 
 #[test]
 fn ply_ascii_and_both_binary_orders_read_the_same_mesh() {
@@ -181,7 +221,11 @@ fn ply_ascii_and_both_binary_orders_read_the_same_mesh() {
     ] {
         let m = ply(&ply_file(enc, &PYRAMID, &PYRAMID_FACES)).unwrap();
         assert_eq!(m.kind, kind);
-        assert_eq!((m.vertices.len(), m.faces, m.triangles.len()), (5, 5, 6), "{enc}");
+        assert_eq!(
+            (m.vertices.len(), m.faces, m.triangles.len()),
+            (5, 5, 6),
+            "{enc}"
+        );
         meshes.push((m.vertices, m.triangles));
     }
     assert_eq!(meshes[0], meshes[1]);
@@ -195,9 +239,16 @@ fn ply_degenerate_faces_name_their_line_or_byte_offset() {
     let faces: [&[u32]; 2] = [&[0, 1, 2], &[0, 0, 1]];
     let m = ply(&ply_file("ascii", &PYRAMID, &faces)).unwrap();
     // 14 header lines, 5 vertex lines, then the faces.
-    assert_eq!(m.warnings(), vec!["m.ply:21: warning: degenerate triangle (face 1) dropped from the mesh"]);
+    assert_eq!(
+        m.warnings(),
+        vec!["m.ply:21: warning: degenerate triangle (face 1) dropped from the mesh"]
+    );
     let bytes = ply_file("binary_little_endian", &PYRAMID, &faces);
-    let header = bytes.windows(11).position(|w| w == b"end_header\n").unwrap() + 11;
+    let header = bytes
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .unwrap()
+        + 11;
     let m = ply(&bytes).unwrap();
     let face1 = header + 5 * 13 + 13;
     assert_eq!(m.dropped[0].at, Location::Byte(face1 as u64));
@@ -211,7 +262,11 @@ fn ply_degenerate_faces_name_their_line_or_byte_offset() {
 fn bad_ply_files_name_the_line_or_the_byte_offset() {
     let good_ascii = ply_file("ascii", &PYRAMID, &PYRAMID_FACES);
     let good_bin = ply_file("binary_little_endian", &PYRAMID, &PYRAMID_FACES);
-    let header = good_bin.windows(11).position(|w| w == b"end_header\n").unwrap() + 11;
+    let header = good_bin
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .unwrap()
+        + 11;
     let check = |bytes: &[u8], at: Option<Location>, what: &str| {
         let e = ply(bytes).unwrap_err();
         assert_eq!(e.at, at, "{e}");
@@ -256,19 +311,47 @@ fn bad_ply_files_name_the_line_or_the_byte_offset() {
     // exponent too large for an f32 reads as infinite.
     let mut inf = PYRAMID;
     inf[0][2] = f32::INFINITY;
-    check(&ply_file("ascii", &inf, &PYRAMID_FACES), Some(Location::Line(15)), "`vertex` element 0");
+    check(
+        &ply_file("ascii", &inf, &PYRAMID_FACES),
+        Some(Location::Line(15)),
+        "`vertex` element 0",
+    );
     let big = text.replace("-1 0 -1 255", "-1 0 1e999 255");
-    check(big.as_bytes(), Some(Location::Line(15)), "vertex 0 has a coordinate that is not finite");
+    check(
+        big.as_bytes(),
+        Some(Location::Line(15)),
+        "vertex 0 has a coordinate that is not finite",
+    );
     let two: [&[u32]; 1] = [&[0, 1]];
-    check(&ply_file("ascii", &PYRAMID, &two), Some(Location::Line(20)), "face 0 has 2 vertices");
+    check(
+        &ply_file("ascii", &PYRAMID, &two),
+        Some(Location::Line(20)),
+        "face 0 has 2 vertices",
+    );
     let negative = text.replace("3 0 4 1\n", "3 0 -4 1\n");
-    check(negative.as_bytes(), Some(Location::Line(21)), "vertex index -4 out of range");
+    check(
+        negative.as_bytes(),
+        Some(Location::Line(21)),
+        "vertex index -4 out of range",
+    );
     let word = text.replace("1 0 1 255", "1 zero 1 255");
-    check(word.as_bytes(), Some(Location::Line(17)), "`vertex` element 2");
+    check(
+        word.as_bytes(),
+        Some(Location::Line(17)),
+        "`vertex` element 2",
+    );
     // A header line that is no PLY.
     let garbage = text.replace("property uchar red", "propertee uchar red");
-    check(garbage.as_bytes(), Some(Location::Line(8)), "not a PLY header line");
-    check(b"ply\nformat ascii 1.0\nelement vertex 1\n", Some(Location::Line(4)), "end_header");
+    check(
+        garbage.as_bytes(),
+        Some(Location::Line(8)),
+        "not a PLY header line",
+    );
+    check(
+        b"ply\nformat ascii 1.0\nelement vertex 1\n",
+        Some(Location::Line(4)),
+        "end_header",
+    );
     check(b"", None, "PLY header");
 }
 
@@ -301,7 +384,10 @@ property float y\nproperty float z\nelement face 1\nproperty list uint int verte
     one.extend([0u8; 8]);
     let e = ply(&one).unwrap_err();
     assert_eq!(e.at, Some(Location::Byte((header + 36) as u64)), "{e}");
-    assert!(e.to_string().contains("the file ends in `face` element 0"), "{e}");
+    assert!(
+        e.to_string().contains("the file ends in `face` element 0"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -364,7 +450,9 @@ fn a_mesh2_include_parses_back_to_the_same_triangles_bit_for_bit() {
     let mut inc = Vec::new();
     write_mesh2(&mut inc, &m, "AWKWARD", "m.obj").unwrap();
     let inc = String::from_utf8(inc).unwrap();
-    assert!(inc.starts_with("// AWKWARD: 4 vertices, 2 triangles, written by rtaccel mesh2 from m.obj"));
+    assert!(
+        inc.starts_with("// AWKWARD: 4 vertices, 2 triangles, written by rtaccel mesh2 from m.obj")
+    );
     assert!(inc.contains("#declare AWKWARD = mesh2 {"));
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("m.inc"), &inc).unwrap();
@@ -393,10 +481,23 @@ fn a_mesh2_include_parses_back_to_the_same_triangles_bit_for_bit() {
     assert_eq!(parsed.objects, scene.objects);
     assert!(parsed.host_objects.is_empty());
     assert_eq!(
-        (parsed.assumed_gamma, parsed.ambient_light, parsed.max_trace_level, parsed.adc_bailout),
-        (scene.assumed_gamma, scene.ambient_light, scene.max_trace_level, scene.adc_bailout)
+        (
+            parsed.assumed_gamma,
+            parsed.ambient_light,
+            parsed.max_trace_level,
+            parsed.adc_bailout
+        ),
+        (
+            scene.assumed_gamma,
+            scene.ambient_light,
+            scene.max_trace_level,
+            scene.adc_bailout
+        )
     );
-    assert_eq!((parsed.background, parsed.version), (scene.background, scene.version));
+    assert_eq!(
+        (parsed.background, parsed.version),
+        (scene.background, scene.version)
+    );
 }
 
 #[test]
@@ -405,9 +506,18 @@ fn identifiers_are_povray_identifiers() {
     assert_eq!(identifier_for(Path::new("cube.obj")), "CUBE");
     assert_eq!(identifier_for(Path::new("a b.c.ply")), "A_B_C");
     assert_eq!(identifier_for(Path::new("_x.obj")), "MESH__X");
-    assert_eq!(identifier_for(Path::new(&format!("{}.obj", "a".repeat(60)))).len(), 40);
+    assert_eq!(
+        identifier_for(Path::new(&format!("{}.obj", "a".repeat(60)))).len(),
+        40
+    );
     assert!(is_identifier("BUNNY_2") && !is_identifier("bunny") && !is_identifier("2B"));
-    assert_eq!(MeshFormat::of_path(Path::new("X.OBJ")), Some(MeshFormat::Obj));
-    assert_eq!(MeshFormat::of_path(Path::new("x.ply")), Some(MeshFormat::Ply));
+    assert_eq!(
+        MeshFormat::of_path(Path::new("X.OBJ")),
+        Some(MeshFormat::Obj)
+    );
+    assert_eq!(
+        MeshFormat::of_path(Path::new("x.ply")),
+        Some(MeshFormat::Ply)
+    );
     assert_eq!(MeshFormat::of_path(Path::new("x.pov")), None);
 }
