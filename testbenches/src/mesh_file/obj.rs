@@ -21,6 +21,8 @@ struct FaceLine {
 
 pub(super) fn read(file: &str, bytes: &[u8]) -> Result<Mesh, MeshError> {
     let lines = scan(file, bytes)?;
+    // `..Default::default()` stands for the fields `tobj`'s optional features add.
+    #[allow(clippy::needless_update)]
     let opts = tobj::LoadOptions {
         single_index: false,
         triangulate: false,
