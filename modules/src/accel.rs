@@ -59,19 +59,10 @@
 //! say so.
 //!
 //! # Figures (the seed workload, `examples/accel_bench.rs`)
-//! `scenes/seed.pov` at 320x240 ([`workload::seed`]): 280,112 tests (the seed: 280,916), q16.16
-//! textbook, host blocking on each ray, Sce-Mi link. Every figure of this table is
-//! *predicted* (computed from the calibrated inputs of [`provenance`]):
-//!
-//! | preset | cycles / test | ns / test | end-to-end ns / test |
-//! |---|---:|---:|---:|
-//! | `seed-shared` (60 MHz) | 22.794 | 379.9 | 5080.0 |
-//! | `seed-parallel` (64 MHz) | 22.225 | **347.3** (the seed: 363, -4.3%) | 5050.4 |
-//! | `pipelined` (200 MHz) | 26.397 | 132.0 | 4832.0 |
-//!
-//! `Lt` gives the same cycles as `At` on this workload (0.000%); simulation wall time (least
-//! of 5 rounds on a shared 2-core machine) `At` / `Untimed` 9.2-12.8x, `Lt` / `Untimed`
-//! 1.9-2.8x.
+//! `scenes/seed.pov` at 320x240 ([`workload::seed`]), q16.16 textbook, host blocking on each
+//! ray, Sce-Mi link: cycles and ns per test of each preset are *predicted* (computed from the
+//! calibrated inputs of [`provenance`]); README.md's generated tables list them, and
+//! BENCHMARKS.md the simulation wall time of each fidelity, measured side by side.
 //!
 //! # Fidelities
 //! - [`Fidelity::At`]: the modules as processes (see `at.rs`): every stage transfer a FIFO

@@ -13,19 +13,13 @@
 //! temporary files and exits 130 with no output written.
 //!
 //! # Default format: `q16.16`, algorithm `textbook`
-//! `--format` defaults to `q16.16`, the seed's 32-bit fixed point, not `auto`. Measured with
-//! `seed-parallel` at 320x240 on the committed scenes (README.md has the table): with
-//! `textbook`, `auto` picks a 64-bit format for `seed.pov`, `far.pov` and `features.pov` (the
-//! shadow rays starting on the far floor need the integer bits), whose 132 DSP48E slices do not
-//! fit the seed's device, so the default job would fail; where it fits it can lose fraction
-//! bits (`grazing.pov`: q20.12, 21.4 dB against 38.1 dB for `q16.16`). With `robust`, `auto`
-//! wins on some scenes (`spheres.pov` q8.24 98.7 dB, `grazing.pov` q12.20 97.0 dB) and loses
-//! on others (`far.pov` q20.12 20.4 dB, `features.pov` q24.8 15.8 dB, against 34.7 and 53.5 dB).
-//! `q16.16` is what the seed's hardware had and what its 44 DSP48E slices and 363 ns per test
-//! were measured with, and it is the same design on every scene. `--algorithm` defaults to the
-//! seed's `textbook` for the same reason (the summary compares like for like); `robust` is
-//! more accurate (seed scene: 57.3 dB and no overflow, against 51.9 dB and 466 pixels touched
-//! by overflow) at 10 multipliers (40 DSP48E) instead of 11 (44).
+//! `--format` defaults to `q16.16`, the seed's 32-bit fixed point, not `auto`: `q16.16` is
+//! what the seed's hardware had and what its DSP48E slices and ns per test were measured with,
+//! it is the same design on every scene, and `auto` can choose a 64-bit format that does not
+//! fit the seed's device, so the default job would fail (README.md's tables and
+//! docs/tuning.md have the measured figures of `auto` on the committed scenes). `--algorithm`
+//! defaults to the seed's `textbook` for the same reason (the summary compares like for like);
+//! `robust` is more accurate at one multiplier fewer (docs/tuning.md).
 
 mod args;
 mod check;
