@@ -71,13 +71,8 @@ impl Parser {
             }
         }
         loop {
-            let t = self.next()?;
-            let w = match &t.kind {
-                Tok::Ident(w) => w.clone(),
-                _ => {
-                    self.unget(t);
-                    return Ok(tex);
-                }
+            let Some((w, t)) = self.next_word()? else {
+                return Ok(tex);
             };
             if let Some(tr) = self.transform_item(&w, t.span)? {
                 transform_texture(&mut tex, &tr);
@@ -196,13 +191,8 @@ impl Parser {
         }
         // Modifiers of a solid or declared pigment.
         loop {
-            let t = self.next()?;
-            let w = match &t.kind {
-                Tok::Ident(w) => w.clone(),
-                _ => {
-                    self.unget(t);
-                    return Ok(pig);
-                }
+            let Some((w, t)) = self.next_word()? else {
+                return Ok(pig);
             };
             if let Some(tr) = self.transform_item(&w, t.span)? {
                 transform_pigment(&mut pig, &tr);
@@ -257,13 +247,8 @@ impl Parser {
 
     fn pattern_modifiers_skip(&mut self) -> PResult<()> {
         loop {
-            let t = self.next()?;
-            let w = match &t.kind {
-                Tok::Ident(w) => w.clone(),
-                _ => {
-                    self.unget(t);
-                    return Ok(());
-                }
+            let Some((w, t)) = self.next_word()? else {
+                return Ok(());
             };
             if self.transform_item(&w, t.span)?.is_some() {
                 continue;
@@ -431,15 +416,7 @@ impl Parser {
                 amount = Some(self.float()?);
             }
         }
-        loop {
-            let t = self.next()?;
-            let w = match &t.kind {
-                Tok::Ident(w) => w.clone(),
-                _ => {
-                    self.unget(t);
-                    break;
-                }
-            };
+        while let Some((w, t)) = self.next_word()? {
             if let Some(tr) = self.transform_item(&w, t.span)? {
                 parts.transform = parts.transform.then(&tr);
                 for p in &mut list_pig {
@@ -794,15 +771,7 @@ impl Parser {
                 return self.unexpected(&first, "a normal pattern");
             }
         };
-        loop {
-            let t = self.next()?;
-            let w = match &t.kind {
-                Tok::Ident(w) => w.clone(),
-                _ => {
-                    self.unget(t);
-                    break;
-                }
-            };
+        while let Some((w, t)) = self.next_word()? {
             if let Some(tr) = self.transform_item(&w, t.span)? {
                 n.pattern.transform = n.pattern.transform.then(&tr);
                 continue;

@@ -110,15 +110,7 @@ impl Parser {
                     _ => CsgOp::Difference,
                 };
                 let mut children = Vec::new();
-                loop {
-                    let t = self.next()?;
-                    let w = match &t.kind {
-                        Tok::Ident(w) => w.clone(),
-                        _ => {
-                            self.unget(t);
-                            break;
-                        }
-                    };
+                while let Some((w, t)) = self.next_word()? {
                     if OBJECT_KEYWORDS.contains(&&*w) {
                         children.push(self.object(&w, t.span)?);
                     } else if let Some(Value::Object(o)) = self.lookup(&w) {
@@ -396,15 +388,7 @@ impl Parser {
         let mut normals: Vec<DVec3> = Vec::new();
         let mut faces: Vec<[usize; 3]> = Vec::new();
         let mut normal_faces: Vec<[usize; 3]> = Vec::new();
-        loop {
-            let t = self.next()?;
-            let w = match &t.kind {
-                Tok::Ident(w) => w.clone(),
-                _ => {
-                    self.unget(t);
-                    break;
-                }
-            };
+        while let Some((w, t)) = self.next_word()? {
             match &*w {
                 "vertex_vectors" | "normal_vectors" | "uv_vectors" => {
                     let list = self.counted(&w, |p| p.vector())?;
@@ -561,13 +545,8 @@ impl Parser {
     /// Object modifiers up to the closing brace (not taken).
     pub(super) fn object_modifiers(&mut self, obj: &mut ObjectDef) -> PResult<()> {
         loop {
-            let t = self.next()?;
-            let w = match &t.kind {
-                Tok::Ident(w) => w.clone(),
-                _ => {
-                    self.unget(t);
-                    return Ok(());
-                }
+            let Some((w, t)) = self.next_word()? else {
+                return Ok(());
             };
             if let Some(tr) = self.transform_item(&w, t.span)? {
                 // A light is moved at once (its position is what it is); any other object

@@ -221,6 +221,19 @@ impl Parser {
         }
     }
 
+    /// The next token if it is a word (a keyword or an identifier), with the word; anything
+    /// else is left unread.
+    pub(super) fn next_word(&mut self) -> PResult<Option<(Rc<str>, Token)>> {
+        let t = self.next()?;
+        match &t.kind {
+            Tok::Ident(w) => Ok(Some((w.clone(), t))),
+            _ => {
+                self.unget(t);
+                Ok(None)
+            }
+        }
+    }
+
     /// Takes the next token if it is `want`, looking softly ([`Parser::next_soft`]).
     pub(super) fn eat_soft(&mut self, want: &Tok) -> PResult<bool> {
         match self.next_soft()? {
