@@ -705,6 +705,30 @@ pub(crate) mod test_util {
     use super::{Primitive, ShapeTests};
     use glam::DVec3;
 
+    /// A seeded random ray from the box `[-4, 4] x origin_y x [-4, 4]` towards a point of
+    /// `[-1.2, 1.2] x [-1.2, 2.2] x [-1.2, 1.2]` (around the unit shapes the tests compare),
+    /// its direction of a random length.
+    pub fn ray_toward_unit_shape(
+        rng: &mut rand_pcg::Pcg64,
+        origin_y: std::ops::Range<f64>,
+    ) -> (Ray, DVec3) {
+        use rand::RngExt;
+        let o = DVec3::new(
+            rng.random_range(-4.0..4.0),
+            rng.random_range(origin_y),
+            rng.random_range(-4.0..4.0),
+        );
+        let target = DVec3::new(
+            rng.random_range(-1.2..1.2),
+            rng.random_range(-1.2..2.2),
+            rng.random_range(-1.2..1.2),
+        );
+        (
+            Ray::new(o, (target - o) * rng.random_range(0.5..2.0)),
+            target,
+        )
+    }
+
     /// All hits of `ray` with `solid`, nearest first.
     pub fn hits_of(solid: &Solid, ray: &Ray) -> Vec<Intersection> {
         let mut out = Vec::new();

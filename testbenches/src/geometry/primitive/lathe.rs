@@ -226,7 +226,7 @@ mod tests {
     use super::super::test_util::*;
     use super::super::{Primitive, SplineKind};
     use glam::{DVec2, DVec3};
-    use rand::{RngExt, SeedableRng};
+    use rand::SeedableRng;
     use rand_pcg::Pcg64;
 
     #[test]
@@ -256,17 +256,7 @@ mod tests {
             .unwrap();
             let mut compared = 0;
             for case in 0..400 {
-                let o = DVec3::new(
-                    rng.random_range(-4.0..4.0),
-                    rng.random_range(-4.0..5.0),
-                    rng.random_range(-4.0..4.0),
-                );
-                let target = DVec3::new(
-                    rng.random_range(-1.2..1.2),
-                    rng.random_range(-1.2..2.2),
-                    rng.random_range(-1.2..1.2),
-                );
-                let r = Ray::new(o, (target - o) * rng.random_range(0.5..2.0));
+                let (r, target) = ray_toward_unit_shape(&mut rng, -4.0..5.0);
                 let a = hits_of(&lathe, &r);
                 let want = hits_of(&cylinder, &r);
                 let rim = want.iter().any(|h| {

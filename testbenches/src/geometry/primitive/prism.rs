@@ -470,7 +470,7 @@ mod tests {
     use super::super::test_util::*;
     use super::super::{Primitive, SplineKind, Sweep};
     use glam::{DVec2, DVec3};
-    use rand::{RngExt, SeedableRng};
+    use rand::SeedableRng;
     use rand_pcg::Pcg64;
 
     fn square_prism(spline: SplineKind, sweep: Sweep, open: bool) -> Primitive {
@@ -532,17 +532,7 @@ mod tests {
             );
             assert!((b.max - DVec3::new(1.0, 2.0, 1.0)).length() < 1e-6, "{b:?}");
             for case in 0..400 {
-                let o = DVec3::new(
-                    rng.random_range(-4.0..4.0),
-                    rng.random_range(-4.0..4.0),
-                    rng.random_range(-4.0..4.0),
-                );
-                let target = DVec3::new(
-                    rng.random_range(-1.2..1.2),
-                    rng.random_range(-1.2..2.2),
-                    rng.random_range(-1.2..1.2),
-                );
-                let r = Ray::new(o, (target - o) * rng.random_range(0.5..2.0));
+                let (r, target) = ray_toward_unit_shape(&mut rng, -4.0..4.0);
                 let a = hits_of(&prism, &r);
                 let want = hits_of(&cube, &r);
                 // Rays through an edge may count the edge on either face.

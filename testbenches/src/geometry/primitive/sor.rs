@@ -247,11 +247,11 @@ fn inverse(m: &[[f64; 4]; 4]) -> [[f64; 4]; 4] {
 
 #[cfg(test)]
 mod tests {
-    use super::super::super::{Ray, Solid};
+    use super::super::super::Solid;
     use super::super::test_util::*;
     use super::super::Primitive;
     use glam::{DVec2, DVec3};
-    use rand::{RngExt, SeedableRng};
+    use rand::SeedableRng;
     use rand_pcg::Pcg64;
 
     #[test]
@@ -276,17 +276,7 @@ mod tests {
         })
         .unwrap();
         for case in 0..400 {
-            let o = DVec3::new(
-                rng.random_range(-4.0..4.0),
-                rng.random_range(-4.0..5.0),
-                rng.random_range(-4.0..4.0),
-            );
-            let target = DVec3::new(
-                rng.random_range(-1.2..1.2),
-                rng.random_range(-1.2..2.2),
-                rng.random_range(-1.2..1.2),
-            );
-            let r = Ray::new(o, (target - o) * rng.random_range(0.5..2.0));
+            let (r, target) = ray_toward_unit_shape(&mut rng, -4.0..5.0);
             let a = hits_of(&sor, &r);
             let want = hits_of(&cylinder, &r);
             let rim = want.iter().any(|h| {
