@@ -195,16 +195,19 @@ impl<T: Clone + PartialEq + 'static> Signal<T> {
         let inner = &*self.inner;
         let k = &*inner.h.k;
         let epoch = k.epoch();
+        // The epoch compare comes before the borrow, so that the borrow flag's store and
+        // its release sit next to each other (the compiler folds them).
+        let again = inner.written.get() == epoch;
         let mut vals = inner.vals.borrow_mut();
-        if inner.written.get() == epoch {
+        if again {
             vals.1 = v;
             return;
         }
         // The first write of this evaluation phase: the last write's value is current.
-        inner.written.set(epoch);
         let (old, new) = &mut *vals;
         *old = std::mem::replace(new, v);
         drop(vals);
+        inner.written.set(epoch);
         if inner.changed.get().is_some() {
             self.request_update();
         } else {
@@ -259,10 +262,12 @@ impl<T: Clone + PartialEq + 'static> Signal<T> {
     #[inline(always)]
     pub fn read(&self) -> T {
         let inner = &*self.inner;
+        let pending = inner.written.get() == inner.h.k.epoch();
         // No borrow of the values outlives a signal operation, so the exclusive borrow (a
-        // compare with zero, cheaper than the shared one's count) never conflicts.
+        // compare with zero, cheaper than the shared one's count) never conflicts; taken
+        // after the epoch compare, its flag's store and release fold away.
         let vals = inner.vals.borrow_mut();
-        if inner.written.get() == inner.h.k.epoch() {
+        if pending {
             vals.0.clone()
         } else {
             vals.1.clone()

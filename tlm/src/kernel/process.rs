@@ -53,12 +53,66 @@ pub(crate) fn finished() -> Task {
 /// of threads alone reads: an activation is one indirect call, with no kind to test), and
 /// the methods' calls in `methods`. A suspended thread's future is held by a gate whose own
 /// future takes its place; a suspended method's call is held by its gate, and `held` marks
-/// it (and a killed method).
+/// it (and a killed method). The calls of a method group's members move into the group's
+/// own table ([`GroupCalls`]) when its block first runs, so that a block is one loop over
+/// contiguous calls; `member` finds them there by slot.
 #[derive(Default)]
 pub(crate) struct Bodies {
     pub(crate) threads: Vec<Task>,
     pub(crate) methods: Vec<Option<Box<dyn FnMut()>>>,
     pub(crate) held: Vec<bool>,
+    /// By method group: its members' calls, in registration order.
+    pub(crate) groups: Vec<GroupCalls>,
+    /// By slot (as far as `methods`): the group and the place in it of a member whose call
+    /// moved into [`Bodies::groups`] (`(NO_GROUP, 0)` if none).
+    pub(crate) member: Vec<(u32, u32)>,
+}
+
+/// The calls of one method group's members, in registration order (a member's call is
+/// `None` while held: suspended or killed, as [`Bodies::held`] marks it).
+#[derive(Default)]
+pub(crate) struct GroupCalls {
+    pub(crate) procs: Vec<ProcId>,
+    pub(crate) calls: Vec<Option<Box<dyn FnMut()>>>,
+}
+
+/// Method group `g` (`members`: its members in registration order, as far as they joined,
+/// more than its table holds): the calls of the members not in its table yet move there
+/// from `methods` (a held member's call is `None` in both).
+#[cold]
+#[inline(never)]
+pub(crate) fn join_group_calls(
+    groups: &mut Vec<GroupCalls>,
+    methods: &mut [Option<Box<dyn FnMut()>>],
+    member: &mut [(u32, u32)],
+    g: u32,
+    members: &[ProcId],
+) {
+    let gi = g as usize;
+    if groups.len() <= gi {
+        groups.resize_with(gi + 1, GroupCalls::default);
+    }
+    let table = &mut groups[gi];
+    for &p in &members[table.procs.len()..] {
+        let at = u32::try_from(table.procs.len()).expect("tlm: method group too large");
+        table.procs.push(p);
+        table.calls.push(methods[p as usize].take());
+        member[p as usize] = (g, at);
+    }
+}
+
+/// The call of a member of a method group, if slot `i` is one (and its call is not held).
+#[inline(always)]
+fn member_call<'a>(
+    member: &[(u32, u32)],
+    groups: &'a mut [GroupCalls],
+    i: usize,
+) -> Option<&'a mut Box<dyn FnMut()>> {
+    let &(g, at) = member.get(i)?;
+    if g == NO_GROUP {
+        return None;
+    }
+    groups[g as usize].calls[at as usize].as_mut()
 }
 
 impl Bodies {
@@ -95,17 +149,42 @@ impl Bodies {
         if method.is_some() && self.methods.len() <= i {
             self.methods.resize_with(i + 1, || None);
             self.held.resize(i + 1, false);
+            self.member.resize(i + 1, (NO_GROUP, 0));
         }
         if i < self.methods.len() {
+            // (A group member keeps its slot: only threads that return free theirs.)
+            debug_assert_eq!(self.member[i].0, NO_GROUP);
             let old = std::mem::replace(&mut self.methods[i], method);
             drop(old);
             self.held[i] = false;
         }
     }
-    /// The call of method `i`, unless held (or `i` is a thread).
+    /// The call of method `i` (in its group's table if it moved there), unless held (or
+    /// `i` is a thread).
     #[inline(always)]
     pub(crate) fn method(&mut self, i: usize) -> Option<&mut Box<dyn FnMut()>> {
-        self.methods.get_mut(i).and_then(|m| m.as_mut())
+        let Bodies {
+            methods,
+            member,
+            groups,
+            ..
+        } = self;
+        match methods.get_mut(i) {
+            Some(Some(f)) => Some(f),
+            Some(None) => member_call(member, groups, i),
+            None => None,
+        }
+    }
+    /// Take the call of method `i` out of wherever it is (to hold it).
+    fn take_call(&mut self, i: usize) -> Option<Box<dyn FnMut()>> {
+        if let Some(f) = self.methods.get_mut(i)?.take() {
+            return Some(f);
+        }
+        let (g, at) = self.member[i];
+        if g == NO_GROUP {
+            return None;
+        }
+        self.groups[g as usize].calls[at as usize].take()
     }
     /// Whether slot `i` is a method whose call is held (suspended or killed).
     #[inline(always)]
@@ -114,7 +193,7 @@ impl Bodies {
     }
     /// Take method `i`'s call (to hold it); `None` for a thread.
     pub(crate) fn take_method(&mut self, i: usize) -> Option<Box<dyn FnMut()>> {
-        let f = self.methods.get_mut(i)?.take()?;
+        let f = self.take_call(i)?;
         self.held[i] = true;
         Some(f)
     }
@@ -124,7 +203,7 @@ impl Bodies {
         let task = std::mem::replace(&mut self.threads[i], finished());
         let mut call = None;
         if method {
-            call = self.methods[i].take();
+            call = self.take_call(i);
             self.held[i] = true;
         }
         (task, call)

@@ -6,7 +6,7 @@ use std::task::{Context, Waker};
 
 use super::batch::Batch;
 use super::error::{Limit, RunStats, SimError};
-use super::process::{finished, Bodies, ProcId, NO_PROC};
+use super::process::{finished, join_group_calls, Bodies, ProcId, NO_PROC};
 use super::scheduler::{Sched, BLOCK_MARK};
 use super::state::Kernel;
 use super::time_queue::{TimeQueue, NO_SECOND, SINGLE};
@@ -545,36 +545,54 @@ impl Kernel {
         left: &mut u64,
         block: &mut Vec<ProcId>,
     ) -> bool {
-        {
-            let s = self.sched.borrow();
-            let evs = self.events.borrow();
-            let ev = &evs[s.groups[g as usize].event as usize];
-            block.clear();
-            block.extend_from_slice(&ev.methods[..ev.grouped as usize]);
-        }
         if self.has_spawned.get() {
             self.install_spawned(tasks);
         }
-        let n = block.len();
+        // The members' calls are in the group's table (contiguous), as far as `n`.
+        let n = {
+            let s = self.sched.borrow();
+            let evs = self.events.borrow();
+            let ev = &evs[s.groups[g as usize].event as usize];
+            let n = ev.grouped as usize;
+            if tasks.groups.get(g as usize).map_or(0, |t| t.procs.len()) < n {
+                // Members joined since the block last ran: their calls move into the
+                // group's table.
+                block.clear();
+                block.extend_from_slice(&ev.methods[..n]);
+            }
+            n
+        };
+        let Bodies {
+            groups,
+            methods,
+            member,
+            held,
+            ..
+        } = &mut *tasks;
+        if groups.get(g as usize).map_or(0, |t| t.procs.len()) < n {
+            join_group_calls(groups, methods, member, g, block);
+        }
+        let table = &mut groups[g as usize];
         if (n as u64) > *left {
-            self.expand_block_at(g, &block[..], cur, *pos);
+            let members = table.procs[..n].to_vec();
+            self.expand_block_at(g, &members, cur, *pos);
             return false;
         }
         *left -= n as u64;
         *pos += 1;
-        let (methods, held) = (&mut tasks.methods[..], &tasks.held[..]);
-        for (i, &p) in block.iter().enumerate().rev() {
+        let (procs, calls) = (&table.procs[..n], &mut table.calls[..n]);
+        for (i, (&p, call)) in procs.iter().zip(calls.iter_mut()).enumerate().rev() {
             self.current.set(p);
-            match methods.get_mut(p as usize) {
-                Some(Some(f)) => f(),
-                _ if held.get(p as usize) == Some(&true) => self.run_held_member(p),
-                _ => {}
+            match call {
+                Some(f) => f(),
+                None if held[p as usize] => self.run_held_member(p),
+                None => {}
             }
             if self.urgent.get() {
                 // The members still to run go one by one, before the rest of `cur`.
                 *left += i as u64;
                 *pos -= 1;
-                self.expand_block_at(g, &block[..i], cur, *pos);
+                self.expand_block_at(g, &procs[..i], cur, *pos);
                 return true;
             }
         }
