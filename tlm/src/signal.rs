@@ -70,6 +70,9 @@ struct SignalInner<T> {
     policy: WriterPolicy,
     /// The process that wrote first (`NO_PROC` before), for [`WriterPolicy::OneWriter`].
     writer: Cell<ProcId>,
+    /// The process whose writes take the quiet path (no writer to check, no update to
+    /// request): `writer` while no value-changed event exists, [`NO_QUIET`] from then on.
+    quiet: Cell<ProcId>,
     /// Bool signals: the positive and negative edge events and the level test, made on
     /// first use.
     edges: RefCell<Option<Edges<T>>>,
@@ -80,6 +83,10 @@ struct Edges<T> {
     negedge: Event,
     is_high: fn(&T) -> bool,
 }
+
+/// [`SignalInner::quiet`] once the value-changed event exists: no process is running as it
+/// (process slots stay below 2^31 - 1).
+const NO_QUIET: ProcId = NO_PROC - 1;
 
 impl<T: PartialEq + 'static> Update for SignalInner<T> {
     fn update(&self, k: &Kernel) {
@@ -134,6 +141,7 @@ impl<T: Clone + PartialEq + 'static> Signal<T> {
                 buffer,
                 policy,
                 writer: Cell::new(NO_PROC),
+                quiet: Cell::new(NO_PROC),
                 edges: RefCell::new(None),
             }),
         }
@@ -175,14 +183,14 @@ impl<T: Clone + PartialEq + 'static> Signal<T> {
     pub fn write(&self, v: T) {
         let inner = &*self.inner;
         // The writer recorded is the running process (or no process writes and none wrote
-        // yet): nothing to check.
-        if inner.writer.get() != inner.h.k.current.get() {
+        // yet) and nobody can listen: nothing to check, no update to request.
+        if inner.quiet.get() != inner.h.k.current.get() {
             return self.write_checked(v);
         }
-        self.write_unchecked(v);
+        self.write_quiet(v);
     }
     /// [`Signal::write`] by another process than the one recorded, from outside processes,
-    /// or to a signal of [`WriterPolicy::ManyWriters`].
+    /// to a signal of [`WriterPolicy::ManyWriters`] or to one with a value-changed event.
     #[inline(never)]
     fn write_checked(&self, v: T) {
         if self.inner.policy == WriterPolicy::OneWriter && !self.check_writer() {
@@ -190,28 +198,42 @@ impl<T: Clone + PartialEq + 'static> Signal<T> {
         }
         self.write_unchecked(v);
     }
+    /// The values of a write (see [`SignalInner::vals`]); returns the epoch if this is the
+    /// first write of the evaluation phase.
     #[inline(always)]
-    fn write_unchecked(&self, v: T) {
+    fn write_values(&self, v: T) -> Option<u64> {
         let inner = &*self.inner;
-        let k = &*inner.h.k;
-        let epoch = k.epoch();
+        let epoch = inner.h.k.epoch();
         // The epoch compare comes before the borrow, so that the borrow flag's store and
         // its release sit next to each other (the compiler folds them).
         let again = inner.written.get() == epoch;
         let mut vals = inner.vals.borrow_mut();
         if again {
             vals.1 = v;
-            return;
+            return None;
         }
         // The first write of this evaluation phase: the last write's value is current.
         let (old, new) = &mut *vals;
         *old = std::mem::replace(new, v);
         drop(vals);
         inner.written.set(epoch);
-        if inner.changed.get().is_some() {
-            self.request_update();
-        } else {
-            k.quiet_write.set(epoch);
+        Some(epoch)
+    }
+    /// A write nobody can listen to: it requests no update.
+    #[inline(always)]
+    fn write_quiet(&self, v: T) {
+        if let Some(epoch) = self.write_values(v) {
+            self.inner.h.k.quiet_write.set(epoch);
+        }
+    }
+    #[inline(always)]
+    fn write_unchecked(&self, v: T) {
+        if let Some(epoch) = self.write_values(v) {
+            if self.inner.changed.get().is_some() {
+                self.request_update();
+            } else {
+                self.inner.h.k.quiet_write.set(epoch);
+            }
         }
     }
     #[inline(never)]
@@ -234,6 +256,9 @@ impl<T: Clone + PartialEq + 'static> Signal<T> {
         let k = &self.inner.h.k;
         if w == NO_PROC {
             self.inner.writer.set(p);
+            if self.inner.changed.get().is_none() {
+                self.inner.quiet.set(p);
+            }
             return true;
         }
         let who = |q| (k.proc_names.borrow().get(q).to_string(), k.is_method(q));
@@ -278,6 +303,8 @@ impl<T: Clone + PartialEq + 'static> Signal<T> {
         self.inner.changed.get_or_init(|| {
             let inner = &self.inner;
             let e = Event::new(&inner.h, &format!("{}.changed", inner.name));
+            // Someone can listen from now on: every write takes the checked path.
+            inner.quiet.set(NO_QUIET);
             if inner.written.get() == inner.h.k.epoch() {
                 // Written in this evaluation phase before anyone could listen: its update
                 // notifies.

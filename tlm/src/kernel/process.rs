@@ -68,13 +68,9 @@ pub(crate) struct Bodies {
     pub(crate) member: Vec<(u32, u32)>,
 }
 
-/// The calls of one method group's members, in registration order (a member's call is
-/// `None` while held: suspended or killed, as [`Bodies::held`] marks it).
-#[derive(Default)]
-pub(crate) struct GroupCalls {
-    pub(crate) procs: Vec<ProcId>,
-    pub(crate) calls: Vec<Option<Box<dyn FnMut()>>>,
-}
+/// The members of one method group with their calls, in registration order (a member's
+/// call is `None` while held: suspended or killed, as [`Bodies::held`] marks it).
+pub(crate) type GroupCalls = Vec<(ProcId, Option<Box<dyn FnMut()>>)>;
 
 /// Method group `g` (`members`: its members in registration order, as far as they joined,
 /// more than its table holds): the calls of the members not in its table yet move there
@@ -93,10 +89,9 @@ pub(crate) fn join_group_calls(
         groups.resize_with(gi + 1, GroupCalls::default);
     }
     let table = &mut groups[gi];
-    for &p in &members[table.procs.len()..] {
-        let at = u32::try_from(table.procs.len()).expect("tlm: method group too large");
-        table.procs.push(p);
-        table.calls.push(methods[p as usize].take());
+    for &p in &members[table.len()..] {
+        let at = u32::try_from(table.len()).expect("tlm: method group too large");
+        table.push((p, methods[p as usize].take()));
         member[p as usize] = (g, at);
     }
 }
@@ -112,7 +107,7 @@ fn member_call<'a>(
     if g == NO_GROUP {
         return None;
     }
-    groups[g as usize].calls[at as usize].as_mut()
+    groups[g as usize][at as usize].1.as_mut()
 }
 
 impl Bodies {
@@ -184,7 +179,7 @@ impl Bodies {
         if g == NO_GROUP {
             return None;
         }
-        self.groups[g as usize].calls[at as usize].take()
+        self.groups[g as usize][at as usize].1.take()
     }
     /// Whether slot `i` is a method whose call is held (suspended or killed).
     #[inline(always)]

@@ -554,7 +554,7 @@ impl Kernel {
             let evs = self.events.borrow();
             let ev = &evs[s.groups[g as usize].event as usize];
             let n = ev.grouped as usize;
-            if tasks.groups.get(g as usize).map_or(0, |t| t.procs.len()) < n {
+            if tasks.groups.get(g as usize).map_or(0, Vec::len) < n {
                 // Members joined since the block last ran: their calls move into the
                 // group's table.
                 block.clear();
@@ -566,33 +566,36 @@ impl Kernel {
             groups,
             methods,
             member,
-            held,
             ..
         } = &mut *tasks;
-        if groups.get(g as usize).map_or(0, |t| t.procs.len()) < n {
+        if groups.get(g as usize).map_or(0, Vec::len) < n {
             join_group_calls(groups, methods, member, g, block);
         }
-        let table = &mut groups[g as usize];
+        let table = &mut groups[g as usize][..n];
         if (n as u64) > *left {
-            let members = table.procs[..n].to_vec();
+            let members: Vec<ProcId> = table.iter().map(|&(p, _)| p).collect();
             self.expand_block_at(g, &members, cur, *pos);
             return false;
         }
         *left -= n as u64;
         *pos += 1;
-        let (procs, calls) = (&table.procs[..n], &mut table.calls[..n]);
-        for (i, (&p, call)) in procs.iter().zip(calls.iter_mut()).enumerate().rev() {
+        // The last registered first; the members not run yet stay in `it`.
+        let mut it = table.iter_mut();
+        while let Some((p, call)) = it.next_back() {
+            let p = *p;
             self.current.set(p);
             match call {
                 Some(f) => f(),
-                None if held[p as usize] => self.run_held_member(p),
-                None => {}
+                // Held (suspended or killed): the only way a member's call leaves the table.
+                None => self.run_held_member(p),
             }
             if self.urgent.get() {
                 // The members still to run go one by one, before the rest of `cur`.
-                *left += i as u64;
+                let rest = it.as_slice();
+                *left += rest.len() as u64;
                 *pos -= 1;
-                self.expand_block_at(g, &procs[..i], cur, *pos);
+                let members: Vec<ProcId> = rest.iter().map(|&(p, _)| p).collect();
+                self.expand_block_at(g, &members, cur, *pos);
                 return true;
             }
         }
