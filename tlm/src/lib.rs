@@ -291,15 +291,17 @@
 //! the event's trigger queues the whole group as one block entry, and the loop runs its
 //! members from the last registered to the first (the order the trigger would have queued
 //! them in) with no flag to set or clear per member (a clock edge's registers cost a call
-//! each). Anything that needs the members one by one (a member notifying its own event
+//! each: the members' calls move into the group's own table, members and calls side by
+//! side, when its block first runs, and the block walks that table from its end). Anything that needs the members one by one (a member notifying its own event
 //! during the block, a process-control request, the activation limit, the end of a run)
 //! expands the block into its members first, so the order and the semantics are those of
 //! methods triggered one by one (tested against exactly that). A [`Signal`] keeps the value
 //! before its last write and the value written, with the epoch of the write: a read picks
 //! one by comparing epochs, and until its value-changed event exists (someone asked for
 //! [`Signal::changed`] or the edge events) a write requests no update at all (nothing could
-//! observe the notification); a write by the process recorded as the signal's writer checks
-//! nothing more.
+//! observe the notification); until then a write by the process recorded as the signal's
+//! writer takes one compare (the running process against the quiet writer) before the
+//! values, and the epoch compare comes before the values' borrow.
 //! The loop is generic over the model's needs: without method processes and in plain runs it
 //! has no pass splitting and no run-style checks, and each [`DeltaOrder`] has its own loop.
 //! The timed queue has one entry per distinct

@@ -447,3 +447,54 @@ fn method_groups_behave_as_methods_one_by_one() {
         }
     }
 }
+
+/// A method created during the run joins the group of its event after the group's block
+/// ran already (its call joins the group's table then): the log is that of the same model
+/// with the group defeated, in both delta orders.
+#[test]
+fn a_method_created_during_the_run_joins_a_group_that_ran() {
+    use tlm::DeltaOrder;
+
+    fn model(grouped: bool, order: DeltaOrder) -> Vec<String> {
+        let mut sim = Simulation::with_order(order);
+        let h = sim.handle();
+        let log = Log::default();
+        let tick = Event::new(&h, "top.tick");
+        let never = Event::new(&h, "top.never");
+        let make = {
+            let (h, log, tick, never) = (h.clone(), log.clone(), tick.clone(), never.clone());
+            move |i: usize| {
+                let mut b = h.process(&format!("top.m{i}")).sensitive(&tick);
+                if !grouped {
+                    b = b.sensitive(&never);
+                }
+                let (l, hh) = (log.clone(), h.clone());
+                b.dont_initialize().method(move || {
+                    l.push(format!("m{i} at {} d{}", hh.now(), hh.delta_count()));
+                });
+            }
+        };
+        for i in 0..3 {
+            make(i);
+        }
+        let (l, hh, t) = (log.clone(), h.clone(), tick.clone());
+        sim.spawn("top.driver", async move {
+            for step in 0..6usize {
+                t.notify_after(ns(1));
+                hh.wait(ns(1)).await;
+                hh.wait(SimTime::ZERO).await;
+                l.push(format!("driver {step} at {}", hh.now()));
+                if step % 2 == 1 {
+                    make(3 + step / 2);
+                }
+            }
+        });
+        sim.run().unwrap();
+        log.lines()
+    }
+    for order in [DeltaOrder::AsMade, DeltaOrder::Reference] {
+        let grouped = model(true, order);
+        assert_eq!(grouped, model(false, order), "{order:?}");
+        assert!(grouped.iter().any(|l| l.starts_with("m4 ")), "{grouped:?}");
+    }
+}
