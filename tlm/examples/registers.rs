@@ -3,7 +3,8 @@
 //! The contract, the same for every kernel it is compared with: a ring of N registers, each a
 //! method process statically sensitive to the rising edge of one 10 ns clock (not
 //! initialized). Register i reads d, the signal of register i-1 (register 0 reads the last
-//! one's), and writes `d * 2654435761 + i + 1` (u64, wrapping) to its own signal; with
+//! one's), and writes `d * 2654435761 + i + 1` (u64, wrapping) to its own signal, element i
+//! of one signal vector ([`SignalVec`], SystemC `sc_vector<sc_signal<uint64_t>>`); with
 //! evaluate-update semantics every register reads the values of the previous edge. Register 0
 //! counts the edges and stops the simulation at the CYCLES-th. Prints
 //! `end_ns=... edges=... checksum=...` on stdout (the checksum is the wrapping sum of every
@@ -13,7 +14,7 @@
 use std::cell::Cell;
 use std::rc::Rc;
 use std::time::Instant;
-use tlm::{ClockSignal, Signal, SimTime, Simulation};
+use tlm::{ClockSignal, SignalVec, SimTime, Simulation};
 
 fn arg(i: usize, default: u64) -> u64 {
     match std::env::args().nth(i).map(|s| s.parse()) {
@@ -36,13 +37,12 @@ fn main() {
     let h = sim.handle();
     let clk = ClockSignal::new(&h, "top.clk", SimTime::from_ns(10));
     let rise = clk.posedge_event();
-    let regs: Vec<Signal<u64>> = (0..n)
-        .map(|i| Signal::new(&h, &format!("top.r{i}.q"), 0))
-        .collect();
+    // The registers' signals, one vector: register i's is element i (`top.q_i`).
+    let q = SignalVec::new(&h, "top.q", n as usize, 0u64);
     let edges = Rc::new(Cell::new(0u64));
     for i in 0..n {
-        let d = regs[((i + n - 1) % n) as usize].clone();
-        let q = regs[i as usize].clone();
+        let (d, me) = (((i + n - 1) % n) as usize, i as usize);
+        let q = q.clone();
         let builder = h
             .process(&format!("top.r{i}"))
             .sensitive(&rise)
@@ -50,15 +50,16 @@ fn main() {
         if i == 0 {
             let (e, hh) = (edges.clone(), h.clone());
             builder.method(move || {
-                q.write(d.read().wrapping_mul(2_654_435_761).wrapping_add(1));
+                q.write(me, q.read(d).wrapping_mul(2_654_435_761).wrapping_add(1));
                 e.set(e.get() + 1);
                 if e.get() == cycles {
                     hh.stop();
                 }
             });
         } else {
-            builder
-                .method(move || q.write(d.read().wrapping_mul(2_654_435_761).wrapping_add(i + 1)));
+            builder.method(move || {
+                q.write(me, q.read(d).wrapping_mul(2_654_435_761).wrapping_add(i + 1))
+            });
         }
     }
     let t0 = Instant::now();
@@ -73,7 +74,7 @@ fn main() {
     if std::env::var_os("TLM_STATS").is_some() {
         eprintln!("{stats:?}");
     }
-    let checksum = regs.iter().fold(0u64, |s, r| s.wrapping_add(r.read()));
+    let checksum = (0..q.len()).fold(0u64, |s, i| s.wrapping_add(q.read(i)));
     println!(
         "end_ns={} edges={} checksum={checksum}",
         sim.now().as_ps() / 1_000,

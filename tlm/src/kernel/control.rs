@@ -10,7 +10,7 @@ use std::rc::Rc;
 use std::task::{Context, Poll};
 
 use super::process::{Bodies, Body, ProcId, Task, NO_PROC};
-use super::state::Kernel;
+use super::state::{Kernel, URGENT};
 use super::time_queue::{NO_SECOND, SINGLE};
 
 /// A process-control request.
@@ -116,7 +116,7 @@ impl Kernel {
                 let mut none = Vec::new();
                 self.apply_controls(&mut tasks, &mut none, 0);
             }
-            Err(_) => self.urgent.set(true),
+            Err(_) => self.urgent.set(URGENT),
         }
     }
 
@@ -154,7 +154,7 @@ impl Kernel {
         cur: &mut Vec<ProcId>,
         pos: usize,
     ) -> bool {
-        self.urgent.set(false);
+        self.urgent.set(0);
         self.install_spawned(tasks);
         // Requests take processes one by one.
         self.expand_blocks(cur, pos);
@@ -370,7 +370,7 @@ impl Kernel {
     /// `SC_STOP_IMMEDIATE`).
     pub(crate) fn stop_immediately(&self) {
         self.stop_now.set(true);
-        self.urgent.set(true);
+        self.urgent.set(URGENT);
         self.stop.set(true);
         self.attention.set(true);
     }

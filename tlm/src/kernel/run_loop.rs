@@ -426,7 +426,7 @@ impl Kernel {
             if returned {
                 self.thread_returned(&mut tasks, p);
             }
-            if self.urgent.get() {
+            if self.urgent.get() != 0 {
                 self.current.set(NO_PROC);
                 if self.apply_controls(&mut tasks, &mut cur, pos) {
                     stopped = true;
@@ -524,7 +524,7 @@ impl Kernel {
             self.current.set(p);
             self.method_started(p);
             f();
-            if self.urgent.get() {
+            if self.urgent.get() != 0 {
                 return true;
             }
         }
@@ -579,9 +579,14 @@ impl Kernel {
         }
         *left -= n as u64;
         *pos += 1;
-        // The last registered first; the members not run yet stay in `it`.
-        let mut it = table.iter_mut();
-        while let Some((p, call)) = it.next_back() {
+        // The last registered first; the members not run yet are `rest`. One compare per
+        // call ends the loop at the table's start or at a process-control request (`urgent`
+        // is then above any count).
+        let mut rest = table;
+        while rest.len() > self.urgent.get() {
+            let Some(((p, call), front)) = std::mem::take(&mut rest).split_last_mut() else {
+                break;
+            };
             let p = *p;
             self.current.set(p);
             match call {
@@ -589,15 +594,15 @@ impl Kernel {
                 // Held (suspended or killed): the only way a member's call leaves the table.
                 None => self.run_held_member(p),
             }
-            if self.urgent.get() {
-                // The members still to run go one by one, before the rest of `cur`.
-                let rest = it.as_slice();
-                *left += rest.len() as u64;
-                *pos -= 1;
-                let members: Vec<ProcId> = rest.iter().map(|&(p, _)| p).collect();
-                self.expand_block_at(g, &members, cur, *pos);
-                return true;
-            }
+            rest = front;
+        }
+        if self.urgent.get() != 0 {
+            // The members still to run go one by one, before the rest of `cur`.
+            *left += rest.len() as u64;
+            *pos -= 1;
+            let members: Vec<ProcId> = rest.iter().map(|&(p, _)| p).collect();
+            self.expand_block_at(g, &members, cur, *pos);
+            return true;
         }
         let mut s = self.sched.borrow_mut();
         s.groups[g as usize].pending = false;

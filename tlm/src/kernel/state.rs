@@ -29,6 +29,9 @@ pub(crate) trait Waiters {
     fn waiters(&self, out: &mut Vec<(ProcId, WaitOn)>);
 }
 
+/// [`Kernel::urgent`] when set: no count of members left exceeds it.
+pub(crate) const URGENT: usize = usize::MAX;
+
 /// The kernel state shared by [`Simulation`], [`SimHandle`] and channels.
 pub(crate) struct Kernel {
     /// Whether delta cycles run in [`DeltaOrder::Reference`] (else [`DeltaOrder::AsMade`]).
@@ -100,9 +103,10 @@ pub(crate) struct Kernel {
     pub(crate) aux: RefCell<Vec<ProcAux>>,
     /// Process-control requests not applied yet.
     pub(crate) controls: RefCell<Vec<(ProcId, Control, ProcId)>>,
-    /// Set with a control request or an immediate stop made during a run: the scheduler
-    /// loop checks it after each activation.
-    pub(crate) urgent: Cell<bool>,
+    /// Set ([`URGENT`]) with a control request or an immediate stop made during a run, else
+    /// 0: the scheduler loop checks it after each activation, a method group's block loop
+    /// in the compare that ends the loop (`members left > urgent`).
+    pub(crate) urgent: Cell<usize>,
     /// An immediate stop was requested.
     pub(crate) stop_now: Cell<bool>,
     /// Whether `stop` stops immediately (SystemC `SC_STOP_IMMEDIATE`).
@@ -178,7 +182,7 @@ impl Kernel {
             },
             aux: RefCell::default(),
             controls: RefCell::default(),
-            urgent: Cell::new(false),
+            urgent: Cell::new(0),
             stop_now: Cell::new(false),
             stop_mode_immediate: Cell::new(false),
             parked: RefCell::default(),
@@ -449,7 +453,7 @@ impl Kernel {
             Err(_) => {
                 self.spawned.borrow_mut().push((id, body));
                 self.has_spawned.set(true);
-                self.urgent.set(true);
+                self.urgent.set(URGENT);
             }
         }
         self.proc_names.borrow_mut().set(id, name);
