@@ -58,7 +58,10 @@ fn main() {
             });
         } else {
             builder.method(move || {
-                q.write(me, q.read(d).wrapping_mul(2_654_435_761).wrapping_add(i + 1))
+                q.write(
+                    me,
+                    q.read(d).wrapping_mul(2_654_435_761).wrapping_add(i + 1),
+                )
             });
         }
     }

@@ -6,6 +6,7 @@ mod fst;
 mod methods;
 mod ordering;
 mod run_control;
+mod signal_vec;
 mod timed_queue;
 mod trace;
 mod transport;
