@@ -202,7 +202,8 @@
 //!   [`Barrier`].
 //! - **Channels**: [`ClockSignal`] (`sc_clock`), `bool` [`Signal`] edge events,
 //!   [`Fifo::data_read_event`] and [`Fifo::data_written_event`],
-//!   [`Signal::new_buffer`] (`sc_buffer`), [`WriterPolicy`], [`EventQueue`]
+//!   [`Signal::new_buffer`] (`sc_buffer`), [`WriterPolicy`], [`SignalVec`]
+//!   (`sc_vector<sc_signal<T>>`), [`EventQueue`]
 //!   (`sc_event_queue`), [`Mutex`] (`sc_mutex`), [`Semaphore`] (`sc_semaphore`).
 //! - **Reports**: [`Simulation::set_report_handler`] receives the kernel's warnings
 //!   ([`Report`]).
@@ -301,7 +302,10 @@
 //! [`Signal::changed`] or the edge events) a write requests no update at all (nothing could
 //! observe the notification); until then a write by the process recorded as the signal's
 //! writer takes one compare (the running process against the quiet writer) before the
-//! values, and the epoch compare comes before the values' borrow.
+//! values, and the epoch compare comes before the values' borrow. A [`SignalVec`] keeps N
+//! signals' current and next values in one table (no borrow per access): a read is a load,
+//! a write a compare of the element's writer and of the vector's request flag before the
+//! store, and its one update request per delta cycle moves every element's next value.
 //! The loop is generic over the model's needs: without method processes and in plain runs it
 //! has no pass splitting and no run-style checks, and each [`DeltaOrder`] has its own loop.
 //! The timed queue has one entry per distinct
