@@ -122,6 +122,64 @@ impl Accelerator {
             .position(|&c| c == most)
             .and_then(|i| u8::try_from(i + 1).ok())
     }
+
+    /// Per stage (1 to 5, index 0 to 4) of `tag`'s path: whether every test spends exactly
+    /// one cycle there as the design binds it (one step at most, each operation of latency
+    /// and initiation interval 1, no unit twice in the step, a base of one cycle); `None` if
+    /// the path is not instantiated.
+    pub fn one_cycle_stages(&self, tag: ShapeTag) -> Option<[bool; 5]> {
+        let path = path_index(tag);
+        if !self.micro.paths[path] {
+            return None;
+        }
+        let st = &self.micro.stages[path];
+        Some(std::array::from_fn(|s| {
+            st.get(s).is_some_and(|st| {
+                let distinct = st.steps.iter().all(|step| {
+                    step.iter()
+                        .enumerate()
+                        .all(|(i, o)| step[..i].iter().all(|p| p.unit != o.unit))
+                });
+                st.steps.len() <= 1
+                    && distinct
+                    && st
+                        .steps
+                        .iter()
+                        .flatten()
+                        .all(|o| o.latency_cycles == 1 && o.ii_cycles <= 1)
+                    && stage_cycles(st) == 1
+            })
+        }))
+    }
+
+    /// The least cycles of a hit on `tag`'s path through stages 1 to 5 (no contention, no
+    /// back-pressure); `None` if the path is not instantiated.
+    pub fn path_cycles(&self, tag: ShapeTag) -> Option<u64> {
+        let path = path_index(tag);
+        self.micro.paths[path].then(|| self.micro.stages[path].iter().map(stage_cycles).sum())
+    }
+
+    /// Where the pipeline's unit `unit` (its index in [`Accelerator::elaboration`]'s units)
+    /// serves the shape paths in use: `(path, stage 1 to 5, operations of one step on it)`
+    /// for each step that uses it. Empty for a unit outside the pipeline (camera, traversal).
+    pub fn unit_stage_uses(&self, unit: usize) -> Vec<(ShapeTag, u8, usize)> {
+        let mut out = Vec::new();
+        for tag in ShapeTag::ALL {
+            let path = path_index(tag);
+            if !self.micro.paths[path] {
+                continue;
+            }
+            for (s, st) in self.micro.stages[path].iter().enumerate() {
+                for step in &st.steps {
+                    let n = step.iter().filter(|o| usize::from(o.unit) == unit).count();
+                    if n > 0 {
+                        out.push((tag, (s + 1) as u8, n));
+                    }
+                }
+            }
+        }
+        out
+    }
 }
 
 /// A stage's least cycles: its steps in sequence (each its slowest operation), at least its

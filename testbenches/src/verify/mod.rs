@@ -8,6 +8,7 @@
 //! - [`exact`]: the exact reference (every operation exact, rounded by the format's rule).
 //! - [`coverage`]: bins, the table, JSON.
 //! - [`random`]: seeded scene and ray generators, [`random::Constraints`].
+//! - [`reach`]: the bins of a design no legal input reaches, and why.
 //! - [`regression`]: all of them together, [`regression::run`]; [`traversal`] and
 //!   [`traversal_checks`]: the regression, checks and coverage of a design with a BVH
 //!   traversal unit.
@@ -21,6 +22,7 @@ pub mod coverage;
 pub mod exact;
 pub mod monitor;
 pub mod random;
+pub mod reach;
 pub mod regression;
 pub mod scoreboard;
 pub mod traversal;

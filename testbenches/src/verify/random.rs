@@ -28,7 +28,8 @@ pub enum SceneKind {
     Single,
     /// Objects repeated: equal depths, the collector's tie rule.
     Ties,
-    /// More objects than the IdFifo holds: a full IdFifo, back-pressure.
+    /// More objects than the IdFifo holds ([`Constraints::crowd_objects`]): a full IdFifo,
+    /// back-pressure.
     Crowd,
     /// Spheres and planes of every size and distance.
     Mixed,
@@ -89,6 +90,9 @@ pub struct Constraints {
     pub format_edge: f64,
     /// Share of planes among a mixed scene's objects.
     pub plane_share: f64,
+    /// Objects of a crowd scene, when above `max_objects` (`0`: `max_objects`; the
+    /// regression sets it past the design's IdFifo depth).
+    pub crowd_objects: usize,
 }
 
 impl Default for Constraints {
@@ -107,6 +111,7 @@ impl Default for Constraints {
             far: 150.0,
             format_edge: 0.0,
             plane_share: 0.3,
+            crowd_objects: 0,
         }
     }
 }
@@ -259,7 +264,7 @@ impl Stimulus {
             }
             SceneKind::Crowd => {
                 let planes = self.rng.random_range(0.0..=1.0);
-                (0..max)
+                (0..max.max(self.constraints.crowd_objects))
                     .map(|_| {
                         if self.rng.random_bool(planes) {
                             self.plane()

@@ -286,10 +286,16 @@ fn run_object_cache(cfg: &VerifyConfig) -> Result<VerifyReport, VerifyError> {
             "verify checks one format (f64, f32, qI.F)".into(),
         ));
     };
-    let mut stim = Stimulus::new(cfg.seed, cfg.constraints.clone());
+    let mut constraints = cfg.constraints.clone();
+    if constraints.crowd_objects == 0 {
+        // A crowd holds more tests than the IdFifo: the issue stops, stages back-pressure.
+        constraints.crowd_objects = cfg.preset.id_fifo_depth + MAX_WINDOW;
+    }
+    let mut stim = Stimulus::new(cfg.seed, constraints);
     let mut rng = Pcg64::seed_from_u64(cfg.seed ^ 0x05ee_d0f5_cee5);
     let cov = Rc::new(RefCell::new(Coverage::new()));
     declare_answer_bins(&mut cov.borrow_mut(), format);
+    let mut camera_scene: Option<Vec<Shape>> = None;
     let mut report = VerifyReport {
         rays: 0,
         tests: 0,
@@ -303,6 +309,9 @@ fn run_object_cache(cfg: &VerifyConfig) -> Result<VerifyReport, VerifyError> {
     let mut done = 0usize;
     while done < cfg.rays && report.failure.is_none() {
         let first = stim.scene(scene_index);
+        if camera_scene.is_none() && first.objects.len() > 1 {
+            camera_scene = Some(first.objects.clone());
+        }
         let mut s = Session::new(cfg, &first.objects, &cov)?;
         // The session numbers its rays from 0: ray `seq` is global ray `start + seq`.
         let start = done as u64;
@@ -355,8 +364,126 @@ fn run_object_cache(cfg: &VerifyConfig) -> Result<VerifyReport, VerifyError> {
         report.records += s.monitors.dispatched();
         report.accuracy.add(&s.sb.accuracy());
     }
+    if let Some(objects) = camera_scene.filter(|_| report.failure.is_none()) {
+        if let Err(v) = camera_rows(cfg, &objects, &cov, &mut report)? {
+            report.failure = Some(Failure {
+                violation: v,
+                ray: None,
+                scene: report.scenes,
+                seed: cfg.seed,
+                design: cfg.design(),
+                reproducer: cfg.reproducer(cfg.rays),
+            });
+        }
+    }
+    // What no legal input reaches, on the design with both shape paths the scenes use.
+    let probe = [
+        Shape::Sphere {
+            center: glam::DVec3::new(0.0, 0.0, 10.0),
+            radius: 1.0,
+        },
+        Shape::Plane {
+            normal: glam::DVec3::Y,
+            distance: -1.0,
+        },
+    ];
+    let probe = Accelerator::elaborate(cfg.accel_config(), &probe).map_err(VerifyError::Elab)?;
+    super::reach::ignore_unreachable(&mut cov.borrow_mut(), &probe);
     report.coverage = cov.borrow().clone();
     Ok(report)
+}
+
+/// The camera image the regression renders on a design that generates its primary rays
+/// (`CAMERA_WIDTH` by `CAMERA_ROWS`, looking down `+z` at the origin from `z = -40`).
+pub const CAMERA_WIDTH: u32 = 24;
+/// Rows of that image.
+pub const CAMERA_ROWS: u32 = 3;
+
+/// On a design with a camera unit: rows of primary rays generated on the accelerator (the
+/// camera message, then a row request per row) through the timed model with the coverage
+/// monitors on, every answer against the golden model's own rows, bit for bit. `Ok(Err)` is
+/// a failed check; nothing happens on a design whose host generates the rays.
+fn camera_rows(
+    cfg: &VerifyConfig,
+    objects: &[Shape],
+    cov: &Rc<RefCell<Coverage>>,
+    report: &mut VerifyReport,
+) -> Result<Result<(), Violation>, VerifyError> {
+    let config = cfg.accel_config();
+    let mut dut = Accelerator::elaborate(config.clone(), objects).map_err(VerifyError::Elab)?;
+    if !dut.generates_rays() {
+        return Ok(Ok(()));
+    }
+    let mut golden = Accelerator::elaborate(
+        AccelConfig {
+            fidelity: Fidelity::Untimed,
+            fault: None,
+            ..config
+        },
+        objects,
+    )
+    .map_err(VerifyError::Elab)?;
+    let mut monitors = Monitors::new();
+    if let Some(h) = dut.sim_handle() {
+        h.set_recording(true);
+        Coverage::attach(cov, &mut monitors, &dut);
+    }
+    let camera = modules::geom::Camera {
+        location: glam::DVec3::new(0.0, 0.0, -40.0),
+        direction: glam::DVec3::new(0.0, 0.0, 1.0),
+        right: glam::DVec3::new(4.0 / 3.0, 0.0, 0.0),
+        up: glam::DVec3::new(0.0, 1.0, 0.0),
+        width: CAMERA_WIDTH,
+        height: CAMERA_ROWS,
+    };
+    let before = dut.stats();
+    for row in 0..CAMERA_ROWS {
+        let got = dut
+            .find_primary_intersections(&camera, row)
+            .map_err(|e| v("run", None, e.to_string()));
+        let want = golden
+            .find_primary_intersections(&camera, row)
+            .map_err(|e| v("golden", None, e.to_string()));
+        let (got, want) = match (got, want) {
+            (Ok(g), Ok(w)) => (g, w),
+            (Err(e), _) | (_, Err(e)) => return Ok(Err(e)),
+        };
+        for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+            if let Some(d) = bit_mismatch(*g, *w) {
+                return Ok(Err(v(
+                    "scoreboard",
+                    None,
+                    format!("camera row {row} pixel {i}: {d}"),
+                )));
+            }
+        }
+        report.rays += u64::from(CAMERA_WIDTH);
+    }
+    if let Some(h) = dut.sim_handle() {
+        monitors.dispatch(&h.take_recorder());
+    }
+    report.records += monitors.dispatched();
+    let after = dut.stats();
+    report.tests += after.intersection_tests - before.intersection_tests;
+    let mut c = cov.borrow_mut();
+    for (u, b) in after.units.iter().zip(&before.units) {
+        let bin = format!("contention.{}", u.name);
+        if c.bin(&bin).is_some() {
+            c.hit(&bin, u.contention_cycles - b.contention_cycles);
+        }
+        // The camera unit's units have no busy probe on the trace: their operations count.
+        if u.name.starts_with("top.accel.camera.") {
+            c.hit(&format!("busy.{}", u.name), u.ops - b.ops);
+        }
+    }
+    if let Some(d) = counters_mismatch(after.counters, golden.stats().counters) {
+        return Ok(Err(v(
+            "scoreboard-counters",
+            None,
+            format!("camera rows: {d}"),
+        )));
+    }
+    Ok(Ok(()))
 }
 
 fn declare_answer_bins(c: &mut Coverage, format: Format) {
