@@ -262,16 +262,17 @@ fn the_traversal_units_regression_passes_with_its_coverage_closed() {
         ] {
             assert!(c.bin(bin).is_some_and(|b| b.hits > 0), "{format}: {bin}");
         }
-        // Floating point reaches the spills (a chain scene) and invalid operations (far
-        // objects); fixed point cannot, and says why.
+        // Both reach the spills (the sliver scene, and in floating point the chain too);
+        // floating point reaches invalid operations (far objects), fixed point cannot with
+        // the textbook test, and says why.
         let spills = c.bin("trav.stack.spill").unwrap();
+        assert!(spills.hits > 0 && spills.ignored.is_none(), "{format}");
+        assert!(c.bin("trav.stack.refill").unwrap().hits > 0, "{format}");
         let invalid = c.bin("counters.invalid").unwrap();
         if format == "f32" {
-            assert!(spills.hits > 0 && spills.ignored.is_none());
-            assert!(c.bin("trav.stack.refill").unwrap().hits > 0);
             assert!(invalid.hits > 0 && invalid.ignored.is_none());
         } else {
-            assert!(spills.ignored.is_some() && invalid.ignored.is_some());
+            assert!(invalid.ignored.is_some());
         }
         assert!(c.bin("counters.div_by_zero").unwrap().ignored.is_some());
     }
@@ -279,13 +280,9 @@ fn the_traversal_units_regression_passes_with_its_coverage_closed() {
 
 #[test]
 fn every_traversal_mutant_is_caught_at_the_default_seed() {
-    for m in Mutant::for_design(bvh()) {
-        // Spills need a hierarchy deeper than the stack, which only floating point holds.
-        let format = if m == Mutant::LostSpill {
-            "f32"
-        } else {
-            "q16.16"
-        };
+    let mutants = Mutant::for_design(bvh()).into_iter().map(|m| (m, "q16.16"));
+    // Spills in fixed point (the sliver scene) and in floating point (the chain too).
+    for (m, format) in mutants.chain([(Mutant::LostSpill, "f32")]) {
         let cfg = VerifyConfig {
             mutant: Some(m),
             ..VerifyConfig::with_format(bvh(), format.parse().unwrap())
@@ -330,6 +327,84 @@ fn only_the_exact_reference_catches_the_arithmetic_mutant() {
 }
 
 #[test]
+fn every_shipped_design_closes_its_coverage_at_the_default_seed() {
+    for &design in Design::shipped() {
+        let cfg = VerifyConfig::new(design);
+        let r = verify::run(&cfg).unwrap();
+        let name = design.name();
+        assert!(
+            r.failure.is_none(),
+            "seed {} {name}: {}",
+            cfg.seed,
+            r.failure.unwrap()
+        );
+        let c = &r.coverage;
+        assert!(
+            c.closed(),
+            "seed {} {name}: holes {:?}\n{}",
+            cfg.seed,
+            c.holes(),
+            c.table()
+        );
+        assert!(
+            c.ignored_but_hit().is_empty(),
+            "seed {} {name}: ignored but hit {:?}",
+            cfg.seed,
+            c.ignored_but_hit()
+        );
+        for (bin, b) in c.bins() {
+            assert!(
+                b.ignored.as_ref().is_none_or(|r| r.len() > 20),
+                "{name}: {bin} is ignored without a reason"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_exact_reference_agrees_on_triangles_bit_for_bit() {
+    use testbenches::verify::random::BvhSceneKind;
+    let seed = std::env::var("RTACCEL_TEST_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(11u64);
+    let mut tests = 0u64;
+    let mut hits = 0u64;
+    for format in Format::all() {
+        let mut stim = Stimulus::new(seed, Constraints::for_format(format));
+        for alg in Algorithm::ALL {
+            let dp = Datapath::new(format, alg).with_t_range(1e-6, f64::INFINITY);
+            for kind in [BvhSceneKind::Mesh, BvhSceneKind::Slivers] {
+                let objects = stim.bvh_scene_of(kind).objects;
+                let exact = ExactReference::new(&dp, &objects);
+                for ray in stim.bvh_rays(kind, &objects, 12) {
+                    for shape in &objects {
+                        let mut c = Counters::default();
+                        let got = dp.test(&ray, shape, &mut c);
+                        let want = exact.test(&ray, shape);
+                        let bits = |h: Option<modules::geom::Hit>| {
+                            h.map(|h| (h.t.to_bits(), h.point.to_array().map(f64::to_bits)))
+                        };
+                        assert_eq!(
+                            bits(got),
+                            bits(want),
+                            "seed {seed} (RTACCEL_TEST_SEED): {format} {alg}: {ray:?} {shape:?}"
+                        );
+                        tests += 1;
+                        hits += u64::from(got.is_some());
+                    }
+                }
+            }
+        }
+    }
+    // Not only misses: the triangles are hit.
+    assert!(
+        hits * 50 > tests,
+        "seed {seed}: {hits} hits of {tests} tests"
+    );
+}
+
+#[test]
 fn the_exact_reference_agrees_with_the_datapath_bit_for_bit() {
     let seed = std::env::var("RTACCEL_TEST_SEED")
         .ok()
@@ -343,7 +418,7 @@ fn the_exact_reference_agrees_with_the_datapath_bit_for_bit() {
                 let objects = stim.scene(scene).objects;
                 let exact = ExactReference::new(&dp, &objects);
                 for ray in stim.rays(&objects, 8) {
-                    for shape in objects.iter().filter(|s| ExactReference::models(s)) {
+                    for shape in &objects {
                         let mut c = Counters::default();
                         let got = dp.test(&ray, shape, &mut c);
                         let want = exact.test(&ray, shape);

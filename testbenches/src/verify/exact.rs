@@ -1,6 +1,7 @@
 //! The exact reference: the intersect test computed a second way, beside the datapath's own
 //! arithmetic. Every operation of the test (the same steps: `modules::datapath::sphere_t`,
-//! `plane_t`, `point_at`, generic over the format) runs on [`Exact<S>`], a [`Scalar`] whose
+//! `plane_t`, `triangle_t` (textbook and watertight, from the host's `f64` setup as the
+//! ShapeLoader loads it), `point_at`, generic over the format) runs on [`Exact<S>`], a [`Scalar`] whose
 //! operations compute the exact result in rational or big-integer arithmetic and round it by
 //! the format's own rule, without calling the format's implementation:
 //!
@@ -9,7 +10,9 @@
 //!   the floor of `x / 2^F`; quotients truncated toward zero; square roots the floor of the
 //!   exact root;
 //! - `f32`, `f64`: each operation's exact rational result rounded to nearest, ties to even,
-//!   with IEEE 754's signed zeros, infinities and NaNs.
+//!   with IEEE 754's signed zeros, infinities and NaNs; the watertight triangle test's
+//!   refined edge function as the format specifies it (`f32`: the exact difference rounded
+//!   to `f64`, then to `f32`; `f64`: the products' rounding errors, each step rounded).
 //!
 //! A bug in the shared arithmetic (a mutant of [`modules::arith::mutation`]) changes the
 //! timed model and the untimed golden model alike, so the scoreboard cannot see it; this
@@ -37,7 +40,10 @@ use std::marker::PhantomData;
 use glam::DVec3;
 use modules::accel::BestHit;
 use modules::datapath::bounds::round_to_format;
-use modules::datapath::{plane_t, point_at, sphere_t, Bounds, Counters, Datapath};
+use modules::datapath::{
+    plane_t, point_at, sphere_t, triangle_t, Bounds, Counters, Datapath, TriangleRegs,
+    TriangleSetup,
+};
 use modules::format::Format;
 use modules::geom::{Hit, Ray, Shape, ShapeTag};
 use modules::scalar::{dispatch, Scalar, ScalarVisitor};
@@ -456,6 +462,16 @@ impl<S: Scalar> Scalar for Exact<S> {
             }
         }
     }
+    fn sub_products_refined(a: Self, b: Self, c: Self, d: Self, k: &mut Counters) -> ExactWide<S> {
+        match Self::fixed() {
+            // The accumulator is exact already: the same value.
+            Some(_) => Self::sub_products(a, b, c, d, k),
+            None => {
+                let r = refined(S::FORMAT, [a.float(), b.float(), c.float(), d.float()]);
+                ExactWide::from_float(Self::of(r.to_bits()))
+            }
+        }
+    }
     fn sqrt_wide(a: ExactWide<S>, c: &mut Counters) -> Self {
         match Self::fixed() {
             Some(_) => {
@@ -479,6 +495,71 @@ impl<S: Scalar> Scalar for Exact<S> {
             }
         }
     }
+}
+
+/// Whether `x` is a zero of sign `neg`.
+fn zero_of(x: f64, neg: bool) -> bool {
+    x == 0.0 && x.is_sign_negative() == neg
+}
+
+/// The sign of the product `a·b` (its exact zero's sign too).
+fn product_negative(a: f64, b: f64) -> bool {
+    a.is_sign_negative() != b.is_sign_negative()
+}
+
+/// The watertight triangle test's refined `a·b − c·d` in a float format, each step exact and
+/// rounded by the format's rule (what [`Scalar::sub_products_refined`] specifies): `f32`, the
+/// exact difference of the exact products rounded to `f64`, then to `f32`; `f64`, `ab` and
+/// `cd` rounded, their errors `a·b − ab` and `c·d − cd` rounded (a fused multiply-add's
+/// single rounding), `(ab − cd) + (err(ab) − err(cd))` with each operation rounded. Special
+/// operands (an infinity or NaN on the way) take IEEE's result, computed in `f64`.
+fn refined(format: Format, [a, b, c, d]: [f64; 4]) -> f64 {
+    let p64 = float_params(Format::F64);
+    let native = |a: f64, b: f64, c: f64, d: f64| -> f64 {
+        if format == Format::F32 {
+            f64::from((a * b - c * d) as f32)
+        } else {
+            let (ab, cd) = (a * b, c * d);
+            (ab - cd) + (a.mul_add(b, -ab) - c.mul_add(d, -cd))
+        }
+    };
+    if ![a, b, c, d].iter().all(|x| x.is_finite()) {
+        return native(a, b, c, d);
+    }
+    let (xab, xcd) = (rat(a) * rat(b), rat(c) * rat(d));
+    // A product's exact zero keeps the sign IEEE gives it.
+    let (nab, ncd) = (product_negative(a, b), product_negative(c, d));
+    if format == Format::F32 {
+        let zero_neg = xab.is_zero() && nab && xcd.is_zero() && !ncd;
+        let r64 = round_float(&(xab - xcd), zero_neg, p64);
+        return round_float(&rat(r64), r64.is_sign_negative(), float_params(Format::F32));
+    }
+    let ab = round_float(&xab, nab, p64);
+    let cd = round_float(&xcd, ncd, p64);
+    if !ab.is_finite() || !cd.is_finite() {
+        return native(a, b, c, d);
+    }
+    // The errors: an exact zero is +0 (x + (−x) rounds to +0).
+    let eab = round_float(&(xab - rat(ab)), false, p64);
+    let ecd = round_float(&(xcd - rat(cd)), false, p64);
+    let s1 = round_float(
+        &(rat(ab) - rat(cd)),
+        zero_of(ab, true) && zero_of(cd, false),
+        p64,
+    );
+    let s2 = round_float(
+        &(rat(eab) - rat(ecd)),
+        zero_of(eab, true) && zero_of(ecd, false),
+        p64,
+    );
+    if !s1.is_finite() || !s2.is_finite() {
+        return s1 + s2;
+    }
+    round_float(
+        &(rat(s1) + rat(s2)),
+        zero_of(s1, true) && zero_of(s2, true),
+        p64,
+    )
 }
 
 /// The largest finite value's word: the raw maximum in fixed point, the `f64` bits of the
@@ -622,8 +703,28 @@ impl ExactReference {
                 &mut discarded,
             )
             .map(|t| (t, ShapeTag::Plane)),
-            // Not modeled: the checks skip triangles (see `ExactReference::models`).
-            Shape::Triangle { .. } => return None,
+            Shape::Triangle { p1, p2, p3 } => {
+                // The host's setup in f64 (POV-Ray's), its values loaded to nearest.
+                let s = TriangleSetup::of(p1, p2, p3);
+                let regs = TriangleRegs {
+                    p: s.p.map(|p| v(p, &mut c)),
+                    normal: v(s.normal, &mut c),
+                    distance: X::from_host(s.distance, &mut c),
+                    axis: s.axis,
+                };
+                triangle_t(
+                    self.algorithm,
+                    o,
+                    d,
+                    &regs,
+                    word(b.parallel_tolerance),
+                    word(round_to_format(f, b.t_min, true)),
+                    t_max,
+                    &mut c,
+                    &mut discarded,
+                )
+                .map(|t| (t, ShapeTag::Triangle))
+            }
         };
         decided.ok().map(|(t, tag)| {
             let p = point_at(o, d, t, &mut c);
@@ -633,12 +734,6 @@ impl ExactReference {
                 shape: tag,
             }
         })
-    }
-
-    /// Whether the reference models `shape` (spheres and planes; not yet triangles, whose
-    /// watertight test's refined edge functions it does not compute).
-    pub fn models(shape: &Shape) -> bool {
-        !matches!(shape, Shape::Triangle { .. })
     }
 
     /// The nearest hit over every object (ties to the lower index, as the designs' rule).
@@ -660,9 +755,6 @@ impl ExactReference {
     /// Whether `answer` (of the golden model, for `ray`) is the reference's nearest hit, bit
     /// for bit.
     pub fn check_nearest(&self, ray: &Ray, answer: Option<BestHit>) -> Result<(), String> {
-        if !self.objects.iter().all(ExactReference::models) {
-            return Ok(());
-        }
         let want = self.nearest(ray);
         same(answer, want)
     }
@@ -680,9 +772,6 @@ impl ExactReference {
         let Some(shape) = self.objects.get(a.object as usize) else {
             return Err(format!("object {} is not in the scene", a.object));
         };
-        if !ExactReference::models(shape) {
-            return Ok(());
-        }
         let want = self.test(ray, shape).map(|hit| BestHit {
             object: a.object,
             hit,

@@ -391,6 +391,22 @@ impl Stimulus {
             (_, Shape::Plane { normal, .. }) => {
                 Ray::new(origin, normal.cross(self.unit()) + normal * 1e-6)
             }
+            (RayKind::Tangent | RayKind::Grazing, Shape::Triangle { p1, p2, p3 }) => {
+                // Through a vertex or a point of an edge: where edge functions are zero.
+                let v = [p1, p2, p3];
+                let i = self.rng.random_range(0..3);
+                let w = [0.0, 0.25, 0.5][self.rng.random_range(0..3)];
+                Ray::new(origin, v[i] + (v[(i + 1) % 3] - v[i]) * w - origin)
+            }
+            (RayKind::OnSurface, Shape::Triangle { p1, p2, p3 }) => {
+                Ray::new((p1 + p2 + p3) / 3.0, self.unit())
+            }
+            (RayKind::Parallel, Shape::Triangle { p1, p2, p3 }) => {
+                // In the triangle's plane (or almost), from off it.
+                let eps = if self.rng.random_bool(0.5) { 0.0 } else { 1e-6 };
+                let n = (p2 - p1).cross(p3 - p1).normalize_or_zero();
+                Ray::new(p1 - (p2 - p1), (p2 - p1) + n * eps)
+            }
             (_, Shape::Triangle { p1, p2, p3 }) => Ray::new(origin, (p1 + p2 + p3) / 3.0 - origin),
         };
         if ray.dir.is_finite() && ray.origin.is_finite() {
@@ -418,7 +434,23 @@ pub enum BvhSceneKind {
     /// that peels one sphere a level, deeper than the traversal unit's on-chip stack (a
     /// range only floating point holds: drawn in `f32` and `f64` only).
     Chain,
+    /// Triangles: closed octahedra (vertices on the axes, exact in every format) and loose
+    /// triangles, rays through their vertices and edges (the watertight test's zero edge
+    /// functions), in their planes and from their surfaces.
+    Mesh,
+    /// [`SLIVERS`] thin triangles across an axis, one after the other with gaps growing 5% each
+    /// ([`Stimulus::slivers`]): the binned SAH splits the farthest one off at every level, so
+    /// a ray along the axis from the near end pushes a far child at each of more levels than
+    /// the traversal unit's stack holds (spills and refills) with coordinates within ±8.
+    Slivers,
 }
+
+/// Triangles in a [`BvhSceneKind::Slivers`] scene.
+pub const SLIVERS: i32 = 44;
+/// Half the length of a sliver across the axis.
+pub const SLIVER_HALF_LENGTH: f64 = 8.0;
+/// The first gap between two slivers along the axis (the others grow 5% each).
+pub const SLIVER_FIRST_GAP: f64 = 0.0005;
 
 /// A drawn scene for the traversal unit.
 #[derive(Clone, Debug, PartialEq)]
@@ -437,9 +469,10 @@ pub const CHAIN_SPHERES: i32 = 40;
 
 impl Stimulus {
     /// Scene number `index` for the traversal unit (a session's: both its scenes are of one
-    /// kind): its kind in turn ([`BvhSceneKind::Chain`]
-    /// only when `deep` allows it, that is in floating point).
-    pub fn bvh_scene(&mut self, index: usize, deep: bool) -> BvhScene {
+    /// kind): its kind in turn ([`BvhSceneKind::Chain`] only when `deep` allows it, that is
+    /// in floating point; [`BvhSceneKind::Slivers`] when `slivers` does, in a format that
+    /// holds their coordinates).
+    pub fn bvh_scene(&mut self, index: usize, deep: bool, slivers: bool) -> BvhScene {
         let mut kinds = vec![
             BvhSceneKind::Field,
             BvhSceneKind::Dense,
@@ -449,6 +482,10 @@ impl Stimulus {
         ];
         if deep {
             kinds.push(BvhSceneKind::Chain);
+        }
+        kinds.push(BvhSceneKind::Mesh);
+        if slivers {
+            kinds.push(BvhSceneKind::Slivers);
         }
         self.bvh_scene_of(kinds[index % kinds.len()])
     }
@@ -525,8 +562,60 @@ impl Stimulus {
                     });
                 }
             }
+            BvhSceneKind::Mesh => {
+                for _ in 0..self.rng.random_range(2..=6) {
+                    let c = self.point(extent).round();
+                    let r = f64::from(self.rng.random_range(1..=4));
+                    v.extend(octahedron(c, r));
+                }
+                while v.len() < 60 {
+                    let a = self.point(extent);
+                    let size = self.rng.random_range(0.5..4.0);
+                    let t = Shape::Triangle {
+                        p1: a,
+                        p2: a + self.unit() * size,
+                        p3: a + self.unit() * size,
+                    };
+                    if !t.is_degenerate() {
+                        v.push(t);
+                    }
+                }
+            }
+            BvhSceneKind::Slivers => v = self.slivers(),
         }
         BvhScene { kind, objects: v }
+    }
+
+    /// A [`BvhSceneKind::Slivers`] scene along a random axis: sliver `k` lies across the axis
+    /// at `1 + g·(1.05^k − 1)/0.05` ([`SLIVER_FIRST_GAP`] `g`), `2·`[`SLIVER_HALF_LENGTH`] long
+    /// and 1 wide, alternately along the other two axes, each holding the axis.
+    pub fn slivers(&mut self) -> Vec<Shape> {
+        let axis = self.rng.random_range(0..3);
+        let (i, j) = ((axis + 1) % 3, (axis + 2) % 3);
+        let at = |x: f64, u: f64, w: f64| {
+            let mut p = [0.0; 3];
+            (p[axis], p[i], p[j]) = (x, u, w);
+            DVec3::from_array(p)
+        };
+        let (l, w) = (SLIVER_HALF_LENGTH, 0.5);
+        (0..SLIVERS)
+            .map(|k| {
+                let x = 1.0 + SLIVER_FIRST_GAP * (1.05f64.powi(k) - 1.0) / 0.05;
+                if k % 2 == 0 {
+                    Shape::Triangle {
+                        p1: at(x, -l, -w),
+                        p2: at(x, l, -w),
+                        p3: at(x, 0.0, w),
+                    }
+                } else {
+                    Shape::Triangle {
+                        p1: at(x, -w, -l),
+                        p2: at(x, -w, l),
+                        p3: at(x, w, 0.0),
+                    }
+                }
+            })
+            .collect()
     }
 
     /// A scene of `like`'s kind using only the shape kinds its objects use (so it can be
@@ -569,6 +658,18 @@ impl Stimulus {
                     let jitter = self.unit() * 0.01;
                     Ray::new(axis * 0.3 + jitter, axis + jitter * 0.1)
                 }
+                (BvhSceneKind::Slivers, Some(Shape::Triangle { p1, p3, .. }))
+                    if self.rng.random_bool(0.7) =>
+                {
+                    // Along the axis from before the first sliver, through every one.
+                    let axis = (p3 - p1).abs();
+                    let axis =
+                        DVec3::from_array(
+                            [0, 1, 2].map(|a| if axis[a] == 0.0 { 1.0 } else { 0.0 }),
+                        );
+                    let off = (self.unit() - axis * self.unit().dot(axis)) * 0.2;
+                    Ray::new(off, axis)
+                }
                 _ => self.ray(objects),
             })
             .collect()
@@ -600,4 +701,31 @@ impl Stimulus {
         }
         out
     }
+}
+
+/// An octahedron of radius `r` at `c` (vertices at `±r` on each axis), outward winding.
+fn octahedron(c: DVec3, r: f64) -> Vec<Shape> {
+    let v = [
+        DVec3::X,
+        -DVec3::X,
+        DVec3::Y,
+        -DVec3::Y,
+        DVec3::Z,
+        -DVec3::Z,
+    ]
+    .map(|d| c + d * r);
+    let mut out = Vec::new();
+    for (a, b) in [(0, 2), (2, 1), (1, 3), (3, 0)] {
+        out.push(Shape::Triangle {
+            p1: v[a],
+            p2: v[b],
+            p3: v[4],
+        });
+        out.push(Shape::Triangle {
+            p1: v[b],
+            p2: v[a],
+            p3: v[5],
+        });
+    }
+    out
 }

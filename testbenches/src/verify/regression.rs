@@ -248,18 +248,22 @@ fn check_config(cfg: &VerifyConfig) -> Result<(), VerifyError> {
 }
 
 /// The bins of the datapath's exception counters, with the ones no legal input reaches in
-/// `format` ignored.
-pub(crate) fn declare_counter_bins(c: &mut Coverage, format: Format) {
+/// `format` ignored; `robust_triangles`: the scenes have triangles and the design runs the
+/// watertight test.
+pub(crate) fn declare_counter_bins(c: &mut Coverage, format: Format, robust_triangles: bool) {
     c.declare("counters.overflow", "datapath overflows counted");
     c.declare("counters.div_by_zero", "datapath divisions by zero counted");
     c.declare("counters.invalid", "datapath invalid operations counted");
     c.ignore(
         "counters.div_by_zero",
         "every divisor is checked before the divider: an axis with d = 0 is parallel (no \
-         reciprocal), a plane with |N.D| below the parallel tolerance (above 0 in every format) \
-         misses first, the robust algorithm decides q = 0 without dividing",
+         reciprocal), a plane or textbook triangle with |N.D| below the parallel tolerance \
+         (above 0 in every format) misses first, the robust sphere test decides q = 0 without \
+         dividing, the watertight triangle test divides by D's largest component (never 0) \
+         and by a det decided non-zero first (fixed point narrows a positive det below one \
+         unit to 0, but then its edge functions narrow to 0 too: 0/0, invalid)",
     );
-    if let Format::Fixed(_) = format {
+    if let (Format::Fixed(_), false) = (format, robust_triangles) {
         c.ignore(
             "counters.invalid",
             "in fixed point only a NaN input counts invalid (a negative discriminant is \
@@ -503,7 +507,7 @@ fn declare_answer_bins(c: &mut Coverage, format: Format) {
         "the nearest hit is a sphere around the origin",
     );
     c.declare("hit.tie", "two objects hit at the same depth (bits)");
-    declare_counter_bins(c, format);
+    declare_counter_bins(c, format, false);
 }
 
 /// One accelerator with its golden model and monitors, for a scene and its reload.

@@ -24,7 +24,7 @@ use super::checks::Violation;
 use super::coverage::Coverage;
 use super::exact::ExactReference;
 use super::monitor::Monitors;
-use super::random::{ShadowRay, Stimulus};
+use super::random::{ShadowRay, Stimulus, SLIVER_FIRST_GAP, SLIVER_HALF_LENGTH};
 use super::regression::{
     declare_counter_bins, exact_mismatch, Failure, VerifyConfig, VerifyError, VerifyReport,
     RAYS_PER_SCENE,
@@ -39,14 +39,30 @@ fn v(check: &'static str, ray: Option<u64>, detail: String) -> Violation {
     Violation { check, ray, detail }
 }
 
-/// The reason the stack bins cannot be hit in a fixed-point format, if they cannot.
+/// Whether `format` holds a sliver scene ([`super::random::BvhSceneKind::Slivers`]): floating point, or a fixed
+/// format whose range holds its coordinates (twice [`SLIVER_HALF_LENGTH`]) and whose
+/// resolution is a sixteenth of its least gap ([`SLIVER_FIRST_GAP`]) or finer.
+pub fn slivers_fit(format: Format) -> bool {
+    match format {
+        Format::Fixed(f) => {
+            f.max_value() >= 2.0 * SLIVER_HALF_LENGTH
+                && 2f64.powi(-(f.frac_bits() as i32)) <= SLIVER_FIRST_GAP / 16.0
+        }
+        _ => true,
+    }
+}
+
+/// The reason the stack bins cannot be hit in `format`, if they cannot.
 fn stack_unreachable(format: Format, depth: usize) -> Option<String> {
-    matches!(format, Format::Fixed(_)).then(|| {
+    (!slivers_fit(format)).then(|| {
         format!(
             "a stack deeper than the design's {depth} entries needs a hierarchy of more than \
-             {depth} levels with both children hit at each; the binned SAH splits so unevenly \
-             only when object sizes shrink about sqrt(n)-fold a level (over 1e21 overall), \
-             beyond {format}'s range"
+             {depth} levels with both children hit at each; the binned SAH splits that \
+             unevenly only for objects shrinking about sqrt(n)-fold a level (beyond \
+             {format}'s range) or for thin triangles at growing gaps (the sliver scene: \
+             coordinates to {} and gaps from {SLIVER_FIRST_GAP}, beyond {format}'s range or \
+             resolution)",
+            2.0 * SLIVER_HALF_LENGTH
         )
     })
 }
@@ -59,13 +75,15 @@ pub(super) fn run(cfg: &VerifyConfig) -> Result<VerifyReport, VerifyError> {
         ));
     };
     let depth = cfg.preset.traversal.as_ref().map_or(0, |t| t.stack_depth);
-    let deep = stack_unreachable(format, depth).is_none();
+    let deep = !matches!(format, Format::Fixed(_));
+    let slivers = slivers_fit(format);
     let mut stim = Stimulus::new(cfg.seed, cfg.constraints.clone());
     let mut rng = Pcg64::seed_from_u64(cfg.seed ^ 0x05ee_d0f5_cee5);
     let cov = Rc::new(RefCell::new(Coverage::new()));
     {
         let mut c = cov.borrow_mut();
-        declare_counter_bins(&mut c, format);
+        // Every session draws triangle scenes in turn (`BvhSceneKind::Mesh`).
+        declare_counter_bins(&mut c, format, cfg.algorithm == modules::Algorithm::Robust);
         c.declare(
             "hit.inside_origin",
             "the nearest hit is a sphere around the origin",
@@ -103,7 +121,7 @@ pub(super) fn run(cfg: &VerifyConfig) -> Result<VerifyReport, VerifyError> {
     let mut session = 0usize;
     let mut done = 0usize;
     while done < cfg.rays && report.failure.is_none() {
-        let first = stim.bvh_scene(session, deep);
+        let first = stim.bvh_scene(session, deep, slivers);
         session += 1;
         let window = WINDOWS[rng.random_range(0..WINDOWS.len())];
         let mut s = Session::new(cfg, &first.objects, window, &cov)?;
