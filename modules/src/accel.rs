@@ -89,14 +89,10 @@
 //! divider or square root serves one stage, in test order either way), and only where a
 //! request is made ahead: `robust`'s stage 3 reserves `v·v` a cycle ahead, at its entry, so in
 //! `At` a younger test can take a slot an older test's stage 5 asks for in the next cycle,
-//! which `Lt` gives the older test. Measured (*predicted* figures), `Lt` cycles against
-//! `At`'s: 0.000% on `scenes/many.pov` at 64x48 (251 objects) for `seed-shared` and
-//! `seed-parallel`, 1, 8 and 64 rays in flight, Sce-Mi and PCIe (12 workloads); on 24 random
-//! contention workloads (2-40 objects, every preset, both algorithms and links, 1-64 rays in
-//! flight; the test `lt_cycles_follow_at_on_random_contention_workloads` pins 5%) 0.000% on
-//! 23, worst -0.013% (one cycle in 7,592: 19 objects, `seed-parallel`, robust, 8 rays in
-//! flight). Before the arbiter, when same-cycle requests went in the kernel's order, the
-//! worst was -2.84%.
+//! which `Lt` gives the older test. The test `lt_cycles_follow_at_on_random_contention_workloads`
+//! holds `Lt`'s cycles within 5% of `At`'s on seeded random contention workloads; README.md's
+//! generated contention table gives the difference on `scenes/many.pov` (`seed-shared` and
+//! `seed-parallel`, 1, 8 and 64 rays in flight, Sce-Mi and PCIe).
 //!
 //! # Tracing and faults (`At`)
 //! Probes (recorded when the kernel records; [`AccelConfig::trace_rays`] limits recording to

@@ -279,8 +279,27 @@ fn mask_wall(stdout: &str) -> (String, usize) {
 /// The runs of [`verify_figures`]: the arguments after `rtaccel verify`.
 const VERIFY_RUNS: &[&[&str]] = &[
     &["--seed", "7", "--rays", "3000"],
+    &["--preset", "seed-naive", "--seed", "7", "--rays", "3000"],
     &["--preset", "seed-shared", "--seed", "7", "--rays", "3000"],
     &["--preset", "pipelined", "--seed", "7", "--rays", "3000"],
+    &["--preset", "seed-unsplit", "--seed", "7", "--rays", "3000"],
+    &[
+        "--preset",
+        "seed-lean-link",
+        "--seed",
+        "7",
+        "--rays",
+        "3000",
+    ],
+    &[
+        "--preset",
+        "seed-in-flight",
+        "--seed",
+        "7",
+        "--rays",
+        "3000",
+    ],
+    &["--preset", "seed-raygen", "--seed", "7", "--rays", "3000"],
     &["--preset", "bvh", "--seed", "7", "--rays", "3000"],
     &[
         "--preset", "bvh", "--format", "f32", "--seed", "7", "--rays", "3000",

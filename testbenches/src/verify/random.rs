@@ -670,6 +670,22 @@ impl Stimulus {
                     let off = (self.unit() - axis * self.unit().dot(axis)) * 0.2;
                     Ray::new(off, axis)
                 }
+                (BvhSceneKind::Mesh, Some(_)) if self.rng.random_bool(0.3) => {
+                    // Along an axis through a vertex or an edge's midpoint of a triangle (an
+                    // octahedron's are exact in every format): edge functions exactly 0, the
+                    // watertight test's refined ones.
+                    let t = objects[self.rng.random_range(0..objects.len())];
+                    let Shape::Triangle { p1, p2, p3 } = t else {
+                        return self.ray(objects);
+                    };
+                    let v = [p1, p2, p3];
+                    let i = self.rng.random_range(0..3);
+                    let w = [0.0, 0.5][self.rng.random_range(0..2)];
+                    let p = v[i] + (v[(i + 1) % 3] - v[i]) * w;
+                    let sign = if self.rng.random_bool(0.5) { 1.0 } else { -1.0 };
+                    let axis = self.axis() * sign;
+                    Ray::new(p - axis * 30.0, axis)
+                }
                 _ => self.ray(objects),
             })
             .collect()
