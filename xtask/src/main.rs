@@ -32,7 +32,8 @@ enum Task {
         /// List the generators and the files that use them, and exit.
         #[arg(long)]
         list: bool,
-        /// Build rtaccel with the dev profile instead of --release (slower runs, faster build).
+        /// Run the dev-profile programs `cargo test --workspace` builds instead of --release ones
+        /// (what the docs check under `cargo test` does; slower runs).
         #[arg(long)]
         debug: bool,
     },

@@ -22,23 +22,37 @@ pub enum Profile {
 }
 
 /// Builds `rtaccel` and the `psnr` example with cargo and returns their paths.
+///
+/// The dev profile takes the executables `cargo test --workspace` builds (its integration
+/// tests' `rtaccel`, its compiled examples): a `cargo build -p testbenches` resolves the
+/// dependencies' features without the dev-dependencies, so it would compile the workspace a
+/// second time, which under `cargo test --workspace` (where the docs check runs) costs more
+/// than the check itself. Inside that run the build is already done.
 pub fn build(root: &Path, profile: Profile) -> Result<(PathBuf, PathBuf), Error> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut cmd = Command::new(cargo);
-    cmd.current_dir(root).args([
-        "build",
-        "-q",
-        "-p",
-        "testbenches",
-        "--bin",
-        "rtaccel",
-        "--example",
-        "psnr",
-        "--message-format=json",
-    ]);
-    if profile == Profile::Release {
-        cmd.arg("--release");
-    }
+    cmd.current_dir(root);
+    match profile {
+        Profile::Release => cmd.args([
+            "build",
+            "-q",
+            "--release",
+            "-p",
+            "testbenches",
+            "--bin",
+            "rtaccel",
+            "--example",
+            "psnr",
+            "--message-format=json",
+        ]),
+        Profile::Dev => cmd.args([
+            "test",
+            "-q",
+            "--workspace",
+            "--no-run",
+            "--message-format=json",
+        ]),
+    };
     let out = cmd
         .output()
         .map_err(|e| format!("cannot run cargo build: {e}"))?;
@@ -53,7 +67,8 @@ pub fn build(root: &Path, profile: Profile) -> Result<(PathBuf, PathBuf), Error>
         let Ok(msg) = serde_json::from_str::<serde_json::Value>(line) else {
             continue;
         };
-        if msg["reason"] != "compiler-artifact" {
+        // Test harnesses of the same targets (`profile.test`) are not the programs.
+        if msg["reason"] != "compiler-artifact" || msg["profile"]["test"] == true {
             continue;
         }
         let (Some(name), Some(exe)) = (msg["target"]["name"].as_str(), msg["executable"].as_str())
