@@ -92,6 +92,7 @@ fn every_scene_parses_and_renders() {
         ("many.pov", 251),
         ("many-1k.pov", 1001),
         ("many-10k.pov", 10001),
+        ("mesh.pov", 222),
     ] {
         let scene = parse_file(path(name)).unwrap();
         assert_eq!(scene.objects.len(), objects, "{name}");
@@ -125,7 +126,7 @@ fn check_report_of_the_seed_scene() {
 #[test]
 fn f64_renders_match_pov_rays_own_renders() {
     for name in [
-        "seed", "spheres", "far", "grazing", "many", "many-1k", "features", "shapes",
+        "seed", "spheres", "far", "grazing", "many", "many-1k", "features", "shapes", "mesh",
     ] {
         let scene = parse_file(path(&format!("{name}.pov"))).unwrap();
         let r = render(
@@ -157,4 +158,34 @@ fn f64_renders_match_pov_rays_own_renders() {
             "{name}: {differing} pixels differ from POV-Ray"
         );
     }
+}
+
+/// The mesh scene (a `mesh2` terrain, a `mesh` of triangles, a `mesh` of smooth triangles on
+/// the host, a lone triangle) against POV-Ray 3.7.0's own render at 160x120
+/// (`povray +W160 +H120 -D -A`, committed as scenes/povray/mesh-160x120.png): at least 40 dB.
+#[test]
+fn mesh_scene_matches_pov_rays_own_render_at_160x120() {
+    let scene = parse_file(path("mesh.pov")).unwrap();
+    let needs = scene.needs();
+    assert_eq!(needs.triangles, 221, "the accelerator's triangles");
+    assert!(!scene.host_objects.is_empty(), "the smooth triangles");
+    let r = render(
+        &scene,
+        &mut SoftwareIntersector::new(),
+        &RenderOptions {
+            width: 160,
+            height: 120,
+        },
+        &mut |_, _| {},
+    )
+    .unwrap();
+    let ours = r.to_rgb8();
+    let pov = image::open(path("povray/mesh-160x120.png"))
+        .unwrap()
+        .to_rgb8();
+    let psnr = testbenches::render::psnr(&ours, &pov).unwrap();
+    assert!(
+        psnr.filter(|db| *db < 40.0).is_none(),
+        "mesh.pov: PSNR {psnr:?} dB against POV-Ray at 160x120"
+    );
 }

@@ -203,7 +203,7 @@ pub fn find(name: &str) -> Option<&'static Generator> {
 
 /// The scenes of the tables, in order.
 pub const SCENES: &[&str] = &[
-    "seed", "spheres", "far", "grazing", "many", "features", "shapes",
+    "seed", "spheres", "far", "grazing", "many", "features", "shapes", "mesh",
 ];
 
 /// A fenced block. Always with a language: in a Rust doc comment an untagged block would be
