@@ -68,6 +68,7 @@
 
 mod build;
 mod node;
+mod topology;
 mod traverse;
 
 use crate::geom::Shape;
@@ -75,6 +76,7 @@ use crate::geom::Shape;
 pub use node::{
     f32_down, f32_up, next_down, next_up, Aabb, Node, LINE_BYTES, NODE_BYTES, OBJECT_ENTRY_BYTES,
 };
+pub use topology::TopologyNode;
 pub use traverse::TraversalCounts;
 
 /// Centroid bins per split.
@@ -107,6 +109,14 @@ pub enum BvhError {
         /// The radius.
         radius: f64,
     },
+    /// A tree given to [`Bvh::from_topology`] is not one: a node reached twice or missing, an
+    /// object in no leaf or in two, an empty leaf, an unbounded object in a leaf, a leaf too
+    /// deep for the traversal's stack.
+    #[error("not a hierarchy over the objects: {reason}")]
+    Topology {
+        /// What is wrong.
+        reason: String,
+    },
     /// More objects than a `u32` index holds.
     #[error("{objects} objects; at most 2^32 - 1 can be indexed")]
     TooManyObjects {
@@ -129,6 +139,40 @@ impl Bvh {
     /// Builds the hierarchy over `shapes` (object index = position).
     pub fn build(shapes: &[Shape]) -> Result<Bvh, BvhError> {
         build::build(shapes)
+    }
+
+    /// The hierarchy over `shapes` whose tree another builder chose: `nodes[root]` and the
+    /// nodes below it, every bounded object (sphere, triangle) in exactly one leaf, no
+    /// unbounded one (planes go to [`Bvh::unbounded`] as in [`Bvh::build`]); the nodes laid
+    /// out depth first, `left` next to its parent, boxed as [`Bvh::build`] boxes its own, an
+    /// interior node's axis the one its children's centres lie farthest apart on. Leaves may
+    /// hold more than [`MAX_LEAF`] objects; no leaf may be [`STACK_DEPTH`] levels deep. With
+    /// no bounded object, `nodes` must be empty.
+    ///
+    /// ```
+    /// use glam::DVec3;
+    /// use modules::bvh::{Bvh, TopologyNode};
+    /// use modules::geom::Shape;
+    /// let shapes: Vec<Shape> = (0..3)
+    ///     .map(|k| Shape::Sphere { center: DVec3::new(k as f64 * 3.0, 0.0, 0.0), radius: 1.0 })
+    ///     .collect();
+    /// let tree = [
+    ///     TopologyNode::Interior { left: 1, right: 2 },
+    ///     TopologyNode::Leaf { objects: vec![2] },
+    ///     TopologyNode::Leaf { objects: vec![0, 1] },
+    /// ];
+    /// let bvh = Bvh::from_topology(&shapes, &tree, 0).unwrap();
+    /// assert_eq!(bvh.objects(), &[2, 0, 1]);
+    /// assert_eq!((bvh.nodes()[0].index, bvh.nodes()[0].axis), (2, 0));
+    /// let twice = [TopologyNode::Leaf { objects: vec![0, 1, 2, 2] }];
+    /// assert!(Bvh::from_topology(&shapes, &twice, 0).is_err());
+    /// ```
+    pub fn from_topology(
+        shapes: &[Shape],
+        nodes: &[TopologyNode],
+        root: u32,
+    ) -> Result<Bvh, BvhError> {
+        topology::from_topology(shapes, nodes, root)
     }
 
     /// The nodes, depth first, root first (empty when there are no bounded objects).

@@ -4,7 +4,9 @@
 
 use glam::DVec3;
 use modules::accel::{keep_nearest, BestHit};
-use modules::bvh::{Bvh, BvhError, Node, TraversalCounts, MAX_LEAF, NODE_BYTES, SAH_DEPTH};
+use modules::bvh::{
+    Bvh, BvhError, Node, TopologyNode, TraversalCounts, MAX_LEAF, NODE_BYTES, SAH_DEPTH,
+};
 use modules::datapath::{reference, REFERENCE_ALGORITHM};
 use modules::geom::{Ray, Shape, ShapeTag};
 use modules::Algorithm;
@@ -390,4 +392,178 @@ fn only_planes_and_bad_shapes() {
         "object 0 is a sphere of radius 0; the radius must be > 0"
     );
     assert_eq!(Bvh::build(&[far]), Err(BvhError::NonFinite { object: 0 }));
+}
+
+/// The tree of a built hierarchy as a topology (node `i`'s children: `i + 1` and `index`).
+fn topology_of(bvh: &Bvh) -> Vec<TopologyNode> {
+    bvh.nodes()
+        .iter()
+        .enumerate()
+        .map(|(i, n)| {
+            if n.is_leaf() {
+                let first = n.index as usize;
+                TopologyNode::Leaf {
+                    objects: bvh.objects()[first..first + n.count as usize].to_vec(),
+                }
+            } else {
+                TopologyNode::Interior {
+                    left: i as u32 + 1,
+                    right: n.index,
+                }
+            }
+        })
+        .collect()
+}
+
+/// A random tree over `objects`: random splits of a shuffled list, leaves of 1 to 6 objects,
+/// the nodes in a shuffled order (the root's index returned).
+fn random_topology(rng: &mut Rng, objects: &[u32]) -> (Vec<TopologyNode>, u32) {
+    let mut list = objects.to_vec();
+    for i in (1..list.len()).rev() {
+        list.swap(i, rng.below(i as u64 + 1) as usize);
+    }
+    let mut nodes = Vec::new();
+    fn split(rng: &mut Rng, list: &[u32], nodes: &mut Vec<TopologyNode>, depth: usize) -> u32 {
+        let at = nodes.len() as u32;
+        if list.len() <= 1 + rng.below(6) as usize || depth > 40 {
+            nodes.push(TopologyNode::Leaf {
+                objects: list.to_vec(),
+            });
+            return at;
+        }
+        nodes.push(TopologyNode::Leaf { objects: vec![] });
+        let mid = 1 + rng.below(list.len() as u64 - 1) as usize;
+        let left = split(rng, &list[..mid], nodes, depth + 1);
+        let right = split(rng, &list[mid..], nodes, depth + 1);
+        nodes[at as usize] = TopologyNode::Interior { left, right };
+        at
+    }
+    let root = split(rng, &list, &mut nodes, 0);
+    // Shuffle the node array, renumbering the children.
+    let n = nodes.len();
+    let mut order: Vec<usize> = (0..n).collect();
+    for i in (1..n).rev() {
+        order.swap(i, rng.below(i as u64 + 1) as usize);
+    }
+    let mut place = vec![0u32; n];
+    for (new, &old) in order.iter().enumerate() {
+        place[old] = new as u32;
+    }
+    let shuffled = order
+        .iter()
+        .map(|&old| match &nodes[old] {
+            TopologyNode::Interior { left, right } => TopologyNode::Interior {
+                left: place[*left as usize],
+                right: place[*right as usize],
+            },
+            leaf => leaf.clone(),
+        })
+        .collect();
+    (shuffled, place[root as usize])
+}
+
+/// `Bvh::from_topology` with the build's own tree gives the build's nodes (all but the axis);
+/// with random trees (leaves beyond `MAX_LEAF`, nodes in any order) the traversal still gives
+/// the brute-force answers; trees that are not a hierarchy over the objects are errors.
+#[test]
+fn another_builders_tree_is_laid_out_and_walked_as_ours() {
+    for seed in 0..12u64 {
+        let seed = 0x70B0_0000 + seed;
+        let mut rng = Rng::new(seed);
+        let shapes = random_scene(&mut rng);
+        let bvh = Bvh::build(&shapes).unwrap();
+        let same = Bvh::from_topology(&shapes, &topology_of(&bvh), 0).unwrap();
+        // The same nodes but for the axis byte (the build's is the axis it split on).
+        assert_eq!(same.nodes().len(), bvh.nodes().len(), "seed {seed:#x}");
+        for (k, (a, b)) in same.nodes().iter().zip(bvh.nodes()).enumerate() {
+            let a = Node { axis: b.axis, ..*a };
+            assert!(a == *b, "seed {seed:#x}, node {k}: {a:?} against {b:?}");
+        }
+        assert_eq!(same.object_bytes(), bvh.object_bytes(), "seed {seed:#x}");
+        assert_eq!(same.unbounded(), bvh.unbounded(), "seed {seed:#x}");
+        assert_eq!(same.depth(), bvh.depth(), "seed {seed:#x}");
+        let bounded: Vec<u32> = (0..shapes.len() as u32)
+            .filter(|&o| !matches!(shapes[o as usize], Shape::Plane { .. }))
+            .collect();
+        let (tree, root) = random_topology(&mut rng, &bounded);
+        let peer = Bvh::from_topology(&shapes, &tree, root).unwrap();
+        for k in 0..400 {
+            let ray = Ray::new(rng.vec(30.0), rng.dir());
+            let mut c = TraversalCounts::default();
+            let want = brute(&shapes, &ray, REFERENCE_ALGORITHM);
+            let got = peer.nearest(&ray, REFERENCE_ALGORITHM, &mut c);
+            assert_eq!(got, want, "seed {seed:#x}, ray {k}: {ray:?}");
+            let t_max = want.map_or(1e9, |b| b.hit.t * 1.5);
+            let first = peer.first_hit_below(&ray, t_max, REFERENCE_ALGORITHM, &mut c);
+            assert_eq!(first.is_some(), want.is_some(), "seed {seed:#x}, ray {k}");
+        }
+    }
+    let sphere = |x: f64| Shape::Sphere {
+        center: DVec3::new(x, 0.0, 0.0),
+        radius: 1.0,
+    };
+    let plane = Shape::Plane {
+        normal: DVec3::Y,
+        distance: -1.0,
+    };
+    let shapes = [sphere(0.0), sphere(3.0), plane];
+    let leaf = |objects: Vec<u32>| TopologyNode::Leaf { objects };
+    let pair = |left, right| TopologyNode::Interior { left, right };
+    let err = |nodes: &[TopologyNode], root| match Bvh::from_topology(&shapes, nodes, root)
+        .unwrap_err()
+    {
+        BvhError::Topology { reason } => reason,
+        e => panic!("{e}"),
+    };
+    assert_eq!(
+        err(&[leaf(vec![0])], 0),
+        "object 1 is in no leaf (1 of 2 bounded objects placed)"
+    );
+    assert_eq!(
+        err(&[leaf(vec![0, 1, 1])], 0),
+        "object 1 is in the tree twice"
+    );
+    assert_eq!(
+        err(&[leaf(vec![0, 1, 2])], 0),
+        "leaf 0: object 2 is unbounded (a plane)"
+    );
+    assert_eq!(
+        err(&[leaf(vec![0, 7])], 0),
+        "leaf 0: object 7 does not exist"
+    );
+    assert_eq!(
+        err(&[pair(1, 2), leaf(vec![0, 1]), leaf(vec![])], 0),
+        "leaf 2 is empty"
+    );
+    assert_eq!(
+        err(&[pair(1, 1), leaf(vec![0, 1])], 0),
+        "node 1 is reached twice"
+    );
+    assert_eq!(
+        err(&[pair(0, 1), leaf(vec![0, 1])], 0),
+        "node 0 is reached twice"
+    );
+    assert_eq!(
+        err(&[leaf(vec![0, 1])], 3),
+        "node 3 does not exist (1 nodes)"
+    );
+    // A chain deeper than the stack: node k's children are node k + 1 and a leaf of its own.
+    let depth = 70u32;
+    let mut chain: Vec<TopologyNode> = (0..depth).map(|k| pair(k + 1, depth + 1 + k)).collect();
+    chain.push(leaf(vec![0]));
+    chain.push(leaf(vec![1]));
+    chain.extend((1..depth).map(|_| leaf(vec![])));
+    assert_eq!(
+        err(&chain, 0),
+        "node 64 is at depth 64; the traversal's stack holds 64"
+    );
+    let only_planes = [plane];
+    assert!(Bvh::from_topology(&only_planes, &[], 0)
+        .unwrap()
+        .nodes()
+        .is_empty());
+    assert!(matches!(
+        Bvh::from_topology(&only_planes, &[leaf(vec![0])], 0),
+        Err(BvhError::Topology { .. })
+    ));
 }

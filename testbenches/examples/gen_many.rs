@@ -7,11 +7,17 @@
 //! cargo run -p testbenches --example gen_many -- 1k > scenes/many-1k.pov
 //! cargo run -p testbenches --example gen_many -- 10k > scenes/many-10k.pov
 //! ```
+//!
+//! Any count: `--spheres N` places `N` spheres as `scenes/many.pov` places its 250 (on its 20-unit
+//! square, with its seed); `--field N` as the fields place theirs (at their spacing, the field's
+//! side growing with `N`, with their seed).
 #![forbid(unsafe_code)]
 
 use std::io::Write;
 
-use testbenches::scenes::{field, many_spheres, FIELDS, MANY_SEED, MANY_SPHERES};
+use testbenches::scenes::{
+    field, field_of_spheres, many_spheres, FIELDS, FIELD_SEED, MANY_SEED, MANY_SPHERES,
+};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -21,7 +27,17 @@ fn main() {
             Some(text) => text,
             None => usage(&format!("unknown size `{size}`")),
         },
-        _ => usage("at most one argument"),
+        [kind, n] if kind == "--spheres" || kind == "--field" => match n.parse::<usize>() {
+            Ok(n) if (1..=10_000_000).contains(&n) => {
+                if kind == "--spheres" {
+                    many_spheres(n, MANY_SEED)
+                } else {
+                    field_of_spheres(n, FIELD_SEED)
+                }
+            }
+            _ => usage(&format!("bad count `{n}` (1 to 10,000,000)")),
+        },
+        _ => usage("expected at most one size, or --spheres N, or --field N"),
     };
     let mut out = std::io::stdout().lock();
     if let Err(e) = out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
@@ -36,7 +52,9 @@ fn usage(problem: &str) -> ! {
         .map(|(n, _, _)| n.trim_start_matches("many-"))
         .collect();
     eprintln!(
-        "gen_many: {problem}\nusage: gen_many [{}]  (no argument: scenes/many.pov)",
+        "gen_many: {problem}\nusage: gen_many [{}]  (no argument: scenes/many.pov)\n       \
+         gen_many --spheres N  (N spheres as scenes/many.pov places them, its seed)\n       \
+         gen_many --field N  (N spheres on the fields' grid, their seed)",
         sizes.join("|")
     );
     std::process::exit(2);

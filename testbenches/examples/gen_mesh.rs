@@ -26,9 +26,7 @@ fn main() {
     let (columns, rings) = match args.as_slice() {
         [] => DEFAULT,
         [c, r] => match (c.parse::<u32>(), r.parse::<u32>()) {
-            (Ok(c), Ok(r)) if c >= 3 && r >= 1 && u64::from(c) * u64::from(r) < 1 << 30 => {
-                (c, r)
-            }
+            (Ok(c), Ok(r)) if c >= 3 && r >= 1 && u64::from(c) * u64::from(r) < 1 << 30 => (c, r),
             _ => usage(&format!("bad COLUMNS RINGS `{c} {r}`")),
         },
         _ => usage("expected no argument or COLUMNS RINGS"),
@@ -70,7 +68,11 @@ fn bumpy_sphere_ply(columns: u32, rings: u32) -> Vec<u8> {
         let theta = PI * f64::from(ring) / f64::from(rings + 1);
         for col in 0..columns {
             let phi = 2.0 * PI * f64::from(col) / f64::from(columns);
-            let d = [theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin()];
+            let d = [
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                theta.sin() * phi.sin(),
+            ];
             vertices.push(point(d));
         }
     }

@@ -20,42 +20,17 @@ pub(super) fn build(shapes: &[Shape]) -> Result<Bvh, BvhError> {
             objects: shapes.len(),
         });
     }
-    let mut items = Vec::new();
+    let mut items = Vec::with_capacity(shapes.len());
     let mut unbounded = Vec::new();
     for (k, s) in shapes.iter().enumerate() {
         let object = k as u32;
-        match *s {
-            Shape::Sphere { center, radius } => {
-                if !(center.is_finite() && radius.is_finite()) {
-                    return Err(BvhError::NonFinite { object });
-                }
-                if radius <= 0.0 {
-                    return Err(BvhError::BadRadius { object, radius });
-                }
-                let c = center.to_array();
-                items.push(Item {
-                    object,
-                    bounds: Aabb::outward(c.map(|v| v - radius), c.map(|v| v + radius)),
-                    centroid: c,
-                });
-            }
-            Shape::Plane { normal, distance } => {
-                if !(normal.is_finite() && distance.is_finite()) {
-                    return Err(BvhError::NonFinite { object });
-                }
-                unbounded.push(object);
-            }
-            Shape::Triangle { p1, p2, p3 } => {
-                if !(p1.is_finite() && p2.is_finite() && p3.is_finite()) {
-                    return Err(BvhError::NonFinite { object });
-                }
-                let (lo, hi) = (p1.min(p2).min(p3), p1.max(p2).max(p3));
-                items.push(Item {
-                    object,
-                    bounds: Aabb::outward(lo.to_array(), hi.to_array()),
-                    centroid: ((lo + hi) * 0.5).to_array(),
-                });
-            }
+        match object_box(object, s)? {
+            Some((bounds, centroid)) => items.push(Item {
+                object,
+                bounds,
+                centroid,
+            }),
+            None => unbounded.push(object),
         }
     }
     let mut b = Builder {
@@ -73,6 +48,51 @@ pub(super) fn build(shapes: &[Shape]) -> Result<Bvh, BvhError> {
         shapes: shapes.to_vec(),
         depth: b.depth,
     })
+}
+
+/// Object `object`'s box and centroid, `None` for an unbounded one (a plane); an error for a
+/// non-finite coordinate or a radius that is not positive.
+pub(super) fn object_box(object: u32, s: &Shape) -> Result<Option<(Aabb, [f64; 3])>, BvhError> {
+    match *s {
+        Shape::Sphere { center, radius } => {
+            if !(center.is_finite() && radius.is_finite()) {
+                return Err(BvhError::NonFinite { object });
+            }
+            if radius <= 0.0 {
+                return Err(BvhError::BadRadius { object, radius });
+            }
+            let c = center.to_array();
+            let b = Aabb::outward(c.map(|v| v - radius), c.map(|v| v + radius));
+            Ok(Some((b, c)))
+        }
+        Shape::Plane { normal, distance } => {
+            if !(normal.is_finite() && distance.is_finite()) {
+                return Err(BvhError::NonFinite { object });
+            }
+            Ok(None)
+        }
+        Shape::Triangle { p1, p2, p3 } => {
+            if !(p1.is_finite() && p2.is_finite() && p3.is_finite()) {
+                return Err(BvhError::NonFinite { object });
+            }
+            let (lo, hi) = (p1.min(p2).min(p3), p1.max(p2).max(p3));
+            let b = Aabb::outward(lo.to_array(), hi.to_array());
+            Ok(Some((b, ((lo + hi) * 0.5).to_array())))
+        }
+    }
+}
+
+/// The axis along which the centres of boxes `a` and `b` lie farthest apart (the lowest on
+/// ties): an interior node's split axis when another builder chose the split.
+pub(super) fn widest_axis_of_centres(a: &Aabb, b: &Aabb) -> usize {
+    let d = |k: usize| ((a.min[k] + a.max[k]) - (b.min[k] + b.max[k])).abs();
+    let mut best = 0;
+    for k in 1..3 {
+        if d(k) > d(best) {
+            best = k;
+        }
+    }
+    best
 }
 
 struct Builder {
