@@ -4,16 +4,17 @@
 //! nearest wins, the first on ties).
 //!
 //! # Build
-//! Binned surface-area heuristic over the bounded objects (spheres, triangles): at each node the axis of
-//! the largest centroid extent (the lowest axis on ties) is cut into [`BINS`] equal bins and
-//! the [`BINS`]` − 1` planes between them are costed as
+//! Binned surface-area heuristic over the bounded objects (spheres, triangles): at each node each
+//! axis along which the centroids spread is cut into [`BINS`] equal bins and the [`BINS`]` − 1`
+//! planes between them are costed as
 //! `COST_TRAVERSAL + COST_OBJECT · (A_L·N_L + A_R·N_R) / A` (`A` surface areas, `N` object
 //! counts; [`COST_TRAVERSAL`] = 2, [`COST_OBJECT`] = 1: a visited interior node costs a ray-box
 //! test of each child, and a ray-box test and a ray-sphere test are about the same few
-//! multiply-adds, so the cost counts tests). The cheapest plane wins (the lowest on equal costs); a
-//! node of at most [`MAX_LEAF`] objects becomes a leaf when `COST_OBJECT · N` is no more than
-//! that. A node whose centroids all coincide is a leaf if it fits, else split at the median
-//! in object order; below depth [`SAH_DEPTH`] every split is an object median, so no leaf is
+//! multiply-adds, so the cost counts tests). The cheapest plane of the three axes wins (the lower
+//! axis, then the lower plane, on equal costs); a node of at most [`MAX_LEAF`] objects becomes a
+//! leaf when `COST_OBJECT · N` is no more than that. A node whose centroids all coincide is a
+//! leaf if it fits, else split at the median in object order along the axis of the widest
+//! centroid extent; below depth [`SAH_DEPTH`] every split is such a median, so no leaf is
 //! deeper than `SAH_DEPTH + 30` for up to 2³² objects and the traversal's stack of
 //! [`STACK_DEPTH`] entries cannot overflow. Partitions are stable and every decision is a
 //! deterministic `f64` computation: the same shapes give the same node array, byte for byte.
@@ -123,6 +124,12 @@ pub enum BvhError {
         /// Objects given.
         objects: usize,
     },
+}
+
+/// The box [`Bvh::build`] gives a shape (see the module docs), `None` for an unbounded one (a
+/// plane); an error for a non-finite coordinate or a radius that is not positive.
+pub fn object_bounds(shape: &Shape) -> Result<Option<Aabb>, BvhError> {
+    Ok(build::object_box(0, shape)?.map(|(b, _)| b))
 }
 
 /// A built hierarchy (see the module docs).

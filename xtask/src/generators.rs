@@ -115,6 +115,11 @@ pub const REGISTRY: &[Generator] = &[
         make: Make::Section(verify_figures),
     },
     Generator {
+        name: "bvh-sizes",
+        what: "the hierarchy's nodes and memory image on the many-sphere scenes (`rtaccel check --preset bvh`)",
+        make: Make::Section(bvh_sizes),
+    },
+    Generator {
         name: "stats-json",
         what: "the --stats JSON of the default job, wall-clock values masked",
         make: Make::Section(stats_json),
@@ -673,6 +678,54 @@ fn exit_status(t: &Tools) -> Result<String, Error> {
         ));
     }
     Ok(fenced("text", &out))
+}
+
+/// `rtaccel check SCENE --preset bvh` on the committed many-sphere scenes: the line naming
+/// the hierarchy's nodes and the memory image, as a table.
+fn bvh_sizes(t: &Tools) -> Result<String, Error> {
+    let mut out = String::from(
+        "| scene | objects | nodes | node bytes | memory image (nodes and object records), bytes |\n\
+         |---|---:|---:|---:|---:|\n",
+    );
+    for scene in ["many", "many-1k", "many-10k"] {
+        let path = format!("scenes/{scene}.pov");
+        let stdout = t.rtaccel_ok(&["check", &path, "--preset", "bvh"])?;
+        let line = stdout
+            .lines()
+            .find(|l| l.contains("in memory behind top.accel.trav"))
+            .ok_or_else(|| format!("rtaccel check {path}: no memory line"))?;
+        let word_before = |what: &str| -> Result<u64, Error> {
+            let words: Vec<&str> = line
+                .split([' ', ',', ':'])
+                .filter(|w| !w.is_empty())
+                .collect();
+            words
+                .windows(2)
+                .find(|w| w[1] == what)
+                .and_then(|w| w[0].parse().ok())
+                .ok_or_else(|| format!("rtaccel check {path}: no `{what}` in {line:?}"))
+        };
+        let objects: u64 = line
+            .strip_prefix("objects ")
+            .and_then(|r| r.split(' ').next())
+            .and_then(|n| n.parse().ok())
+            .ok_or_else(|| format!("rtaccel check {path}: no object count in {line:?}"))?;
+        let nodes = word_before("nodes")?;
+        let image = line
+            .rsplit("image ")
+            .next()
+            .and_then(|r| r.split(' ').next())
+            .and_then(|n| n.parse::<u64>().ok())
+            .ok_or_else(|| format!("rtaccel check {path}: no image size in {line:?}"))?;
+        out.push_str(&format!(
+            "| `{scene}.pov` | {} | {} | {} | {} |\n",
+            digits(objects),
+            digits(nodes),
+            digits(nodes * 32),
+            digits(image)
+        ));
+    }
+    Ok(out)
 }
 
 fn check_seed(t: &Tools) -> Result<String, Error> {

@@ -217,41 +217,46 @@ fn choose_split(items: &[Item], bounds: &Aabb, depth: usize) -> Split {
             Split::Median { axis }
         };
     }
-    let (lo, scale) = bin_mapping(items, axis);
-    let mut count = [0usize; BINS];
-    let mut boxes = [Aabb::EMPTY; BINS];
-    for it in items {
-        let k = bin_of(it.centroid[axis], lo, scale);
-        count[k] += 1;
-        boxes[k] = boxes[k].union(&it.bounds);
-    }
-    // Sweep from the right: area × count of bins plane..BINS.
-    let mut right = [(0.0f64, 0usize); BINS];
-    let (mut acc, mut acc_n) = (Aabb::EMPTY, 0);
-    for k in (1..BINS).rev() {
-        acc = acc.union(&boxes[k]);
-        acc_n += count[k];
-        right[k] = (acc.area(), acc_n);
-    }
     let parent = bounds.area();
-    let mut best: Option<(f64, usize)> = None;
-    let (mut acc, mut acc_n) = (Aabb::EMPTY, 0);
-    for plane in 1..BINS {
-        acc = acc.union(&boxes[plane - 1]);
-        acc_n += count[plane - 1];
-        let (ra, rn) = right[plane];
-        if acc_n == 0 || rn == 0 {
+    let mut best: Option<(f64, usize, usize)> = None;
+    for a in 0..3 {
+        let (lo, scale) = bin_mapping(items, a);
+        if !(scale.is_finite() && scale > 0.0) {
             continue;
         }
-        let cost =
-            COST_TRAVERSAL + COST_OBJECT * (acc.area() * acc_n as f64 + ra * rn as f64) / parent;
-        match best {
-            Some((c, _)) if c <= cost => {}
-            _ => best = Some((cost, plane)),
+        let mut count = [0usize; BINS];
+        let mut boxes = [Aabb::EMPTY; BINS];
+        for it in items {
+            let k = bin_of(it.centroid[a], lo, scale);
+            count[k] += 1;
+            boxes[k] = boxes[k].union(&it.bounds);
+        }
+        // Sweep from the right: area × count of bins plane..BINS.
+        let mut right = [(0.0f64, 0usize); BINS];
+        let (mut acc, mut acc_n) = (Aabb::EMPTY, 0);
+        for k in (1..BINS).rev() {
+            acc = acc.union(&boxes[k]);
+            acc_n += count[k];
+            right[k] = (acc.area(), acc_n);
+        }
+        let (mut acc, mut acc_n) = (Aabb::EMPTY, 0);
+        for plane in 1..BINS {
+            acc = acc.union(&boxes[plane - 1]);
+            acc_n += count[plane - 1];
+            let (ra, rn) = right[plane];
+            if acc_n == 0 || rn == 0 {
+                continue;
+            }
+            let cost = COST_TRAVERSAL
+                + COST_OBJECT * (acc.area() * acc_n as f64 + ra * rn as f64) / parent;
+            match best {
+                Some((c, _, _)) if c <= cost => {}
+                _ => best = Some((cost, a, plane)),
+            }
         }
     }
     match best {
-        Some((cost, plane)) if n > MAX_LEAF || cost < COST_OBJECT * n as f64 => {
+        Some((cost, axis, plane)) if n > MAX_LEAF || cost < COST_OBJECT * n as f64 => {
             Split::Binned { axis, plane }
         }
         Some(_) => Split::Leaf,
