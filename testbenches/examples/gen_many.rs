@@ -10,13 +10,15 @@
 //!
 //! Any count: `--spheres N` places `N` spheres as `scenes/many.pov` places its 250 (on its 20-unit
 //! square, with its seed); `--field N` as the fields place theirs (at their spacing, the field's
-//! side growing with `N`, with their seed).
+//! side growing with `N`, with their seed); `--cloud N` scatters `N` spheres of mixed sizes
+//! through a cube (`testbenches::scenes::cloud_of_spheres`).
 #![forbid(unsafe_code)]
 
 use std::io::Write;
 
 use testbenches::scenes::{
-    field, field_of_spheres, many_spheres, FIELDS, FIELD_SEED, MANY_SEED, MANY_SPHERES,
+    cloud_of_spheres, field, field_of_spheres, many_spheres, CLOUD_SEED, FIELDS, FIELD_SEED,
+    MANY_SEED, MANY_SPHERES,
 };
 
 fn main() {
@@ -27,17 +29,17 @@ fn main() {
             Some(text) => text,
             None => usage(&format!("unknown size `{size}`")),
         },
-        [kind, n] if kind == "--spheres" || kind == "--field" => match n.parse::<usize>() {
-            Ok(n) if (1..=10_000_000).contains(&n) => {
-                if kind == "--spheres" {
-                    many_spheres(n, MANY_SEED)
-                } else {
-                    field_of_spheres(n, FIELD_SEED)
-                }
+        [kind, n] if ["--spheres", "--field", "--cloud"].contains(&kind.as_str()) => {
+            match n.parse::<usize>() {
+                Ok(n) if (1..=10_000_000).contains(&n) => match kind.as_str() {
+                    "--spheres" => many_spheres(n, MANY_SEED),
+                    "--field" => field_of_spheres(n, FIELD_SEED),
+                    _ => cloud_of_spheres(n, CLOUD_SEED),
+                },
+                _ => usage(&format!("bad count `{n}` (1 to 10,000,000)")),
             }
-            _ => usage(&format!("bad count `{n}` (1 to 10,000,000)")),
-        },
-        _ => usage("expected at most one size, or --spheres N, or --field N"),
+        }
+        _ => usage("expected at most one size, or --spheres N, --field N or --cloud N"),
     };
     let mut out = std::io::stdout().lock();
     if let Err(e) = out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
@@ -54,7 +56,8 @@ fn usage(problem: &str) -> ! {
     eprintln!(
         "gen_many: {problem}\nusage: gen_many [{}]  (no argument: scenes/many.pov)\n       \
          gen_many --spheres N  (N spheres as scenes/many.pov places them, its seed)\n       \
-         gen_many --field N  (N spheres on the fields' grid, their seed)",
+         gen_many --field N  (N spheres on the fields' grid, their seed)\n       \
+         gen_many --cloud N  (N spheres of mixed sizes scattered through a cube)",
         sizes.join("|")
     );
     std::process::exit(2);
