@@ -1,6 +1,9 @@
 //! The accelerator model as the renderer's intersector, and a wall-clock timer around one.
 
+use std::cell::{OnceCell, RefCell};
 use std::time::{Duration, Instant};
+
+use sha2::{Digest, Sha256};
 
 use modules::accel::Accelerator;
 use modules::accel::RunError;
@@ -18,9 +21,14 @@ use crate::render::{BestHit, Intersector};
 /// checked to add up to the accelerator's own counts.
 pub struct AcceleratorIntersector {
     acc: Accelerator,
-    loaded: Vec<Shape>,
+    /// What was loaded: the shapes' count and SHA-256 ([`fingerprint`]), not a copy of them.
+    loaded: (usize, [u8; 32]),
     datapath: Datapath,
-    dp_shapes: Vec<DpShape>,
+    /// The shapes in the datapath's format, for the replica's per-ray exceptions: converted
+    /// when first needed (a design with a traversal unit replays its own walks instead).
+    dp_shapes: OnceCell<Vec<DpShape>>,
+    /// The shapes as loaded, until `dp_shapes` is made from them.
+    pending: RefCell<Option<Vec<Shape>>>,
     counters: Counters,
     last: Vec<Counters>,
     error: Option<JobError>,
@@ -35,17 +43,14 @@ impl AcceleratorIntersector {
     /// Wraps an accelerator elaborated for `shapes`.
     pub fn new(acc: Accelerator, shapes: &[Shape]) -> Result<Self, JobError> {
         let datapath = acc.datapath();
-        let mut c = Counters::default();
-        let dp_shapes = shapes
-            .iter()
-            .map(|s| datapath.load_shape(s, &mut c))
-            .collect();
         let counters = acc.stats().counters;
+        let pending = needs_replica(&acc).then(|| shapes.to_vec());
         Ok(AcceleratorIntersector {
             acc,
-            loaded: shapes.to_vec(),
+            loaded: fingerprint(shapes),
             datapath,
-            dp_shapes,
+            dp_shapes: OnceCell::new(),
+            pending: RefCell::new(pending),
             counters,
             last: Vec::new(),
             error: None,
@@ -79,12 +84,27 @@ impl AcceleratorIntersector {
             .map(|i| {
                 let mut c = if i == 0 { y0c } else { Counters::default() };
                 let ray = self.datapath.camera_ray(camera, y0, i, &mut c);
-                for s in &self.dp_shapes {
+                for s in self.dp_shapes() {
                     let _ = self.datapath.intersect(&ray, s, &mut c);
                 }
                 c
             })
             .collect()
+    }
+
+    /// The loaded shapes in the datapath's format (converted on first use; the conversion's
+    /// counts are the ShapeLoader's, already in the accelerator's).
+    fn dp_shapes(&self) -> &[DpShape] {
+        self.dp_shapes.get_or_init(|| {
+            let mut c = Counters::default();
+            self.pending
+                .borrow_mut()
+                .take()
+                .unwrap_or_default()
+                .iter()
+                .map(|s| self.datapath.load_shape(s, &mut c))
+                .collect()
+        })
     }
 
     /// The accelerator's counters since the last call.
@@ -168,7 +188,7 @@ impl AcceleratorIntersector {
             .map(|r| {
                 let mut c = Counters::default();
                 let ray = self.datapath.load_ray(r, &mut c);
-                for s in &self.dp_shapes {
+                for s in self.dp_shapes() {
                     let _ = self.datapath.intersect(&ray, s, &mut c);
                 }
                 c
@@ -179,16 +199,14 @@ impl AcceleratorIntersector {
 
 impl Intersector for AcceleratorIntersector {
     fn load(&mut self, shapes: &[Shape]) -> Result<(), String> {
-        if shapes == self.loaded.as_slice() {
+        let print = fingerprint(shapes);
+        if print == self.loaded {
             return Ok(());
         }
         self.acc.load_scene(shapes).map_err(|e| e.to_string())?;
-        let mut c = Counters::default();
-        self.dp_shapes = shapes
-            .iter()
-            .map(|s| self.datapath.load_shape(s, &mut c))
-            .collect();
-        self.loaded = shapes.to_vec();
+        self.dp_shapes = OnceCell::new();
+        *self.pending.borrow_mut() = needs_replica(&self.acc).then(|| shapes.to_vec());
+        self.loaded = print;
         self.counters = self.acc.stats().counters;
         Ok(())
     }
@@ -309,4 +327,31 @@ impl Intersector for Timed<'_> {
     fn take_ray_exceptions(&mut self) -> Option<Vec<Counters>> {
         self.inner.take_ray_exceptions()
     }
+}
+
+/// Whether per-ray exceptions need the shapes in the datapath's format: every design but one
+/// whose traversal unit replays its own walks (and whose primary rays come from the host).
+fn needs_replica(acc: &Accelerator) -> bool {
+    !acc.has_traversal() || acc.generates_rays()
+}
+
+/// The shapes' count and the SHA-256 of their coordinates' bits, in order (what
+/// [`AcceleratorIntersector`] remembers of a load instead of a copy).
+fn fingerprint(shapes: &[Shape]) -> (usize, [u8; 32]) {
+    let mut h = Sha256::new();
+    for s in shapes {
+        let (tag, words): (u8, Vec<f64>) = match *s {
+            Shape::Sphere { center, radius } => (0, vec![center.x, center.y, center.z, radius]),
+            Shape::Plane { normal, distance } => (1, vec![normal.x, normal.y, normal.z, distance]),
+            Shape::Triangle { p1, p2, p3 } => (
+                2,
+                vec![p1.x, p1.y, p1.z, p2.x, p2.y, p2.z, p3.x, p3.y, p3.z],
+            ),
+        };
+        h.update([tag]);
+        for w in words {
+            h.update(w.to_bits().to_le_bytes());
+        }
+    }
+    (shapes.len(), h.finalize().into())
 }

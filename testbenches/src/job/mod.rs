@@ -223,8 +223,8 @@ fn run_model(
     let t = Instant::now();
     let (acc, searched) = elaborate_searched(scene, config, bound)?;
     let elaborate_wall = t.elapsed();
-    let shapes = scene.shapes();
-    let mut ai = AcceleratorIntersector::new(acc, &shapes)?;
+    // The shapes only for the intersector's fingerprint: not kept through the render.
+    let mut ai = AcceleratorIntersector::new(acc, &scene.shapes())?;
     let rendered = render(scene, &mut ai, &config.render_options(), &mut |d, n| {
         progress(Pass::Accelerator, d, n)
     });
@@ -353,8 +353,8 @@ pub fn run_job_streamed(
     let (acc, searched) = elaborate_searched(scene, config, bound)?;
     let elaborate_wall = t.elapsed();
     on_elaborated(&acc);
-    let shapes = scene.shapes();
-    let mut ai = AcceleratorIntersector::new(acc, &shapes)?;
+    // The shapes only for the intersector's fingerprint: not kept through the render.
+    let mut ai = AcceleratorIntersector::new(acc, &scene.shapes())?;
     let mut image = RgbImage::new(width, height);
     let mut cmp = RowComparison::new(width, height);
     let row_bytes = width as usize * 3;

@@ -109,7 +109,8 @@ pub struct RenderSummary {
 /// ```
 pub struct RowRenderer<'s, 'i> {
     scene: &'s Scene,
-    shapes: Vec<Shape>,
+    /// Objects loaded into the intersector (the shapes themselves are not kept).
+    objects: usize,
     intersector: &'i mut dyn Intersector,
     width: u32,
     height: u32,
@@ -139,12 +140,11 @@ impl<'s, 'i> RowRenderer<'s, 'i> {
             return Err(RenderError::EmptyImage { width, height });
         }
         let shapes = scene.shapes();
+        let objects = shapes.len();
         intersector
             .load(&shapes)
-            .map_err(|reason| RenderError::Load {
-                objects: shapes.len(),
-                reason,
-            })?;
+            .map_err(|reason| RenderError::Load { objects, reason })?;
+        drop(shapes);
         let w = width as usize;
         let transmits = scene
             .textures
@@ -153,7 +153,7 @@ impl<'s, 'i> RowRenderer<'s, 'i> {
             .collect::<Vec<bool>>();
         Ok(RowRenderer {
             scene,
-            shapes,
+            objects,
             intersector,
             width,
             height,
@@ -178,7 +178,7 @@ impl<'s, 'i> RowRenderer<'s, 'i> {
         columns: &[usize],
         call: Call<'_>,
     ) -> Result<Vec<Option<BestHit>>, RenderError> {
-        let objects = self.shapes.len();
+        let objects = self.objects;
         for r in rays {
             self.max_abs_ray_origin = self.max_abs_ray_origin.max(r.origin.abs().max_element());
         }
