@@ -28,7 +28,10 @@ if ! command -v slurmctld >/dev/null || ! command -v slurmd >/dev/null ||
     apt-get install -y -q slurm-wlm munge >/dev/null
 fi
 if [ -z "${RTACCEL:-}" ]; then
-    (cd "$repo" && cargo build -q -p testbenches --bin rtaccel)
+    # The rtaccel that `cargo test --workspace` builds (CI runs this script after it, so this is
+    # no work there): a `cargo build -p testbenches` resolves the dependencies' features
+    # without the dev-dependencies and would compile the workspace again.
+    (cd "$repo" && cargo test -q --workspace --no-run)
     RTACCEL=${CARGO_TARGET_DIR:-$repo/target}/debug/rtaccel
     say "built $RTACCEL"
 fi
