@@ -259,10 +259,14 @@ fn a_killed_shard_resumes_without_recomputing_finished_configurations() {
     // Killed once four results are stored (the reference's timing and three configurations).
     let started = Instant::now();
     loop {
-        let n = results(&store)
-            .keys()
-            .filter(|k| k.ends_with(".json"))
-            .count();
+        // Names only: the run renames its temporary files while this looks.
+        let n = std::fs::read_dir(&store)
+            .map(|d| {
+                d.filter_map(|e| e.ok())
+                    .filter(|e| e.file_name().to_string_lossy().ends_with(".json"))
+                    .count()
+            })
+            .unwrap_or(0);
         if n >= 4 {
             break;
         }
