@@ -1,11 +1,14 @@
 //! The kernel: processes, the evaluate/update/delta/timed loop, run control and errors.
 //!
-//! Layers, each module using only those above it: `order` (the delta order), `process` (ids, flags, names), `batch`
+//! Layers, each module using only those above it: `order` (the delta order), `calls` (a
+//! method's call, and a method group's table of calls in runs of one closure type),
+//! `process` (ids, flags, names), `batch`
 //! (notification batches), `time_queue` (pending times), `scheduler` (run lists, event
 //! state, the trigger rule), `state` (the shared `Kernel` and its operations), `waiting` (dynamic sensitivity), then
 //! `error`, `deadlock`, `run_loop`, `handle` and `simulation` (the public API).
 
 mod batch;
+mod calls;
 mod control;
 mod deadlock;
 mod error;

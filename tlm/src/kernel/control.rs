@@ -84,7 +84,7 @@ impl Kernel {
         let mut inner = st.inner.borrow_mut();
         if let Some(Body::Method(f)) = inner.as_mut() {
             self.method_started(p);
-            f();
+            f.call();
         }
     }
 }

@@ -6,6 +6,7 @@ use std::pin::Pin;
 use std::rc::Rc;
 use std::task::{Context, Poll};
 
+use super::calls::Closure;
 use super::process::{Body, ProcId};
 use super::state::Kernel;
 use crate::event::Event;
@@ -108,9 +109,12 @@ impl SimHandle {
         f: F,
     ) -> ProcessId {
         // A method is a plain call: the kernel runs it to completion on each activation.
-        let id = self
-            .k
-            .add_process_with(name, Body::Method(Box::new(f)), true, dont_initialize);
+        let id = self.k.add_process_with(
+            name,
+            Body::Method(Box::new(Closure(f))),
+            true,
+            dont_initialize,
+        );
         if let [e] = sensitivity[..] {
             self.k.join_group(id, e);
         } else {

@@ -4,6 +4,8 @@
 use std::future::Future;
 use std::pin::Pin;
 
+use super::calls::{Call, GroupCalls, MethodCall};
+
 /// A process's dense index into the kernel's tables (bodies, flags, names): a slot. Run
 /// lists, the timed queue (whose words pack ids with event markers in 32 bits) and channels'
 /// waiter lists wake processes by bare slot, with no generation check on the hot paths. A
@@ -38,7 +40,7 @@ pub(crate) enum Body {
     /// A thread: its future, polled on each activation.
     Thread(Task),
     /// A method: a plain call on each activation, run to completion.
-    Method(Box<dyn FnMut()>),
+    Method(Call),
     /// A finished or killed process (or the idle process): nothing to run.
     Finished,
 }
@@ -54,12 +56,13 @@ pub(crate) fn finished() -> Task {
 /// the methods' calls in `methods`. A suspended thread's future is held by a gate whose own
 /// future takes its place; a suspended method's call is held by its gate, and `held` marks
 /// it (and a killed method). The calls of a method group's members move into the group's
-/// own table ([`GroupCalls`]) when its block first runs, so that a block is one loop over
-/// contiguous calls; `member` finds them there by slot.
+/// own table ([`GroupCalls`]) when its block first runs, so that a block is a loop over
+/// each run of unboxed closures of one type, called directly; `member` finds them there by
+/// slot.
 #[derive(Default)]
 pub(crate) struct Bodies {
     pub(crate) threads: Vec<Task>,
-    pub(crate) methods: Vec<Option<Box<dyn FnMut()>>>,
+    pub(crate) methods: Vec<Option<Call>>,
     pub(crate) held: Vec<bool>,
     /// By method group: its members' calls, in registration order.
     pub(crate) groups: Vec<GroupCalls>,
@@ -68,10 +71,6 @@ pub(crate) struct Bodies {
     pub(crate) member: Vec<(u32, u32)>,
 }
 
-/// The members of one method group with their calls, in registration order (a member's
-/// call is `None` while held: suspended or killed, as [`Bodies::held`] marks it).
-pub(crate) type GroupCalls = Vec<(ProcId, Option<Box<dyn FnMut()>>)>;
-
 /// Method group `g` (`members`: its members in registration order, as far as they joined,
 /// more than its table holds): the calls of the members not in its table yet move there
 /// from `methods` (a held member's call is `None` in both).
@@ -79,7 +78,7 @@ pub(crate) type GroupCalls = Vec<(ProcId, Option<Box<dyn FnMut()>>)>;
 #[inline(never)]
 pub(crate) fn join_group_calls(
     groups: &mut Vec<GroupCalls>,
-    methods: &mut [Option<Box<dyn FnMut()>>],
+    methods: &mut [Option<Call>],
     member: &mut [(u32, u32)],
     g: u32,
     members: &[ProcId],
@@ -91,8 +90,25 @@ pub(crate) fn join_group_calls(
     let table = &mut groups[gi];
     for &p in &members[table.len()..] {
         let at = u32::try_from(table.len()).expect("tlm: method group too large");
-        table.push((p, methods[p as usize].take()));
+        table.push(p, methods[p as usize].take());
         member[p as usize] = (g, at);
+    }
+}
+
+/// A method's call found by [`Bodies::method`]: boxed, or in its group's table.
+pub(crate) enum MethodRef<'a> {
+    Boxed(&'a mut dyn MethodCall),
+    Member(&'a mut dyn FnMut()),
+}
+
+impl MethodRef<'_> {
+    /// One activation.
+    #[inline(always)]
+    pub(crate) fn call(self) {
+        match self {
+            MethodRef::Boxed(f) => f.call(),
+            MethodRef::Member(f) => f(),
+        }
     }
 }
 
@@ -102,12 +118,12 @@ fn member_call<'a>(
     member: &[(u32, u32)],
     groups: &'a mut [GroupCalls],
     i: usize,
-) -> Option<&'a mut Box<dyn FnMut()>> {
+) -> Option<MethodRef<'a>> {
     let &(g, at) = member.get(i)?;
     if g == NO_GROUP {
         return None;
     }
-    groups[g as usize][at as usize].1.as_mut()
+    groups[g as usize].call(at as usize).map(MethodRef::Member)
 }
 
 impl Bodies {
@@ -157,7 +173,7 @@ impl Bodies {
     /// The call of method `i` (in its group's table if it moved there), unless held (or
     /// `i` is a thread).
     #[inline(always)]
-    pub(crate) fn method(&mut self, i: usize) -> Option<&mut Box<dyn FnMut()>> {
+    pub(crate) fn method(&mut self, i: usize) -> Option<MethodRef<'_>> {
         let Bodies {
             methods,
             member,
@@ -165,13 +181,13 @@ impl Bodies {
             ..
         } = self;
         match methods.get_mut(i) {
-            Some(Some(f)) => Some(f),
+            Some(Some(f)) => Some(MethodRef::Boxed(&mut **f)),
             Some(None) => member_call(member, groups, i),
             None => None,
         }
     }
     /// Take the call of method `i` out of wherever it is (to hold it).
-    fn take_call(&mut self, i: usize) -> Option<Box<dyn FnMut()>> {
+    fn take_call(&mut self, i: usize) -> Option<Call> {
         if let Some(f) = self.methods.get_mut(i)?.take() {
             return Some(f);
         }
@@ -179,7 +195,7 @@ impl Bodies {
         if g == NO_GROUP {
             return None;
         }
-        self.groups[g as usize][at as usize].1.take()
+        self.groups[g as usize].take(at as usize)
     }
     /// Whether slot `i` is a method whose call is held (suspended or killed).
     #[inline(always)]
@@ -187,14 +203,14 @@ impl Bodies {
         self.held.get(i).copied().unwrap_or(false)
     }
     /// Take method `i`'s call (to hold it); `None` for a thread.
-    pub(crate) fn take_method(&mut self, i: usize) -> Option<Box<dyn FnMut()>> {
+    pub(crate) fn take_method(&mut self, i: usize) -> Option<Call> {
         let f = self.take_call(i)?;
         self.held[i] = true;
         Some(f)
     }
     /// Slot `i` (a method if `method`) was killed: a method's call is dropped and held
     /// from now on. Returns what is dropped.
-    pub(crate) fn kill(&mut self, i: usize, method: bool) -> (Task, Option<Box<dyn FnMut()>>) {
+    pub(crate) fn kill(&mut self, i: usize, method: bool) -> (Task, Option<Call>) {
         let task = std::mem::replace(&mut self.threads[i], finished());
         let mut call = None;
         if method {

@@ -5,6 +5,7 @@ use std::cell::Cell;
 use std::task::{Context, Waker};
 
 use super::batch::Batch;
+use super::calls::{BlockCx, GroupCalls};
 use super::error::{Limit, RunStats, SimError};
 use super::process::{finished, join_group_calls, Bodies, ProcId, NO_PROC};
 use super::scheduler::{Sched, BLOCK_MARK};
@@ -414,7 +415,7 @@ impl Kernel {
                 self.current.set(p);
                 if let Some(f) = tasks.method(i) {
                     self.method_started(p);
-                    f();
+                    f.call();
                     false
                 } else if tasks.is_held(i) {
                     self.run_held_method(p);
@@ -523,7 +524,7 @@ impl Kernel {
             *left -= 1;
             self.current.set(p);
             self.method_started(p);
-            f();
+            f.call();
             if self.urgent.get() != 0 {
                 return true;
             }
@@ -554,7 +555,7 @@ impl Kernel {
             let evs = self.events.borrow();
             let ev = &evs[s.groups[g as usize].event as usize];
             let n = ev.grouped as usize;
-            if tasks.groups.get(g as usize).map_or(0, Vec::len) < n {
+            if tasks.groups.get(g as usize).map_or(0, GroupCalls::len) < n {
                 // Members joined since the block last ran: their calls move into the
                 // group's table.
                 block.clear();
@@ -568,39 +569,31 @@ impl Kernel {
             member,
             ..
         } = &mut *tasks;
-        if groups.get(g as usize).map_or(0, Vec::len) < n {
+        if groups.get(g as usize).map_or(0, GroupCalls::len) < n {
             join_group_calls(groups, methods, member, g, block);
         }
-        let table = &mut groups[g as usize][..n];
+        let table = &mut groups[g as usize];
+        debug_assert_eq!(table.len(), n);
         if (n as u64) > *left {
-            let members: Vec<ProcId> = table.iter().map(|&(p, _)| p).collect();
+            let members = table.procs(n);
             self.expand_block_at(g, &members, cur, *pos);
             return false;
         }
         *left -= n as u64;
         *pos += 1;
-        // The last registered first; the members not run yet are `rest`. One compare per
-        // call ends the loop at the table's start or at a process-control request (`urgent`
-        // is then above any count).
-        let mut rest = table;
-        while rest.len() > self.urgent.get() {
-            let Some(((p, call), front)) = std::mem::take(&mut rest).split_last_mut() else {
-                break;
-            };
-            let p = *p;
-            self.current.set(p);
-            match call {
-                Some(f) => f(),
-                // Held (suspended or killed): the only way a member's call leaves the table.
-                None => self.run_held_member(p),
-            }
-            rest = front;
-        }
+        // The last registered first, each closure called directly ([`GroupCalls::run`]);
+        // the members not run yet are the first `rest`.
+        let held = |p| self.run_held_member(p);
+        let rest = table.run(&BlockCx {
+            current: &self.current,
+            urgent: &self.urgent,
+            held: &held,
+        });
         if self.urgent.get() != 0 {
             // The members still to run go one by one, before the rest of `cur`.
-            *left += rest.len() as u64;
+            *left += rest as u64;
             *pos -= 1;
-            let members: Vec<ProcId> = rest.iter().map(|&(p, _)| p).collect();
+            let members = table.procs(rest);
             self.expand_block_at(g, &members, cur, *pos);
             return true;
         }
