@@ -291,9 +291,12 @@
 //! method group: while none of them is scheduled, waits on a `next_trigger` or is disabled,
 //! the event's trigger queues the whole group as one block entry, and the loop runs its
 //! members from the last registered to the first (the order the trigger would have queued
-//! them in) with no flag to set or clear per member (a clock edge's registers cost a call
-//! each: the members' calls move into the group's own table, members and calls side by
-//! side, when its block first runs, and the block walks that table from its end). Anything that needs the members one by one (a member notifying its own event
+//! them in) with no flag to set or clear per member. A clock edge's registers cost no call
+//! through a pointer: the members' closures move, unboxed, into the group's own table when
+//! its block first runs, in runs of consecutive members whose closures have one type (the
+//! closures of one `method(move || ...)` expression in a loop are one type), and the block
+//! walks each run from its end with a direct call, which the compiler inlines into the loop
+//! (a suspended or killed member splits its run around it). Anything that needs the members one by one (a member notifying its own event
 //! during the block, a process-control request, the activation limit, the end of a run)
 //! expands the block into its members first, so the order and the semantics are those of
 //! methods triggered one by one (tested against exactly that). A [`Signal`] keeps the value

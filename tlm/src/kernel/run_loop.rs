@@ -164,7 +164,10 @@ impl Kernel {
 
     /// The scheduler loop proper; `GENERAL` with methods (each evaluation phase alternates
     /// passes of methods and threads) or a run style other than [`RunStyle::Until`];
-    /// `REFERENCE` in [`DeltaOrder::Reference`](crate::DeltaOrder).
+    /// `REFERENCE` in [`DeltaOrder::Reference`](crate::DeltaOrder). Out of line: each
+    /// variant is a function of its own, so that the general loop's code does not weigh on
+    /// the plain loop's register allocation.
+    #[inline(never)]
     fn phases<const GENERAL: bool, const REFERENCE: bool>(
         &self,
         until: Option<SimTime>,
