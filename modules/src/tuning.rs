@@ -32,10 +32,12 @@ pub mod ranges;
 pub mod report;
 
 pub use crate::arith::signals::{
-    parse_tuned, read_tuned, Signal, SignalFormat, SignalFormatError, SignalFormats,
+    parse_tuned, read_tuned, Signal, SignalFormat, SignalFormatError, SignalFormats, SignalUnit,
     TunedFileError, TunedFormat, SIGNALS,
 };
-pub use crate::datapath::mixed::{MixedDatapath, MixedRay, MixedShape, SignalCounters};
+pub use crate::datapath::mixed::{
+    MixedCamera, MixedDatapath, MixedRay, MixedShape, MixedSlab, SignalCounters,
+};
 pub use cost::{format_resources, tuned_resources, tuned_units, uniform_resources, UnitCost};
 pub use ranges::{int_bits, static_bounds, Ranges};
 pub use report::tuned_intersect_report;

@@ -818,7 +818,8 @@ fn lt_cycles_follow_at_on_random_contention_workloads() {
     );
 }
 
-/// A format per signal group runs at every fidelity on the ObjectCache designs: the answers
+/// A format per signal group runs at every fidelity on the ObjectCache designs (spheres,
+/// a triangle, a plane): the answers
 /// are the per-signal datapath's own (every pair tested, nearest kept), the same at `at`,
 /// `lt` and untimed; narrower units take fewer cycles than `q16.16` where a recurrence or a
 /// product cascade shortens; a description with every group in `q16.16` is `q16.16`.
@@ -838,13 +839,15 @@ fn per_signal_formats_run_at_every_fidelity() {
     }
     let seed = 0x51_6e_a1u64;
     let mut rng = Rng::new(seed);
-    let scene: Vec<Shape> = (0..5)
-        .map(|k| {
-            if k < 4 {
-                random_sphere(&mut rng)
-            } else {
-                random_plane(&mut rng)
-            }
+    let scene: Vec<Shape> = (0..6)
+        .map(|k| match k {
+            0..4 => random_sphere(&mut rng),
+            4 => Shape::Triangle {
+                p1: rng.vec(6.0),
+                p2: rng.vec(6.0),
+                p3: rng.vec(6.0),
+            },
+            _ => random_plane(&mut rng),
         })
         .collect();
     let rays: Vec<Ray> = (0..40)
@@ -923,44 +926,87 @@ fn per_signal_formats_run_at_every_fidelity() {
     }
 }
 
-/// Per-signal formats are refused, with the reason, on a design whose camera or traversal
-/// unit works outside the per-signal test.
+/// Per-signal formats run on every shipped design, its camera unit and its traversal unit
+/// included: every group in `q16.16` gives `q16.16`'s answers, cycles and exceptions (the
+/// camera unit's rays, host rays, shadow rays through the traversal unit), and a narrow
+/// description runs and hits.
 #[test]
-fn per_signal_formats_need_an_objectcache_design_with_host_rays() {
+fn per_signal_formats_run_on_every_design() {
     use modules::format::{FixedFormat, FormatChoice};
+    use modules::geom::Camera;
     use modules::tuning::{Signal, SignalFormat, SignalFormats};
-    let mut f = SignalFormats::uniform(FixedFormat::Q16_16);
-    f.set(Signal::Dir, SignalFormat::new(2, 16).unwrap());
-    let scene = [sphere(10.0, 2.0)];
-    let mut refused = 0;
+    let mut narrow = SignalFormats::uniform(FixedFormat::Q16_16);
+    for (s, i, f) in [
+        (Signal::Dir, 2, 16),
+        (Signal::Box, 6, 10),
+        (Signal::Inv, 10, 12),
+        (Signal::Slab, 8, 12),
+        (Signal::Camera, 2, 14),
+        (Signal::Pixel, 8, 2),
+        (Signal::View, 3, 14),
+        (Signal::InvLength, 2, 16),
+    ] {
+        narrow.set(s, SignalFormat::new(i, f).unwrap());
+    }
+    let cam = Camera {
+        location: DVec3::new(0.0, 1.0, -6.0),
+        direction: DVec3::Z,
+        right: DVec3::new(1.33, 0.0, 0.0),
+        up: DVec3::Y,
+        width: 16,
+        height: 6,
+    };
+    let seed = 0x5e_6a_11u64;
+    let mut rng = Rng::new(seed);
+    let mut scene: Vec<Shape> = (0..12).map(|_| random_sphere(&mut rng)).collect();
+    scene.push(Shape::Triangle {
+        p1: DVec3::new(-3.0, -1.0, 4.0),
+        p2: DVec3::new(3.0, -1.0, 4.0),
+        p3: DVec3::new(0.0, 3.0, 5.0),
+    });
+    scene.push(random_plane(&mut rng));
+    let rays: Vec<Ray> = (0..30)
+        .map(|_| Ray::new(rng.vec(6.0), rng.vec(1.0).normalize()))
+        .collect();
+    let mut kinds = (0, 0);
     for &preset in Design::shipped() {
         let spec = preset.spec();
-        let config = AccelConfig {
-            format: FormatChoice::Signals(f),
-            check_device: false,
-            ..AccelConfig::new(preset)
-        };
-        match Accelerator::elaborate(config, &scene) {
-            Ok(_) => assert!(
-                spec.camera.is_none() && spec.traversal.is_none(),
-                "{preset}"
-            ),
-            Err(e) => {
-                assert!(
-                    spec.camera.is_some() || spec.traversal.is_some(),
-                    "{preset}: {e}"
-                );
-                assert!(
-                    e.to_string().contains("per-signal formats"),
-                    "{preset}: {e}"
-                );
-                refused += 1;
+        kinds.0 += usize::from(spec.camera.is_some());
+        kinds.1 += usize::from(spec.traversal.is_some());
+        let run = |format| {
+            let mut acc = Accelerator::elaborate(
+                AccelConfig {
+                    format,
+                    check_device: false,
+                    ..AccelConfig::new(preset)
+                },
+                &scene,
+            )
+            .unwrap_or_else(|e| panic!("seed {seed:#x} {preset}: {e}"));
+            let mut out = Vec::new();
+            if acc.generates_rays() {
+                for j in [0, 3, 5] {
+                    out.push(acc.find_primary_intersections(&cam, j).unwrap());
+                }
             }
-        }
+            out.push(acc.find_intersections(&rays).unwrap());
+            let st = acc.stats();
+            (out, st.cycles, st.counters, st.overflows_discarded)
+        };
+        let exact = run(FormatChoice::Exact("q16.16".parse().unwrap()));
+        let uniform = run(FormatChoice::Signals(SignalFormats::uniform(
+            FixedFormat::Q16_16,
+        )));
+        assert_eq!(uniform, exact, "seed {seed:#x} {preset}");
+        let (answers, _, _, _) = run(FormatChoice::Signals(narrow));
+        assert!(
+            answers.iter().flatten().any(Option::is_some),
+            "seed {seed:#x} {preset}: no hits"
+        );
     }
     assert!(
-        refused >= 2,
-        "a camera design and the bvh design are shipped"
+        kinds.0 >= 1 && kinds.1 >= 1,
+        "a camera design and a traversal design are shipped"
     );
 }
 

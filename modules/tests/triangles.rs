@@ -1,7 +1,8 @@
 //! Triangles through the accelerator: every shipped design at every fidelity gives the
 //! untimed answers (the datapath's), `Lt` is within 5% of `At`'s cycles, the
 //! tests are counted per shape, the triangle path is elaborated only when the scene has
-//! triangles, and a design without triangle units or a per-signal format refuses them.
+//! triangles, a design without triangle units refuses them, and a per-signal format tests
+//! them.
 
 use glam::DVec3;
 use modules::accel::{AccelConfig, Accelerator, Design, ElabError, Fidelity};
@@ -175,7 +176,7 @@ fn triangle_path_only_when_the_scene_has_triangles() {
 }
 
 #[test]
-fn triangles_need_units_and_one_format() {
+fn triangles_need_units_in_any_format() {
     let shapes = scene(DVec3::new(0.0, 0.0, 4.0));
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -208,14 +209,13 @@ fn triangles_need_units_and_one_format() {
         modules::tuning::Signal::Dir,
         modules::tuning::SignalFormat::new(2, 20).unwrap(),
     );
+    // A format per signal group tests them too.
     let config = AccelConfig {
         format: FormatChoice::Signals(f),
+        check_device: false,
         ..AccelConfig::new(Design::seed_parallel())
     };
-    assert!(matches!(
-        Accelerator::elaborate(config, &shapes),
-        Err(ElabError::Config(_))
-    ));
+    assert!(Accelerator::elaborate(config, &shapes).is_ok());
     // One format is fine, and a scene without triangles keeps its message sizes.
     let ok = Accelerator::elaborate(
         AccelConfig {

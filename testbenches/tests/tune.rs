@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use common::{for_cases, RngExt};
-use modules::tuning::TunedFormat;
+use modules::tuning::{Signal, TunedFormat};
 use testbenches::render::RenderOptions;
 use testbenches::scene::{parse_file, parse_str, Scene};
 use testbenches::tune::{tune, TuneConfig, TuneOutcome};
@@ -82,10 +82,18 @@ fn search_is_deterministic_and_pinned_on_two_scenes() {
         let b = tune(&s, &cfg).unwrap();
         assert_eq!(a, b, "{name}: two runs differ");
         let c = a.chosen();
+        // The sphere and plane groups are pinned; the others (triangle, traversal and
+        // camera groups) are unused on this design and scene: no fraction bits.
+        let text = c.format.to_string();
+        let (pinned, rest) = text.split_once(",edge=").unwrap_or((&text, ""));
         assert_eq!(
-            (c.format.to_string().as_str(), c.resources.dsp, c.resources.luts),
+            (pinned, c.resources.dsp, c.resources.luts),
             (format, dsp, luts),
             "{name}"
+        );
+        assert!(
+            rest.split(',').all(|g| g.ends_with(".0")),
+            "{name}: {rest}"
         );
         check_requirement(name, &a);
     }
@@ -288,7 +296,8 @@ fn format_files_reach_intersect_and_render() {
         json.contains(r#""format":"origin=q12.12,dir=q2.16,"#),
         "{json}"
     );
-    // A per-signal file elaborates on the ObjectCache designs, each unit at its widths...
+    // A per-signal file elaborates on every design, each unit at its widths: the
+    // ObjectCache designs, the traversal unit's and the camera unit's.
     let out = rtaccel(&["check", "scenes/seed.pov", "--format", p]);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
@@ -297,11 +306,26 @@ fn format_files_reach_intersect_and_render() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(text.contains("format origin=q12.12,dir=q2.16,"), "{text}");
-    // ... and is refused, with the reason, where a traversal unit works outside it.
-    let out = rtaccel(&["check", "scenes/seed.pov", "--preset", "bvh", "--format", p]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("per-signal formats"), "{err}");
+    for preset in ["bvh", "seed-raygen"] {
+        let out = rtaccel(&[
+            "check",
+            "scenes/seed.pov",
+            "--preset",
+            preset,
+            "--format",
+            p,
+        ]);
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success(),
+            "{preset}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            text.contains("format origin=q12.12,dir=q2.16,"),
+            "{preset}: {text}"
+        );
+    }
     // One format for every group is that format.
     g = "[signals]\ndefault = \"q12.20\"\n".to_string();
     let (_d2, uniform) = temp_file("tuned.toml", &g);
@@ -391,10 +415,9 @@ fn a_rerun_of_the_same_search_is_read_back() {
     assert!(e4.contains("renders of"), "{e4}");
 }
 
-/// `--format auto` on a design whose traversal or camera unit works outside the per-signal
-/// test searches the uniform formats only, meets the requirement among them, and the
-/// accelerator runs its choice; on an ObjectCache design it is `tune`'s own choice, and a
-/// second resolve in the same cache directory reads it.
+/// `--format auto` searches per signal group on every design (its camera and traversal
+/// units included), meets the requirement, and the accelerator runs its choice: `tune`'s own
+/// choice, which a second resolve in the same cache directory reads.
 #[test]
 fn auto_is_the_search_and_respects_the_design() {
     use modules::accel::Design;
@@ -405,19 +428,23 @@ fn auto_is_the_search_and_respects_the_design() {
         height: 24,
     };
     let dir = tempfile::tempdir().unwrap();
-    for design in [Design::seed_parallel(), Design::preset("bvh").unwrap()] {
+    for design in [
+        Design::seed_parallel(),
+        Design::preset("bvh").unwrap(),
+        Design::preset("seed-raygen").unwrap(),
+    ] {
         let config = search_config(size, design, modules::Algorithm::Robust);
-        let per_signal = design.spec().traversal.is_none() && design.spec().camera.is_none();
-        assert_eq!(config.per_signal, per_signal, "{design}");
+        assert!(config.per_signal, "{design}");
         let o = tune(&s, &config).unwrap();
         check_requirement(&format!("seed.pov on {design}"), &o);
-        if !per_signal {
-            assert!(
-                o.candidates
-                    .iter()
-                    .all(|c| matches!(c.format, TunedFormat::Uniform(_))),
-                "{design}: uniform candidates only"
-            );
+        assert!(
+            o.candidates
+                .iter()
+                .any(|c| matches!(c.format, TunedFormat::Signals(_))),
+            "{design}: per-signal candidates"
+        );
+        if design.spec().camera.is_some() {
+            assert!(o.used.contains(&Signal::View), "{design}: {:?}", o.used);
         }
         let first = resolve(&s, &config, Some(dir.path())).unwrap();
         assert_eq!(first.format, o.chosen().format, "{design}");

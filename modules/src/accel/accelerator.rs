@@ -1,7 +1,6 @@
 //! [`Accelerator`]: elaboration for a scene (presets, fidelities, only the shape paths the
 //! scene uses), scene loads, batches of rays and the figures of the runs so far.
 
-use crate::arith::signals::TunedFormat;
 use std::cell::{Cell, RefCell};
 use std::collections::VecDeque;
 use std::rc::Rc;
@@ -128,20 +127,6 @@ impl Accelerator {
         let format = config
             .format
             .resolve(shapes, config.rays_bound, config.algorithm)?;
-        if let TunedFormat::Signals(_) = format {
-            if traversal || config.preset.spec().camera.is_some() {
-                return Err(ElabError::Config(format!(
-                    "{}: per-signal formats are modeled for the ObjectCache designs with rays \
-                     from the host (this design has a {}); give one format (f64, f32, qI.F)",
-                    config.preset.name(),
-                    if traversal {
-                        "traversal unit"
-                    } else {
-                        "camera unit"
-                    }
-                )));
-            }
-        }
         let dp = Datapath::of(format, config.algorithm).with_t_range(config.t_min, f64::INFINITY);
         let paths = paths_of(shapes);
         triangle_path_supported(&config, format, paths)?;

@@ -551,17 +551,17 @@ fn build_of(b: UnitBuild) -> Build {
     }
 }
 
-/// The operand widths of `op` with a format per signal group: a product's `(a, b)`, a
-/// divider's `(quotient, divisor)`, a root's `(root, 0)` (the table in
+/// The operand widths of `op` with a format per signal group and `algorithm`: a product's
+/// `(a, b)`, a divider's `(quotient, divisor)`, a root's `(root, 0)` (the table in
 /// [`crate::tuning::cost`]).
-pub(crate) fn operand_widths(op: Op, f: &SignalFormats) -> (u32, u32) {
+pub(crate) fn operand_widths(op: Op, f: &SignalFormats, algorithm: Algorithm) -> (u32, u32) {
     use Signal as G;
     let w = |s: Signal| f.get(s).width();
     match op {
-        Op::PlaneDen => (w(G::Normal), w(G::Dir)),
-        Op::PlaneNum => (w(G::Normal), w(G::Origin)),
+        Op::PlaneDen | Op::TriDen => (w(G::Normal), w(G::Dir)),
+        Op::PlaneNum | Op::TriNum => (w(G::Normal), w(G::Origin)),
         Op::PlaneDiv => (w(G::T), w(G::Den)),
-        Op::PlanePoint | Op::SpherePoint => (w(G::T), w(G::Dir)),
+        Op::PlanePoint | Op::SpherePoint | Op::TriPoint => (w(G::T), w(G::Dir)),
         Op::SphereB => (w(G::M), w(G::Dir)),
         Op::SphereMm => (w(G::M), w(G::M)),
         Op::SphereR2 => (w(G::Shape), w(G::Shape)),
@@ -570,20 +570,29 @@ pub(crate) fn operand_widths(op: Op, f: &SignalFormats) -> (u32, u32) {
         Op::SphereVv => (w(G::V), w(G::V)),
         Op::SphereSqrt => (w(G::Sqrt), 0),
         Op::SphereDiv => (w(G::T), w(G::Q)),
-        // Triangles are not modeled per signal group (the accelerator refuses them): their
-        // operations are costed at the widest groups they would read.
-        Op::TriDen | Op::TriNum | Op::TriT | Op::TriShear | Op::TriZ | Op::TriPoint => {
-            (w(G::Shape).max(w(G::T)), w(G::Dir).max(w(G::Origin)))
-        }
-        Op::TriInside | Op::TriXy | Op::TriEdges => (w(G::Shape), w(G::Shape)),
-        Op::TriRcp | Op::TriDiv => (w(G::T), w(G::Shape)),
+        Op::TriInside => (w(G::Edge), w(G::Edge)),
+        Op::TriDiv => match algorithm {
+            Algorithm::Textbook => (w(G::T), w(G::Den)),
+            Algorithm::Robust => (w(G::T), w(G::Det)),
+        },
+        Op::TriRcp => (w(G::Rcp), w(G::Dir)),
+        Op::TriShear => (w(G::Dir), w(G::Rcp)),
+        Op::TriXy => (w(G::Shear), w(G::Rel)),
+        Op::TriEdges => (w(G::Sheared), w(G::Sheared)),
+        Op::TriZ => (w(G::Rcp), w(G::Rel)),
+        Op::TriT => (w(G::Uvw), w(G::Z)),
     }
 }
 
 /// `op`'s widths as a unit of `kind` takes them: a product's wider operand on the wider
 /// (25- or 27-bit) port; a recurrence's as they are.
-pub(crate) fn port_widths(kind: UnitKind, op: Op, f: &SignalFormats) -> (u32, u32) {
-    let (a, b) = operand_widths(op, f);
+pub(crate) fn port_widths(
+    kind: UnitKind,
+    op: Op,
+    f: &SignalFormats,
+    algorithm: Algorithm,
+) -> (u32, u32) {
+    let (a, b) = operand_widths(op, f, algorithm);
     if kind.is_recurrence() {
         (a, b)
     } else {
@@ -611,7 +620,7 @@ pub(crate) fn stage_unit_widths(
             .flat_map(|step| step.iter())
         {
             let unit = spec.unit_of(op);
-            let ab = port_widths(unit.kind, op, f);
+            let ab = port_widths(unit.kind, op, f, algorithm);
             match widths.iter_mut().find(|(n, _)| *n == unit.name) {
                 Some((_, w)) => *w = (w.0.max(ab.0), w.1.max(ab.1)),
                 None => widths.push((unit.name.as_str(), ab)),

@@ -1,6 +1,6 @@
 //! What the triangle path asks of an elaboration: a design with units for its operations
-//! (they are optional in a design file) and one format (triangles are not modeled per signal
-//! group, see [`crate::datapath::mixed`]).
+//! (they are optional in a design file). Any format will do: one format, or one per signal
+//! group ([`crate::datapath::mixed`]).
 
 use crate::arith::signals::TunedFormat;
 use crate::geom::{Paths, ShapeTag};
@@ -8,10 +8,10 @@ use crate::geom::{Paths, ShapeTag};
 use super::config::AccelConfig;
 use super::error::ElabError;
 
-/// `Ok` unless `paths` has triangles that `config`'s design or `format` cannot test.
+/// `Ok` unless `paths` has triangles that `config`'s design cannot test (every format can).
 pub(crate) fn triangle_path_supported(
     config: &AccelConfig,
-    format: TunedFormat,
+    _format: TunedFormat,
     paths: Paths,
 ) -> Result<(), ElabError> {
     if !paths.has(ShapeTag::Triangle) {
@@ -22,11 +22,6 @@ pub(crate) fn triangle_path_supported(
             design: config.preset.name().to_string(),
             path: ShapeTag::Triangle,
         });
-    }
-    if let TunedFormat::Signals(_) = format {
-        return Err(ElabError::Config(
-            "triangles are modeled in one format (f64, f32, qI.F), not per signal group".into(),
-        ));
     }
     Ok(())
 }

@@ -6,23 +6,51 @@
 //! [`crate::datapath`]; a group holds one `qI.F` format, `I` integer bits (sign included) and
 //! `F` fraction bits, `I >= 1`, `I + F <= 64`.
 //!
-//! | group | registers | textbook | robust | plane |
-//! |---|---|---|---|---|
-//! | `origin` | ray origin `O` | yes | yes | yes |
-//! | `dir` | ray direction `D` | yes | yes | yes |
-//! | `shape` | sphere centre and radius, plane distance | yes | yes | yes |
-//! | `normal` | plane normal `N` | | | yes |
-//! | `m` | `m = O − C` | yes | yes | |
-//! | `b` | `b = m·D` (dot-product output), and `−b` | yes | yes | |
-//! | `c` | `c = m·m − r²` | `W` bits | *wide* | |
-//! | `disc` | `Δ` | `W` bits | *wide* | |
-//! | `sqrt` | `s = √Δ` | yes | yes | |
-//! | `v` | `v = m − b·D` | | yes | |
-//! | `q` | `q = −b ∓ s` | | yes | |
-//! | `den` | `N·D` (dot-product output) | | | yes |
-//! | `num` | `dist − N·O` | | | *wide* |
-//! | `t` | roots, quotients (`c/q`, `num/den`), `t_min`, `t_max` | yes | yes | yes |
-//! | `point` | hit point `O + t·D` | yes | yes | yes |
+//! | group | registers | sphere textbook | sphere robust | plane | triangle textbook | triangle robust |
+//! |---|---|---|---|---|---|---|
+//! | `origin` | ray origin `O` | yes | yes | yes | yes | yes |
+//! | `dir` | ray direction `D` | yes | yes | yes | yes | yes |
+//! | `shape` | sphere centre and radius, plane distance, triangle vertices and distance | yes | yes | yes | yes | yes |
+//! | `normal` | plane normal `N`, triangle normal | | | yes | yes | (loaded) |
+//! | `m` | `m = O − C` | yes | yes | | | |
+//! | `b` | `b = m·D` (dot-product output), and `−b` | yes | yes | | | |
+//! | `c` | `c = m·m − r²` | `W` bits | *wide* | | | |
+//! | `disc` | `Δ` | `W` bits | *wide* | | | |
+//! | `sqrt` | `s = √Δ` | yes | yes | | | |
+//! | `v` | `v = m − b·D` | | yes | | | |
+//! | `q` | `q = −b ∓ s` | | yes | | | |
+//! | `den` | `N·D` (dot-product output) | | | yes | yes | |
+//! | `num` | the depth's dividend: `dist − N·O`, `−(dist + N·O)`, `T` | | | *wide* | *wide* | *wide* |
+//! | `t` | roots, quotients (`c/q`, `num/den`, `T/det`), `t_min`, `t_max` | yes | yes | yes | yes | yes |
+//! | `point` | hit point `O + t·D` (and a textbook triangle's projected `(s, u)`) | yes | yes | yes | yes | yes |
+//! | `edge` | the edge tests' differences `Pa − Pb`, `Pa − (s, u)` | | | | yes | |
+//! | `rcp` | `Sz = 1/D.kz` (divider output) | | | | | yes |
+//! | `shear` | `Sx = D.kx·Sz`, `Sy = D.ky·Sz` | | | | | yes |
+//! | `rel` | `A, B, C = P − O` | | | | | yes |
+//! | `sheared` | `Ax = A.kx − Sx·A.kz`, `Ay`, ... `Cy` | | | | | yes |
+//! | `uvw` | edge functions `U`, `V`, `W`, truncated after their signs are taken | | | | | yes |
+//! | `det` | `det = U + V + W`, truncated after its zero test | | | | | yes |
+//! | `z` | `Sz·A.kz`, `Sz·B.kz`, `Sz·C.kz` | | | | | yes |
+//!
+//! The traversal unit's slab test ([`crate::datapath::slab`]) and the camera unit
+//! ([`crate::datapath::camera`]) have groups of their own; the ray they read (the slab
+//! test) or write (the camera) is in `origin` and `dir`:
+//!
+//! | group | registers | unit |
+//! |---|---|---|
+//! | `box` | a node's box bounds `lo`, `hi`, rounded outwards | traversal |
+//! | `inv` | `1/D` per axis (divider output) | traversal |
+//! | `slab` | the depths `(lo − o)·inv`, `(hi − o)·inv` (truncated, then widened), `t_near`, `t_far`; `t_min`, `t_max` | traversal |
+//! | `camera` | the camera's `direction`, `right`, `up` (its `location` is the rays' `origin`) | camera |
+//! | `pixel` | image width and height, the counters `i + ½`, `j + ½`, and `h − (j + ½)` | camera |
+//! | `offset` | the screen offsets `x0`, `y0` | camera |
+//! | `view` | `v = direction + x0·right + y0·up` | camera |
+//! | `length` | `√(v·v)` | camera |
+//! | `inv_length` | `1/√(v·v)` (the rays' `dir` is `v·inv_length`) | camera |
+//!
+//! The triangle steps are those of [`crate::datapath::triangle`]: the edge tests' products
+//! (`textbook`) and the edge functions and their sum (`robust`) are compared exactly, at the
+//! full width of their products, before any register cuts them.
 //!
 //! A *wide* group is an accumulator register, as the uniform datapath keeps it: a group
 //! given as `qI.F` holds `2F` fraction bits in `2(I + F) + 2` bits (at most 128), so that a
@@ -40,6 +68,17 @@
 //! Unknown keys, unknown groups, a missing group without `default`, integer bits below 1,
 //! negative fraction bits and widths beyond 64 bits are errors located at
 //! `file:line:column`.
+//!
+//! The groups from `edge` on (the triangle path's, the traversal unit's and the camera
+//! unit's, added after the sphere and plane groups) are optional: a file without them (one
+//! written before they existed) still reads.
+//! A missing optional group takes `default` if the table has one, else the *nominal*
+//! format of the groups given ([`SignalFormats::nominal`]: their one format if they all
+//! have one supported fixed format, else `q16.16` if every one fits 32 bits, else
+//! `q32.32`), the format such a file's datapath built every unit outside the sphere and
+//! plane test in. So a file giving every group one format stays that uniform format, and
+//! an older per-signal file runs the triangle path, the traversal unit and the camera in
+//! the uniform format its other units had. `rtaccel tune` writes every group.
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -86,10 +125,61 @@ pub enum Signal {
     T,
     /// The hit point.
     Point,
+    /// `textbook` triangles: the edge tests' differences `Pa − Pb`, `Pa − (s, u)`.
+    Edge,
+    /// `robust` triangles: the reciprocal `Sz = 1/D.kz`.
+    Rcp,
+    /// `robust` triangles: the shear `Sx`, `Sy`.
+    Shear,
+    /// `robust` triangles: the vertices relative to the origin, `P − O`.
+    Rel,
+    /// `robust` triangles: the sheared vertex coordinates.
+    Sheared,
+    /// `robust` triangles: the edge functions `U`, `V`, `W` (truncated).
+    Uvw,
+    /// `robust` triangles: the determinant `U + V + W` (truncated).
+    Det,
+    /// `robust` triangles: the scaled vertex depths `Sz·A.kz`, ...
+    Z,
+    /// Traversal unit: a node's box bounds, rounded outwards.
+    Box,
+    /// Traversal unit: the reciprocal direction `1/D` per axis.
+    Inv,
+    /// Traversal unit: the slab depths `t1`, `t2` (truncated, widened), `t_near`, `t_far`
+    /// and the slab unit's `t_min`, `t_max`.
+    Slab,
+    /// Camera unit: the camera's `direction`, `right` and `up`.
+    Camera,
+    /// Camera unit: the image width and height, the pixel counters `i + ½`, `j + ½` and
+    /// `h − (j + ½)`.
+    Pixel,
+    /// Camera unit: the screen offsets `x0`, `y0`.
+    Offset,
+    /// Camera unit: the direction before normalising, `v = direction + x0·right + y0·up`.
+    View,
+    /// Camera unit: its length `√(v·v)`.
+    Length,
+    /// Camera unit: the reciprocal length `1/√(v·v)`.
+    InvLength,
 }
 
 /// Number of signal groups.
-pub const SIGNALS: usize = 15;
+pub const SIGNALS: usize = 32;
+
+/// Which unit of the accelerator holds a group's registers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SignalUnit {
+    /// The intersect test (sphere, plane and triangle paths).
+    Test,
+    /// The traversal unit's slab test.
+    Traversal,
+    /// The camera unit.
+    Camera,
+}
+
+/// The groups every `[signals]` table must give (or cover by `default`): those of the
+/// sphere and plane paths; the later ones are optional (module docs).
+pub const REQUIRED_SIGNALS: usize = 15;
 
 impl Signal {
     /// Every group, in the order of the module docs (and of `tuned.toml`).
@@ -109,6 +199,23 @@ impl Signal {
         Signal::Num,
         Signal::T,
         Signal::Point,
+        Signal::Edge,
+        Signal::Rcp,
+        Signal::Shear,
+        Signal::Rel,
+        Signal::Sheared,
+        Signal::Uvw,
+        Signal::Det,
+        Signal::Z,
+        Signal::Box,
+        Signal::Inv,
+        Signal::Slab,
+        Signal::Camera,
+        Signal::Pixel,
+        Signal::Offset,
+        Signal::View,
+        Signal::Length,
+        Signal::InvLength,
     ];
 
     /// Its name in `tuned.toml`.
@@ -129,6 +236,23 @@ impl Signal {
             Signal::Num => "num",
             Signal::T => "t",
             Signal::Point => "point",
+            Signal::Edge => "edge",
+            Signal::Rcp => "rcp",
+            Signal::Shear => "shear",
+            Signal::Rel => "rel",
+            Signal::Sheared => "sheared",
+            Signal::Uvw => "uvw",
+            Signal::Det => "det",
+            Signal::Z => "z",
+            Signal::Box => "box",
+            Signal::Inv => "inv",
+            Signal::Slab => "slab",
+            Signal::Camera => "camera",
+            Signal::Pixel => "pixel",
+            Signal::Offset => "offset",
+            Signal::View => "view",
+            Signal::Length => "length",
+            Signal::InvLength => "inv_length",
         }
     }
 
@@ -151,18 +275,58 @@ impl Signal {
         }
     }
 
-    /// Whether the datapath uses the group with `algorithm` on the shape paths in use
-    /// (`[sphere, plane]` or [`Paths`]; triangles, not tested per group, read `origin`,
-    /// `dir` and `shape` and give `t` and `point`).
+    /// The unit that holds the group's registers (`origin` and `dir` are the ray's, read by
+    /// every unit; the camera unit writes them).
+    pub const fn unit(self) -> SignalUnit {
+        match self {
+            Signal::Box | Signal::Inv | Signal::Slab => SignalUnit::Traversal,
+            Signal::Camera
+            | Signal::Pixel
+            | Signal::Offset
+            | Signal::View
+            | Signal::Length
+            | Signal::InvLength => SignalUnit::Camera,
+            _ => SignalUnit::Test,
+        }
+    }
+
+    /// Whether a `[signals]` table may leave the group out (module docs).
+    pub const fn is_optional(self) -> bool {
+        self.index() >= REQUIRED_SIGNALS
+    }
+
+    /// Whether the intersect test uses the group with `algorithm` on the shape paths in use
+    /// (`[sphere, plane]` or [`Paths`]); the traversal and camera units' groups
+    /// ([`Signal::unit`]) are not the test's (false).
     pub fn is_used(self, algorithm: Algorithm, paths: impl Into<Paths>) -> bool {
         let Paths([sphere, plane, triangle]) = paths.into();
+        let textbook_tri = triangle && algorithm == Algorithm::Textbook;
+        let robust_tri = triangle && algorithm == Algorithm::Robust;
         match self {
             Signal::Origin | Signal::Dir | Signal::Shape | Signal::T | Signal::Point => {
                 sphere || plane || triangle
             }
-            Signal::Normal | Signal::Den | Signal::Num => plane,
+            Signal::Normal | Signal::Den => plane || textbook_tri,
+            Signal::Num => plane || triangle,
             Signal::M | Signal::B | Signal::C | Signal::Disc | Signal::Sqrt => sphere,
             Signal::V | Signal::Q => sphere && algorithm == Algorithm::Robust,
+            Signal::Edge => textbook_tri,
+            Signal::Rcp
+            | Signal::Shear
+            | Signal::Rel
+            | Signal::Sheared
+            | Signal::Uvw
+            | Signal::Det
+            | Signal::Z => robust_tri,
+            Signal::Box
+            | Signal::Inv
+            | Signal::Slab
+            | Signal::Camera
+            | Signal::Pixel
+            | Signal::Offset
+            | Signal::View
+            | Signal::Length
+            | Signal::InvLength => false,
         }
     }
 }
@@ -332,12 +496,24 @@ impl SignalFormats {
     /// holding every group's width (`q16.16` up to 32 bits, else `q32.32`): what a unit outside
     /// the per-signal test is built in.
     pub fn nominal(&self) -> FixedFormat {
-        self.as_uniform().unwrap_or(if self.max_width() <= 32 {
-            FixedFormat::Q16_16
-        } else {
-            FixedFormat::Q32_32
-        })
+        nominal_of(&self.0)
     }
+}
+
+/// [`SignalFormats::nominal`] of some groups' formats.
+fn nominal_of(formats: &[SignalFormat]) -> FixedFormat {
+    let uniform = formats.first().and_then(|&f| {
+        if formats.iter().any(|&g| g != f) {
+            return None;
+        }
+        FixedFormat::new(f.int_bits(), f.frac_bits()).ok()
+    });
+    let widest = formats.iter().map(|f| f.width()).max().unwrap_or(0);
+    uniform.unwrap_or(if widest <= 32 {
+        FixedFormat::Q16_16
+    } else {
+        FixedFormat::Q32_32
+    })
 }
 
 /// What `--format FILE` names: a uniform format, or a format per signal group.
@@ -537,7 +713,7 @@ pub fn parse_tuned(file: &str, text: &str) -> Result<TunedFormat, TunedFileError
                 int_bits: 1,
                 frac_bits: 0,
             }; SIGNALS];
-            for sig in Signal::ALL {
+            for sig in Signal::ALL.into_iter().filter(|s| !s.is_optional()) {
                 out[sig.index()] = match (given[sig.index()], default) {
                     (Some(f), _) | (None, Some(f)) => f,
                     (None, None) => {
@@ -549,6 +725,22 @@ pub fn parse_tuned(file: &str, text: &str) -> Result<TunedFormat, TunedFileError
                         ))
                     }
                 };
+            }
+            // Optional groups: as given, else `default`, else the nominal format of the
+            // groups given (module docs).
+            let given_formats: Vec<SignalFormat> = Signal::ALL
+                .into_iter()
+                .filter_map(|s| {
+                    if s.is_optional() {
+                        given[s.index()]
+                    } else {
+                        Some(out[s.index()])
+                    }
+                })
+                .collect();
+            let nominal = SignalFormat::of_fixed(nominal_of(&given_formats));
+            for sig in Signal::ALL.into_iter().filter(|s| s.is_optional()) {
+                out[sig.index()] = given[sig.index()].or(default).unwrap_or(nominal);
             }
             Ok(TunedFormat::Signals(SignalFormats(out)))
         }
@@ -595,6 +787,49 @@ mod tests {
         );
         let u = parse_tuned("t.toml", "[signals]\ndefault = \"q12.20\"").unwrap();
         assert_eq!(u.as_uniform(), Some("q12.20".parse().unwrap()));
+    }
+
+    #[test]
+    fn optional_groups_default_to_the_nominal_format() {
+        // A file of the sphere and plane groups only, as written before the triangle groups.
+        let mut old = String::from("[signals]\n");
+        for sig in Signal::ALL.into_iter().filter(|s| !s.is_optional()) {
+            let f = if sig == Signal::Dir {
+                "q2.16"
+            } else {
+                "q12.20"
+            };
+            old.push_str(&format!("{} = \"{f}\"\n", sig.name()));
+        }
+        let TunedFormat::Signals(g) = parse_tuned("t.toml", &old).unwrap() else {
+            panic!("per-signal");
+        };
+        assert_eq!(g.get(Signal::Dir), "q2.16".parse().unwrap());
+        // Every group within 32 bits and not one format: q16.16.
+        assert_eq!(g.get(Signal::Uvw), "q16.16".parse().unwrap());
+        let wide = old.replace("q12.20", "q24.20");
+        let TunedFormat::Signals(g) = parse_tuned("t.toml", &wide).unwrap() else {
+            panic!("per-signal");
+        };
+        assert_eq!(g.get(Signal::Edge), "q32.32".parse().unwrap());
+        // One format everywhere stays that uniform format.
+        let one = old.replace("q2.16", "q12.20");
+        let u = parse_tuned("t.toml", &one).unwrap();
+        assert_eq!(u.as_uniform(), Some("q12.20".parse().unwrap()));
+        // `default` covers the optional groups too; a given one is kept.
+        let d = parse_tuned(
+            "t.toml",
+            "[signals]\ndefault = \"q12.20\"\ndet = \"q30.10\"\n",
+        )
+        .unwrap();
+        let TunedFormat::Signals(g) = d else {
+            panic!("per-signal");
+        };
+        assert_eq!(g.get(Signal::Z), "q12.20".parse().unwrap());
+        assert_eq!(g.get(Signal::Det), "q30.10".parse().unwrap());
+        // A bad optional group is located as any other.
+        let (l, c, m) = err(&format!("{old}uvw = \"q70.2\"\n"));
+        assert_eq!((l, c), (REQUIRED_SIGNALS + 2, 7), "{m}");
     }
 
     #[test]

@@ -18,6 +18,10 @@
 //! `f64` every step is the host's own IEEE operation in the host's order (glam's
 //! `normalize` is `v · (1 / √(v·v))`), so the rays are bit-identical to the host's.
 //!
+//! A per-signal datapath ([`Datapath::per_signal`]) generates the rays with a format per
+//! signal group (`camera`, `pixel`, `offset`, `view`, `length`, `inv_length`; the rays in
+//! `origin` and `dir`), as [`crate::datapath::mixed`] emulates its registers.
+//!
 //! ```
 //! use glam::DVec3;
 //! use modules::datapath::{Counters, Datapath};
@@ -42,6 +46,8 @@ use crate::arith::scalar::{with_scalar, Scalar};
 use crate::geom::Camera;
 
 use super::intersect::Datapath;
+use super::mixed::camera::MixedCamera;
+use super::mixed::SignalCounters;
 use super::registers::{vec_of, words, DpRay};
 
 /// The camera as the camera unit holds it (raw words of the format).
@@ -57,6 +63,10 @@ pub struct DpCamera {
     /// The pixel counters' limits.
     pub(crate) width: u32,
     pub(crate) height: u32,
+    /// Loaded by a per-signal datapath: the fraction bits of `origin` (the location),
+    /// `camera` (the vectors) and `pixel` (width and height); the words hold the groups'
+    /// values ([`crate::datapath::mixed`]).
+    pub(crate) signal_fracs: Option<[u8; 3]>,
 }
 
 impl DpCamera {
@@ -78,6 +88,24 @@ impl Datapath {
     /// Convert the camera message (every value rounded to nearest, out-of-range values
     /// counted and saturated, NaN counted as invalid).
     pub fn load_camera(&self, cam: &Camera, c: &mut Counters) -> DpCamera {
+        if let Some(m) = self.mixed() {
+            let mut sc = SignalCounters::default();
+            let r = m.load_camera(cam, &mut sc);
+            *c += sc.total();
+            let w = |v: [i64; 3]| v.map(|x| x as u64);
+            return DpCamera {
+                format: self.format(),
+                location: w(r.location),
+                direction: w(r.direction),
+                right: w(r.right),
+                up: w(r.up),
+                width_word: r.width as u64,
+                height_word: r.height as u64,
+                width: cam.width,
+                height: cam.height,
+                signal_fracs: Some(m.camera_fracs()),
+            };
+        }
         with_scalar!(self.format(), S => DpCamera {
             format: self.format(),
             location: words::<S>(cam.location, c),
@@ -88,11 +116,18 @@ impl Datapath {
             height_word: S::from_host(f64::from(cam.height), c).to_word(),
             width: cam.width,
             height: cam.height,
+            signal_fracs: None,
         })
     }
 
     /// Row `j`'s offset `y0 = (h − (j + ½)) / h − ½`.
     pub fn camera_row(&self, cam: &DpCamera, j: u32, c: &mut Counters) -> RowOffset {
+        if let Some(m) = self.mixed() {
+            let mut sc = SignalCounters::default();
+            let y0 = m.camera_row(&regs_of(cam), j, &mut sc);
+            *c += sc.total();
+            return y0;
+        }
         with_scalar!(self.format(), S => {
             let h = S::from_word(cam.height_word);
             let half = S::from_host(0.5, c);
@@ -103,7 +138,32 @@ impl Datapath {
 
     /// The primary ray of column `i` in the row of offset `y0`, in the datapath's format.
     pub fn camera_ray(&self, cam: &DpCamera, y0: RowOffset, i: u32, c: &mut Counters) -> DpRay {
+        if let Some(m) = self.mixed() {
+            let mut sc = SignalCounters::default();
+            let r = m.camera_ray(&regs_of(cam), y0, i, &mut sc);
+            *c += sc.total();
+            let (origin, dir, fracs) = r.to_words();
+            return DpRay {
+                format: self.format(),
+                origin,
+                dir,
+                signal_fracs: Some(fracs),
+            };
+        }
         with_scalar!(self.format(), S => camera_ray_as::<S>(cam, y0, i, c))
+    }
+}
+
+/// A per-signal camera's registers from its words.
+fn regs_of(cam: &DpCamera) -> MixedCamera {
+    let i = |v: [u64; 3]| v.map(|x| x as i64);
+    MixedCamera {
+        location: i(cam.location),
+        direction: i(cam.direction),
+        right: i(cam.right),
+        up: i(cam.up),
+        width: cam.width_word as i64,
+        height: cam.height_word as i64,
     }
 }
 

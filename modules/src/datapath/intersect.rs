@@ -43,9 +43,9 @@ impl Datapath {
 
     /// The datapath with a format per signal group ([`MixedDatapath`]), with
     /// [`Datapath::format`] the narrowest supported uniform fixed format holding every group
-    /// (`q16.16` up to 32 bits, else `q32.32`), which only what the per-signal test does not
-    /// reach uses (nothing in the ObjectCache designs; the accelerator refuses a camera or a
-    /// traversal unit with per-signal formats). `t_max` is `+inf`.
+    /// (`q16.16` up to 32 bits, else `q32.32`), nominal only: the test, the camera unit
+    /// ([`Datapath::load_camera`]) and the slab test built for it
+    /// ([`crate::datapath::SlabUnit::for_datapath`]) work per group. `t_max` is `+inf`.
     pub fn per_signal(formats: SignalFormats, algorithm: Algorithm) -> Datapath {
         let nominal = Format::Fixed(formats.nominal());
         Datapath {
@@ -66,6 +66,11 @@ impl Datapath {
     /// The per-signal formats, if this is a per-signal datapath.
     pub fn signal_formats(&self) -> Option<SignalFormats> {
         self.signals.map(|m| m.formats())
+    }
+
+    /// The per-signal datapath, if this is one.
+    pub fn mixed(&self) -> Option<&MixedDatapath> {
+        self.signals.as_ref()
     }
 
     /// A datapath with explicit bounds. Depth bounds are rounded to the format so that its
@@ -96,8 +101,8 @@ impl Datapath {
 
     /// The same datapath accepting sphere roots in `(t_min, t_max]` and plane depths in
     /// `[t_min, t_max]`. A per-signal datapath has no `t_max` register: it takes `t_min` and
-    /// keeps `t_max = +inf` (all the accelerator asks of it; the shadow rays' bound is the
-    /// traversal unit's, which refuses per-signal formats).
+    /// keeps `t_max = +inf` (all the accelerator asks of it: the traversal unit compares a
+    /// shadow ray's hits with its bound on the host's side).
     pub fn with_t_range(self, t_min: f64, t_max: f64) -> Datapath {
         if let Some(m) = self.signals {
             return Datapath {

@@ -30,9 +30,13 @@
 //! operations, so the results and the counters' totals are the same (test
 //! `uniform_is_the_uniform_datapath`).
 //!
-//! Triangles are held (their vertices in `shape`) but not tested per signal group: a test
-//! counts `invalid` in `t` and misses, and the accelerator refuses per-signal formats for a
-//! scene with triangles (give one format).
+//! Triangles are tested as [`crate::datapath::triangle`] tests them (`textbook`, POV-Ray
+//! 3.7's test; `robust`, the watertight one), a register per group of the triangle path
+//! (`edge`; `rcp`, `shear`, `rel`, `sheared`, `uvw`, `det`, `z`; the table of
+//! [`crate::arith::signals`]): comparisons and sign tests on exact products and sums
+//! (`textbook`'s edge tests; `robust`'s edge functions and determinant) before any register
+//! cuts them, as the uniform datapath decides them on its accumulator (test
+//! `uniform_triangles_are_the_uniform_datapath`).
 //!
 //! Where a depth is beyond `t`'s range (a plane almost parallel to the ray, robust's `c/q` for
 //! a small `q`) the divider's overflow is a miss (robust keeps `t1 = q`), as in the uniform
@@ -43,10 +47,22 @@ use glam::DVec3;
 use crate::algorithm::Algorithm;
 use crate::arith::counters::Counters;
 use crate::datapath::registers::DpShapeKind;
-use crate::datapath::{Bounds, Miss, Outcome};
+use crate::datapath::triangle::TriangleSetup;
+use crate::datapath::{Bounds, Outcome};
 use crate::geom::{Hit, Ray, Shape, ShapeTag};
 
 use crate::arith::signals::{Signal, SignalFormats, SIGNALS};
+
+pub(crate) mod camera;
+mod emulation;
+
+pub use camera::MixedCamera;
+pub use slab::MixedSlab;
+pub mod slab;
+mod sphere_plane;
+mod triangle;
+
+use emulation::{addsub, from_host, fx, fx3, host3, load3, mul, reg, stored, Ctx, Fx, Reg};
 
 /// Exceptions counted per signal group.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -75,214 +91,6 @@ impl SignalCounters {
     }
 }
 
-/// A register's shape: width and fraction bits (a group's, or its wide accumulator's).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct Reg {
-    width: u32,
-    frac: u32,
-    signal: Signal,
-}
-
-impl Reg {
-    fn max(self) -> i128 {
-        if self.width >= 128 {
-            i128::MAX
-        } else {
-            (1i128 << (self.width - 1)) - 1
-        }
-    }
-    fn min(self) -> i128 {
-        if self.width >= 128 {
-            i128::MIN
-        } else {
-            -(1i128 << (self.width - 1))
-        }
-    }
-}
-
-/// A value in the container: raw bits and fraction bits.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-struct Fx {
-    raw: i128,
-    frac: u32,
-}
-
-impl Fx {
-    const fn zero(frac: u32) -> Fx {
-        Fx { raw: 0, frac }
-    }
-    fn to_host(self) -> f64 {
-        self.raw as f64 * (2f64).powi(-(self.frac as i32))
-    }
-}
-
-/// The counters of one test, per group.
-struct Ctx<'a> {
-    c: &'a mut SignalCounters,
-}
-
-impl Ctx<'_> {
-    fn of(&mut self, s: Signal) -> &mut Counters {
-        &mut self.c.0[s.index()]
-    }
-}
-
-/// `x` with `frac` fraction bits: exact left shift (saturating, counted in `s`), or floor.
-fn align(x: Fx, frac: u32, s: Signal, k: &mut Ctx) -> Fx {
-    if x.frac >= frac {
-        let sh = x.frac - frac;
-        let raw = if sh >= 127 {
-            if x.raw < 0 {
-                -1
-            } else {
-                0
-            }
-        } else {
-            x.raw >> sh
-        };
-        Fx { raw, frac }
-    } else {
-        let sh = frac - x.frac;
-        let limit = if sh >= 127 { 0 } else { i128::MAX >> sh };
-        let raw = if x.raw == 0 {
-            0
-        } else if x.raw.unsigned_abs() > limit as u128 {
-            k.of(s).overflows += 1;
-            if x.raw < 0 {
-                i128::MIN
-            } else {
-                i128::MAX
-            }
-        } else {
-            x.raw << sh
-        };
-        Fx { raw, frac }
-    }
-}
-
-/// `x` in register `r` (module docs: floor, saturate, counted).
-fn reg(x: Fx, r: Reg, k: &mut Ctx) -> Fx {
-    let a = align(x, r.frac, r.signal, k);
-    let raw = if a.raw > r.max() {
-        k.of(r.signal).overflows += 1;
-        r.max()
-    } else if a.raw < r.min() {
-        k.of(r.signal).overflows += 1;
-        r.min()
-    } else {
-        a.raw
-    };
-    Fx { raw, frac: r.frac }
-}
-
-fn mul(a: Fx, b: Fx) -> Fx {
-    // Both at most 64 bits: the product fits.
-    Fx {
-        raw: a.raw * b.raw,
-        frac: a.frac + b.frac,
-    }
-}
-
-/// `a + sign·b` exact at the larger fraction (overflow of the container counted in `s`).
-fn addsub(a: Fx, b: Fx, subtract: bool, s: Signal, k: &mut Ctx) -> Fx {
-    let frac = a.frac.max(b.frac);
-    let (a, b) = (align(a, frac, s, k), align(b, frac, s, k));
-    let r = if subtract {
-        a.raw.checked_sub(b.raw)
-    } else {
-        a.raw.checked_add(b.raw)
-    };
-    let raw = r.unwrap_or_else(|| {
-        k.of(s).overflows += 1;
-        if subtract {
-            a.raw.saturating_sub(b.raw)
-        } else {
-            a.raw.saturating_add(b.raw)
-        }
-    });
-    Fx { raw, frac }
-}
-
-fn dot_wide(a: [Fx; 3], b: [Fx; 3], s: Signal, k: &mut Ctx) -> Fx {
-    let p0 = mul(a[0], b[0]);
-    let p1 = mul(a[1], b[1]);
-    let p2 = mul(a[2], b[2]);
-    let x = addsub(p0, p1, false, s, k);
-    addsub(x, p2, false, s, k)
-}
-
-fn neg(x: Fx, r: Reg, k: &mut Ctx) -> Fx {
-    reg(
-        Fx {
-            raw: x.raw.checked_neg().unwrap_or(i128::MAX),
-            frac: x.frac,
-        },
-        r,
-        k,
-    )
-}
-
-fn from_host(x: f64, r: Reg, k: &mut Ctx) -> Fx {
-    if x.is_nan() {
-        k.of(r.signal).invalid += 1;
-        return Fx::zero(r.frac);
-    }
-    let scaled = (x * (2f64).powi(r.frac as i32)).round_ties_even();
-    let top = (2f64).powi(r.width as i32 - 1);
-    let raw = if scaled >= top {
-        k.of(r.signal).overflows += 1;
-        r.max()
-    } else if scaled < -top {
-        k.of(r.signal).overflows += 1;
-        r.min()
-    } else {
-        scaled as i128
-    };
-    Fx { raw, frac: r.frac }
-}
-
-/// `n / d` into register `q` (module docs).
-fn div(n: Fx, d: Fx, q: Reg, k: &mut Ctx) -> Fx {
-    if d.raw == 0 {
-        if n.raw == 0 {
-            k.of(q.signal).invalid += 1;
-            return Fx::zero(q.frac);
-        }
-        k.of(q.signal).div_by_zero += 1;
-        let raw = if n.raw < 0 { q.min() } else { q.max() };
-        return Fx { raw, frac: q.frac };
-    }
-    let n = align(n, q.frac + d.frac, q.signal, k);
-    let negative = (n.raw < 0) != (d.raw < 0);
-    let mag = n.raw.unsigned_abs() / d.raw.unsigned_abs();
-    let mag = i128::try_from(mag).unwrap_or(i128::MAX);
-    reg(
-        Fx {
-            raw: if negative { -mag } else { mag },
-            frac: q.frac,
-        },
-        q,
-        k,
-    )
-}
-
-/// `√a` into register `s` (module docs).
-fn sqrt(a: Fx, s: Reg, k: &mut Ctx) -> Fx {
-    let a = align(a, 2 * s.frac, s.signal, k);
-    if a.raw < 0 {
-        k.of(s.signal).invalid += 1;
-        return Fx::zero(s.frac);
-    }
-    let root = (a.raw as u128).isqrt() as i128;
-    let raw = if root > s.max() {
-        k.of(s.signal).overflows += 1;
-        s.max()
-    } else {
-        root
-    };
-    Fx { raw, frac: s.frac }
-}
-
 /// A shape in the datapath's registers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct MixedShape {
@@ -291,7 +99,7 @@ pub struct MixedShape {
 
 impl MixedShape {
     /// As the words of a [`crate::datapath::DpShape`] and the fraction bits beside them
-    /// (`shape` twice for a sphere; `normal`, `shape` for a plane).
+    /// (`shape` twice for a sphere; `normal`, `shape` for a plane or a triangle).
     pub(crate) fn to_words(self) -> (DpShapeKind, [u8; 2]) {
         let w = |v: [i64; 3]| v.map(|x| x as u64);
         match self.kind {
@@ -317,14 +125,20 @@ impl MixedShape {
                 },
                 frac,
             ),
-            ShapeRegs::Triangle { p, frac } => (
+            ShapeRegs::Triangle {
+                p,
+                normal,
+                distance,
+                axis,
+                frac,
+            } => (
                 DpShapeKind::Triangle {
                     p: p.map(w),
-                    normal: [0; 3],
-                    distance: 0,
-                    axis: super::triangle::DEGENERATE_AXIS,
+                    normal: w(normal),
+                    distance: distance as u64,
+                    axis,
                 },
-                [frac, frac],
+                frac,
             ),
         }
     }
@@ -343,9 +157,17 @@ impl MixedShape {
                 distance: distance as i64,
                 frac,
             },
-            DpShapeKind::Triangle { p, .. } => ShapeRegs::Triangle {
+            DpShapeKind::Triangle {
+                p,
+                normal,
+                distance,
+                axis,
+            } => ShapeRegs::Triangle {
                 p: p.map(r),
-                frac: frac[0],
+                normal: r(normal),
+                distance: distance as i64,
+                axis,
+                frac,
             },
         };
         MixedShape { kind }
@@ -379,40 +201,13 @@ impl MixedShape {
                 normal: host3(fx3(normal, frac[0])),
                 distance: fx(distance, frac[1]).to_host(),
             },
-            ShapeRegs::Triangle { p, frac } => Shape::Triangle {
-                p1: host3(fx3(p[0], frac)),
-                p2: host3(fx3(p[1], frac)),
-                p3: host3(fx3(p[2], frac)),
+            ShapeRegs::Triangle { p, frac, .. } => Shape::Triangle {
+                p1: host3(fx3(p[0], frac[1])),
+                p2: host3(fx3(p[1], frac[1])),
+                p3: host3(fx3(p[2], frac[1])),
             },
         }
     }
-}
-
-fn host3(v: [Fx; 3]) -> DVec3 {
-    DVec3::new(v[0].to_host(), v[1].to_host(), v[2].to_host())
-}
-
-/// A register's value as stored between tests: at most [`crate::arith::signals::MAX_WIDTH`]
-/// bits, so an `i64`, with its group's fraction bits beside it (kept compact: a ray or an
-/// ObjectCache entry is copied through the model's FIFOs).
-fn stored(v: Fx) -> i64 {
-    v.raw as i64
-}
-
-fn fx(raw: i64, frac: u8) -> Fx {
-    Fx {
-        raw: i128::from(raw),
-        frac: u32::from(frac),
-    }
-}
-
-fn fx3(raw: [i64; 3], frac: u8) -> [Fx; 3] {
-    raw.map(|r| fx(r, frac))
-}
-
-/// A host vector into a ray or shape register (each component as [`from_host`]).
-fn load3(v: DVec3, r: Reg, k: &mut Ctx) -> [i64; 3] {
-    [v.x, v.y, v.z].map(|x| stored(from_host(x, r, k)))
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -429,8 +224,14 @@ enum ShapeRegs {
         distance: i64,
         frac: [u8; 2],
     },
-    /// Vertices in `shape` (held, not tested: the module docs).
-    Triangle { p: [[i64; 3]; 3], frac: u8 },
+    /// The host's [`TriangleSetup`]: vertices and distance in `shape`, normal in `normal`.
+    Triangle {
+        p: [[i64; 3]; 3],
+        normal: [i64; 3],
+        distance: i64,
+        axis: u8,
+        frac: [u8; 2],
+    },
 }
 
 /// A ray in the datapath's registers (`origin`, `dir`).
@@ -578,10 +379,16 @@ impl MixedDatapath {
                 distance: stored(from_host(distance, sh, &mut k)),
                 frac: [nr.frac as u8, sh.frac as u8],
             },
-            Shape::Triangle { p1, p2, p3 } => ShapeRegs::Triangle {
-                p: [p1, p2, p3].map(|v| load3(v, sh, &mut k)),
-                frac: sh.frac as u8,
-            },
+            Shape::Triangle { p1, p2, p3 } => {
+                let s = TriangleSetup::of(p1, p2, p3);
+                ShapeRegs::Triangle {
+                    p: s.p.map(|v| load3(v, sh, &mut k)),
+                    normal: load3(s.normal, nr, &mut k),
+                    distance: stored(from_host(s.distance, sh, &mut k)),
+                    axis: s.axis,
+                    frac: [nr.frac as u8, sh.frac as u8],
+                }
+            }
         };
         MixedShape { kind }
     }
@@ -637,10 +444,21 @@ impl MixedDatapath {
                     &mut discarded,
                 )
                 .map(|t| (t, ShapeTag::Plane)),
-            ShapeRegs::Triangle { .. } => {
-                // Not modeled per signal group (module docs): counted invalid, a miss.
-                k.of(Signal::T).invalid += 1;
-                Err(Miss::Parallel)
+            ShapeRegs::Triangle {
+                p,
+                normal,
+                distance,
+                axis,
+                frac,
+            } => {
+                let regs = triangle::TriangleFx {
+                    p: p.map(|v| fx3(v, frac[1])),
+                    normal: fx3(normal, frac[0]),
+                    distance: fx(distance, frac[1]),
+                    axis,
+                };
+                self.triangle(o, d, &regs, &mut k, &mut discarded)
+                    .map(|t| (t, ShapeTag::Triangle))
             }
         };
         let hit = decided.map(|(t, tag)| {
@@ -667,291 +485,7 @@ impl MixedDatapath {
     ) -> Option<Hit> {
         self.intersect_outcome(ray, shape, c).hit
     }
-
-    fn pick(&self, t0: Fx, t1: Fx) -> Result<Fx, Miss> {
-        let (lo, hi) = if t1.raw < t0.raw { (t1, t0) } else { (t0, t1) };
-        let (tmin, tmax) = (self.t_min_sphere.raw, self.t_max.raw);
-        if lo.raw > tmin && lo.raw <= tmax {
-            Ok(lo)
-        } else if hi.raw > tmin && hi.raw <= tmax {
-            Ok(hi)
-        } else {
-            Err(Miss::DepthOutOfRange)
-        }
-    }
-
-    fn sphere(
-        &self,
-        o: [Fx; 3],
-        d: [Fx; 3],
-        center: [Fx; 3],
-        r: Fx,
-        k: &mut Ctx,
-        discarded: &mut u32,
-    ) -> Result<Fx, Miss> {
-        use Signal as G;
-        let mr = self.r(G::M);
-        let m: [Fx; 3] = std::array::from_fn(|i| {
-            let x = addsub(o[i], center[i], true, G::M, k);
-            reg(x, mr, k)
-        });
-        let b = reg(dot_wide(m, d, G::B, k), self.r(G::B), k);
-        let r2 = mul(r, r);
-        let tr = self.r(G::T);
-        match self.algorithm {
-            Algorithm::Textbook => {
-                let mm = dot_wide(m, m, G::C, k);
-                let cc = reg(addsub(mm, r2, true, G::C, k), self.r(G::C), k);
-                if cc.raw > 0 && b.raw > 0 {
-                    return Err(Miss::OutsidePointingAway);
-                }
-                let disc = reg(addsub(mul(b, b), cc, true, G::Disc, k), self.r(G::Disc), k);
-                if disc.raw < 0 {
-                    return Err(Miss::NegativeDiscriminant);
-                }
-                let s = sqrt(disc, self.r(G::Sqrt), k);
-                let nb = neg(b, self.r(G::B), k);
-                let t0 = reg(addsub(nb, s, true, G::T, k), tr, k);
-                let t1 = reg(addsub(nb, s, false, G::T, k), tr, k);
-                self.pick(t0, t1)
-            }
-            Algorithm::Robust => {
-                let vr = self.r(G::V);
-                let v: [Fx; 3] = std::array::from_fn(|i| {
-                    let x = addsub(m[i], mul(b, d[i]), true, G::V, k);
-                    reg(x, vr, k)
-                });
-                let vv = dot_wide(v, v, G::Disc, k);
-                let disc = reg(addsub(r2, vv, true, G::Disc, k), self.r(G::Disc), k);
-                if disc.raw < 0 {
-                    return Err(Miss::NegativeDiscriminant);
-                }
-                let mm = dot_wide(m, m, G::C, k);
-                let cw = reg(addsub(mm, r2, true, G::C, k), self.r(G::C), k);
-                if cw.raw > 0 && b.raw > 0 {
-                    return Err(Miss::OutsidePointingAway);
-                }
-                let s = sqrt(disc, self.r(G::Sqrt), k);
-                let qr = self.r(G::Q);
-                let nb = neg(b, self.r(G::B), k);
-                let q = reg(addsub(nb, s, b.raw >= 0, G::Q, k), qr, k);
-                if q.raw == 0 {
-                    let z = Fx::zero(tr.frac);
-                    return self.pick(z, z);
-                }
-                let t1 = reg(q, tr, k);
-                let before = k.of(G::T).overflows;
-                let t0 = div(cw, q, tr, k);
-                if k.of(G::T).overflows != before {
-                    // As the uniform datapath: c/q beyond t's range, only t1 = q counts.
-                    k.of(G::T).overflows = before;
-                    *discarded += 1;
-                    return self.pick(t1, t1);
-                }
-                self.pick(t0, t1)
-            }
-        }
-    }
-
-    fn plane(
-        &self,
-        o: [Fx; 3],
-        d: [Fx; 3],
-        normal: [Fx; 3],
-        distance: Fx,
-        k: &mut Ctx,
-        discarded: &mut u32,
-    ) -> Result<Fx, Miss> {
-        use Signal as G;
-        let dr = self.r(G::Den);
-        let den = reg(dot_wide(normal, d, G::Den, k), dr, k);
-        let abs = if den.raw < 0 { neg(den, dr, k) } else { den };
-        if abs.raw < self.tolerance.raw {
-            return Err(Miss::Parallel);
-        }
-        let no = dot_wide(normal, o, G::Num, k);
-        let num = reg(addsub(distance, no, true, G::Num, k), self.r(G::Num), k);
-        let before = k.of(G::T).overflows;
-        let t = div(num, den, self.r(G::T), k);
-        if k.of(G::T).overflows != before {
-            k.of(G::T).overflows = before;
-            *discarded += 1;
-            return Err(Miss::DepthOutOfRange);
-        }
-        if t.raw >= self.t_min_plane.raw && t.raw <= self.t_max.raw {
-            Ok(t)
-        } else {
-            Err(Miss::DepthOutOfRange)
-        }
-    }
 }
 
 #[cfg(test)]
-mod tests {
-    use rand::{RngExt, SeedableRng};
-    use rand_pcg::Pcg64;
-
-    use super::*;
-    use crate::arith::format::{FixedFormat, Format};
-    use crate::datapath::Datapath;
-
-    fn random_unit(rng: &mut Pcg64) -> DVec3 {
-        loop {
-            let v = DVec3::new(
-                rng.random_range(-1.0..1.0),
-                rng.random_range(-1.0..1.0),
-                rng.random_range(-1.0..1.0),
-            );
-            let l = v.length();
-            if l > 0.1 && l < 1.0 {
-                return v / l;
-            }
-        }
-    }
-
-    /// Every uniform fixed format, both algorithms, seeded random rays and shapes (near and
-    /// far, some overflowing the narrow formats): the same hits, misses and counter totals as
-    /// the uniform datapath.
-    #[test]
-    fn uniform_is_the_uniform_datapath() {
-        let seed = 0x7u64;
-        let mut rng = Pcg64::seed_from_u64(seed);
-        let mut with_exceptions = 0;
-        let mut hits = 0;
-        for ff in FixedFormat::ALL {
-            for alg in Algorithm::ALL {
-                let dp = Datapath::new(Format::Fixed(ff), alg);
-                let mx = MixedDatapath::new(SignalFormats::uniform(ff), alg);
-                for i in 0..400 {
-                    let scale: f64 = [1.0, 30.0, 300.0, 5000.0][i % 4];
-                    let ray = Ray::new(
-                        DVec3::new(
-                            rng.random_range(-scale..scale),
-                            rng.random_range(-scale..scale),
-                            rng.random_range(-scale..scale),
-                        ),
-                        random_unit(&mut rng),
-                    );
-                    let shape = if rng.random_bool(0.5) {
-                        let aim = ray.origin + ray.dir * rng.random_range(0.0..scale * 2.0);
-                        Shape::Sphere {
-                            center: aim
-                                + DVec3::new(
-                                    rng.random_range(-1.0..1.0),
-                                    rng.random_range(-1.0..1.0),
-                                    rng.random_range(-1.0..1.0),
-                                ),
-                            radius: rng.random_range(0.1..scale.max(2.0)),
-                        }
-                    } else {
-                        Shape::Plane {
-                            normal: random_unit(&mut rng),
-                            distance: rng.random_range(-scale..scale),
-                        }
-                    };
-                    let mut c = Counters::default();
-                    let want = dp.test_outcome(&ray, &shape, &mut c);
-                    let mut g = SignalCounters::default();
-                    let (r, s) = (mx.load_ray(&ray, &mut g), mx.load_shape(&shape, &mut g));
-                    let got = mx.intersect_outcome(&r, &s, &mut g);
-                    with_exceptions += usize::from(c.any());
-                    hits += usize::from(want.hit.is_some());
-                    assert_eq!(
-                        (got, g.total()),
-                        (want, c),
-                        "seed {seed:#x}, {ff} {alg}, case {i}: {ray:?} {shape:?}"
-                    );
-                }
-            }
-        }
-        // The cases reach both hits and counted exceptions.
-        assert!(
-            with_exceptions > 100 && hits > 1000,
-            "{with_exceptions} {hits}"
-        );
-    }
-
-    /// Seeded random word lengths (1 to 64 bits) and random rays and shapes at any scale:
-    /// never a panic, every hit's depth and point finite and within `t`'s and `point`'s
-    /// ranges.
-    #[test]
-    fn random_word_lengths_are_safe() {
-        use crate::arith::signals::SignalFormat;
-        let seed = 0x51u64;
-        let mut rng = Pcg64::seed_from_u64(seed);
-        for case in 0..300 {
-            let f = SignalFormats::from_array(Signal::ALL.map(|_| {
-                let i = rng.random_range(1..=40u32);
-                let frac = rng.random_range(0..=64 - i);
-                SignalFormat::new(i, frac).unwrap()
-            }));
-            let alg = Algorithm::ALL[case % 2];
-            let mx = MixedDatapath::new(f, alg);
-            let scale = [1e-3, 1.0, 1e3, 1e9][case % 4];
-            let ray = Ray::new(
-                DVec3::new(
-                    rng.random_range(-scale..scale),
-                    rng.random_range(-scale..scale),
-                    rng.random_range(-scale..scale),
-                ),
-                random_unit(&mut rng),
-            );
-            let shape = if case % 3 == 0 {
-                Shape::Plane {
-                    normal: random_unit(&mut rng),
-                    distance: rng.random_range(-scale..scale),
-                }
-            } else {
-                Shape::Sphere {
-                    center: ray.origin + ray.dir * rng.random_range(0.0..2.0 * scale),
-                    radius: rng.random_range(0.0..scale),
-                }
-            };
-            let mut g = SignalCounters::default();
-            let (r, s) = (mx.load_ray(&ray, &mut g), mx.load_shape(&shape, &mut g));
-            if let Some(h) = mx.intersect(&r, &s, &mut g) {
-                let lim = |s: Signal| (2f64).powi(f.get(s).int_bits() as i32 - 1);
-                assert!(
-                    h.t.is_finite() && h.t.abs() <= lim(Signal::T),
-                    "seed {seed:#x}, case {case}: {f:?} {h:?}"
-                );
-                assert!(
-                    h.point.abs().max_element() <= lim(Signal::Point),
-                    "seed {seed:#x}, case {case}: {f:?} {h:?}"
-                );
-            }
-        }
-    }
-
-    #[test]
-    fn narrow_groups_count_where_they_saturate() {
-        let mut f = SignalFormats::uniform(FixedFormat::Q16_16);
-        f.set(
-            Signal::M,
-            crate::arith::signals::SignalFormat::new(4, 12).unwrap(),
-        );
-        let mx = MixedDatapath::new(f, Algorithm::Robust);
-        let mut g = SignalCounters::default();
-        let ray = mx.load_ray(&Ray::new(DVec3::ZERO, DVec3::Z), &mut g);
-        let near = mx.load_shape(
-            &Shape::Sphere {
-                center: DVec3::new(0.0, 0.0, 5.0),
-                radius: 1.0,
-            },
-            &mut g,
-        );
-        assert_eq!(mx.intersect(&ray, &near, &mut g).unwrap().t, 4.0);
-        assert_eq!(g.total(), Counters::default());
-        // m = -20 does not fit q4.12 ([-8, 8)): counted in `m`, nowhere else.
-        let far = mx.load_shape(
-            &Shape::Sphere {
-                center: DVec3::new(0.0, 0.0, 20.0),
-                radius: 1.0,
-            },
-            &mut g,
-        );
-        let _ = mx.intersect(&ray, &far, &mut g);
-        assert_eq!(g.get(Signal::M).overflows, 1);
-        assert_eq!(g.total().overflows, 1);
-    }
-}
+mod tests;

@@ -66,7 +66,7 @@ pub struct DpShape {
     pub(crate) format: Format,
     pub(crate) kind: DpShapeKind,
     /// Loaded by a per-signal datapath: the fraction bits of the words (`shape` twice for a
-    /// sphere; `normal`, `shape` for a plane).
+    /// sphere; `normal`, `shape` for a plane or a triangle).
     pub(crate) signal_fracs: Option<[u8; 2]>,
 }
 

@@ -91,7 +91,12 @@ use crate::arith::scalar::{with_scalar, Scalar};
 use crate::bvh::Aabb;
 use crate::geom::Ray;
 
+use crate::arith::signals::SignalFormats;
+
 use super::bounds::round_to_format;
+use super::intersect::Datapath;
+use super::mixed::slab::{MixedSlab, SlabRayRegs};
+use super::mixed::SignalCounters;
 use super::registers::{host3, vec_of, words};
 
 /// Work done by the slab unit.
@@ -120,6 +125,9 @@ pub struct SlabRay {
     inv_saturated: [bool; 3],
     /// A loaded value is NaN or infinite (floats only): every box misses.
     unusable: bool,
+    /// Loaded by a per-signal unit: the fraction bits of `origin`, `dir` and `inv` (the
+    /// words hold the groups' values).
+    signal_fracs: Option<[u8; 3]>,
 }
 
 impl SlabRay {
@@ -131,6 +139,12 @@ impl SlabRay {
     /// The ray as the unit holds it (origin and direction, not normalised), in host `f64`
     /// (exact).
     pub fn to_host(&self) -> Ray {
+        if let Some([fo, fd, _]) = self.signal_fracs {
+            return Ray {
+                origin: signal_host3(self.origin, fo).into(),
+                dir: signal_host3(self.dir, fd).into(),
+            };
+        }
         with_scalar!(self.format, S => Ray {
             origin: host3::<S>(self.origin),
             dir: host3::<S>(self.dir),
@@ -139,6 +153,9 @@ impl SlabRay {
 
     /// The reciprocals as held (0 on a parallel axis), in host `f64` (exact).
     pub fn inv_to_host(&self) -> [f64; 3] {
+        if let Some([_, _, fi]) = self.signal_fracs {
+            return signal_host3(self.inv, fi);
+        }
         with_scalar!(self.format, S => host3::<S>(self.inv).to_array())
     }
 
@@ -155,6 +172,8 @@ pub struct SlabBox {
     lo: [u64; 3],
     hi: [u64; 3],
     unusable: bool,
+    /// Loaded by a per-signal unit: the fraction bits of `box`.
+    signal_frac: Option<u8>,
 }
 
 impl SlabBox {
@@ -166,6 +185,12 @@ impl SlabBox {
     /// The box as the unit holds it, in host `f64` (exact; a float bound beyond the format
     /// is ±∞).
     pub fn to_host(&self) -> Aabb {
+        if let Some(f) = self.signal_frac {
+            return Aabb {
+                min: signal_host3(self.lo, f),
+                max: signal_host3(self.hi, f),
+            };
+        }
         with_scalar!(self.format, S => Aabb {
             min: host3::<S>(self.lo).to_array(),
             max: host3::<S>(self.hi).to_array(),
@@ -179,6 +204,8 @@ pub struct SlabUnit {
     format: Format,
     t_min: u64,
     t_max: u64,
+    /// A format per signal group instead (then `format` is only nominal).
+    signals: Option<MixedSlab>,
 }
 
 impl SlabUnit {
@@ -199,7 +226,31 @@ impl SlabUnit {
             format,
             t_min,
             t_max,
+            signals: None,
         }
+    }
+
+    /// A unit with a format per signal group ([`MixedSlab`]; `box`, `inv`, `slab`, the ray in
+    /// `origin` and `dir`), [`SlabUnit::format`] the nominal
+    /// ([`SignalFormats::nominal`]), accepting boxes met in `[t_min, t_max]`.
+    pub fn per_signal(formats: SignalFormats, t_min: f64, t_max: f64) -> SlabUnit {
+        SlabUnit {
+            signals: Some(MixedSlab::new(formats, t_min, t_max)),
+            ..SlabUnit::with_t_range(Format::Fixed(formats.nominal()), t_min, t_max)
+        }
+    }
+
+    /// The unit of `dp`'s formats: one format, or one per signal group.
+    pub fn for_datapath(dp: &Datapath, t_min: f64, t_max: f64) -> SlabUnit {
+        match dp.signal_formats() {
+            Some(f) => SlabUnit::per_signal(f, t_min, t_max),
+            None => SlabUnit::with_t_range(dp.format(), t_min, t_max),
+        }
+    }
+
+    /// The per-signal formats, if this is a per-signal unit.
+    pub fn signal_formats(&self) -> Option<SignalFormats> {
+        self.signals.map(|m| m.formats())
     }
 
     /// The format.
@@ -209,6 +260,9 @@ impl SlabUnit {
 
     /// The depth range as held, in host `f64` (exact).
     pub fn t_range(&self) -> (f64, f64) {
+        if let Some(m) = &self.signals {
+            return m.t_range();
+        }
         with_scalar!(self.format, S => (
             S::from_word(self.t_min).to_host(),
             S::from_word(self.t_max).to_host(),
@@ -218,6 +272,24 @@ impl SlabUnit {
     /// Load a host ray and form its reciprocals (see the module docs).
     pub fn load_ray(&self, ray: &Ray, c: &mut Counters, n: &mut SlabCounts) -> SlabRay {
         n.rays += 1;
+        if let Some(m) = &self.signals {
+            let mut sc = SignalCounters::default();
+            let r = m.load_ray(ray, &mut sc);
+            *c += sc.total();
+            n.reciprocals += u64::from(r.reciprocals);
+            let [fo, fd, fi, _] = m.fracs();
+            let w = |v: [i64; 3]| v.map(|x| x as u64);
+            return SlabRay {
+                format: self.format,
+                origin: w(r.origin),
+                dir: w(r.dir),
+                inv: w(r.inv),
+                parallel: r.parallel,
+                inv_saturated: r.inv_saturated,
+                unusable: false,
+                signal_fracs: Some([fo, fd, fi]),
+            };
+        }
         with_scalar!(self.format, S => load_ray_in::<S>(ray, c, n))
     }
 
@@ -225,6 +297,19 @@ impl SlabUnit {
     pub fn load_box(&self, b: &Aabb, c: &mut Counters) -> SlabBox {
         let format = self.format;
         let unusable = b.min.iter().chain(&b.max).any(|x| x.is_nan());
+        if let Some(m) = &self.signals {
+            let mut sc = SignalCounters::default();
+            let (lo, hi) = m.load_box(b, &mut sc);
+            *c += sc.total();
+            let w = |v: [i64; 3]| v.map(|x| x as u64);
+            return SlabBox {
+                format,
+                lo: w(lo),
+                hi: w(hi),
+                unusable,
+                signal_frac: Some(m.fracs()[3]),
+            };
+        }
         let (lo, hi) = with_scalar!(format, S => (
             b.min.map(|x| outward::<S>(x, false, c)),
             b.max.map(|x| outward::<S>(x, true, c)),
@@ -234,6 +319,7 @@ impl SlabUnit {
             lo,
             hi,
             unusable,
+            signal_frac: None,
         }
     }
 
@@ -248,12 +334,36 @@ impl SlabUnit {
         n: &mut SlabCounts,
     ) -> Option<f64> {
         n.box_tests += 1;
-        if ray.format != self.format || b.format != self.format {
+        let per_signal = self.signals.map(|m| m.fracs());
+        let ray_fracs = ray.signal_fracs;
+        let matches = match per_signal {
+            Some([o, d, i, bf]) => ray_fracs == Some([o, d, i]) && b.signal_frac == Some(bf),
+            None => ray_fracs.is_none() && b.signal_frac.is_none(),
+        };
+        if ray.format != self.format || b.format != self.format || !matches {
             c.invalid += 1;
             return None;
         }
         if ray.unusable || b.unusable {
             return None;
+        }
+        if let Some(m) = &self.signals {
+            let mut sc = SignalCounters::default();
+            let i = |v: [u64; 3]| v.map(|x| x as i64);
+            let regs = SlabRayRegs {
+                origin: i(ray.origin),
+                dir: i(ray.dir),
+                inv: i(ray.inv),
+                parallel: ray.parallel,
+                inv_saturated: ray.inv_saturated,
+                reciprocals: 0,
+            };
+            let t = m.test(&regs, i(b.lo), i(b.hi), &mut sc);
+            *c += sc.total();
+            if t.is_some() {
+                n.hits += 1;
+            }
+            return t;
         }
         let t = with_scalar!(self.format, S => self.test_in::<S>(ray, b, c).map(S::to_host));
         if t.is_some() {
@@ -370,7 +480,14 @@ fn load_ray_in<S: Scalar>(ray: &Ray, c: &mut Counters, n: &mut SlabCounts) -> Sl
         parallel,
         inv_saturated,
         unusable,
+        signal_fracs: None,
     }
+}
+
+/// A per-signal unit's words (values of at most 64 bits) with `frac` fraction bits, in host
+/// `f64`.
+fn signal_host3(w: [u64; 3], frac: u8) -> [f64; 3] {
+    w.map(|x| x as i64 as f64 * (2f64).powi(-i32::from(frac)))
 }
 
 /// The interval `[t⁻, t⁺]` holding the exact depth `(bound − o)/d` (module docs).

@@ -12,6 +12,11 @@
 //! | `O + t·D` | `t x dir` | | sphere `b²` | `b x b` |
 //! | sphere `m − b·D` | `b x dir` | | sphere `v·v` | `v x v` |
 //! | sphere `√Δ` | root `sqrt` | | sphere `c/q` | quotient `t`, divisor `q` |
+//! | triangle `N·D` | `normal x dir` | | triangle `N·O` | `normal x origin` |
+//! | triangle edge tests (`textbook`) | `edge x edge` | | triangle `num/den` | quotient `t`, divisor `den` (`textbook`) or `det` (`robust`) |
+//! | triangle `1/D.kz` | quotient `rcp`, divisor `dir` | | triangle `Sx, Sy` | `dir x rcp` |
+//! | triangle sheared `A, B, C` | `shear x rel` | | triangle `U, V, W` | `sheared x sheared` |
+//! | triangle `Sz·A.kz` | `rcp x rel` | | triangle `T` | `uvw x z` |
 //!
 //! A unit serving several operations takes, on each multiplier port, the widest operand any
 //! of them puts there (the wider operand of a product on the wider port); a divider the

@@ -11,13 +11,24 @@
 //! for a small `q`) may be arbitrarily large, and the datapath turns their overflow into a
 //! miss anyway. Run over every primary and shadow ray of the render at the requested size.
 //!
+//! Triangles are observed along the steps of their algorithm
+//! ([`crate::datapath::triangle`]: POV-Ray 3.7's test, or the watertight one); the
+//! `textbook` edge tests' differences (`edge`) are observed on a hit only, as `t` and
+//! `point`, since a miss's projected point may be anywhere.
+//!
 //! # Static bounds
 //! With `R` the scene's coordinate range ([`crate::format::coordinate_range`]: the largest
-//! `|centre coordinate| + radius`, `|plane distance|` and ray-origin coordinate) and unit
-//! directions and normals, per component: `|O|, |C|, r, |dist| <= R`; `|D|, |N| <= 1`;
+//! `|centre coordinate| + radius`, `|plane distance|`, vertex and ray-origin coordinate) and
+//! unit directions and normals, per component: `|O|, |C|, r, |dist| <= R` (`shape`: `√3·R`
+//! with triangles, whose distance is `−N·P1`); `|D|, |N| <= 1`;
 //! `|m| <= 2R`; `|b| <= 2√3·R`; `|c| <= 12R²`; `Δ <= 24R²` (textbook; `b² + |c|`), `<= R²`
 //! (robust, `r² − v·v`); `s <= √(24)·R` or `R`; `|v| <= (2 + 2√3)·R`; `|q| <= (2√3 + 1)·R`;
-//! `|N·D| <= √3`; `|num| <= (1 + √3)·R`. The depth and the hit point have **no static bound**
+//! `|N·D| <= √3`; `|num| <= (1 + √3)·R` (planes), `2√3·R` (textbook triangles), `192√3·R³`
+//! (robust triangles' `T`); robust triangles: `|Sz| <= √3` (the largest of a unit
+//! direction's components is at least `1/√3`), `|Sx|, |Sy| <= 1`, `|P − O| <= 2R`, sheared
+//! coordinates `<= 4R`, `|U|, |V|, |W| <= 32R²`, `|det| <= 96R²`, `|Sz·A.kz| <= 2√3·R`.
+//! The depth, the hit point and the `textbook` edge differences (a difference with the
+//! projected point) have **no static bound**
 //! (`t = num/den` with `|den|` down to the parallel tolerance, `c/q` with `q` near 0): they
 //! use the observed range only, and a larger value overflows the divider (a miss, counted
 //! apart) or saturates the point register (counted in `point`).
@@ -30,7 +41,8 @@
 //! [`super::signals`]) holds it. A group the scene never exercised gets `I = 2`.
 
 use crate::algorithm::Algorithm;
-use crate::geom::{Ray, Shape};
+use crate::datapath::triangle::{max3_axis, projection, ray_axes, TriangleSetup, DEGENERATE_AXIS};
+use crate::geom::{Camera, Paths, Ray, Shape};
 
 use crate::arith::signals::{Signal, SIGNALS};
 
@@ -75,7 +87,6 @@ impl Ranges {
         let d = ray.dir.to_array();
         self.see3(G::Origin, o);
         self.see3(G::Dir, d);
-        let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
         let t = match *shape {
             Shape::Sphere { center, radius } => {
                 let c = center.to_array();
@@ -146,11 +157,16 @@ impl Ranges {
                 (t >= t_min).then_some(t)
             }
             Shape::Triangle { p1, p2, p3 } => {
-                // Triangles are not tested per signal group: only the groups they share.
-                for p in [p1, p2, p3] {
+                let setup = TriangleSetup::of(p1, p2, p3);
+                for p in setup.p {
                     self.see3(G::Shape, p.to_array());
                 }
-                None
+                self.see(G::Shape, setup.distance);
+                self.see3(G::Normal, setup.normal.to_array());
+                match algorithm {
+                    Algorithm::Textbook => self.textbook_triangle(&setup, o, d, t_min),
+                    Algorithm::Robust => self.robust_triangle(&setup, o, d, t_min),
+                }
             }
         };
         if let Some(t) = t {
@@ -163,12 +179,188 @@ impl Ranges {
     }
 }
 
-/// The static magnitude bound of each group for a scene of coordinate range `r` (module
-/// docs; `+inf` for `t` and `point`).
-pub fn static_bounds(r: f64, algorithm: Algorithm) -> [f64; SIGNALS] {
+impl Ranges {
+    /// POV-Ray's test in `f64` (the steps of [`crate::datapath::triangle`]): the depth if
+    /// it hits. The edge tests' differences are observed on a hit only (as `t` and
+    /// `point`: a miss's projected point may be anywhere).
+    fn textbook_triangle(
+        &mut self,
+        setup: &TriangleSetup,
+        o: [f64; 3],
+        d: [f64; 3],
+        t_min: f64,
+    ) -> Option<f64> {
+        use Signal as G;
+        if setup.axis >= DEGENERATE_AXIS {
+            return None;
+        }
+        let n = setup.normal.to_array();
+        let den = dot(n, d);
+        self.see(G::Den, den);
+        let num = -(setup.distance + dot(n, o));
+        self.see(G::Num, num);
+        if den == 0.0 {
+            return None;
+        }
+        let t = num / den;
+        if t < t_min {
+            return None;
+        }
+        let (i, j) = projection(usize::from(setup.axis));
+        let (ps, pu) = (o[i] + t * d[i], o[j] + t * d[j]);
+        let [p1, p2, p3] = setup.p.map(|v| v.to_array());
+        let mut diffs = Vec::with_capacity(12);
+        for (a, b) in [(p2, p1), (p3, p2), (p1, p3)] {
+            let e = [a[i] - ps, a[j] - b[j], a[j] - pu, a[i] - b[i]];
+            if e[0] * e[1] < e[2] * e[3] {
+                return None;
+            }
+            diffs.extend(e);
+        }
+        for e in diffs {
+            self.see(G::Edge, e);
+        }
+        self.see(G::Point, ps);
+        self.see(G::Point, pu);
+        Some(t)
+    }
+
+    /// The watertight test in `f64`: the depth if it hits.
+    fn robust_triangle(
+        &mut self,
+        setup: &TriangleSetup,
+        o: [f64; 3],
+        d: [f64; 3],
+        t_min: f64,
+    ) -> Option<f64> {
+        use Signal as G;
+        let kz = max3_axis(d[0].abs(), d[1].abs(), d[2].abs());
+        let (kx, ky, kz) = ray_axes(d[kz] < 0.0, kz);
+        let sz = 1.0 / d[kz];
+        self.see(G::Rcp, sz);
+        let (sx, sy) = (d[kx] * sz, d[ky] * sz);
+        self.see(G::Shear, sx);
+        self.see(G::Shear, sy);
+        let rel = setup.p.map(|p| [p.x - o[0], p.y - o[1], p.z - o[2]]);
+        for r in rel {
+            self.see3(G::Rel, r);
+        }
+        let sh = rel.map(|v| (v[kx] - sx * v[kz], v[ky] - sy * v[kz]));
+        for (x, y) in sh {
+            self.see(G::Sheared, x);
+            self.see(G::Sheared, y);
+        }
+        let [(ax, ay), (bx, by), (cx, cy)] = sh;
+        let e = [cx * by - cy * bx, ax * cy - ay * cx, bx * ay - by * ax];
+        self.see3(G::Uvw, e);
+        if e.iter().any(|&x| x < 0.0) && e.iter().any(|&x| x > 0.0) {
+            return None;
+        }
+        let det = e[0] + e[1] + e[2];
+        self.see(G::Det, det);
+        if det == 0.0 {
+            return None;
+        }
+        let z = rel.map(|v| sz * v[kz]);
+        self.see3(G::Z, z);
+        let num = dot(e, z);
+        self.see(G::Num, num);
+        let t = num / det;
+        (t >= t_min).then_some(t)
+    }
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// The cap of `inv`'s range: a reciprocal beyond it saturates the divider, which the slab
+/// test takes as "every depth beyond" on that axis (conservative, module docs).
+pub const INV_BOUND: f64 = 65536.0;
+
+impl Ranges {
+    /// Observes a ray as the traversal unit loads it: `1/D` per axis (`inv`).
+    pub fn observe_ray(&mut self, ray: &Ray) {
+        for d in ray.dir.to_array() {
+            if d != 0.0 {
+                self.see(Signal::Inv, 1.0 / d);
+            }
+        }
+    }
+
+    /// Observes a shape's bounds as the traversal unit's boxes hold them (`box`; planes
+    /// have none).
+    pub fn observe_bounds(&mut self, shape: &Shape) {
+        match *shape {
+            Shape::Sphere { center, radius } => {
+                self.see3(Signal::Box, (center.abs() + radius.abs()).to_array());
+            }
+            Shape::Triangle { p1, p2, p3 } => {
+                for p in [p1, p2, p3] {
+                    self.see3(Signal::Box, p.to_array());
+                }
+            }
+            Shape::Plane { .. } => {}
+        }
+    }
+
+    /// Observes the camera unit's registers in `f64` for every pixel of `camera`'s image
+    /// (the steps of [`crate::datapath::camera`]), and the slab depths as the depths `t`
+    /// seen so far (a box on the way to the nearest hit is entered before it; a deeper
+    /// depth saturates `slab`, which keeps the test conservative).
+    pub fn observe_camera(&mut self, camera: &Camera) {
+        use Signal as G;
+        for v in [camera.direction, camera.right, camera.up] {
+            self.see3(G::Camera, v.to_array());
+        }
+        let (w, h) = (f64::from(camera.width), f64::from(camera.height));
+        self.see(G::Pixel, w.max(h));
+        for j in 0..camera.height {
+            let y0 = (h - (f64::from(j) + 0.5)) / h - 0.5;
+            self.see(G::Offset, y0);
+            for i in 0..camera.width {
+                let x0 = (f64::from(i) + 0.5) / w - 0.5;
+                self.see(G::Offset, x0);
+                let v = camera.direction + x0 * camera.right + y0 * camera.up;
+                self.see3(G::View, v.to_array());
+                let len = v.length();
+                self.see(G::Length, len);
+                if len > 0.0 {
+                    self.see(G::InvLength, 1.0 / len);
+                }
+            }
+        }
+    }
+
+    /// The slab depths' range: the depths `t` seen (see [`Ranges::observe_camera`]).
+    pub fn observe_slab_depths(&mut self) {
+        let t = self.get(Signal::T);
+        self.see(Signal::Slab, t);
+    }
+}
+
+/// The static magnitude bound of each group for a scene of coordinate range `r` whose
+/// shapes use `paths` (module docs; `+inf` for `t`, `point` and `edge`).
+pub fn static_bounds(r: f64, algorithm: Algorithm, paths: impl Into<Paths>) -> [f64; SIGNALS] {
     let s3 = 3f64.sqrt();
+    let Paths([_, plane, triangle]) = paths.into();
+    let num = match (triangle, algorithm) {
+        (false, _) => (1.0 + s3) * r,
+        (true, Algorithm::Textbook) => 2.0 * s3 * r,
+        (true, Algorithm::Robust) => {
+            (192.0 * s3 * r * r * r).max(if plane { (1.0 + s3) * r } else { 0.0 })
+        }
+    };
     Signal::ALL.map(|s| match s {
-        Signal::Origin | Signal::Shape => r,
+        Signal::Origin => r,
+        // A triangle's distance `−N·P1` is up to `√3·R`.
+        Signal::Shape => {
+            if triangle {
+                s3 * r
+            } else {
+                r
+            }
+        }
         Signal::Dir | Signal::Normal => 1.0,
         Signal::M => 2.0 * r,
         Signal::B => 2.0 * s3 * r,
@@ -184,8 +376,24 @@ pub fn static_bounds(r: f64, algorithm: Algorithm) -> [f64; SIGNALS] {
         Signal::V => (2.0 + 2.0 * s3) * r,
         Signal::Q => (2.0 * s3 + 1.0) * r,
         Signal::Den => s3,
-        Signal::Num => (1.0 + s3) * r,
-        Signal::T | Signal::Point => f64::INFINITY,
+        Signal::Num => num,
+        Signal::T | Signal::Point | Signal::Edge => f64::INFINITY,
+        Signal::Rcp => s3,
+        Signal::Shear => 1.0,
+        Signal::Rel => 2.0 * r,
+        Signal::Sheared => 4.0 * r,
+        Signal::Uvw => 32.0 * r * r,
+        Signal::Det => 96.0 * r * r,
+        Signal::Z => 2.0 * s3 * r,
+        Signal::Box => 2.0 * r,
+        Signal::Inv => INV_BOUND,
+        Signal::Offset => 0.5,
+        Signal::Slab
+        | Signal::Camera
+        | Signal::Pixel
+        | Signal::View
+        | Signal::Length
+        | Signal::InvLength => f64::INFINITY,
     })
 }
 
@@ -247,7 +455,7 @@ mod tests {
         assert_eq!(r.get(Signal::M), 15.0);
         assert_eq!(r.get(Signal::T), 14.0);
         assert_eq!(r.get(Signal::Point), 10.0 - 6.0);
-        let st = static_bounds(16.0, Algorithm::Robust);
+        let st = static_bounds(16.0, Algorithm::Robust, [true, false]);
         let i = int_bits(&r, &st, Algorithm::Robust);
         // |m| = 15, margin 30 -> 6 bits; dir: static bound 1 -> 2 bits.
         assert_eq!(i[Signal::M.index()], 6);

@@ -99,8 +99,6 @@ pub fn run_tune(args: &TuneArgs) -> Result<(), CliError> {
         )));
     }
     let design = args.design.unwrap_or(args.preset);
-    // A design whose camera or traversal unit works outside the per-signal test runs one
-    // format: the search compares the uniform formats only (docs/tuning.md).
     let mut config = TuneConfig::for_design(size(args.size), design);
     if let Some(s) = args.search_size {
         config.search_size = size(s);
@@ -126,8 +124,15 @@ pub fn run_tune(args: &TuneArgs) -> Result<(), CliError> {
         let format = parse_tuned_arg(f)?;
         let (reference, _) =
             reference_and_ranges(&scene, args.algorithm, config.size).map_err(CliError::Failure)?;
-        let m = measure(&scene, &format, args.algorithm, config.size, &reference)
-            .map_err(CliError::Failure)?;
+        let m = measure(
+            &scene,
+            &format,
+            args.algorithm,
+            config.camera_unit(),
+            config.size,
+            &reference,
+        )
+        .map_err(CliError::Failure)?;
         let r = format_resources(design, &format, args.algorithm, paths_of(&scene.shapes()));
         w(&mut out, format!("measure {what}: {format}"))?;
         w(
@@ -225,16 +230,6 @@ pub fn run_tune(args: &TuneArgs) -> Result<(), CliError> {
     let caption = format!("rtaccel tune: {what}");
     let png =
         tune::plot::plot_tune(&outcome, args.target_psnr, &caption).map_err(CliError::Failure)?;
-    if !config.per_signal {
-        w(
-            &mut out,
-            format!(
-                "{} has a camera or traversal unit outside the per-signal test: uniform \
-                 formats only",
-                design.name()
-            ),
-        )?;
-    }
     w(
         &mut out,
         format!(

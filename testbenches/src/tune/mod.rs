@@ -30,9 +30,20 @@
 //!    meets the target, the most accurate that fits (else the most accurate), and
 //!    [`TuneOutcome::met`] is false.
 //!
-//! With [`TuneConfig::per_signal`] false (a design whose camera or traversal unit works
-//! outside the per-signal test, which the accelerator runs in one format only) steps 2 and 3
-//! are skipped and the candidates are the uniform formats.
+//! The groups searched are those the scene's shape paths use and, on a design with a camera
+//! unit (and a perspective camera), the camera unit's: every render of the search then
+//! takes its primary rays from the camera unit in the description measured (the uniform
+//! candidates too), so the camera's groups are chosen by the error they make. The traversal
+//! unit's groups (`box`, `inv`, `slab`) cannot change an image (its slab test is
+//! conservative: it never drops a box the exact test meets, and the hit is the intersect
+//! test's), so no render can judge them: on a design with a traversal unit each takes the
+//! integer bits of range analysis (the boxes' bounds, the rays' reciprocals up to
+//! [`modules::tuning::ranges::INV_BOUND`] beyond which the divider saturates conservatively,
+//! the depths seen) and fraction bits up to [`TRAVERSAL_WORD_BITS`], and they are costed in
+//! the nominal format as the traversal unit is ([`modules::tuning::cost`]).
+//!
+//! With [`TuneConfig::per_signal`] false steps 2 and 3 are skipped and the candidates are
+//! the uniform formats.
 //!
 //! Every step is deterministic: same scene, size, design, algorithm and target, same result.
 
@@ -44,10 +55,10 @@ use modules::accel::Design;
 use modules::arith::resources::Resources;
 use modules::datapath::{Counters, Datapath};
 use modules::format::{coordinate_range, Format};
-use modules::geom::Shape;
+use modules::geom::{Camera, Paths, Shape};
 use modules::tuning::{
     format_resources, int_bits, static_bounds, MixedDatapath, Ranges, Signal, SignalCounters,
-    SignalFormat, SignalFormats, TunedFormat, SIGNALS,
+    SignalFormat, SignalFormats, SignalUnit, TunedFormat, SIGNALS,
 };
 use modules::Algorithm;
 use rayon::prelude::*;
@@ -60,7 +71,7 @@ use crate::render::{
 };
 use crate::scene::Scene;
 
-pub use intersector::{MixedIntersector, ObservingIntersector};
+pub use intersector::{CameraIntersector, MixedIntersector, ObservingIntersector};
 
 /// Fraction bits every group starts the search with.
 pub const START_FRAC_BITS: u32 = 40;
@@ -77,6 +88,9 @@ pub const DSP_EDGES: [u32; 6] = [51, 42, 35, 27, 25, 18];
 pub const LADDER: [i32; 5] = [-3, -2, -1, 2, 4];
 /// The uniform formats every search is compared with.
 pub const UNIFORM_CANDIDATES: [&str; 6] = ["f32", "q8.24", "q12.20", "q16.16", "q20.12", "q24.8"];
+/// Word length of the traversal unit's groups (`box`, `inv`, `slab`): their integer bits
+/// from range analysis, the rest fraction bits (module docs).
+pub const TRAVERSAL_WORD_BITS: u32 = 32;
 /// Default PSNR target against the f64 reference, dB.
 pub const DEFAULT_TARGET_PSNR_DB: f64 = 50.0;
 
@@ -118,15 +132,24 @@ impl TuneConfig {
         }
     }
 
-    /// [`TuneConfig::new`] for `design`: per-signal formats unless the design has a camera or
-    /// a traversal unit (the accelerator refuses per-signal formats there).
+    /// [`TuneConfig::new`] for `design` (per-signal formats on every design: its camera
+    /// unit and traversal unit included).
     pub fn for_design(size: RenderOptions, design: Design) -> TuneConfig {
-        let spec = design.spec();
         TuneConfig {
             design,
-            per_signal: spec.camera.is_none() && spec.traversal.is_none(),
             ..TuneConfig::new(size)
         }
+    }
+
+    /// Whether the design generates the primary rays in its camera unit (the search renders
+    /// them so, module docs).
+    pub fn camera_unit(&self) -> bool {
+        self.design.spec().camera.is_some()
+    }
+
+    /// Whether the design has a traversal unit (its groups are set by rule, module docs).
+    pub fn traversal_unit(&self) -> bool {
+        self.design.spec().traversal.is_some()
     }
 }
 
@@ -190,18 +213,15 @@ impl TuneOutcome {
     }
 }
 
-/// Which shape paths `shapes` use (`[sphere, plane]`).
-pub fn paths_of(shapes: &[Shape]) -> [bool; 2] {
-    [
-        shapes.iter().any(|s| matches!(s, Shape::Sphere { .. })),
-        shapes.iter().any(|s| matches!(s, Shape::Plane { .. })),
-    ]
+/// Which shape paths `shapes` use.
+pub fn paths_of(shapes: &[Shape]) -> Paths {
+    Paths::of(shapes)
 }
 
 /// Measures already made by this process, by scene content, description, algorithm and size:
 /// a render is deterministic, and searches for several designs of one scene (a report's
 /// `auto` rows) measure mostly the same descriptions.
-type MeasureKey = ([u8; 32], TunedFormat, Algorithm, u32, u32);
+type MeasureKey = ([u8; 32], TunedFormat, Algorithm, bool, u32, u32);
 static MEASURED: LazyLock<Mutex<HashMap<MeasureKey, Measure>>> =
     LazyLock::new(|| Mutex::new(HashMap::new()));
 
@@ -216,11 +236,13 @@ pub fn scene_digest(scene: &Scene) -> [u8; 32] {
 }
 
 /// Renders `scene` at `size` with `format` and compares with `reference` (which must be the
-/// f64 reference of `scene` at `size`, as [`reference_and_ranges`] renders it).
+/// f64 reference of `scene` at `size`, as [`reference_and_ranges`] renders it); with
+/// `camera_unit` the primary rays are the camera unit's in `format`.
 pub fn measure(
     scene: &Scene,
     format: &TunedFormat,
     algorithm: Algorithm,
+    camera_unit: bool,
     size: RenderOptions,
     reference: &Render,
 ) -> Result<Measure, String> {
@@ -228,13 +250,14 @@ pub fn measure(
         scene_digest(scene),
         *format,
         algorithm,
+        camera_unit,
         size.width,
         size.height,
     );
     if let Some(m) = MEASURED.lock().ok().and_then(|m| m.get(&key).copied()) {
         return Ok(m);
     }
-    let m = measure_uncached(scene, format, algorithm, size, reference)?;
+    let m = measure_uncached(scene, format, algorithm, camera_unit, size, reference)?;
     if let Ok(mut map) = MEASURED.lock() {
         map.insert(key, m);
     }
@@ -245,6 +268,7 @@ fn measure_uncached(
     scene: &Scene,
     format: &TunedFormat,
     algorithm: Algorithm,
+    camera_unit: bool,
     size: RenderOptions,
     reference: &Render,
 ) -> Result<Measure, String> {
@@ -254,6 +278,9 @@ fn measure_uncached(
             Some(ff) => Format::Fixed(ff),
             None => {
                 let mut ix = MixedIntersector::new(MixedDatapath::new(g, algorithm));
+                if camera_unit {
+                    ix = ix.with_camera_unit();
+                }
                 let test =
                     render(scene, &mut ix, &size, &mut |_, _| {}).map_err(|e| e.to_string())?;
                 let (cmp, _) = compare(&test, reference).map_err(|e| e.to_string())?;
@@ -267,13 +294,21 @@ fn measure_uncached(
         },
         TunedFormat::Uniform(f) => f,
     };
-    let mut ix = DatapathIntersector::new(Datapath::new(uniform, algorithm));
-    let test = render(scene, &mut ix, &size, &mut |_, _| {}).map_err(|e| e.to_string())?;
+    let dp = Datapath::new(uniform, algorithm);
+    let (test, exceptions) = if camera_unit {
+        let mut ix = CameraIntersector::new(dp);
+        let test = render(scene, &mut ix, &size, &mut |_, _| {}).map_err(|e| e.to_string())?;
+        (test, ix.counters().unwrap_or_default())
+    } else {
+        let mut ix = DatapathIntersector::new(dp);
+        let test = render(scene, &mut ix, &size, &mut |_, _| {}).map_err(|e| e.to_string())?;
+        (test, ix.counters().unwrap_or_default())
+    };
     let (cmp, _) = compare(&test, reference).map_err(|e| e.to_string())?;
     Ok(Measure {
         psnr_db: cmp.psnr_db.unwrap_or(f64::INFINITY),
         misclassified: cmp.hit_mismatches,
-        exceptions: ix.counters().unwrap_or_default(),
+        exceptions,
         per_signal: None,
     })
 }
@@ -309,6 +344,7 @@ impl Judge<'_> {
             self.scene,
             &TunedFormat::Signals(*f),
             self.config.algorithm,
+            self.config.camera_unit(),
             self.config.size,
             self.reference,
         )?;
@@ -331,6 +367,7 @@ impl Search<'_> {
             self.scene,
             &TunedFormat::Signals(*f),
             self.config.algorithm,
+            self.config.camera_unit(),
             self.config.search_size,
             &self.reference,
         )?;
@@ -370,21 +407,42 @@ pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
     let shapes = scene.shapes();
     let paths = paths_of(&shapes);
     let alg = config.algorithm;
-    let (full_ref, ranges) = reference_and_ranges(scene, alg, config.size)?;
+    let (full_ref, mut ranges) = reference_and_ranges(scene, alg, config.size)?;
     let (search_ref, _) = reference_and_ranges(scene, alg, config.search_size)?;
+    // The camera unit's rays (a perspective camera: the renderer asks an engine for a row's
+    // primary rays only then).
+    let camera_rays =
+        config.camera_unit() && scene.camera.projection == crate::scene::Projection::Perspective;
+    if camera_rays {
+        let c = &scene.camera;
+        ranges.observe_camera(&Camera {
+            location: c.location,
+            direction: c.direction,
+            right: c.right,
+            up: c.up,
+            width: config.size.width,
+            height: config.size.height,
+        });
+    }
+    if config.traversal_unit() {
+        ranges.observe_slab_depths();
+    }
     let rays_bound = full_ref
         .max_abs_ray_origin
         .max(scene.needs().ray_origin_max_abs_coordinate);
     let range = coordinate_range(&shapes, rays_bound).map_err(|e| e.to_string())?;
-    let ib = int_bits(&ranges, &static_bounds(range, alg), alg);
+    let ib = int_bits(&ranges, &static_bounds(range, alg, paths), alg);
     let used: Vec<Signal> = Signal::ALL
         .into_iter()
-        .filter(|s| s.is_used(alg, paths))
+        .filter(|s| s.is_used(alg, paths) || (camera_rays && s.unit() == SignalUnit::Camera))
         .collect();
+    let traversal = config.traversal_unit();
     let start = SignalFormats::from_array(Signal::ALL.map(|s| {
         let i = ib[s.index()];
         let frac = if used.contains(&s) {
             START_FRAC_BITS.min(64 - i)
+        } else if traversal && s.unit() == SignalUnit::Traversal {
+            TRAVERSAL_WORD_BITS.saturating_sub(i)
         } else {
             0
         };
@@ -520,7 +578,14 @@ pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
     let mut candidates = list
         .into_par_iter()
         .map(|(label, format)| {
-            let m = measure(scene, &format, alg, config.size, &full_ref)?;
+            let m = measure(
+                scene,
+                &format,
+                alg,
+                config.camera_unit(),
+                config.size,
+                &full_ref,
+            )?;
             let resources = format_resources(config.design, &format, alg, paths);
             Ok(Candidate {
                 label,

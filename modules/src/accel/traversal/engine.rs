@@ -78,7 +78,7 @@ fn load(
         });
     }
     let format = dp.format();
-    let slab = SlabUnit::with_t_range(format, t_min, f64::INFINITY);
+    let slab = SlabUnit::for_datapath(&dp, t_min, f64::INFINITY);
     let mut loaded = LoadedBvh::load(&bvh, shapes, dp, slab, tm.spec.stack_depth, c);
     loaded.mutant = mutant;
     let timing = Timing::new(
