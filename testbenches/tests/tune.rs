@@ -423,16 +423,15 @@ fn auto_is_the_search_and_respects_the_design() {
     use modules::accel::Design;
     use testbenches::tune::auto::{resolve, search_config};
     let s = scene("seed.pov");
-    let size = RenderOptions {
-        width: 32,
-        height: 24,
-    };
     let dir = tempfile::tempdir().unwrap();
-    for design in [
-        Design::seed_parallel(),
-        Design::preset("bvh").unwrap(),
-        Design::preset("seed-raygen").unwrap(),
+    // The camera design renders every candidate anew (its primary rays are the camera
+    // unit's): a smaller image keeps the test short.
+    for (design, (width, height)) in [
+        (Design::seed_parallel(), (32, 24)),
+        (Design::preset("bvh").unwrap(), (32, 24)),
+        (Design::preset("seed-raygen").unwrap(), (16, 12)),
     ] {
+        let size = RenderOptions { width, height };
         let config = search_config(size, design, modules::Algorithm::Robust);
         assert!(config.per_signal, "{design}");
         let o = tune(&s, &config).unwrap();

@@ -465,4 +465,36 @@ mod tests {
         // Never seen: 2.
         assert_eq!(i[Signal::Den.index()], 2);
     }
+
+    #[test]
+    fn triangles_are_observed_along_their_steps() {
+        let ray = Ray::new(DVec3::new(0.0, 0.0, -10.0), DVec3::Z);
+        let tri = Shape::Triangle {
+            p1: DVec3::new(-1.0, -1.0, 5.0),
+            p2: DVec3::new(1.0, -1.0, 5.0),
+            p3: DVec3::new(0.0, 1.0, 5.0),
+        };
+        let mut r = Ranges::default();
+        r.observe(&ray, &tri, Algorithm::Robust, 1e-6);
+        assert_eq!(r.get(Signal::T), 15.0);
+        assert_eq!(r.get(Signal::Rcp), 1.0);
+        assert_eq!(r.get(Signal::Rel), 15.0);
+        assert_eq!(r.get(Signal::Z), 15.0);
+        // det = twice the projected area, 4.
+        assert_eq!(r.get(Signal::Det), 4.0);
+        assert_eq!(r.get(Signal::Edge), 0.0);
+        let mut t = Ranges::default();
+        t.observe(&ray, &tri, Algorithm::Textbook, 1e-6);
+        assert_eq!(t.get(Signal::T), 15.0);
+        assert_eq!(t.get(Signal::Edge), 2.0);
+        assert_eq!(t.get(Signal::Det), 0.0);
+        // A miss beside it: no depth, no edge differences.
+        let mut m = Ranges::default();
+        let beside = Ray::new(DVec3::new(5.0, 0.0, -10.0), DVec3::Z);
+        m.observe(&beside, &tri, Algorithm::Textbook, 1e-6);
+        assert_eq!((m.get(Signal::T), m.get(Signal::Edge)), (0.0, 0.0));
+        // The triangle's distance needs √3·R in `shape`; robust's T is a cube of R.
+        let st = static_bounds(10.0, Algorithm::Robust, Paths([false, false, true]));
+        assert!(st[Signal::Shape.index()] > 17.0 && st[Signal::Num.index()] > 3e5);
+    }
 }
