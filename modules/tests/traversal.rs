@@ -138,10 +138,94 @@ fn every_fidelity_gives_the_same_answers_nearest_and_shadow() {
             assert!(s.hit.t < bounds[i]);
         }
     }
-    // Lt schedules each ray whole, At in time order: close, not equal.
+    // Lt runs the slots' steps in time order without the kernel: At's cycles.
     let (lt, at) = (cycles[1] as f64, cycles[2] as f64);
     println!("cycles: lt {lt}, at {at}");
-    assert!((lt - at).abs() / at < 0.25, "lt {lt} at {at}");
+    assert!(
+        (lt - at).abs() / at < 0.01,
+        "seed {seed:#x}: lt {lt} at {at}"
+    );
+}
+
+/// A bumpy sphere of `2 * columns * (rings - 1)` triangles (quads between rings of latitude,
+/// split along a diagonal; the poles left open) of radius about 1 at the origin.
+fn bumpy_sphere(columns: usize, rings: usize) -> Vec<Shape> {
+    let point = |i: usize, j: usize| {
+        let (u, v) = (
+            std::f64::consts::TAU * i as f64 / columns as f64,
+            std::f64::consts::PI * j as f64 / rings as f64,
+        );
+        let d = DVec3::new(v.sin() * u.cos(), v.cos(), v.sin() * u.sin());
+        d * (1.0 + 0.05 * (7.0 * d.x).sin() * (5.0 * d.y + 1.0).sin() * (3.0 * d.z + 2.0).sin())
+    };
+    let mut s = Vec::new();
+    for j in 1..rings - 1 {
+        for i in 0..columns {
+            let (a, b) = (point(i, j), point(i + 1, j));
+            let (c, d) = (point(i, j + 1), point(i + 1, j + 1));
+            s.push(Shape::Triangle {
+                p1: a,
+                p2: b,
+                p3: d,
+            });
+            s.push(Shape::Triangle {
+                p1: a,
+                p2: d,
+                p3: c,
+            });
+        }
+    }
+    s
+}
+
+/// On a triangle mesh whose hierarchy does not fit the node cache, with many rays in flight
+/// (their memory requests, node-cache lines and units overlapping), `Lt` keeps `At`'s cycles:
+/// a model that schedules each ray whole would queue a ray's memory requests behind every
+/// request of the rays ahead of it, a later request before an earlier one.
+#[test]
+fn lt_keeps_ats_cycles_on_a_triangle_mesh_with_rays_in_flight() {
+    let seed = 0x7A5E_4000;
+    let mut rng = Rng::new(seed);
+    let shapes = bumpy_sphere(40, 21);
+    let rays: Vec<Ray> = (0..600)
+        .map(|_| {
+            let origin = DVec3::new(0.0, 0.0, -4.0) + rng.vec(0.5);
+            let target = rng.vec(1.2);
+            Ray::new(origin, (target - origin).normalize())
+        })
+        .collect();
+    let bounds: Vec<f64> = (0..rays.len()).map(|_| rng.range(2.0, 5.0)).collect();
+    // A quarter of the shipped node cache: 128 lines.
+    let design = design_with(&[("node_cache_bytes = 32768", "node_cache_bytes = 8192")]).unwrap();
+    let mut runs = Vec::new();
+    for f in [Fidelity::Lt, Fidelity::At] {
+        let mut a = accel(design.clone(), "q16.16", f, &shapes);
+        let near = a.find_intersections(&rays).unwrap();
+        let shadow = a.find_shadow_intersections(&rays, &bounds).unwrap();
+        runs.push((near, shadow, a.stats()));
+    }
+    let ((ln, ls, lt), (an, ash, at)) = (&runs[0], &runs[1]);
+    assert_eq!((ln, ls), (an, ash), "seed {seed:#x}: the same answers");
+    let hits = an.iter().filter(|h| h.is_some()).count();
+    let rate = at.node_cache_hit_rate.unwrap();
+    println!(
+        "{} triangles, {hits} hits, node cache hit rate {rate:.3}, DRAM bytes {}; cycles: lt {}, at {}",
+        shapes.len(),
+        at.dram_bytes,
+        lt.cycles,
+        at.cycles
+    );
+    assert!(
+        hits > 200 && rate < 0.95,
+        "seed {seed:#x}: memory must matter"
+    );
+    let err = (lt.cycles as f64 - at.cycles as f64).abs() / at.cycles as f64;
+    assert!(
+        err < 0.01,
+        "seed {seed:#x}: lt {} cycles, at {}",
+        lt.cycles,
+        at.cycles
+    );
 }
 
 fn design_with(replace: &[(&str, &str)]) -> Result<Design, modules::accel::DesignError> {

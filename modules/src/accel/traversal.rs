@@ -49,9 +49,15 @@
 //! [`crate::accel::TestClass::min_cycles`]), plus the compare; `Unbounded` issues its tests at
 //! once; `Pop` is a cycle (with `refill`, the memory's answer); `Spill` writes without waiting.
 //! The answer goes up the link when the last step is done; the slot takes its next ray the
-//! cycle after. `At` runs every slot as a process, so units, cache and memory see requests in
-//! time order; `Lt` schedules each ray's steps whole, in arrival order (a later ray cannot take a
-//! unit cycle before an earlier ray's later step), with the host's quantum keeper.
+//! cycle after (a ray delivered by the link is in the ray queue at the first cycle boundary
+//! at or after its delivery). Units, cache and memory must see the requests in time order:
+//! the memory serves them in the order they come and the cache's lines are allocated, filled
+//! and evicted in that order, so a ray's whole walk booked ahead of the next ray's would queue
+//! the next ray's requests behind all of its own. `At` runs every slot as a process; `Lt`
+//! runs the slots' steps from one local queue in time order (ties in the order they were
+//! queued, as the kernel's timed notifications), with no event per step and the host's
+//! quantum keeper: the same requests at the same cycles, but for the order of steps due in
+//! one cycle.
 
 pub(crate) mod at;
 pub(crate) mod dram;
