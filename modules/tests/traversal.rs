@@ -199,7 +199,7 @@ fn lt_keeps_ats_cycles_on_a_triangle_mesh_with_rays_in_flight() {
     let design = design_with(&[("node_cache_bytes = 32768", "node_cache_bytes = 8192")]).unwrap();
     let mut runs = Vec::new();
     for f in [Fidelity::Lt, Fidelity::At] {
-        let mut a = accel(design.clone(), "q16.16", f, &shapes);
+        let mut a = accel(design, "q16.16", f, &shapes);
         let near = a.find_intersections(&rays).unwrap();
         let shadow = a.find_shadow_intersections(&rays, &bounds).unwrap();
         runs.push((near, shadow, a.stats()));
