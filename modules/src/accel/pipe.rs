@@ -234,6 +234,18 @@ pub(crate) fn stage_times(
     Ok(ops_end.max(entry + u64::from(st.base_cycles)))
 }
 
+/// A stage's least cycles: its steps in sequence (each its slowest operation), at least its
+/// base cycles (what [`stage_times`] gives with no contention).
+pub(crate) fn stage_cycles(st: &StageT) -> u64 {
+    let ops: u64 = st
+        .steps
+        .iter()
+        .map(|s| s.iter().map(|o| u64::from(o.latency_cycles)).max())
+        .map(Option::unwrap_or_default)
+        .sum();
+    ops.max(u64::from(st.base_cycles))
+}
+
 /// When a stage that took a test at `entry`, done at `end`, can take the next one, and when
 /// it goes on (hands the test on): a pipelined stage takes one per cycle and goes on at once;
 /// otherwise it holds the test until its units finish.

@@ -29,7 +29,8 @@ use crate::datapath::DpShape;
 use crate::geom::{Hit, Ray, ShapeTag};
 
 use super::accelerator::{Accelerator, Engine};
-use super::microarch::{path_index, StageT};
+use super::microarch::path_index;
+use super::pipe::stage_cycles;
 
 /// One ray-object test as the design decides and times it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -180,16 +181,4 @@ impl Accelerator {
         }
         out
     }
-}
-
-/// A stage's least cycles: its steps in sequence (each its slowest operation), at least its
-/// base cycles.
-pub(crate) fn stage_cycles(st: &StageT) -> u64 {
-    let ops: u64 = st
-        .steps
-        .iter()
-        .map(|s| s.iter().map(|o| u64::from(o.latency_cycles)).max())
-        .map(Option::unwrap_or_default)
-        .sum();
-    ops.max(u64::from(st.base_cycles))
 }

@@ -118,7 +118,7 @@ impl Timing {
             micro.stages[path]
                 .iter()
                 .take(last)
-                .map(crate::accel::test_class::stage_cycles)
+                .map(crate::accel::pipe::stage_cycles)
                 .sum()
         };
         let mut test_cycles = [[0u64; 5]; PATHS];
@@ -139,7 +139,7 @@ impl Timing {
         } else {
             (0..PATHS)
                 .flat_map(|p| micro.stages[p].iter())
-                .map(crate::accel::test_class::stage_cycles)
+                .map(crate::accel::pipe::stage_cycles)
                 .max()
                 .unwrap_or(1)
         };
