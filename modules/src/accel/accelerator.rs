@@ -23,12 +23,13 @@ use super::link::{self, MessageSizes};
 use super::lt;
 use super::messages::Results;
 use super::microarch::{self, Micro};
-use super::mutant::{Mutant, MutantTarget};
+use super::mutant::Mutant;
 use super::nearest::{keep_nearest, BestHit};
 use super::pipe::Units;
 use super::traversal::engine::{self as trav, TravBatch, TravEngine, TravParams};
 use super::triangles::triangle_path_supported;
 
+mod checks;
 mod stats;
 
 pub(crate) enum Engine {
@@ -78,54 +79,8 @@ fn count(shapes: &[Shape], tag: ShapeTag) -> usize {
 impl Accelerator {
     /// Build the accelerator for `shapes` and load them through the ShapeLoader.
     pub fn elaborate(config: AccelConfig, shapes: &[Shape]) -> Result<Accelerator, ElabError> {
-        if config.rays_in_flight == 0 {
-            return Err(ElabError::Config(
-                "rays_in_flight must be at least 1".into(),
-            ));
-        }
-        if config.cache_capacity == 0 {
-            return Err(ElabError::Config(
-                "cache_capacity must be at least 1".into(),
-            ));
-        }
-        if let Some(d) = config.id_fifo_capacity {
-            if d == 0 || d > 1 << 20 {
-                return Err(ElabError::Config(format!(
-                    "id_fifo_capacity must be between 1 and {} (got {d})",
-                    1 << 20
-                )));
-            }
-        }
+        checks::check_config(&config, shapes.len())?;
         let traversal = config.preset.traversal.is_some();
-        if !traversal && shapes.len() > config.cache_capacity {
-            return Err(ElabError::TooManyObjects {
-                objects: shapes.len(),
-                capacity: config.cache_capacity,
-            });
-        }
-        if let Some(Fault::Mutant(m)) = &config.fault {
-            if m.target() == MutantTarget::Arithmetic || !m.applies_to(config.preset) {
-                return Err(ElabError::Config(format!(
-                    "mutant {m} is not a fault of design {}: {}",
-                    config.preset.name(),
-                    if m.target() == MutantTarget::Arithmetic {
-                        "it is switched on in the arithmetic (modules::arith::mutation)"
-                    } else {
-                        "it changes a unit the design does not have"
-                    }
-                )));
-            }
-        } else if traversal && config.fault.is_some() {
-            return Err(ElabError::Config(
-                "fault injection is modeled on the ObjectCache designs, not the traversal unit"
-                    .into(),
-            ));
-        }
-        if config.fault.is_some() && config.fidelity != Fidelity::At {
-            return Err(ElabError::Config(
-                "fault injection needs the `at` fidelity".into(),
-            ));
-        }
         let format = config
             .format
             .resolve(shapes, config.rays_bound, config.algorithm)?;
