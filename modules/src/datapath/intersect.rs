@@ -125,8 +125,19 @@ impl Datapath {
         )
     }
 
-    /// The same datapath with another parallel tolerance for planes.
+    /// The same datapath with another parallel tolerance for planes and triangles (a
+    /// per-signal datapath keeps its formats: the tolerance goes into its `den` group).
     pub fn with_parallel_tolerance(self, parallel_tolerance: f64) -> Datapath {
+        if let Some(m) = self.signals {
+            return Datapath {
+                signals: Some(m.with_parallel_tolerance(parallel_tolerance)),
+                bounds: Bounds {
+                    parallel_tolerance,
+                    ..self.bounds
+                },
+                ..self
+            };
+        }
         Datapath::with_bounds(
             self.format,
             self.algorithm,

@@ -349,6 +349,18 @@ impl MixedDatapath {
         }
     }
 
+    /// The same datapath with another parallel tolerance: `|N·D|` below it is parallel. It is
+    /// a constant of the `den` group, so it is brought to that group's format (rounded to
+    /// nearest, saturated).
+    pub fn with_parallel_tolerance(self, parallel_tolerance: f64) -> MixedDatapath {
+        let mut scratch = SignalCounters::default();
+        let mut k = Ctx { c: &mut scratch };
+        MixedDatapath {
+            tolerance: from_host(parallel_tolerance, self.r(Signal::Den), &mut k),
+            ..self
+        }
+    }
+
     /// The formats.
     pub fn formats(&self) -> SignalFormats {
         self.formats

@@ -440,3 +440,45 @@ fn uniform_camera_is_the_uniform_camera() {
     }
     assert!(with_exceptions > 5, "{with_exceptions}");
 }
+
+#[test]
+fn a_parallel_tolerance_keeps_the_per_signal_formats() {
+    use crate::arith::signals::TunedFormat;
+    // A plane almost parallel to the ray (|N·D| about 1e-3), hit at t = 10 under the default
+    // tolerance (4·2^-16 in q16.16) and parallel under 1e-2.
+    let ray = Ray::new(DVec3::ZERO, DVec3::X);
+    let normal = DVec3::new(1e-3, 1.0, 0.0).normalize();
+    let plane = Shape::Plane {
+        normal,
+        distance: 0.01 * normal.y,
+    };
+    let ff = FixedFormat::ALL
+        .into_iter()
+        .find(|f| f.to_string() == "q16.16")
+        .expect("q16.16");
+    let mut outcomes = Vec::new();
+    for tolerance in [None, Some(1e-2)] {
+        let uniform = Datapath::new(Format::Fixed(ff), Algorithm::Robust);
+        let signals = Datapath::of(
+            TunedFormat::Signals(SignalFormats::uniform(ff)),
+            Algorithm::Robust,
+        );
+        let (uniform, signals) = match tolerance {
+            Some(t) => (
+                uniform.with_parallel_tolerance(t),
+                signals.with_parallel_tolerance(t),
+            ),
+            None => (uniform, signals),
+        };
+        assert!(
+            signals.mixed().is_some(),
+            "the per-signal formats were dropped"
+        );
+        let (mut a, mut b) = (Counters::default(), Counters::default());
+        let want = uniform.test_outcome(&ray, &plane, &mut a);
+        let got = signals.test_outcome(&ray, &plane, &mut b);
+        assert_eq!((got, b), (want, a), "tolerance {tolerance:?}");
+        outcomes.push(want.hit.is_some());
+    }
+    assert_eq!(outcomes, [true, false], "the tolerance decides the case");
+}
