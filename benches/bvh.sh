@@ -14,7 +14,7 @@ command -v povray >/dev/null || { echo "benches/bvh.sh needs povray (apt-get ins
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cargo build --release -q -p testbenches --bin rtaccel --example gen_many --example psnr --example parse_bench
-bin=target/release
+bin=${CARGO_TARGET_DIR:-target}/release
 size=160x120
 w=160
 h=120

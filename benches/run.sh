@@ -50,8 +50,8 @@ fi
 cargo build -q --release -p tlm --example pipeline --example clocks --example registers --example churn
 cargo build -q --release -p testbenches --bin rtaccel
 cargo build -q --release -p modules --example accel_bench
-tlm_bin=target/release/examples
-rtaccel=target/release/rtaccel
+tlm_bin=${CARGO_TARGET_DIR:-target}/release/examples
+rtaccel=${CARGO_TARGET_DIR:-target}/release/rtaccel
 
 # --- helpers -------------------------------------------------------------------------------
 commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
@@ -268,7 +268,7 @@ at_profile() {
   local f
   for f in at lt untimed; do
     valgrind --tool=cachegrind --cache-sim=no --cachegrind-out-file="$work/cg.$f" \
-      target/release/examples/accel_bench 320 240 --preset seed-parallel --fidelity $f \
+      "$tlm_bin"/accel_bench 320 240 --preset seed-parallel --fidelity $f \
       --rounds 1 >"$work/profile.$f" 2>/dev/null
     cg_annotate --threshold=0 --show-percs=no "$work/cg.$f" 2>/dev/null | awk '
       /PROGRAM TOTALS/ { next }
