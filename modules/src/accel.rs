@@ -141,6 +141,6 @@ pub use host_port::{Answer, HostPort};
 pub use link::{LinkParams, LinkPreset, MessageSizes};
 pub use microarch::{design_info, presets, Device, PresetInfo, UnitInfo, UnitKind};
 pub use mutant::{Mutant, MutantTarget};
-pub use nearest::{keep_nearest, keep_nearest_any_order, BestHit};
+pub use nearest::{keep_nearest, keep_nearest_any_order, nearest_in_order, BestHit};
 pub use stats::{AccelStats, TestsByShape, TraversalStats, UnitStats};
 pub use test_class::TestClass;

@@ -37,6 +37,29 @@ pub fn keep_nearest(best: &mut Option<BestHit>, object: u32, hit: Hit) {
     }
 }
 
+/// [`keep_nearest`] over the hits of objects 0, 1, 2, ... in that order (`None`: a miss): the
+/// nearest, the first on equal depths. The loop of an intersector that tests every object.
+///
+/// ```
+/// use glam::DVec3;
+/// use modules::accel::nearest_in_order;
+/// use modules::geom::{Hit, ShapeTag};
+///
+/// let hit = |t| Some(Hit { t, point: DVec3::ZERO, shape: ShapeTag::Plane });
+/// let best = nearest_in_order([hit(5.0), None, hit(2.0), hit(2.0)]);
+/// assert_eq!(best.map(|b| b.object), Some(2));
+/// assert_eq!(nearest_in_order([None, None]), None);
+/// ```
+pub fn nearest_in_order(hits: impl IntoIterator<Item = Option<Hit>>) -> Option<BestHit> {
+    let mut best = None;
+    for (i, hit) in hits.into_iter().enumerate() {
+        if let Some(hit) = hit {
+            keep_nearest(&mut best, i as u32, hit);
+        }
+    }
+    best
+}
+
 /// The nearer of two hits whatever order they come in: the lower object index on equal
 /// depths, so the result is [`keep_nearest`]'s over the objects in index order (the
 /// hierarchy's walks visit objects out of order).

@@ -2,14 +2,14 @@
 //! software path, the bit-true datapath in one number format, and the f64 path through a
 //! bounding volume hierarchy ([`BvhIntersector`]).
 
-use modules::accel::keep_nearest;
+use modules::accel::nearest_in_order;
 use modules::bvh::{Bvh, TraversalCounts};
 use modules::datapath::{reference, Counters, Datapath, DpShape, REFERENCE_ALGORITHM};
 use modules::geom::{Ray, Shape};
 use modules::Algorithm;
 
 /// The nearest hit of one ray: which object (index into the loaded shapes) and where; every
-/// engine selects it with [`keep_nearest`], the collector's one rule.
+/// engine selects it with [`modules::accel::keep_nearest`], the collector's one rule.
 pub use modules::accel::BestHit;
 
 /// What the renderer asks of an intersection engine: load the scene's shapes once, then answer
@@ -103,15 +103,7 @@ impl Intersector for SoftwareIntersector {
         self.intersection_tests += rays.len() as u64 * self.shapes.len() as u64;
         let alg = self.algorithm;
         rays.iter()
-            .map(|ray| {
-                let mut best = None;
-                for (i, s) in self.shapes.iter().enumerate() {
-                    if let Some(hit) = reference(ray, s, alg) {
-                        keep_nearest(&mut best, i as u32, hit);
-                    }
-                }
-                best
-            })
+            .map(|ray| nearest_in_order(self.shapes.iter().map(|s| reference(ray, s, alg))))
             .collect()
     }
 }
@@ -274,12 +266,8 @@ impl Intersector for DatapathIntersector {
                 let mut c = Counters::default();
                 let r = self.datapath.load_ray(ray, &mut c);
                 let dp = &self.datapath;
-                let mut best = None;
-                for (i, s) in self.shapes.iter().enumerate() {
-                    if let Some(hit) = dp.intersect(&r, s, &mut c) {
-                        keep_nearest(&mut best, i as u32, hit);
-                    }
-                }
+                let best =
+                    nearest_in_order(self.shapes.iter().map(|s| dp.intersect(&r, s, &mut c)));
                 if c.any() {
                     self.rays_with_exceptions += 1;
                 }

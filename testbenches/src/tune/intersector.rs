@@ -2,7 +2,7 @@
 //! format with the camera unit's primary rays ([`CameraIntersector`]), and the f64 reference
 //! that also records every signal's range ([`ObservingIntersector`]).
 
-use modules::accel::keep_nearest;
+use modules::accel::nearest_in_order;
 use modules::datapath::{
     reference, Counters, Datapath, DpCamera, DpShape, DEPTH_TOLERANCE, REFERENCE_ALGORITHM,
 };
@@ -14,7 +14,7 @@ use crate::render::{BestHit, Intersector};
 
 /// The bit-true datapath with a format per signal group, untimed: each shape converted once,
 /// every (ray, shape) pair through [`MixedDatapath::intersect`], nearest hit by
-/// [`keep_nearest`]; exceptions summed per group. With the camera unit
+/// [`modules::accel::keep_nearest`]; exceptions summed per group. With the camera unit
 /// ([`MixedIntersector::with_camera_unit`]) the primary rays are the per-signal camera's
 /// (the camera's conversion counted in the totals, a row's offset with its first ray).
 #[derive(Debug)]
@@ -54,13 +54,7 @@ impl MixedIntersector {
     }
 
     fn nearest(&mut self, r: &MixedRay, c: &mut SignalCounters) -> Option<BestHit> {
-        let mut best = None;
-        for (i, s) in self.shapes.iter().enumerate() {
-            if let Some(hit) = self.datapath.intersect(r, s, c) {
-                keep_nearest(&mut best, i as u32, hit);
-            }
-        }
-        best
+        nearest_in_order(self.shapes.iter().map(|s| self.datapath.intersect(r, s, c)))
     }
 }
 
@@ -157,13 +151,7 @@ impl CameraIntersector {
     }
 
     fn nearest(&self, r: &modules::datapath::DpRay, c: &mut Counters) -> Option<BestHit> {
-        let mut best = None;
-        for (i, s) in self.shapes.iter().enumerate() {
-            if let Some(hit) = self.datapath.intersect(r, s, c) {
-                keep_nearest(&mut best, i as u32, hit);
-            }
-        }
-        best
+        nearest_in_order(self.shapes.iter().map(|s| self.datapath.intersect(r, s, c)))
     }
 }
 
@@ -274,14 +262,10 @@ impl Intersector for ObservingIntersector {
         rays.iter()
             .map(|ray| {
                 self.ranges.observe_ray(ray);
-                let mut best = None;
-                for (i, s) in self.shapes.iter().enumerate() {
+                nearest_in_order(self.shapes.iter().map(|s| {
                     self.ranges.observe(ray, s, self.algorithm, DEPTH_TOLERANCE);
-                    if let Some(hit) = reference(ray, s, REFERENCE_ALGORITHM) {
-                        keep_nearest(&mut best, i as u32, hit);
-                    }
-                }
-                best
+                    reference(ray, s, REFERENCE_ALGORITHM)
+                }))
             })
             .collect()
     }
