@@ -1,7 +1,8 @@
 // Triangles and meshes: a mesh2 terrain (its vertices and faces written by #while loops), a
 // mesh of plain triangles (an icosahedron), a mesh of smooth_triangles (a dome with its normals)
-// and a lone triangle, over a plane. The plain triangles are the accelerator's; the smooth ones
-// the host's (scenes/README.md).
+// and a lone triangle, over a plane: 239 triangles, all the accelerator's (within the seed's
+// 256-slot object cache); the smooth ones' normals are interpolated in the host's shading
+// (scenes/README.md).
 #version 3.7;
 global_settings { assumed_gamma 1.0 }
 
@@ -12,8 +13,8 @@ background { color rgb <0.15, 0.2, 0.3> }
 
 plane { y, -0.6 pigment { color rgb <0.55, 0.5, 0.45> } }
 
-// The terrain: N x N cells, two triangles each (2 N^2 = 200 triangles).
-#declare N = 10;
+// The terrain: N x N cells, two triangles each (2 N^2 = 162 triangles).
+#declare N = 9;
 #macro Height(X, Z) (0.35 * sin(2.1 * X + 0.4) * cos(1.7 * Z - 0.3)) #end
 mesh2 {
   vertex_vectors {
@@ -73,8 +74,8 @@ mesh {
 }
 
 // A dome of smooth triangles: M rings of M * 2 quads on the unit half sphere, each vertex's
-// normal its direction (one triangle per quad at the top: 16 + 7 * 32 = 240 triangles).
-#declare M = 8;
+// normal its direction (one triangle per quad at the top: 8 + 3 * 16 = 56 triangles).
+#declare M = 4;
 #macro DomePoint(R, C) <sin(R * pi / (2 * M)) * cos(C * pi / M), cos(R * pi / (2 * M)), sin(R * pi / (2 * M)) * sin(C * pi / M)> #end
 mesh {
   #declare R = 0;

@@ -6,7 +6,8 @@
 //! line (or byte offset), as POV-Ray drops them from a mesh.
 //!
 //! A model is rendered as a scene of its own ([`Mesh::scene`]): its triangles go to the
-//! accelerator as [`Shape::Triangle`] objects sharing one light grey texture, under a camera
+//! accelerator as [`Shape::Triangle`] objects of one mesh sharing its vertex and index arrays
+//! with the [`Mesh`] (nothing copied per triangle) and one light grey texture, under a camera
 //! and a point light placed by the model's bounds ([`Framing`]). `mesh2` writes the model as a
 //! POV-Ray `mesh2` include and that scene as a `.pov`, so POV-Ray renders the same triangles.
 //!
@@ -20,7 +21,7 @@
 //! use testbenches::mesh_file::{Mesh, MeshFormat};
 //! let obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nf 1 2 3 4\nf 1 2 5\n";
 //! let mesh = Mesh::from_bytes("square.obj", MeshFormat::Obj, obj.as_bytes()).unwrap();
-//! assert_eq!(mesh.triangles, vec![[0, 1, 2], [0, 2, 3]]); // the quad fanned
+//! assert_eq!(*mesh.triangles, vec![[0, 1, 2], [0, 2, 3]]); // the quad fanned
 //! assert_eq!(mesh.dropped.len(), 1); // the collinear face 1
 //! assert!(mesh.warnings()[0].starts_with("square.obj:7: warning: degenerate triangle (face 1)"));
 //!
@@ -34,13 +35,14 @@ mod ply;
 
 use std::fmt;
 use std::path::Path;
+use std::sync::Arc;
 
 use glam::DVec3;
 use modules::geom::Shape;
 
 use crate::scene::{
-    Camera, Finish, Interior, Light, Object, ObjectFlags, PigmentDef, Projection, Rgb, Scene,
-    TextureDef,
+    Camera, Finish, Interior, Light, ObjectFlags, Objects, PigmentDef, Projection, Rgb, Scene,
+    TextureDef, TriangleMesh,
 };
 
 pub use mesh2::{identifier_for, is_identifier, write_mesh2, write_scene_pov};
@@ -126,11 +128,11 @@ pub struct Mesh {
     pub file: String,
     /// What the file was, for messages: `OBJ`, `PLY ascii`, `PLY binary little endian`, ...
     pub kind: String,
-    /// Vertex positions.
-    pub vertices: Vec<DVec3>,
+    /// Vertex positions (shared with the scene made of the model, [`Mesh::scene`]).
+    pub vertices: Arc<Vec<DVec3>>,
     /// Triangles, counter-clockwise as the file gives them; every index is below
     /// `vertices.len()` and none has zero area.
-    pub triangles: Vec<[u32; 3]>,
+    pub triangles: Arc<Vec<[u32; 3]>>,
     /// Faces (polygons) the file holds.
     pub faces: usize,
     /// Triangles dropped for zero area, in file order.
@@ -259,8 +261,8 @@ impl Mesh {
         Ok(Mesh {
             file: file.to_string(),
             kind,
-            vertices,
-            triangles,
+            vertices: Arc::new(vertices),
+            triangles: Arc::new(triangles),
             faces: polys.ends.len(),
             dropped,
         })
@@ -334,15 +336,16 @@ impl Mesh {
     /// [`Framing::of`]. An error when no triangle is left.
     pub fn scene(&self, width: u32, height: u32) -> Result<(Scene, Framing), MeshError> {
         let framing = Framing::of(self, width, height)?;
-        let objects = self
-            .shapes()
-            .map(|shape| Object {
-                shape,
-                texture: 0,
-                interior: Interior::default(),
-                flags: ObjectFlags::default(),
-            })
-            .collect();
+        let mut objects = Objects::default();
+        objects.push_mesh(
+            Arc::new(TriangleMesh::flat(
+                self.vertices.clone(),
+                self.triangles.clone(),
+            )),
+            0,
+            Interior::default(),
+            ObjectFlags::default(),
+        );
         let scene = Scene {
             file: self.file.clone(),
             camera: framing.camera,

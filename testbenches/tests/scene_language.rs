@@ -150,7 +150,7 @@ fn transformed_spheres_stay_accelerated_and_others_go_to_the_host() {
         "uniformly scaled sphere and rotated plane"
     );
     assert_eq!(s.host_objects.len(), 1, "the ellipsoid");
-    match s.objects[0].shape {
+    match s.objects.get(0).unwrap().shape {
         modules::geom::Shape::Sphere { center, radius } => {
             assert!((center - glam::DVec3::new(1.0, 2.0, 3.0)).length() < 1e-12);
             assert!((radius - 2.0).abs() < 1e-12);
@@ -180,7 +180,7 @@ fn include_files_are_found_on_the_library_path_and_locals_stay_inside() {
         ..ParseOptions::default()
     };
     let s = parse_file_with(&scene, &opts).unwrap();
-    match s.objects[0].shape {
+    match s.objects.get(0).unwrap().shape {
         modules::geom::Shape::Sphere { radius, .. } => assert_eq!(radius, 6.0),
         other => panic!("{other:?}"),
     }

@@ -92,7 +92,7 @@ fn every_scene_parses_and_renders() {
         ("many.pov", 251),
         ("many-1k.pov", 1001),
         ("many-10k.pov", 10001),
-        ("mesh.pov", 222),
+        ("mesh.pov", 240),
     ] {
         let scene = parse_file(path(name)).unwrap();
         assert_eq!(scene.objects.len(), objects, "{name}");
@@ -160,15 +160,26 @@ fn f64_renders_match_pov_rays_own_renders() {
     }
 }
 
-/// The mesh scene (a `mesh2` terrain, a `mesh` of triangles, a `mesh` of smooth triangles on
-/// the host, a lone triangle) against POV-Ray 3.7.0's own render at 160x120
+/// The mesh scene (a `mesh2` terrain, a `mesh` of triangles, a `mesh` of smooth triangles
+/// whose normals the host's shading interpolates, a lone triangle) against POV-Ray 3.7.0's
+/// own render at 160x120
 /// (`povray +W160 +H120 -D -A`, committed as scenes/povray/mesh-160x120.png): at least 40 dB.
 #[test]
 fn mesh_scene_matches_pov_rays_own_render_at_160x120() {
     let scene = parse_file(path("mesh.pov")).unwrap();
     let needs = scene.needs();
-    assert_eq!(needs.triangles, 221, "the accelerator's triangles");
-    assert!(!scene.host_objects.is_empty(), "the smooth triangles");
+    assert_eq!(needs.triangles, 239, "the accelerator's triangles");
+    assert!(
+        scene.host_objects.is_empty(),
+        "the smooth triangles are the accelerator's"
+    );
+    let smooth: usize = scene
+        .objects
+        .meshes()
+        .filter(|m| m.mesh.is_smooth())
+        .map(|m| m.mesh.len())
+        .sum();
+    assert_eq!(smooth, 56, "the dome's smooth triangles, each stored once");
     let r = render(
         &scene,
         &mut SoftwareIntersector::new(),

@@ -44,8 +44,9 @@ pub fn check_text(
     config: &JobConfig,
 ) -> Result<String, CliError> {
     let mut t = check_report(&path.display().to_string(), scene);
-    if let Some(mesh) = mesh {
-        t.push_str(&mesh_host_text(mesh));
+    match mesh {
+        Some(mesh) => t.push_str(&mesh_host_text(mesh)),
+        None => t.push_str(&scene_meshes_text(scene)),
     }
     let (reference, _) = job::render_reference(scene, config, &mut |_, _, _| {})
         .map_err(|e| job_error(path, config, e))?;
@@ -64,10 +65,32 @@ pub fn check_text(
     let acc = job::elaborate(scene, config, bound).map_err(|e| job_error(path, config, e))?;
     t.push_str("elaboration:\n");
     t.push_str(&acc.elaboration().to_string());
-    if let Some(mesh) = mesh {
-        t.push_str(&mesh_memory_text(mesh, acc.elaboration()));
+    let triangles = scene.needs().triangles;
+    if triangles > 0 {
+        t.push_str(&mesh_memory_text(triangles, acc.elaboration()));
     }
     Ok(t)
+}
+
+/// The meshes of a scene on the host: each stored once (positions, normals, indices), and
+/// the bytes per triangle; nothing for a scene without meshes.
+pub fn scene_meshes_text(scene: &Scene) -> String {
+    let (mut meshes, mut tris, mut verts, mut normals, mut bytes) = (0, 0, 0, 0, 0);
+    for m in scene.objects.meshes() {
+        meshes += 1;
+        tris += m.mesh.len();
+        verts += m.mesh.vertices.len();
+        normals += m.mesh.normals.len();
+        bytes += m.mesh.host_bytes();
+    }
+    if meshes == 0 {
+        return String::new();
+    }
+    format!(
+        "meshes: {meshes}, stored once: {tris} triangles, {verts} vertices, {normals} normals, \
+         {bytes} B: {:.2} B per triangle on the host (8-byte coordinates, 4-byte indices)\n",
+        bytes as f64 / tris as f64
+    )
 }
 
 /// The model's figures on the host: its store, vertices and indices, per triangle.
@@ -91,10 +114,10 @@ pub fn mesh_host_text(mesh: &Mesh) -> String {
     )
 }
 
-/// The model's figures in the modeled memory: the triangle's record (its shape message, the
+/// The triangles' figures in the modeled memory: the triangle's record (its shape message, the
 /// setup the datapath's format and algorithm need, as the ObjectCache slot holds it), and for
 /// a design with a traversal unit the memory image per triangle.
-pub fn mesh_memory_text(mesh: &Mesh, e: &Elaboration) -> String {
+pub fn mesh_memory_text(triangles: usize, e: &Elaboration) -> String {
     let mut t = String::new();
     if let Some(bits) = e.messages.triangle_bits {
         t.push_str(&format!(
@@ -109,9 +132,9 @@ pub fn mesh_memory_text(mesh: &Mesh, e: &Elaboration) -> String {
         t.push_str(&format!(
             "bytes per triangle in the traversal unit's memory image: {:.2} ({} B of nodes and \
              object records over {} triangles)\n",
-            tr.image_bytes as f64 / mesh.triangles.len().max(1) as f64,
+            tr.image_bytes as f64 / triangles.max(1) as f64,
             tr.image_bytes,
-            mesh.triangles.len()
+            triangles
         ));
     }
     t

@@ -75,13 +75,13 @@ pub fn write_mesh2(w: &mut dyn Write, mesh: &Mesh, name: &str, source: &str) -> 
     writeln!(w, "#declare {name} = mesh2 {{")?;
     writeln!(w, "  vertex_vectors {{")?;
     write!(w, "    {}", mesh.vertices.len())?;
-    for v in &mesh.vertices {
+    for v in mesh.vertices.iter() {
         write!(w, ",\n    {}", vector(*v))?;
     }
     writeln!(w, "\n  }}")?;
     writeln!(w, "  face_indices {{")?;
     write!(w, "    {}", mesh.triangles.len())?;
-    for [a, b, c] in &mesh.triangles {
+    for [a, b, c] in mesh.triangles.iter() {
         write!(w, ",\n    <{a}, {b}, {c}>")?;
     }
     writeln!(w, "\n  }}")?;

@@ -411,7 +411,7 @@ fn the_framing_fits_the_bounding_sphere_and_is_printed() {
         let c = f.camera;
         assert_eq!(c.location, DVec3::new(0.0, 0.0, -f.distance));
         // Every corner of the cube projects inside the image plane.
-        for v in &m.vertices {
+        for v in m.vertices.iter() {
             let d = *v - c.location;
             let x = d.x / d.z * c.direction.z;
             let y = d.y / d.z * c.direction.z;

@@ -17,6 +17,10 @@ use super::{RenderOptions, POV_EPSILON, SHADOW_TOLERANCE};
 use crate::geometry::{self as geo, ShapeTests};
 use crate::scene::{Interior, Projection, Scene, TextureDef};
 
+/// Every answer's object id is checked against the scene's objects where it arrives
+/// ([`RenderError::BadObject`]).
+const CHECKED: &str = "an object id checked on arrival";
+
 /// What a ray of a generation was cast for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Kind {
@@ -247,11 +251,14 @@ impl<'s, 'i> RowRenderer<'s, 'i> {
     ) -> Option<SceneHit> {
         let scene = self.scene;
         let mut best = accel.map(|b| {
-            let o = &scene.objects[b.object as usize];
+            let o = scene.objects.get(b.object as usize).expect(CHECKED);
             let normal = match o.shape {
                 Shape::Sphere { center, radius } => (b.hit.point - center) / radius,
                 Shape::Plane { normal, .. } => normal,
-                Shape::Triangle { p1, p2, p3 } => (p1 - p2).cross(p3 - p2).normalize(),
+                Shape::Triangle { p1, p2, p3 } => scene
+                    .objects
+                    .smooth_normal(b.object as usize, b.hit.point)
+                    .unwrap_or_else(|| (p1 - p2).cross(p3 - p2).normalize()),
             };
             SceneHit {
                 t: b.hit.t,
@@ -610,7 +617,7 @@ impl<'s, 'i> RowRenderer<'s, 'i> {
         let scene = self.scene;
         let i = object as usize;
         if i < scene.objects.len() {
-            scene.objects[i].interior
+            scene.objects.get(i).expect(CHECKED).interior
         } else {
             scene.host_objects[i - scene.objects.len()].interior
         }
@@ -641,7 +648,7 @@ impl<'s, 'i> RowRenderer<'s, 'i> {
                 let ray = rays[k];
                 let limit = pl.distance - SHADOW_TOLERANCE;
                 let mut blocker = block.filter(|b| b.hit.t < limit).and_then(|b| {
-                    let o = &scene.objects[b.object as usize];
+                    let o = scene.objects.get(b.object as usize).expect(CHECKED);
                     (!o.flags.no_shadow).then_some(SceneHit {
                         t: b.hit.t,
                         point: b.hit.point,

@@ -6,6 +6,8 @@ use modules::geom::{Shape, ShapeTag};
 use serde::Serialize;
 
 use crate::geometry::{Solid, Transform};
+
+pub use super::objects::{Interior, Object, ObjectFlags, Objects};
 use crate::pattern::{ColorMap, Pattern, Warps, WaveModifiers};
 
 /// An RGB colour in POV-Ray's working space (linear when `assumed_gamma` is 1.0).
@@ -281,58 +283,6 @@ impl Default for TextureDef {
     }
 }
 
-/// `interior { ... }`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Interior {
-    /// Index of refraction (default 1: no bending).
-    pub ior: f64,
-    /// `fade_distance` (0: no fading).
-    pub fade_distance: f64,
-    /// `fade_power` (0: no fading).
-    pub fade_power: f64,
-    /// `fade_color` (default black).
-    pub fade_color: Rgb,
-}
-
-impl Default for Interior {
-    fn default() -> Self {
-        Interior {
-            ior: 1.0,
-            fade_distance: 0.0,
-            fade_power: 0.0,
-            fade_color: DVec3::ZERO,
-        }
-    }
-}
-
-/// Object flags that shading and shadows read.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct ObjectFlags {
-    /// `no_shadow`: casts no shadow.
-    pub no_shadow: bool,
-    /// `no_image`: invisible to primary rays.
-    pub no_image: bool,
-    /// `no_reflection`: invisible to reflected rays.
-    pub no_reflection: bool,
-    /// `double_illuminate`: lit from both sides.
-    pub double_illuminate: bool,
-    /// `hollow`.
-    pub hollow: bool,
-}
-
-/// One object the accelerator tests: its shape, and its surface for the host's shading.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Object {
-    /// Geometry, in the accelerator's host-side form.
-    pub shape: Shape,
-    /// Index into [`Scene::textures`].
-    pub texture: u32,
-    /// Refraction and fading inside the object.
-    pub interior: Interior,
-    /// Shadow and visibility flags.
-    pub flags: ObjectFlags,
-}
-
 /// One object the host tests (every shape the accelerator does not have, CSG, transformed
 /// shapes); its textures are referenced from the solid's nodes.
 #[derive(Clone, Debug)]
@@ -366,8 +316,9 @@ pub struct Scene {
     pub camera: Camera,
     /// Lights.
     pub lights: Vec<Light>,
-    /// Objects the accelerator tests, in source order (object index = position here).
-    pub objects: Vec<Object>,
+    /// Objects the accelerator tests, in source order (object index = position here); a
+    /// mesh's triangles are stored once.
+    pub objects: Objects,
     /// Objects the host tests.
     pub host_objects: Vec<HostObject>,
     /// Every texture objects refer to.
@@ -397,15 +348,15 @@ pub struct Scene {
 impl Scene {
     /// The shapes in object order, as they are loaded into the accelerator.
     pub fn shapes(&self) -> Vec<Shape> {
-        self.objects.iter().map(|o| o.shape).collect()
+        self.objects.shapes().collect()
     }
 
     /// What the scene needs from an accelerator: shape paths, object count, coordinate range.
     pub fn needs(&self) -> SceneNeeds {
-        let count = |tag| self.objects.iter().filter(|o| o.shape.tag() == tag).count();
+        let count = |tag| self.objects.shapes().filter(|s| s.tag() == tag).count();
         let mut shape_max_abs = 0.0f64;
-        for o in &self.objects {
-            let m = match o.shape {
+        for shape in self.objects.shapes() {
+            let m = match shape {
                 Shape::Sphere { center, radius } => center.abs().max_element() + radius,
                 Shape::Plane { distance, .. } => distance.abs().max(1.0),
                 Shape::Triangle { p1, p2, p3 } => {

@@ -40,7 +40,9 @@ mod keywords;
 mod lexer;
 mod library;
 mod material;
+mod mesh;
 mod object;
+mod objects;
 mod parsed;
 mod parser;
 mod settings;
@@ -55,10 +57,12 @@ use std::sync::Arc;
 
 pub use description::{
     AreaLight, Camera, Color5, ColorMapDef, Finish, Fog, HostObject, Interior, Light, LightKind,
-    NormalDef, Object, ObjectFlags, PatternDef, PigmentDef, Projection, Rgb, Scene, SceneNeeds,
-    TextureDef,
+    NormalDef, Object, ObjectFlags, Objects, PatternDef, PigmentDef, Projection, Rgb, Scene,
+    SceneNeeds, TextureDef,
 };
 pub use error::{ErrorKind, LocatedError, SceneError, Span};
+pub use mesh::TriangleMesh;
+pub use objects::{Entry, MeshObject};
 pub use parser::{ParseOptions, DEFAULT_MAX_TOKENS};
 
 use error::{SourceFile, Sources};

@@ -3,13 +3,14 @@
 //! `bounded_by`, flags), applied in source order as POV-Ray applies them: a texture given
 //! before a transform moves with the object, one given after does not.
 
-use std::rc::Rc;
+use std::sync::Arc;
 
 use glam::DVec3;
 
 use super::description::{Light, TextureDef};
 use super::error::{ErrorKind, Span};
 use super::lexer::Tok;
+use super::mesh::TriangleMesh;
 pub(crate) use super::parsed::{CsgOp, ObjKind, ObjectDef};
 use super::parser::{PResult, Parser};
 use super::value::Value;
@@ -342,7 +343,7 @@ impl Parser {
 
     /// `mesh { triangle {...} smooth_triangle {...} ... inside_vector V }`.
     fn mesh(&mut self, span: Span) -> PResult<ObjectDef> {
-        let mut tris = Vec::new();
+        let mut mesh = TriangleMesh::default();
         loop {
             let t = self.next()?;
             let w = match &t.kind {
@@ -371,7 +372,25 @@ impl Parser {
             }
             self.expect(Tok::RBrace, "`}` to close the triangle")?;
             if !degenerate(&p) {
-                tris.push(p);
+                match p {
+                    Primitive::Triangle { p1, p2, p3 } => {
+                        let v = [p1, p2, p3].map(|p| mesh.vertex(p));
+                        mesh.push_flat(v);
+                    }
+                    Primitive::SmoothTriangle {
+                        p1,
+                        n1,
+                        p2,
+                        n2,
+                        p3,
+                        n3,
+                    } => {
+                        let v = [p1, p2, p3].map(|p| mesh.vertex(p));
+                        let n = [n1, n2, n3].map(|n| mesh.normal(n));
+                        mesh.push_smooth(v, n);
+                    }
+                    _ => unreachable!("a mesh holds triangles"),
+                }
             } else {
                 eprintln!(
                     "{}: warning: degenerate triangle dropped from the mesh",
@@ -379,7 +398,8 @@ impl Parser {
                 );
             }
         }
-        Ok(ObjectDef::new(ObjKind::Mesh(Rc::new(tris)), span))
+        mesh.finish();
+        Ok(ObjectDef::new(ObjKind::Mesh(Arc::new(mesh)), span))
     }
 
     /// `mesh2 { vertex_vectors {...} normal_vectors {...} face_indices {...} normal_indices {...} }`.
@@ -475,34 +495,34 @@ impl Parser {
         if normal_faces.is_empty() && !normals.is_empty() && normals.len() == vertices.len() {
             normal_faces = faces.clone();
         }
-        let mut tris = Vec::with_capacity(faces.len());
+        // Indices are below the counts checked above, and a count of what is in memory fits
+        // in 32 bits.
+        let index = |f: [usize; 3]| f.map(|i| i as u32);
+        let mut triangles = Vec::with_capacity(faces.len());
+        let mut normal_indices = Vec::new();
         for (k, f) in faces.iter().enumerate() {
             let [a, b, c] = *f;
-            let p = match normal_faces.get(k) {
-                Some(&[na, nb, nc]) => Primitive::SmoothTriangle {
-                    p1: vertices[a],
-                    n1: normals[na],
-                    p2: vertices[b],
-                    n2: normals[nb],
-                    p3: vertices[c],
-                    n3: normals[nc],
-                },
-                None => Primitive::Triangle {
-                    p1: vertices[a],
-                    p2: vertices[b],
-                    p3: vertices[c],
-                },
-            };
-            if degenerate(&p) {
+            if zero_area(vertices[a], vertices[b], vertices[c]) {
                 eprintln!(
                     "{}: warning: degenerate triangle (face {k}) dropped from the mesh",
                     self.sources.place(span)
                 );
-            } else {
-                tris.push(p);
+                continue;
+            }
+            triangles.push(index(*f));
+            if let Some(&n) = normal_faces.get(k) {
+                normal_indices.push(index(n));
             }
         }
-        Ok(ObjectDef::new(ObjKind::Mesh(Rc::new(tris)), span))
+        let mut mesh = TriangleMesh::flat(Arc::new(vertices), Arc::new(triangles));
+        if !normal_indices.is_empty() {
+            mesh.normals = normals
+                .iter()
+                .map(|&n| if n.length() == 0.0 { n } else { n.normalize() })
+                .collect();
+            mesh.normal_indices = normal_indices;
+        }
+        Ok(ObjectDef::new(ObjKind::Mesh(Arc::new(mesh)), span))
     }
 
     /// `{ N, item, item, ... }`: never allocates for `N` before the items are there.
@@ -886,6 +906,11 @@ pub(crate) fn degenerate(p: &Primitive) -> bool {
         }
         _ => return false,
     };
+    zero_area(a, b, c)
+}
+
+/// Whether the triangle `a b c` has no area by the rule of [`degenerate`].
+fn zero_area(a: DVec3, b: DVec3, c: DVec3) -> bool {
     (b - a).cross(c - a).length() < 1.0e-20_f64.max(0.0)
 }
 

@@ -2,11 +2,12 @@
 //! a light inside CSG), its transforms so far, its texture already placed, its interior and
 //! modifiers.
 
-use std::rc::Rc;
+use std::sync::Arc;
 
 use super::description::{Interior, Light, ObjectFlags, TextureDef};
 use super::error::Span;
 use super::material::transform_texture;
+use super::mesh::TriangleMesh;
 use crate::geometry::{Primitive, Transform};
 
 /// The CSG operations.
@@ -23,7 +24,7 @@ pub(crate) enum CsgOp {
 pub(crate) enum ObjKind {
     Primitive(Primitive),
     /// `mesh`/`mesh2`: triangles stored once, shared by every copy of the object.
-    Mesh(Rc<Vec<Primitive>>),
+    Mesh(Arc<TriangleMesh>),
     Csg(CsgOp, Vec<ObjectDef>),
     Light(Light),
 }

@@ -4,14 +4,18 @@
 //! go to the accelerator, every other object to the host, with its textures placed.
 
 use std::rc::Rc;
+use std::sync::Arc;
 
 use glam::DVec3;
 use modules::geom::Shape;
 
-use super::description::{Camera, HostObject, Light, Object, ObjectFlags, Scene, TextureDef};
+use super::description::{
+    Camera, HostObject, Light, Object, ObjectFlags, Objects, Scene, TextureDef,
+};
 use super::error::{ErrorKind, Span};
 use super::lexer::Tok;
 use super::material::transform_texture;
+use super::mesh::TriangleMesh;
 use super::object::{CsgOp, ObjKind, ObjectDef, OBJECT_KEYWORDS, UNSUPPORTED_SHAPES};
 use super::parser::{PResult, Parser};
 use super::settings::Globals;
@@ -273,19 +277,12 @@ impl Parser {
             }
         }
         if top {
-            if let Some(shapes) = accel_mesh(o) {
-                // A mesh of plain triangles: each triangle an object of the accelerator, all
-                // with the mesh's texture.
+            if let Some(mesh) = accel_mesh(o) {
+                // Each triangle an object of the accelerator, all with the mesh's texture;
+                // the mesh stored once.
                 let texture = self.texture_id(o.texture.as_ref(), acc, out);
                 let interior = o.interior.unwrap_or(self.defaults.interior);
-                for shape in shapes {
-                    out.objects.push(Object {
-                        shape,
-                        texture,
-                        interior,
-                        flags: o.flags,
-                    });
-                }
+                out.objects.push_mesh(mesh, texture, interior, o.flags);
                 return Ok(());
             }
             if let Some(shape) = accel_shape(o) {
@@ -330,10 +327,10 @@ impl Parser {
         let full = own.then(acc);
         let mut s = match &o.kind {
             ObjKind::Primitive(p) => self.prim_solid(p.clone(), o.span)?,
-            ObjKind::Mesh(tris) => {
-                let mut kids = Vec::with_capacity(tris.len());
-                for p in tris.iter() {
-                    kids.push(self.prim_solid(p.clone(), o.span)?);
+            ObjKind::Mesh(mesh) => {
+                let mut kids = Vec::with_capacity(mesh.len());
+                for k in 0..mesh.len() {
+                    kids.push(self.prim_solid(mesh.primitive(k), o.span)?);
                 }
                 Solid::union(kids)
             }
@@ -401,7 +398,7 @@ impl Parser {
 #[derive(Default)]
 struct Assembly {
     lights: Vec<Light>,
-    objects: Vec<Object>,
+    objects: Objects,
     host: Vec<HostObject>,
     textures: Vec<TextureDef>,
 }
@@ -477,12 +474,32 @@ fn accel_shape(o: &ObjectDef) -> Option<Shape> {
     }
 }
 
-/// The accelerator's triangles of a top-level mesh of plain triangles (no smooth ones, no
-/// CSG modifiers, no flags the accelerator cannot honour), its transform applied to the
-/// vertices as POV-Ray applies it.
-fn accel_mesh(o: &ObjectDef) -> Option<Vec<Shape>> {
-    let ObjKind::Mesh(tris) = &o.kind else {
-        return None;
+/// The accelerator's triangles of a top-level mesh with no CSG modifiers and no flags the
+/// accelerator cannot honour: the parsed mesh itself when it has no transform (stored once,
+/// shared), otherwise its vertices and normals transformed as POV-Ray transforms a mesh; the
+/// triangles POV-Ray never hits left out ([`TriangleMesh::transformed`]).
+fn accel_mesh(o: &ObjectDef) -> Option<Arc<TriangleMesh>> {
+    let one;
+    let mesh = match &o.kind {
+        ObjKind::Mesh(mesh) => mesh,
+        // A `smooth_triangle` on its own: a mesh of one, so that its normals reach shading.
+        ObjKind::Primitive(Primitive::SmoothTriangle {
+            p1,
+            n1,
+            p2,
+            n2,
+            p3,
+            n3,
+        }) => {
+            let mut m = TriangleMesh::default();
+            let v = [*p1, *p2, *p3].map(|p| m.vertex(p));
+            let n = [*n1, *n2, *n3].map(|n| m.normal(n));
+            m.push_smooth(v, n);
+            m.finish();
+            one = Arc::new(m);
+            &one
+        }
+        _ => return None,
     };
     if o.inverse
         || !o.clipped_by.is_empty()
@@ -492,25 +509,10 @@ fn accel_mesh(o: &ObjectDef) -> Option<Vec<Shape>> {
     {
         return None;
     }
-    let mut out = Vec::with_capacity(tris.len());
-    for p in tris.iter() {
-        let Primitive::Triangle { p1, p2, p3 } = p else {
-            return None;
-        };
-        let (p1, p2, p3) = match &o.transform {
-            Some(t) => (
-                t.transform_point(*p1),
-                t.transform_point(*p2),
-                t.transform_point(*p3),
-            ),
-            None => (*p1, *p2, *p3),
-        };
-        let s = Shape::Triangle { p1, p2, p3 };
-        if !s.is_degenerate() {
-            out.push(s);
-        }
+    if o.transform.is_none() && !(0..mesh.len()).any(|k| mesh.never_hit(k)) {
+        return Some(mesh.clone());
     }
-    Some(out)
+    Some(Arc::new(mesh.transformed(o.transform.as_ref())))
 }
 
 /// The scale factor of a transform that is a rotation, translation and uniform scale.

@@ -147,8 +147,17 @@ impl SmoothTriangle {
     /// parse.cpp `Parse_Smooth_Triangle` (vertex normals normalized, a zero one makes the
     /// triangle degenerate) and triangle.cpp `SmoothTriangle::Compute_Triangle`.
     pub fn new(p: [DVec3; 3], n: [DVec3; 3]) -> Self {
+        Self::with_normals(
+            p,
+            n.map(|v| if v.length() == 0.0 { v } else { v.normalize() }),
+        )
+    }
+
+    /// The same with the vertex normals as given (a mesh's, normalized where it was read and
+    /// then carried through its transform, so that interpolating them is the transform of
+    /// interpolating the originals).
+    pub fn with_normals(p: [DVec3; 3], n: [DVec3; 3]) -> Self {
         let zero_normal = n.iter().any(|v| v.length() == 0.0);
-        let n = n.map(|v| if v.length() == 0.0 { v } else { v.normalize() });
         let (tri, swap) = Triangle::compute(p[0], p[1], p[2]);
         let (n1, n2) = if swap { (n[1], n[0]) } else { (n[0], n[1]) };
         let n3 = n[2];
