@@ -150,6 +150,11 @@ pub const REGISTRY: &[Generator] = &[
         make: Make::Section(design_exploration),
     },
     Generator {
+        name: "design-triangles",
+        what: "every shipped design with triangles: scenes/mesh.pov against scenes/seed.pov at 80x60, lt",
+        make: Make::Section(design_triangles),
+    },
+    Generator {
         name: "help",
         what: "`rtaccel --help`",
         make: Make::Section(|t| help(t, &[])),
@@ -798,6 +803,103 @@ fn design_exploration(t: &Tools) -> Result<String, Error> {
             int(&r.stats, "dsp48e")?,
             digits(int(&r.stats, "luts")?),
             digits(int(&r.stats, "flip_flops")?),
+        ));
+    }
+    Ok(out)
+}
+
+/// Every shipped design, in `rtaccel presets`' order.
+const DESIGNS: &[&str] = &[
+    "seed-naive",
+    "seed-shared",
+    "seed-parallel",
+    "seed-unsplit",
+    "seed-lean-link",
+    "seed-in-flight",
+    "seed-raygen",
+    "pipelined",
+    "bvh",
+];
+
+/// DSP48E, LUTs and flip-flops of the units `rtaccel check` lists whose every operation is
+/// the triangle path's (`... (D DSP48E, L LUTs, F flip-flops): triangle ..., triangle ...`).
+fn triangle_units(check: &str) -> Result<[u64; 3], Error> {
+    let mut sum = [0u64; 3];
+    for line in check.lines().map(str::trim) {
+        let Some((head, ops)) = line.split_once(" flip-flops): ") else {
+            continue;
+        };
+        if !line.starts_with("top.accel.") || !ops.split(", ").all(|o| o.starts_with("triangle")) {
+            continue;
+        }
+        let figures = head.rsplit_once('(').map_or("", |(_, f)| f);
+        let n: Vec<u64> = figures
+            .split(", ")
+            .map(|f| f.split(' ').next().and_then(|n| n.parse().ok()))
+            .collect::<Option<_>>()
+            .ok_or_else(|| format!("rtaccel check: cannot read a unit's resources in `{line}`"))?;
+        if n.len() != 3 {
+            return Err(format!("rtaccel check: expected three figures in `{line}`"));
+        }
+        for (s, v) in sum.iter_mut().zip(n) {
+            *s += v;
+        }
+    }
+    Ok(sum)
+}
+
+fn design_triangles(t: &Tools) -> Result<String, Error> {
+    let mut out = String::from(
+        "| design | part | `seed.pov`: DSP48E / LUTs / FFs | `mesh.pov`: DSP48E / LUTs / FFs | fits | the triangle path's own units: DSP48E / LUTs / FFs | ns per test, `mesh.pov` | PSNR vs f64, `mesh.pov` |\n\
+         |---|---|---:|---:|---|---:|---:|---:|\n",
+    );
+    let run = ["--size", "80x60", "--fidelity", "lt", "--allow-unfit"];
+    for name in DESIGNS {
+        let mut opts = vec!["--preset", name];
+        opts.extend_from_slice(&run);
+        let seed = ok(
+            t.render("scenes/seed.pov", &opts)?,
+            &format!("scenes/seed.pov {opts:?}"),
+        )?;
+        let mesh = ok(
+            t.render("scenes/mesh.pov", &opts)?,
+            &format!("scenes/mesh.pov {opts:?}"),
+        )?;
+        let check = t.rtaccel_ok(&[
+            "check",
+            "scenes/mesh.pov",
+            "--preset",
+            name,
+            "--size",
+            "80x60",
+            "--allow-unfit",
+        ])?;
+        let own = triangle_units(&check)?;
+        let res = |r: &Render| -> Result<String, Error> {
+            Ok(format!(
+                "{} / {} / {}",
+                int(&r.stats, "dsp48e")?,
+                digits(int(&r.stats, "luts")?),
+                digits(int(&r.stats, "flip_flops")?)
+            ))
+        };
+        let psnr = mesh.stats["psnr_db_vs_f64"]
+            .as_f64()
+            .map_or("identical".to_string(), |d| format!("{d:.1} dB"));
+        out.push_str(&format!(
+            "| `{name}` | {} | {} | {} | {} | {} / {} / {} | {:.1} | {psnr} |\n",
+            mesh.stats["device"].as_str().unwrap_or("?"),
+            res(&seed)?,
+            res(&mesh)?,
+            if mesh.stats["fits"].as_bool() == Some(true) {
+                "yes"
+            } else {
+                "no"
+            },
+            own[0],
+            digits(own[1]),
+            digits(own[2]),
+            num(&mesh.stats, "ns_per_test")?,
         ));
     }
     Ok(out)
