@@ -3,7 +3,10 @@
 //! indices per triangle. Polygons of more than three vertices are fanned from their first
 //! vertex (`0 1 2`, `0 2 3`, ...); triangles of zero area by POV-Ray's rule
 //! ([`Shape::is_degenerate`]) are dropped with a warning naming the file, the face and its
-//! line (or byte offset), as POV-Ray drops them from a mesh.
+//! line (or byte offset), as POV-Ray drops them from a mesh. Vertex normals given for every
+//! corner (OBJ `vn`, PLY `nx ny nz`) make the triangles smooth (shaded as POV-Ray's
+//! `smooth_triangle`); a triangle whose normals POV-Ray could not use is shaded flat, with a
+//! warning.
 //!
 //! A model is rendered as a scene of its own ([`Mesh::scene`]): its triangles go to the
 //! accelerator as [`Shape::Triangle`] objects of one mesh sharing its vertex and index arrays
@@ -40,6 +43,7 @@ use std::sync::Arc;
 use glam::DVec3;
 use modules::geom::Shape;
 
+use crate::geometry::primitive::triangle::SmoothTriangle;
 use crate::scene::{
     Camera, Finish, Interior, Light, ObjectFlags, Objects, PigmentDef, Projection, Rgb, Scene,
     TextureDef, TriangleMesh,
@@ -133,6 +137,16 @@ pub struct Mesh {
     /// Triangles, counter-clockwise as the file gives them; every index is below
     /// `vertices.len()` and none has zero area.
     pub triangles: Arc<Vec<[u32; 3]>>,
+    /// Vertex normals (normalized), when the file gives one for every corner of every face
+    /// (OBJ `vn` and `f v//vn`, PLY `nx ny nz`); empty otherwise.
+    pub normals: Arc<Vec<DVec3>>,
+    /// Per triangle, its corners' indices into `normals` (empty without normals). A triangle
+    /// whose normals POV-Ray's `smooth_triangle` could not use (a zero one, or not all on one
+    /// side of the triangle: POV-Ray never hits it) gets its face normal at all three corners,
+    /// appended to `normals`, and is shaded flat.
+    pub normal_indices: Arc<Vec<[u32; 3]>>,
+    /// Triangles shaded flat for their normals.
+    pub flat_shaded: usize,
     /// Faces (polygons) the file holds.
     pub faces: usize,
     /// Triangles dropped for zero area, in file order.
@@ -148,13 +162,34 @@ pub(crate) struct Polygons {
     pub ends: Vec<usize>,
     /// Where each polygon is in the file.
     pub at: Vec<Location>,
+    /// Normal indices of every polygon's corners, parallel to `indices`, while every polygon
+    /// so far has them ([`Polygons::push_with_normals`]).
+    pub normals: Vec<u32>,
+    /// A polygon came without normals: the mesh is shaded flat.
+    pub without_normals: bool,
 }
 
 impl Polygons {
-    pub(crate) fn push(&mut self, poly: &[u32], at: Location) {
+    fn push_polygon(&mut self, poly: &[u32], at: Location) {
         self.indices.extend_from_slice(poly);
         self.ends.push(self.indices.len());
         self.at.push(at);
+    }
+
+    /// A polygon without normals.
+    pub(crate) fn push(&mut self, poly: &[u32], at: Location) {
+        self.push_polygon(poly, at);
+        self.without_normals = true;
+        self.normals = Vec::new();
+    }
+
+    /// A polygon whose corners have the normals `normals` (one per corner).
+    pub(crate) fn push_with_normals(&mut self, poly: &[u32], normals: &[u32], at: Location) {
+        if self.without_normals || normals.len() != poly.len() {
+            return self.push(poly, at);
+        }
+        self.push_polygon(poly, at);
+        self.normals.extend_from_slice(normals);
     }
 }
 
@@ -202,6 +237,7 @@ impl Mesh {
         kind: String,
         vertices: Vec<DVec3>,
         polys: Polygons,
+        normals: Vec<DVec3>,
     ) -> Result<Mesh, MeshError> {
         let err = |at, message: String| MeshError {
             file: file.to_string(),
@@ -215,12 +251,44 @@ impl Mesh {
                 message: format!("{} vertices: at most 2^32 - 1", vertices.len()),
             });
         }
+        let smooth = !polys.without_normals && !normals.is_empty();
+        let mut normals: Vec<DVec3> = if smooth {
+            // A zero or non-finite normal stays zero: its triangles are shaded flat.
+            normals
+                .iter()
+                .map(|&n| {
+                    if n.length() == 0.0 || !n.is_finite() {
+                        DVec3::ZERO
+                    } else {
+                        n.normalize()
+                    }
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         let mut triangles = Vec::new();
+        let mut normal_indices = Vec::new();
+        let mut flat_shaded = 0;
         let mut dropped = Vec::new();
         let mut start = 0;
         for (face, (&end, &at)) in polys.ends.iter().zip(&polys.at).enumerate() {
             let poly = &polys.indices[start..end];
+            let poly_normals = if smooth {
+                &polys.normals[start..end]
+            } else {
+                &[]
+            };
             start = end;
+            if let Some(&bad) = poly_normals.iter().find(|&&i| i as usize >= normals.len()) {
+                return Err(err(
+                    at,
+                    format!(
+                        "face {face}: normal index {bad} out of range ({} normals)",
+                        normals.len()
+                    ),
+                ));
+            }
             if poly.len() < 3 {
                 return Err(err(
                     at,
@@ -253,16 +321,36 @@ impl Mesh {
                         fan_len: poly.len() - 2,
                         at,
                     });
-                } else {
-                    triangles.push(t);
+                    continue;
+                }
+                triangles.push(t);
+                if smooth {
+                    let mut n = [0, fan + 1, fan + 2].map(|c| poly_normals[c]);
+                    let p = t.map(|i| vertices[i as usize]);
+                    if SmoothTriangle::new(p, n.map(|i| normals[i as usize])).degenerate() {
+                        normals.push((p[0] - p[1]).cross(p[2] - p[1]).normalize());
+                        n = [(normals.len() - 1) as u32; 3];
+                        flat_shaded += 1;
+                    }
+                    normal_indices.push(n);
                 }
             }
+        }
+        if u32::try_from(normals.len()).is_err() {
+            return Err(MeshError {
+                file: file.to_string(),
+                at: None,
+                message: format!("{} normals: at most 2^32 - 1", normals.len()),
+            });
         }
         Ok(Mesh {
             file: file.to_string(),
             kind,
             vertices: Arc::new(vertices),
             triangles: Arc::new(triangles),
+            normals: Arc::new(normals),
+            normal_indices: Arc::new(normal_indices),
+            flat_shaded,
             faces: polys.ends.len(),
             dropped,
         })
@@ -299,6 +387,14 @@ impl Mesh {
                 self.dropped.len()
             ));
         }
+        if self.flat_shaded > 0 {
+            out.push(format!(
+                "{}: warning: {} triangles shaded flat: their vertex normals include a zero \
+                 or non-finite one or are not all on one side of the triangle (POV-Ray's smooth_triangle \
+                 would never be hit)",
+                self.file, self.flat_shaded
+            ));
+        }
         out
     }
 
@@ -323,12 +419,16 @@ impl Mesh {
         Some(it.fold((first, first), |(lo, hi), v| (lo.min(v), hi.max(v))))
     }
 
-    /// Bytes the host keeps per triangle: the vertices (three `f64`s each) and the indices
-    /// (three `u32`s per triangle), over the triangles.
+    /// Bytes the host keeps per triangle ([`Mesh::host_bytes`] over the triangles).
     pub fn host_bytes_per_triangle(&self) -> f64 {
-        let bytes = self.vertices.len() * std::mem::size_of::<DVec3>()
-            + self.triangles.len() * std::mem::size_of::<[u32; 3]>();
-        bytes as f64 / self.triangles.len().max(1) as f64
+        self.host_bytes() as f64 / self.triangles.len().max(1) as f64
+    }
+
+    /// Bytes the host keeps for the mesh: positions and normals (three `f64`s each), and
+    /// three `u32` indices per triangle for its vertices and, with normals, for its normals.
+    pub fn host_bytes(&self) -> usize {
+        (self.vertices.len() + self.normals.len()) * std::mem::size_of::<DVec3>()
+            + (self.triangles.len() + self.normal_indices.len()) * std::mem::size_of::<[u32; 3]>()
     }
 
     /// The model as a scene for an image of `width` x `height` pixels: its triangles (one
@@ -338,10 +438,10 @@ impl Mesh {
         let framing = Framing::of(self, width, height)?;
         let mut objects = Objects::default();
         objects.push_mesh(
-            Arc::new(TriangleMesh::flat(
-                self.vertices.clone(),
-                self.triangles.clone(),
-            )),
+            Arc::new(
+                TriangleMesh::flat(self.vertices.clone(), self.triangles.clone())
+                    .with_normals(self.normals.clone(), self.normal_indices.clone()),
+            ),
             0,
             Interior::default(),
             ObjectFlags::default(),

@@ -97,10 +97,19 @@ pub fn scene_meshes_text(scene: &Scene) -> String {
 pub fn mesh_host_text(mesh: &Mesh) -> String {
     let vb = std::mem::size_of::<glam::DVec3>();
     let ib = std::mem::size_of::<[u32; 3]>();
+    let normals = if mesh.normals.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " + {} normals x {vb} B + {} triangles x {ib} B of normal indices",
+            mesh.normals.len(),
+            mesh.normal_indices.len()
+        )
+    };
     format!(
         "model: {} ({}): {} vertices, {} faces, {} triangles ({} of zero area dropped)\n\
          bytes per triangle on the host: {:.2} (the mesh store: {} vertices x {vb} B + {} \
-         triangles x {ib} B of indices = {} B)\n",
+         triangles x {ib} B of indices{normals} = {} B)\n",
         mesh.file,
         mesh.kind,
         mesh.vertices.len(),
@@ -110,7 +119,7 @@ pub fn mesh_host_text(mesh: &Mesh) -> String {
         mesh.host_bytes_per_triangle(),
         mesh.vertices.len(),
         mesh.triangles.len(),
-        mesh.vertices.len() * vb + mesh.triangles.len() * ib,
+        mesh.host_bytes(),
     )
 }
 

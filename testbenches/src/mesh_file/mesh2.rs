@@ -59,8 +59,9 @@ fn vector(v: DVec3) -> String {
     format!("<{:?}, {:?}, {:?}>", v.x, v.y, v.z)
 }
 
-/// Writes `#declare NAME = mesh2 { vertex_vectors {...} face_indices {...} }` for `mesh`,
-/// after a comment naming `source` (the model's file name).
+/// Writes `#declare NAME = mesh2 { vertex_vectors {...} face_indices {...} }` for `mesh`
+/// (with `normal_vectors` and `normal_indices` when it has normals), after a comment naming
+/// `source` (the model's file name).
 pub fn write_mesh2(w: &mut dyn Write, mesh: &Mesh, name: &str, source: &str) -> io::Result<()> {
     writeln!(
         w,
@@ -79,13 +80,29 @@ pub fn write_mesh2(w: &mut dyn Write, mesh: &Mesh, name: &str, source: &str) -> 
         write!(w, ",\n    {}", vector(*v))?;
     }
     writeln!(w, "\n  }}")?;
-    writeln!(w, "  face_indices {{")?;
-    write!(w, "    {}", mesh.triangles.len())?;
-    for [a, b, c] in mesh.triangles.iter() {
+    if !mesh.normals.is_empty() {
+        writeln!(w, "  normal_vectors {{")?;
+        write!(w, "    {}", mesh.normals.len())?;
+        for n in mesh.normals.iter() {
+            write!(w, ",\n    {}", vector(*n))?;
+        }
+        writeln!(w, "\n  }}")?;
+    }
+    indices(w, "face_indices", &mesh.triangles)?;
+    if !mesh.normal_indices.is_empty() {
+        indices(w, "normal_indices", &mesh.normal_indices)?;
+    }
+    writeln!(w, "}}")
+}
+
+/// `NAME { N, <a, b, c>, ... }`.
+fn indices(w: &mut dyn Write, name: &str, list: &[[u32; 3]]) -> io::Result<()> {
+    writeln!(w, "  {name} {{")?;
+    write!(w, "    {}", list.len())?;
+    for [a, b, c] in list {
         write!(w, ",\n    <{a}, {b}, {c}>")?;
     }
-    writeln!(w, "\n  }}")?;
-    writeln!(w, "}}")
+    writeln!(w, "\n  }}")
 }
 
 /// Writes the scene `rtaccel render` makes of the model, for a `width` x `height` image:

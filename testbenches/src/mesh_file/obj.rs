@@ -17,6 +17,9 @@ use super::{Location, Mesh, MeshError, Polygons};
 struct FaceLine {
     line: u64,
     polyline: bool,
+    /// Every corner names a normal (`v//vn`, `v/vt/vn`): `tobj` makes one up for a corner
+    /// without.
+    normals: bool,
 }
 
 pub(super) fn read(file: &str, bytes: &[u8]) -> Result<Mesh, MeshError> {
@@ -53,6 +56,7 @@ pub(super) fn read(file: &str, bytes: &[u8]) -> Result<Mesh, MeshError> {
             },
         )?;
     let mut vertices = Vec::new();
+    let mut normals = Vec::new();
     let mut polys = Polygons::default();
     let mut next = lines.iter();
     for model in &models {
@@ -63,6 +67,18 @@ pub(super) fn read(file: &str, bytes: &[u8]) -> Result<Mesh, MeshError> {
                 .chunks_exact(3)
                 .map(|p| DVec3::new(p[0], p[1], p[2])),
         );
+        // Normals count when every corner of the group's faces names one.
+        let normal_offset = normals.len();
+        let with_normals =
+            !m.normal_indices.is_empty() && m.normal_indices.len() == m.indices.len();
+        if with_normals {
+            normals.extend(
+                m.normals
+                    .chunks_exact(3)
+                    .map(|n| DVec3::new(n[0], n[1], n[2])),
+            );
+        }
+        let mut poly_normals = Vec::new();
         let threes;
         let arities: &[u32] = if m.face_arities.is_empty() {
             threes = vec![3u32; m.indices.len() / 3];
@@ -86,13 +102,25 @@ pub(super) fn read(file: &str, bytes: &[u8]) -> Result<Mesh, MeshError> {
                 let i = u32::try_from(offset + i as usize).map_err(|_| mismatch(file))?;
                 poly.push(i);
             }
-            polys.push(&poly, Location::Line(face.line));
+            let at = Location::Line(face.line);
+            match m.normal_indices.get(start - ids.len()..start) {
+                Some(nids) if with_normals && face.normals => {
+                    poly_normals.clear();
+                    for &i in nids {
+                        let i = u32::try_from(normal_offset + i as usize)
+                            .map_err(|_| mismatch(file))?;
+                        poly_normals.push(i);
+                    }
+                    polys.push_with_normals(&poly, &poly_normals, at);
+                }
+                _ => polys.push(&poly, at),
+            }
         }
     }
     if next.next().is_some() {
         return Err(mismatch(file));
     }
-    Mesh::build(file, "OBJ".to_string(), vertices, polys)
+    Mesh::build(file, "OBJ".to_string(), vertices, polys, normals)
 }
 
 /// The first word of a line, for lines that may not be UTF-8.
@@ -264,8 +292,10 @@ fn scan(file: &str, bytes: &[u8]) -> Result<Vec<FaceLine>, MeshError> {
                 let polyline = kw == "l";
                 let mut count = 0usize;
                 let mut max = -1i64;
+                let mut normals = true;
                 for w in words {
                     count += 1;
+                    normals &= w.split('/').nth(2).is_some_and(|n| !n.is_empty());
                     let v = w.split('/').next().unwrap_or("");
                     let i: i64 = v.parse().map_err(|_| {
                         err(line, format!("`{w}` does not start with a vertex index"))
@@ -296,7 +326,11 @@ fn scan(file: &str, bytes: &[u8]) -> Result<Vec<FaceLine>, MeshError> {
                     ));
                 }
                 pending.push((line, max));
-                faces.push(FaceLine { line, polyline });
+                faces.push(FaceLine {
+                    line,
+                    polyline,
+                    normals,
+                });
             }
             Some("o" | "g") => check(&mut pending, vertices)?,
             _ => {}

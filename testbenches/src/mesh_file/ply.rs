@@ -3,9 +3,9 @@
 //! located (its line, or its byte offset) and nothing is kept for a declared count before the
 //! data is there. Before any element is read, the header's counts are checked against the
 //! bytes left in the file (each element takes at least a byte per scalar in binary, two
-//! characters per property in ASCII). The `vertex` element's `x`, `y`, `z` and the `face`
-//! element's `vertex_indices` (or `vertex_index`) are read; other elements and properties are
-//! read past.
+//! characters per property in ASCII). The `vertex` element's `x`, `y`, `z` (and its normal
+//! `nx`, `ny`, `nz` when it has one) and the `face` element's `vertex_indices` (or
+//! `vertex_index`) are read; other elements and properties are read past.
 
 use std::io::{BufRead, Read};
 
@@ -21,6 +21,7 @@ use super::{Location, Mesh, MeshError, Polygons};
 #[derive(Default)]
 struct Vertex {
     xyz: [Option<f64>; 3],
+    normal: [Option<f64>; 3],
 }
 
 impl Vertex {
@@ -29,6 +30,9 @@ impl Vertex {
             "x" => self.xyz[0] = Some(v),
             "y" => self.xyz[1] = Some(v),
             "z" => self.xyz[2] = Some(v),
+            "nx" => self.normal[0] = Some(v),
+            "ny" => self.normal[1] = Some(v),
+            "nz" => self.normal[2] = Some(v),
             _ => return PropertyAccessResult::Ignored,
         }
         PropertyAccessResult::Set
@@ -262,6 +266,15 @@ pub(super) fn read<R: BufRead>(file: &str, source: R, size: u64) -> Result<Mesh,
     let mut line = header_lines;
     let mut text = String::new();
     let mut vertices: Vec<DVec3> = Vec::new();
+    // Vertex normals when the vertex element has scalar `nx`, `ny`, `nz`: each face's
+    // corners then take their vertices' normals.
+    let with_normals = ["nx", "ny", "nz"].iter().all(|a| {
+        matches!(
+            vdef.properties.get(*a).map(|p| &p.data_type),
+            Some(PropertyType::Scalar(_))
+        )
+    });
+    let mut normals: Vec<DVec3> = Vec::new();
     let mut polys = Polygons::default();
     let vparser = Parser::<Vertex>::new();
     let fparser = Parser::<Face>::new();
@@ -332,6 +345,12 @@ pub(super) fn read<R: BufRead>(file: &str, source: R, size: u64) -> Result<Mesh,
                         ));
                     }
                     vertices.push(p);
+                    if with_normals {
+                        let [Some(x), Some(y), Some(z)] = v.normal else {
+                            return Err(err(Some(at), format!("vertex {k} lacks a normal")));
+                        };
+                        normals.push(DVec3::new(x, y, z));
+                    }
                 }
                 "face" => {
                     let f: Face = element!(fparser);
@@ -348,7 +367,11 @@ pub(super) fn read<R: BufRead>(file: &str, source: R, size: u64) -> Result<Mesh,
                             }
                         }
                     }
-                    polys.push(&poly, at);
+                    if with_normals {
+                        polys.push_with_normals(&poly, &poly, at);
+                    } else {
+                        polys.push(&poly, at);
+                    }
                 }
                 _ => {
                     let _: Skip = element!(sparser);
@@ -356,7 +379,7 @@ pub(super) fn read<R: BufRead>(file: &str, source: R, size: u64) -> Result<Mesh,
             }
         }
     }
-    Mesh::build(file, kind.to_string(), vertices, polys)
+    Mesh::build(file, kind.to_string(), vertices, polys, normals)
 }
 
 /// A parser's message on one line, without its line prefix (the location says it) and

@@ -521,3 +521,70 @@ fn identifiers_are_povray_identifiers() {
     );
     assert_eq!(MeshFormat::of_path(Path::new("x.pov")), None);
 }
+
+/// A pyramid's four sides with a normal per corner: the apex's straight up, the base's
+/// outwards and up; a fifth face whose corner normals point to both sides of it.
+const SMOOTH_OBJ: &str = "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nv 0 1 0\n\
+vn -1 1 -1\nvn 1 1 -1\nvn 1 1 1\nvn -1 1 1\nvn 0 1 0\nvn 0 -1 0\n\
+f 1//1 2//2 5//5\nf 2//2 3//3 5//5\nf 3//3 4//4 5//5\nf 4//4 1//1 5//5\nf 1//6 3//5 2//6\n";
+
+#[test]
+fn obj_and_ply_normals_reach_the_scene_and_shade_smoothly() {
+    let m = obj(SMOOTH_OBJ).unwrap();
+    assert_eq!((m.triangles.len(), m.normal_indices.len()), (5, 5));
+    // The base triangle's normals are not all on one side: its face normal at every corner.
+    assert_eq!(m.flat_shaded, 1);
+    assert_eq!(m.normal_indices[4], [6, 6, 6]);
+    assert!(
+        m.warnings()[0].contains("1 triangles shaded flat"),
+        "{:?}",
+        m.warnings()
+    );
+    let (scene, _) = m.scene(64, 48).unwrap();
+    // At the apex, a side's shading normal is the apex's; the base is flat (None on the
+    // scene's side means its own face normal, here given three times).
+    let apex = scene.objects.smooth_normal(0, DVec3::Y).unwrap();
+    assert!((apex - DVec3::Y).length() < 1e-12, "{apex}");
+    let base = scene
+        .objects
+        .smooth_normal(4, DVec3::new(0.3, 0.0, 0.1))
+        .unwrap();
+    assert!((base.abs() - DVec3::Y).length() < 1e-12, "{base}");
+    // The same normals from a PLY file's nx, ny, nz.
+    let ply_text = b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+property float z\nproperty float nx\nproperty float ny\nproperty float nz\nelement face 1\n\
+property list uchar int vertex_indices\nend_header\n0 0 0 0 0 2\n1 0 0 0 1 1\n0 1 0 1 0 1\n3 0 1 2\n";
+    let p = ply(ply_text).unwrap();
+    assert_eq!(*p.normal_indices, vec![[0, 1, 2]]);
+    assert_eq!(p.normals[0], DVec3::Z);
+    assert_eq!(p.flat_shaded, 0);
+    // Without a normal on every corner, a mesh is flat.
+    let flat = obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\nf 1 3 2\n").unwrap();
+    assert!(flat.normals.is_empty() && flat.normal_indices.is_empty());
+}
+
+#[test]
+fn a_mesh2_include_keeps_a_models_normals() {
+    let m = obj(SMOOTH_OBJ).unwrap();
+    let mut inc = Vec::new();
+    write_mesh2(&mut inc, &m, "PYRAMID", "p.obj").unwrap();
+    let inc = String::from_utf8(inc).unwrap();
+    assert!(
+        inc.contains("  normal_vectors {\n    7,") && inc.contains("  normal_indices {\n    5,")
+    );
+    let parsed = crate::scene::parse_str("p.pov", &format!("{inc}\nobject {{ PYRAMID }}")).unwrap();
+    let (scene, _) = m.scene(64, 48).unwrap();
+    assert_eq!(parsed.objects.len(), scene.objects.len());
+    for k in 0..scene.objects.len() {
+        assert_eq!(
+            parsed.objects.get(k).unwrap().shape,
+            scene.objects.get(k).unwrap().shape
+        );
+        let p = DVec3::new(0.1, 0.6, -0.2);
+        let (a, b) = (
+            parsed.objects.smooth_normal(k, p).unwrap(),
+            scene.objects.smooth_normal(k, p).unwrap(),
+        );
+        assert!((a - b).length() < 1e-15, "triangle {k}: {a} against {b}");
+    }
+}

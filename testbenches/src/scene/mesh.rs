@@ -40,10 +40,10 @@ pub struct TriangleMesh {
     /// Triangles: indices into `vertices`, each below its length.
     pub triangles: Arc<Vec<[u32; 3]>>,
     /// Vertex normals (normalized where nonzero), for smooth triangles.
-    pub normals: Vec<DVec3>,
+    pub normals: Arc<Vec<DVec3>>,
     /// Per triangle, its normals' indices into `normals` (`[u32::MAX; 3]` for a flat one);
     /// empty when no triangle is smooth.
-    pub normal_indices: Vec<[u32; 3]>,
+    pub normal_indices: Arc<Vec<[u32; 3]>>,
     /// Index of each vertex position already stored (while a `mesh { }` is read).
     index: HashMap<[u64; 3], u32>,
     /// Index of each normal already stored.
@@ -61,6 +61,20 @@ impl TriangleMesh {
             vertices,
             triangles,
             ..TriangleMesh::default()
+        }
+    }
+
+    /// The same with vertex normals: `normal_indices` one entry per triangle (every index
+    /// below `normals`' count), or empty for none.
+    pub fn with_normals(
+        self,
+        normals: Arc<Vec<DVec3>>,
+        normal_indices: Arc<Vec<[u32; 3]>>,
+    ) -> TriangleMesh {
+        TriangleMesh {
+            normals,
+            normal_indices,
+            ..self
         }
     }
 
@@ -92,7 +106,7 @@ impl TriangleMesh {
     /// The index of vertex normal `n` (normalized here, a zero one kept), stored if new.
     pub fn normal(&mut self, n: DVec3) -> u32 {
         let n = if n.length() == 0.0 { n } else { n.normalize() };
-        let normals = &mut self.normals;
+        let normals = Arc::make_mut(&mut self.normals);
         *self.normal_index.entry(key(n)).or_insert_with(|| {
             normals.push(n);
             (normals.len() - 1) as u32
@@ -103,17 +117,17 @@ impl TriangleMesh {
     pub fn push_flat(&mut self, v: [u32; 3]) {
         Arc::make_mut(&mut self.triangles).push(v);
         if self.is_smooth() {
-            self.normal_indices.push(FLAT);
+            Arc::make_mut(&mut self.normal_indices).push(FLAT);
         }
     }
 
     /// Adds a smooth triangle: vertices `v`, normals `n` (indices from [`Self::normal`]).
     pub fn push_smooth(&mut self, v: [u32; 3], n: [u32; 3]) {
         if !self.is_smooth() {
-            self.normal_indices = vec![FLAT; self.len()];
+            self.normal_indices = Arc::new(vec![FLAT; self.len()]);
         }
         Arc::make_mut(&mut self.triangles).push(v);
-        self.normal_indices.push(n);
+        Arc::make_mut(&mut self.normal_indices).push(n);
     }
 
     /// Drops the lookup tables of [`Self::vertex`] and [`Self::normal`] once the mesh is read.
@@ -185,17 +199,18 @@ impl TriangleMesh {
                     .map(|&p| t.transform_point(p))
                     .collect(),
             );
-            m.normals = self
-                .normals
-                .iter()
-                .map(|&n| t.transform_normal(n))
-                .collect();
+            m.normals = Arc::new(
+                self.normals
+                    .iter()
+                    .map(|&n| t.transform_normal(n))
+                    .collect(),
+            );
         }
         let keep: Vec<usize> = (0..m.len()).filter(|&k| !m.never_hit(k)).collect();
         if keep.len() < m.len() {
             m.triangles = Arc::new(keep.iter().map(|&k| m.triangles[k]).collect());
             if m.is_smooth() {
-                m.normal_indices = keep.iter().map(|&k| m.normal_indices[k]).collect();
+                m.normal_indices = Arc::new(keep.iter().map(|&k| m.normal_indices[k]).collect());
             }
         }
         m

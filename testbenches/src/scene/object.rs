@@ -516,11 +516,13 @@ impl Parser {
         }
         let mut mesh = TriangleMesh::flat(Arc::new(vertices), Arc::new(triangles));
         if !normal_indices.is_empty() {
-            mesh.normals = normals
-                .iter()
-                .map(|&n| if n.length() == 0.0 { n } else { n.normalize() })
-                .collect();
-            mesh.normal_indices = normal_indices;
+            mesh.normals = Arc::new(
+                normals
+                    .iter()
+                    .map(|&n| if n.length() == 0.0 { n } else { n.normalize() })
+                    .collect(),
+            );
+            mesh.normal_indices = Arc::new(normal_indices);
         }
         Ok(ObjectDef::new(ObjKind::Mesh(Arc::new(mesh)), span))
     }
