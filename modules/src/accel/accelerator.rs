@@ -112,12 +112,12 @@ impl Accelerator {
         let id_bits = (usize::BITS - (config.cache_capacity - 1).leading_zeros()).max(1);
         let sizes = MessageSizes::of(format, id_bits);
         let sizes = if paths.has(ShapeTag::Triangle) {
-            sizes.with_triangles(dp.format(), id_bits, config.algorithm)
+            sizes.with_triangles(format, id_bits, config.algorithm)
         } else {
             sizes
         };
         let sizes = if micro.camera.is_some() {
-            sizes.with_camera(dp.format())
+            sizes.with_camera(format)
         } else {
             sizes
         };

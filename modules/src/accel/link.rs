@@ -128,7 +128,7 @@ pub struct MessageSizes {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub triangle_bits: Option<u32>,
     /// A camera message (ray generation on the accelerator): 14 words (location, direction,
-    /// right, up, image width and height).
+    /// right, up, image width and height: [`MessageSizes::with_camera`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub camera_bits: Option<u32>,
     /// A row request (ray generation on the accelerator): one 32-bit word, the row.
@@ -190,32 +190,37 @@ impl MessageSizes {
     }
 
     /// With triangles in the scene (`id_bits` as given to [`MessageSizes::new`], words of
-    /// `format`): the shape tag takes two bits in shape and result messages, and a triangle's
-    /// message carries its setup: `textbook` nine vertex words, three normal words, the
-    /// distance and a two-bit dominant axis; `robust` the nine vertex words only.
+    /// `format`: one format's, or each word its group's width): the shape tag takes two bits
+    /// in shape and result messages, and a triangle's message carries its setup: `textbook`
+    /// nine vertex words (`shape`), three normal words (`normal`), the distance (`shape`) and
+    /// a two-bit dominant axis; `robust` the nine vertex words only. A shape message's four
+    /// words and a result's are those of [`MessageSizes::per_signal`].
     ///
     /// ```
     /// use modules::accel::MessageSizes;
+    /// use modules::tuning::TunedFormat;
     /// use modules::Algorithm;
-    /// let q = "q16.16".parse().unwrap();
-    /// let s = MessageSizes::new(q, 8).with_triangles(q, 8, Algorithm::Robust);
+    /// let q = TunedFormat::Uniform("q16.16".parse().unwrap());
+    /// let s = MessageSizes::of(q, 8).with_triangles(q, 8, Algorithm::Robust);
     /// assert_eq!((s.shape_bits, s.triangle_bits, s.result_bits), (160, Some(320), 160));
     /// ```
     pub fn with_triangles(
         self,
-        format: Format,
+        format: TunedFormat,
         id_bits: u32,
         algorithm: Algorithm,
     ) -> MessageSizes {
-        let w = format.total_bits();
+        let w = |s: Signal| format.width(s);
         let pad = |bits: u32| bits.div_ceil(32) * 32;
         let words = match algorithm {
-            Algorithm::Textbook => 2 + 13 * w,
-            Algorithm::Robust => 9 * w,
+            Algorithm::Textbook => 2 + 10 * w(Signal::Shape) + 3 * w(Signal::Normal),
+            Algorithm::Robust => 9 * w(Signal::Shape),
         };
+        let shape = (4 * w(Signal::Shape)).max(3 * w(Signal::Normal) + w(Signal::Shape));
+        let result = w(Signal::T) + 3 * w(Signal::Point);
         MessageSizes {
-            shape_bits: pad(2 + id_bits + 4 * w).max(self.shape_bits),
-            result_bits: pad(3 + id_bits + 4 * w).max(self.result_bits),
+            shape_bits: pad(2 + id_bits + shape).max(self.shape_bits),
+            result_bits: pad(3 + id_bits + result).max(self.result_bits),
             triangle_bits: Some(pad(2 + id_bits + words)),
             ..self
         }
@@ -230,18 +235,23 @@ impl MessageSizes {
         }
     }
 
-    /// With the camera unit's messages (ray generation on the accelerator).
+    /// With the camera unit's messages (ray generation on the accelerator), words of
+    /// `format` (one format's, or each word its group's width): the camera's location
+    /// (`origin`), its direction, right and up (`camera`), the image width and height
+    /// (`pixel`); a row request is one 32-bit word.
     ///
     /// ```
     /// use modules::accel::MessageSizes;
-    /// let q = "q16.16".parse().unwrap();
-    /// let s = MessageSizes::new(q, 8).with_camera(q);
+    /// use modules::tuning::TunedFormat;
+    /// let q = TunedFormat::Uniform("q16.16".parse().unwrap());
+    /// let s = MessageSizes::of(q, 8).with_camera(q);
     /// assert_eq!((s.camera_bits, s.row_bits), (Some(448), Some(32)));
     /// ```
-    pub fn with_camera(self, format: Format) -> MessageSizes {
-        let w = format.total_bits();
+    pub fn with_camera(self, format: TunedFormat) -> MessageSizes {
+        let w = |s: Signal| format.width(s);
+        let bits = 3 * w(Signal::Origin) + 9 * w(Signal::Camera) + 2 * w(Signal::Pixel);
         MessageSizes {
-            camera_bits: Some((14 * w).div_ceil(32) * 32),
+            camera_bits: Some(bits.div_ceil(32) * 32),
             row_bits: Some(32),
             ..self
         }

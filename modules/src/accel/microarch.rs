@@ -36,13 +36,16 @@
 //! | `seed-parallel` | 64 MHz | the sphere path's own (two dots, two multipliers), the plane path's one dot unit | a plane and a sphere test per stage (two lanes); s3 split in two | same |
 //! | `pipelined` | 200 MHz (stated) | one unit per operation | a new test every cycle per lane | registered DSP48E, pipelined divider and root |
 
+mod camera;
+#[cfg(test)]
+mod tests;
 mod traversal;
 
 use std::fmt;
 
 use serde::Serialize;
 
-use super::design::{CameraSpec, Design, DesignSpec, UnitBuild, UnitSpec};
+use super::design::{Design, DesignSpec, UnitBuild, UnitSpec};
 use super::provenance::{preset_figures, Figure};
 use super::timing::{self, Implementation, MultiplierStyle, UnitTiming};
 use crate::algorithm::Algorithm;
@@ -54,7 +57,8 @@ use crate::arith::resources::{
 use crate::arith::signals::{Signal, SignalFormats, TunedFormat};
 use crate::geom::{Paths, ShapeTag};
 
-pub(crate) use traversal::{record_bytes, TraversalMicro};
+pub(crate) use camera::CameraMicro;
+pub(crate) use traversal::TraversalMicro;
 
 /// A part of the device library ([`crate::arith::resources::PARTS`]).
 pub type Device = &'static Part;
@@ -385,89 +389,6 @@ pub(crate) struct StageT {
     pub steps: Vec<Vec<OpT>>,
 }
 
-/// The camera unit (`top.accel.camera`) as elaborated: its own units and the steps of a ray
-/// (a row's first ray also computes the row's offset).
-#[derive(Clone, Debug)]
-pub(crate) struct CameraMicro {
-    /// `top.accel.camera.dot`, `.div`, `.sqrt`.
-    pub units: Vec<UnitInfo>,
-    /// Steps of a row's first ray (`OpT::unit` indexes `units`).
-    pub first: Vec<Vec<OpT>>,
-    /// Steps of every other ray.
-    pub next: Vec<Vec<OpT>>,
-}
-
-impl CameraMicro {
-    /// The camera of `spec` in `format`, resources on `dsp` slices.
-    fn new(spec: CameraSpec, format: Format, dsp: DspKind) -> CameraMicro {
-        const DOT: u8 = 0;
-        const DIV: u8 = 1;
-        const SQRT: u8 = 2;
-        let specs = [
-            ("dot", UnitKind::DotProduct, spec.dot_product),
-            ("div", UnitKind::Divider, spec.divider),
-            ("sqrt", UnitKind::Sqrt, spec.sqrt),
-        ]
-        .map(|(n, kind, build)| UnitSpec {
-            name: format!("top.accel.camera.{n}"),
-            kind,
-            build,
-            ops: Vec::new(),
-            latency_cycles: None,
-            initiation_interval_cycles: None,
-        });
-        let ops: [&[&str]; 3] = [
-            &["camera v = d + x0·r + y0·u", "camera v·v", "camera v·q"],
-            &["camera y0", "camera x0", "camera q = 1/len"],
-            &["camera len = √(v·v)"],
-        ];
-        let mut timing = Vec::new();
-        let units = specs
-            .iter()
-            .zip(ops)
-            .map(|(u, ops)| {
-                let t = kind_timing(u.kind, u, format);
-                timing.push(t);
-                let r = unit_resources(u, format, dsp);
-                UnitInfo {
-                    name: u.name.clone(),
-                    kind: u.kind,
-                    build: match u.build {
-                        UnitBuild::Registered => "registered DSP48E",
-                        b => b.id(),
-                    }
-                    .to_string(),
-                    latency_cycles: t.latency_cycles,
-                    initiation_interval_cycles: t.initiation_interval_cycles,
-                    multipliers: u.kind.multipliers(),
-                    dsp48e: r.dsp,
-                    luts: r.luts,
-                    flip_flops: r.flip_flops,
-                    ops: ops.iter().map(|o| o.to_string()).collect(),
-                }
-            })
-            .collect();
-        let op = |unit: u8| OpT {
-            unit,
-            latency_cycles: timing[usize::from(unit)].latency_cycles,
-            ii_cycles: timing[usize::from(unit)].initiation_interval_cycles,
-        };
-        // x0; the direction's three components; v·v; √; 1/len; the scale.
-        let tail = vec![
-            vec![op(DOT), op(DOT), op(DOT)],
-            vec![op(DOT)],
-            vec![op(SQRT)],
-            vec![op(DIV)],
-            vec![op(DOT)],
-        ];
-        let mut first = vec![vec![op(DIV), op(DIV)]];
-        first.extend(tail.iter().cloned());
-        let mut next = vec![vec![op(DIV)]];
-        next.extend(tail);
-        CameraMicro { units, first, next }
-    }
-}
-
 /// The elaborated microarchitecture.
 #[derive(Clone, Debug)]
 pub(crate) struct Micro {
@@ -502,16 +423,19 @@ pub(crate) fn path_index(tag: ShapeTag) -> usize {
 /// The timing of `op` on `unit`: from the operation's kind, the unit's build and the format,
 /// unless the design file overrides it.
 fn op_timing(op: Op, unit: &UnitSpec, format: Format) -> UnitTiming {
-    kind_timing(op.kind(), unit, format)
+    overridden(
+        unit,
+        unit_timing_at(op.kind(), unit.build, BuiltAt::Format(format)),
+    )
 }
 
-/// How `unit`'s build makes its products and its recurrences.
-fn styles(unit: &UnitSpec) -> (MultiplierStyle, Implementation) {
-    let style = match unit.build {
+/// How a build makes its products and its recurrences.
+fn styles(build: UnitBuild) -> (MultiplierStyle, Implementation) {
+    let style = match build {
         UnitBuild::Registered => MultiplierStyle::Registered,
         _ => MultiplierStyle::Combinational,
     };
-    let recurrence = match unit.build {
+    let recurrence = match build {
         UnitBuild::Pipelined => Implementation::Pipelined,
         _ => Implementation::Iterative,
     };
@@ -528,26 +452,77 @@ fn overridden(unit: &UnitSpec, t: UnitTiming) -> UnitTiming {
     }
 }
 
-/// The timing of an operation of `kind` on `unit`.
-fn kind_timing(kind: UnitKind, unit: &UnitSpec, format: Format) -> UnitTiming {
-    let (style, recurrence) = styles(unit);
-    let t = match kind {
-        UnitKind::DotProduct => timing::dot_product(format, style),
-        UnitKind::Multiplier => timing::multiplier(format, style),
-        UnitKind::Scale => timing::scale3(format, style),
-        UnitKind::Divider => timing::divider(format, recurrence),
-        UnitKind::Sqrt => timing::sqrt(format, recurrence),
-        UnitKind::CrossProduct => timing::cross3(format, style),
-    };
-    overridden(unit, t)
-}
-
 fn build_of(b: UnitBuild) -> Build {
     match b {
         UnitBuild::Combinational => Build::Combinational,
         UnitBuild::Registered => Build::Registered,
         UnitBuild::Iterative => Build::Iterative,
         UnitBuild::Pipelined => Build::Pipelined,
+    }
+}
+
+/// What a unit is built at: one format's rules (floating point included), or a fixed-point
+/// unit's rules at the port widths its operations' signal groups give ([`port_widths`],
+/// [`group_ports`]: the rule of [`crate::tuning::cost`]). A fixed format `qI.F` and the ports
+/// `(I + F, I + F)` give the same figures (tests `uniform_costs_the_uniform_design`,
+/// `uniform_times_the_uniform_design`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum BuiltAt {
+    /// One format.
+    Format(Format),
+    /// A product's `(wide, narrow)` ports, a divider's `(quotient, divisor)`, a root's
+    /// `(root, 0)`.
+    Ports((u32, u32)),
+}
+
+/// The timing of an operation of `kind` on a unit of `build` built at `at` (before any
+/// override of the design file): a product's DSP48E cascade, a recurrence's steps (one per
+/// result bit).
+fn unit_timing_at(kind: UnitKind, build: UnitBuild, at: BuiltAt) -> UnitTiming {
+    let (style, recurrence) = styles(build);
+    match at {
+        BuiltAt::Format(format) => match kind {
+            UnitKind::DotProduct => timing::dot_product(format, style),
+            UnitKind::Multiplier => timing::multiplier(format, style),
+            UnitKind::Scale => timing::scale3(format, style),
+            UnitKind::Divider => timing::divider(format, recurrence),
+            UnitKind::Sqrt => timing::sqrt(format, recurrence),
+            UnitKind::CrossProduct => timing::cross3(format, style),
+        },
+        BuiltAt::Ports((a, b)) => {
+            let product = |p| timing::fixed_product_ab(p, a, b, style);
+            match kind {
+                UnitKind::DotProduct => product(timing::ProductUnit::DotProduct),
+                UnitKind::Multiplier => product(timing::ProductUnit::Multiplier),
+                UnitKind::Scale => product(timing::ProductUnit::Scale),
+                UnitKind::CrossProduct => product(timing::ProductUnit::Cross),
+                UnitKind::Divider | UnitKind::Sqrt => timing::fixed_recurrence(a, recurrence),
+            }
+        }
+    }
+}
+
+/// A unit's DSP slices, LUTs and flip-flops: of `kind` and `build`, built at `at`, on `dsp`
+/// slices.
+fn unit_resources_at(kind: UnitKind, build: UnitBuild, at: BuiltAt, dsp: DspKind) -> Resources {
+    let build = build_of(build);
+    match at {
+        BuiltAt::Format(format) => match kind {
+            UnitKind::DotProduct => resources::dot_product(format, dsp, build),
+            UnitKind::Multiplier => resources::multiplier(format, dsp, build),
+            UnitKind::Scale => resources::scale3(format, dsp, build),
+            UnitKind::Divider => resources::divider(format, build),
+            UnitKind::Sqrt => resources::sqrt(format, build),
+            UnitKind::CrossProduct => resources::cross3(format, dsp, build),
+        },
+        BuiltAt::Ports((a, b)) => match kind {
+            UnitKind::DotProduct => fixed_dot_product_ab(a, b, dsp, build),
+            UnitKind::Multiplier => fixed_multiplier_ab(a, b, dsp, build),
+            UnitKind::Scale => fixed_scale3_ab(a, b, dsp, build),
+            UnitKind::Divider => fixed_divider_ab(a, b, build),
+            UnitKind::Sqrt => fixed_sqrt(a, build),
+            UnitKind::CrossProduct => fixed_cross3_ab(a, b, dsp, build),
+        },
     }
 }
 
@@ -584,19 +559,60 @@ pub(crate) fn operand_widths(op: Op, f: &SignalFormats, algorithm: Algorithm) ->
     }
 }
 
-/// `op`'s widths as a unit of `kind` takes them: a product's wider operand on the wider
-/// (25- or 27-bit) port; a recurrence's as they are.
+/// Operand widths `(a, b)` ([`operand_widths`]) as a unit of `kind` takes them: a product's
+/// wider operand on the wider (25- or 27-bit) port; a recurrence's as they are.
+fn ordered(kind: UnitKind, (a, b): (u32, u32)) -> (u32, u32) {
+    if kind.is_recurrence() {
+        (a, b)
+    } else {
+        (a.max(b), a.min(b))
+    }
+}
+
+/// `op`'s widths as a unit of `kind` takes them ([`ordered`]).
 pub(crate) fn port_widths(
     kind: UnitKind,
     op: Op,
     f: &SignalFormats,
     algorithm: Algorithm,
 ) -> (u32, u32) {
-    let (a, b) = operand_widths(op, f, algorithm);
-    if kind.is_recurrence() {
-        (a, b)
-    } else {
-        (a.max(b), a.min(b))
+    ordered(kind, operand_widths(op, f, algorithm))
+}
+
+/// Ports `w` widened to hold an operation's ports `ab` too: on each port the wider.
+fn widen((w0, w1): (u32, u32), (a, b): (u32, u32)) -> (u32, u32) {
+    (w0.max(a), w1.max(b))
+}
+
+/// An operation's operand groups, for the units outside the stage programs (the camera
+/// unit's, the traversal unit's): a product's two, a divider's quotient and divisor, a
+/// root's root (and `None`).
+pub(crate) type Groups = (Signal, Option<Signal>);
+
+/// The ports of a unit of `kind` serving operations of operand groups `ops` with a format
+/// per group: each operation's widths [`ordered`], and on each port the widest any of them
+/// puts there, as [`stage_unit_widths`] builds the stage programs' units.
+pub(crate) fn group_ports(
+    f: &SignalFormats,
+    kind: UnitKind,
+    ops: impl IntoIterator<Item = Groups>,
+) -> (u32, u32) {
+    let w = |g: Option<Signal>| g.map_or(0, |g| f.get(g).width());
+    ops.into_iter()
+        .map(|(a, b)| ordered(kind, (w(Some(a)), w(b))))
+        .fold((0, 0), widen)
+}
+
+/// What a unit of `kind` serving operations of operand groups `ops` is built at in `format`:
+/// one format's rules, or per group the ports [`group_ports`] gives.
+pub(crate) fn built_at(
+    format: &TunedFormat,
+    kind: UnitKind,
+    ops: impl IntoIterator<Item = Groups>,
+) -> BuiltAt {
+    match format {
+        TunedFormat::Uniform(f) => BuiltAt::Format(*f),
+        TunedFormat::Signals(s) => BuiltAt::Ports(group_ports(s, kind, ops)),
     }
 }
 
@@ -622,7 +638,7 @@ pub(crate) fn stage_unit_widths(
             let unit = spec.unit_of(op);
             let ab = port_widths(unit.kind, op, f, algorithm);
             match widths.iter_mut().find(|(n, _)| *n == unit.name) {
-                Some((_, w)) => *w = (w.0.max(ab.0), w.1.max(ab.1)),
+                Some((_, w)) => *w = widen(*w, ab),
                 None => widths.push((unit.name.as_str(), ab)),
             }
         }
@@ -630,50 +646,26 @@ pub(crate) fn stage_unit_widths(
     widths
 }
 
-/// A fixed-point unit's resources at port widths `(a, b)` ([`port_widths`]).
-pub(crate) fn fixed_unit_resources(
-    kind: UnitKind,
-    build: UnitBuild,
-    (a, b): (u32, u32),
-    dsp: DspKind,
-) -> Resources {
-    let build = build_of(build);
-    match kind {
-        UnitKind::DotProduct => fixed_dot_product_ab(a, b, dsp, build),
-        UnitKind::Multiplier => fixed_multiplier_ab(a, b, dsp, build),
-        UnitKind::Scale => fixed_scale3_ab(a, b, dsp, build),
-        UnitKind::Divider => fixed_divider_ab(a, b, build),
-        UnitKind::Sqrt => fixed_sqrt(a, build),
-        UnitKind::CrossProduct => fixed_cross3_ab(a, b, dsp, build),
+/// Every unit of `spec` with its port widths with a format per group, in the order of
+/// [`Micro::all_units`]: the stage programs' ([`stage_unit_widths`]), then the camera
+/// unit's and the traversal unit's (their module docs).
+pub(crate) fn unit_widths(
+    spec: &'static DesignSpec,
+    f: &SignalFormats,
+    algorithm: Algorithm,
+    paths: Paths,
+) -> Vec<(String, (u32, u32))> {
+    let mut widths: Vec<(String, (u32, u32))> = stage_unit_widths(spec, f, algorithm, paths)
+        .into_iter()
+        .map(|(n, w)| (n.to_string(), w))
+        .collect();
+    if spec.camera.is_some() {
+        widths.extend(camera::camera_unit_widths(f));
     }
-}
-
-/// A fixed-point unit's timing at port widths `(a, b)`: the format rules at those widths
-/// (a recurrence steps once per result bit), unless the design file overrides it.
-fn fixed_unit_timing(unit: &UnitSpec, (a, b): (u32, u32)) -> UnitTiming {
-    let (style, recurrence) = styles(unit);
-    let product = |p| timing::fixed_product_ab(p, a, b, style);
-    let t = match unit.kind {
-        UnitKind::DotProduct => product(timing::ProductUnit::DotProduct),
-        UnitKind::Multiplier => product(timing::ProductUnit::Multiplier),
-        UnitKind::Scale => product(timing::ProductUnit::Scale),
-        UnitKind::CrossProduct => product(timing::ProductUnit::Cross),
-        UnitKind::Divider | UnitKind::Sqrt => timing::fixed_recurrence(a, recurrence),
-    };
-    overridden(unit, t)
-}
-
-/// A unit's DSP slices, LUTs and flip-flops in `format` on `dsp` slices.
-fn unit_resources(unit: &UnitSpec, format: Format, dsp: DspKind) -> Resources {
-    let build = build_of(unit.build);
-    match unit.kind {
-        UnitKind::DotProduct => resources::dot_product(format, dsp, build),
-        UnitKind::Multiplier => resources::multiplier(format, dsp, build),
-        UnitKind::Scale => resources::scale3(format, dsp, build),
-        UnitKind::Divider => resources::divider(format, build),
-        UnitKind::Sqrt => resources::sqrt(format, build),
-        UnitKind::CrossProduct => resources::cross3(format, dsp, build),
+    if let Some(t) = spec.traversal {
+        widths.extend(traversal::traversal_unit_widths(t, f));
     }
+    widths
 }
 
 impl Micro {
@@ -699,12 +691,13 @@ impl Micro {
     }
 
     /// Elaborate `design` in one format or with a format per signal group. Per group, each
-    /// unit of the stage programs is built at the widest operands its operations put on its
-    /// ports ([`crate::tuning::cost`]), which sets its resources and its timing (a product's
-    /// DSP48E cascade, a recurrence's steps); the camera and traversal units, outside the
-    /// per-signal test, are built in [`SignalFormats::nominal`]. Every group in one fixed
-    /// format gives that format's figures (tests `uniform_costs_the_uniform_design`,
-    /// `uniform_times_the_uniform_design`).
+    /// unit is built at the widest operands its operations put on its ports
+    /// ([`crate::tuning::cost`]), which sets its resources and its timing (a product's
+    /// DSP48E cascade, a recurrence's steps): the stage programs' units, the camera unit's
+    /// ([`camera`]) and the traversal unit's, whose block RAM and memory records are sized
+    /// by their groups' words too ([`traversal`]). Every group in one fixed format gives that
+    /// format's figures (tests `uniform_costs_the_uniform_design`,
+    /// `uniform_times_the_uniform_design`, `uniform_formats_elaborate_as_the_uniform_design`).
     pub fn tuned(
         design: Design,
         format: TunedFormat,
@@ -714,6 +707,7 @@ impl Micro {
     ) -> Micro {
         let spec = design.spec();
         let paths = supported(paths.into(), spec);
+        let tuned = format;
         let signals = match format {
             TunedFormat::Signals(s) => Some(s),
             TunedFormat::Uniform(_) => None,
@@ -749,9 +743,9 @@ impl Micro {
                     let mut ops = Vec::new();
                     for &op in step.iter() {
                         let unit = spec.unit_of(op);
-                        let at = unit_widths(unit);
+                        let at = unit_widths(unit).map(BuiltAt::Ports);
                         let t = match at {
-                            Some(w) => fixed_unit_timing(unit, w),
+                            Some(at) => overridden(unit, unit_timing_at(unit.kind, unit.build, at)),
                             None => op_timing(op, unit, format),
                         };
                         let idx = match units.iter().position(|u| u.name == unit.name) {
@@ -763,10 +757,8 @@ impl Micro {
                                 }
                                 .to_string();
                                 let multipliers = unit.kind.multipliers();
-                                let r = match at {
-                                    Some(w) => fixed_unit_resources(unit.kind, unit.build, w, dsp),
-                                    None => unit_resources(unit, format, dsp),
-                                };
+                                let at = at.unwrap_or(BuiltAt::Format(format));
+                                let r = unit_resources_at(unit.kind, unit.build, at, dsp);
                                 units.push(UnitInfo {
                                     name: unit.name.clone(),
                                     kind: unit.kind,
@@ -797,10 +789,10 @@ impl Micro {
         Micro {
             spec,
             units,
-            camera: spec.camera.map(|c| CameraMicro::new(c, format, dsp)),
+            camera: spec.camera.map(|c| CameraMicro::new(c, tuned, dsp)),
             stages,
             paths: paths.0,
-            traversal: spec.traversal.map(|t| TraversalMicro::new(t, format, dsp)),
+            traversal: spec.traversal.map(|t| TraversalMicro::new(t, tuned, dsp)),
         }
     }
 

@@ -6,8 +6,9 @@
 //! - **Memory image.** The host builds the hierarchy and sends it through the link once (load
 //!   time modeled as the link's transfer of every byte): the nodes (32 bytes each,
 //!   [`crate::bvh::Node`]) from address 0, then the object records in the object list's order
-//!   (each object's four words in the format and its 32-bit id, padded to a multiple of 16
-//!   bytes: 32 bytes in 32-bit formats), then each ray slot's stack spill area. Unbounded
+//!   (each object's four words in the format, or in their groups' widths with a format per
+//!   group, and its 32-bit id, padded to a multiple of 16 bytes: 32 bytes in 32-bit formats;
+//!   the traversal unit's elaboration), then each ray slot's stack spill area. Unbounded
 //!   objects (planes) go to on-chip registers (`unbounded_slots` of them).
 //! - **Ray queue** (`top.accel.trav.rayq`): rays from the link wait here for one of
 //!   `ray_slots` slots; each slot walks one ray, so up to `ray_slots` rays hide each other's
@@ -67,10 +68,9 @@ pub(crate) mod node_cache;
 pub(crate) mod walk;
 
 use crate::accel::design::TraversalSpec;
-use crate::accel::microarch::{record_bytes, Micro, TraversalMicro, PATHS};
+use crate::accel::microarch::{Micro, TraversalMicro, PATHS};
 use crate::accel::mutant::Mutant;
 use crate::accel::pipe::Reservations;
-use crate::arith::format::Format;
 use crate::bvh::LINE_BYTES;
 
 use dram::Dram;
@@ -104,12 +104,11 @@ pub(crate) struct Timing {
 }
 
 impl Timing {
-    /// For `micro`'s stages and lanes, `tm`'s units, in `format`, over `nodes` nodes and
+    /// For `micro`'s stages and lanes, `tm`'s units and record size, over `nodes` nodes and
     /// `records` object records.
     pub fn new(
         micro: &Micro,
         tm: &TraversalMicro,
-        format: Format,
         period_ps: u64,
         nodes: u64,
         records: u64,
@@ -143,7 +142,7 @@ impl Timing {
                 .max()
                 .unwrap_or(1)
         };
-        let record = record_bytes(format);
+        let record = tm.record_bytes;
         let objects_base = (nodes * 32).next_multiple_of(LINE_BYTES);
         let stacks_base = (objects_base + records * record).next_multiple_of(LINE_BYTES);
         Timing {

@@ -536,6 +536,16 @@ impl TunedFormat {
         }
     }
 
+    /// The word length of group `s`: the one format's, or the group's own. What the units and
+    /// messages outside the intersect test are sized by, so that one format everywhere sizes
+    /// them as that format does.
+    pub fn width(&self, s: Signal) -> u32 {
+        match self {
+            TunedFormat::Uniform(f) => f.total_bits(),
+            TunedFormat::Signals(g) => g.get(s).width(),
+        }
+    }
+
     /// The one format of a uniform description (per-group formats that are all one supported
     /// fixed format included).
     pub fn as_uniform(&self) -> Option<Format> {

@@ -20,18 +20,25 @@
 //!
 //! A unit serving several operations takes, on each multiplier port, the widest operand any
 //! of them puts there (the wider operand of a product on the wider port); a divider the
-//! widest quotient and divisor. Its resources are then
+//! widest quotient and divisor; a root the widest root. Its resources are then
 //! [`crate::arith::resources`]' rules at those widths ([`fixed_multiplier_ab`],
 //! [`fixed_dot_product_ab`], [`fixed_scale3_ab`], [`fixed_divider_ab`], [`fixed_sqrt`]),
 //! and so is its timing (a product's DSP48E cascade, a recurrence's steps:
-//! [`Micro::tuned`]). A unit beyond the stage programs (a camera unit, a traversal unit's) is
-//! counted as the design elaborates it in the narrowest supported fixed format holding every
-//! group ([`SignalFormats::nominal`]: `q16.16` up to 32 bits, else `q32.32`). With every group
-//! in one format these are the design's figures for that format (test
-//! `uniform_costs_the_uniform_design`).
+//! [`Micro::tuned`]).
+//!
+//! The units beyond the stage programs follow the same rule over their own operations and
+//! groups: the camera unit's dot product, divider and root (`v = d + x0·r + y0·u`: `offset x
+//! camera`; `v·v`: `view x view`; `v·q`: `view x inv_length`; `x0`, `y0`: quotient `offset`,
+//! divisor `pixel`; `1/len`: quotient `inv_length`, divisor `length`; `√(v·v)`: root
+//! `length`), and the traversal unit's reciprocal divider (quotient `inv`, divisor `dir`) and
+//! slab units (products `box x inv`; their subtractors, compares and registers at `slab`'s
+//! width), whose block RAM takes the widths of the words it holds (a stack entry's depth in
+//! `slab`, a queued ray in `origin`, `dir` and `t`). With every group in one format these are
+//! the design's figures for that format (tests `uniform_costs_the_uniform_design`,
+//! `uniform_formats_elaborate_as_the_uniform_design`).
 
 use crate::accel::design::Design;
-use crate::accel::microarch::{stage_unit_widths, Micro};
+use crate::accel::microarch::{unit_widths, Micro};
 use crate::algorithm::Algorithm;
 use crate::arith::resources::Resources;
 #[cfg(doc)]
@@ -58,8 +65,8 @@ pub struct UnitCost {
 
 /// Each unit the design instantiates for `algorithm` and the paths in use
 /// (`[sphere, plane]` or [`Paths`]), with its widths and resources (module docs): the stage
-/// programs' units in the order of first use, then the camera's and the traversal unit's
-/// (built in [`SignalFormats::nominal`]). These are the units of [`Micro::tuned`].
+/// programs' units in the order of first use, then the camera's and the traversal unit's.
+/// These are the units of [`Micro::tuned`].
 pub fn tuned_units(
     design: Design,
     formats: &SignalFormats,
@@ -74,8 +81,7 @@ pub fn tuned_units(
         paths,
         design.device.dsp_kind,
     );
-    let widths = stage_unit_widths(design.spec(), formats, algorithm, paths);
-    let nominal = formats.nominal().total_bits();
+    let widths = unit_widths(design.spec(), formats, algorithm, paths);
     micro
         .all_units()
         .map(|u| UnitCost {
@@ -84,7 +90,7 @@ pub fn tuned_units(
             widths: widths
                 .iter()
                 .find(|(n, _)| *n == u.name)
-                .map_or((nominal, nominal), |(_, w)| *w),
+                .map_or((0, 0), |(_, w)| *w),
             resources: Resources {
                 dsp: u.dsp48e,
                 luts: u.luts,

@@ -77,14 +77,12 @@ fn load(
             slots: tm.spec.unbounded_slots,
         });
     }
-    let format = dp.format();
     let slab = SlabUnit::for_datapath(&dp, t_min, f64::INFINITY);
     let mut loaded = LoadedBvh::load(&bvh, shapes, dp, slab, tm.spec.stack_depth, c);
     loaded.mutant = mutant;
     let timing = Timing::new(
         micro,
         tm,
-        format,
         period_ps,
         bvh.nodes().len() as u64,
         bvh.objects().len() as u64,
@@ -129,8 +127,7 @@ pub(crate) fn elaborate(
     let (loaded, machine) = load(micro, shapes, lp, c)?;
     let slots = micro.traversal.as_ref().map_or(1, |t| t.spec.ray_slots);
     let unbounded = loaded.unbounded.len();
-    let w = p.dp.format().total_bits();
-    let shadow_ray_bits = (7 * w).div_ceil(32) * 32;
+    let shadow_ray_bits = micro.traversal.as_ref().map_or(0, |t| t.shadow_ray_bits);
     let shared = Rc::new(Shared {
         loaded: RefCell::new(loaded),
         counts: Counts::default(),
