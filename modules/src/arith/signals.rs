@@ -493,8 +493,9 @@ impl SignalFormats {
     }
 
     /// The one format of a uniform description, else the narrowest supported uniform format
-    /// holding every group's width (`q16.16` up to 32 bits, else `q32.32`): what a unit outside
-    /// the per-signal test is built in.
+    /// holding every group's width (`q16.16` up to 32 bits, else `q32.32`): a per-signal
+    /// datapath's nominal format, and what a file's missing optional groups take (module
+    /// docs). Units are built at their groups' widths instead (`Micro::tuned`).
     pub fn nominal(&self) -> FixedFormat {
         nominal_of(&self.0)
     }
