@@ -98,7 +98,7 @@ run_pair() {
 }
 
 # --- kernel against SystemC ----------------------------------------------------------------
-commands=("pipeline 1000000" "clocks 10000 100" "clocks 100000 10" "clocks 100 10000" "registers 1000 10000")
+commands=("pipeline 1000000" "pipeline 1000000 methods" "clocks 10000 100" "clocks 100000 10" "clocks 100 10000" "registers 1000 10000")
 kernel_head=$(header "benches/run.sh $rounds")
 for r in $(seq "$rounds"); do
   for c in "${commands[@]}"; do
@@ -170,17 +170,19 @@ instr_table() {
   echo "| program | instructions | per token | / tlm |"
   echo "|---|---:|---:|---:|"
   local name prog irefs base="" args
-  # tlm in its default delta order, tlm in the reference implementation's order, SystemC.
-  for name in tlm tlm-reference SystemC; do
+  # tlm in its default delta order, tlm in the reference implementation's order, SystemC;
+  # then both with the processes as methods (the ratio column stays against tlm's threads).
+  for name in tlm tlm-reference SystemC tlm-methods SystemC-methods; do
     prog="$tlm_bin/pipeline"
     args="$n"
     [ $name = tlm-reference ] && args="$n reference"
-    [ $name = SystemC ] && prog="$work/systemc_pipeline"
+    [ "${name%-methods}" = SystemC ] && prog="$work/systemc_pipeline"
+    [ "${name#*-}" = methods ] && args="$n methods"
     # shellcheck disable=SC2086
     irefs=$(valgrind --tool=cachegrind --cache-sim=no --cachegrind-out-file="$work/cg.out" \
       "$prog" $args 2>&1 >/dev/null | sed -n 's/.*I *refs: *\([0-9,]*\).*/\1/p' | tr -d ,)
     [ -z "$base" ] && base=$irefs
-    echo "| ${name%-reference} \`pipeline $args\` | $(echo "$irefs" | group) | $(awk -v i="$irefs" -v n=$n 'BEGIN {printf "%.0f", i / n}' | group) | $(awk -v i="$irefs" -v b="$base" 'BEGIN {printf "%.2f", i / b}') |"
+    echo "| ${name%-*} \`pipeline $args\` | $(echo "$irefs" | group) | $(awk -v i="$irefs" -v n=$n 'BEGIN {printf "%.0f", i / n}' | group) | $(awk -v i="$irefs" -v b="$base" 'BEGIN {printf "%.2f", i / b}') |"
   done
 }
 

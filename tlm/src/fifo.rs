@@ -382,9 +382,14 @@ impl<T: 'static> FifoInner<T> {
             count.set(1);
         }
     }
-    /// The data-read (`read`) or data-written event, created on first use.
+    /// The data-read (`read`) or data-written event, created on first use. Made in an
+    /// evaluation phase that has already read or written the FIFO, the FIFO joins this
+    /// phase's update list at once, so the events are notified for that phase as `sc_fifo`'s
+    /// (which always exist) would be.
     fn event(&self, read: bool) -> Event {
+        let mut made = false;
         let ev = self.events.get_or_init(|| {
+            made = true;
             self.h.k.trace.enable_fifo_events();
             self.quick.set(false);
             let name = self.h.k.channel_name(self.id);
@@ -393,6 +398,12 @@ impl<T: 'static> FifoInner<T> {
                 written: self.h.k.new_event(&format!("{name}.data_written_event")),
             }
         });
+        if made {
+            let (k, epoch) = self.kernel();
+            if self.r_epoch.get() == epoch || self.w_epoch.get() == epoch {
+                self.enqueue(k);
+            }
+        }
         Event {
             h: self.h.clone(),
             id: if read { ev.read } else { ev.written },

@@ -498,3 +498,43 @@ fn a_method_created_during_the_run_joins_a_group_that_ran() {
         assert!(grouped.iter().any(|l| l.starts_with("m4 ")), "{grouped:?}");
     }
 }
+
+/// A FIFO's data events made by a method in the evaluation phase that already wrote the FIFO
+/// are notified for that phase's writes, as `sc_fifo`'s (which always exist) are: the method
+/// waiting on `data_written_event` runs in the next delta cycle, not never. Both orders of
+/// the writer and the method within the phase.
+#[test]
+fn fifo_events_made_after_a_write_in_the_same_phase_are_notified() {
+    for method_first in [false, true] {
+        let mut sim = Simulation::new();
+        let h = sim.handle();
+        let f = tlm::Fifo::<u32>::new(&h, "top.f", 2);
+        let got = Rc::new(Cell::new(None));
+        let writer = {
+            let f = f.clone();
+            move || {
+                f.try_write(7).unwrap();
+            }
+        };
+        let reader = {
+            let (f, h, got) = (f.clone(), h.clone(), got.clone());
+            move || match f.try_read() {
+                Some(v) => got.set(Some((v, h.now(), h.delta_count()))),
+                None => h.next_trigger(f.data_written_event()),
+            }
+        };
+        if method_first {
+            h.process("top.reader").method(reader);
+            h.process("top.writer").method(writer);
+        } else {
+            h.process("top.writer").method(writer);
+            h.process("top.reader").method(reader);
+        }
+        sim.run().unwrap();
+        assert_eq!(
+            got.get(),
+            Some((7, SimTime::ZERO, 1)),
+            "reader first: {method_first}"
+        );
+    }
+}
