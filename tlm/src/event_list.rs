@@ -211,11 +211,21 @@ pub trait WaitTarget {
     /// The events, and whether all of them must trigger.
     #[doc(hidden)]
     fn events(&self) -> (Vec<u32>, bool);
+    /// Calls `f` with the events and whether all must trigger, without allocating where
+    /// the target holds them already (one event).
+    #[doc(hidden)]
+    fn with_events(&self, f: &mut dyn FnMut(&[u32], bool)) {
+        let (ids, all) = self.events();
+        f(&ids, all)
+    }
 }
 
 impl WaitTarget for Event {
     fn events(&self) -> (Vec<u32>, bool) {
         (vec![self.id], false)
+    }
+    fn with_events(&self, f: &mut dyn FnMut(&[u32], bool)) {
+        f(&[self.id], false)
     }
 }
 
@@ -234,6 +244,9 @@ impl WaitTarget for EventAndList {
 impl<T: WaitTarget + ?Sized> WaitTarget for &T {
     fn events(&self) -> (Vec<u32>, bool) {
         (**self).events()
+    }
+    fn with_events(&self, f: &mut dyn FnMut(&[u32], bool)) {
+        (**self).with_events(f)
     }
 }
 

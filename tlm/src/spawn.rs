@@ -148,8 +148,7 @@ impl SimHandle {
     /// not from its static sensitivity (SystemC `next_trigger(e)`). A later call in the
     /// same activation replaces this one.
     pub fn next_trigger(&self, target: impl WaitTarget) {
-        let (ids, all) = target.events();
-        self.k.next_trigger(self.k.current(), &ids, all, None);
+        target.with_events(&mut |ids, all| self.k.next_trigger(self.k.current(), ids, all, None));
     }
     /// From a method: its next activation comes from its static sensitivity again, undoing
     /// an earlier `next_trigger` of this activation (SystemC `next_trigger()`).
@@ -163,8 +162,8 @@ impl SimHandle {
     /// From a method: its next activation comes from `target` or after `dt`, whichever is
     /// first (SystemC `next_trigger(t, e)`).
     pub fn next_trigger_timeout(&self, dt: SimTime, target: impl WaitTarget) {
-        let (ids, all) = target.events();
-        self.k.next_trigger(self.k.current(), &ids, all, Some(dt));
+        target
+            .with_events(&mut |ids, all| self.k.next_trigger(self.k.current(), ids, all, Some(dt)));
     }
     /// Whether the calling process's last activation came from the time-out of its wait or
     /// `next_trigger` (SystemC `timed_out()`).
