@@ -47,7 +47,10 @@
 //! entry first, the other pushed with its entry depth on a stack of [`STACK_DEPTH`] entries
 //! and dropped when popped beyond the nearest hit so far. [`Bvh::first_hit_below`] is the
 //! shadow ray's: it stops at the first hit nearer than the light (tree first, then the
-//! unbounded list). Both count ray-box and ray-object tests ([`TraversalCounts`]).
+//! unbounded list). [`Bvh::reached`] lists, in index order, every object a ray could hit:
+//! those of each leaf whose box it meets at any depth, and the unbounded ones (for an engine
+//! whose own test decides the nearest hit). All count ray-box and ray-object tests
+//! ([`TraversalCounts`]).
 //!
 //! ```
 //! use glam::DVec3;

@@ -150,6 +150,48 @@ impl Bvh {
         })
     }
 
+    /// Every object `ray` could hit, in index order, into `out` (cleared first): the objects of
+    /// each leaf whose box the ray meets at any depth `t >= 0` (no depth bound, so the set does
+    /// not depend on what a test answers or on the order leaves are visited) and the unbounded
+    /// objects. Each object is in one leaf, so `out` holds no repeats. Box tests are counted,
+    /// and `out`'s objects as object tests. An engine that tests these objects and keeps the
+    /// nearest hit with [`keep_nearest`](crate::accel::keep_nearest) in this order gives the
+    /// answer of the loop over every object whenever no object outside `out` has a hit (which
+    /// for an exact test holds: such an object's box, which holds the object, is not met).
+    ///
+    /// ```
+    /// use glam::DVec3;
+    /// use modules::bvh::{Bvh, TraversalCounts};
+    /// use modules::geom::{Ray, Shape};
+    ///
+    /// let mut shapes: Vec<Shape> = (0..100)
+    ///     .map(|k| Shape::Sphere { center: DVec3::new(k as f64 * 3.0, 0.0, 10.0), radius: 1.0 })
+    ///     .collect();
+    /// shapes.push(Shape::Plane { normal: DVec3::Y, distance: -1.0 });
+    /// let bvh = Bvh::build(&shapes).unwrap();
+    /// let (mut out, mut c) = (Vec::new(), TraversalCounts::default());
+    /// bvh.reached(&Ray::new(DVec3::new(30.0, 0.0, 0.0), DVec3::Z), &mut out, &mut c);
+    /// assert!(out.contains(&10) && out.contains(&100) && out.len() <= 5, "{out:?}");
+    /// assert!(out.windows(2).all(|w| w[0] < w[1]));
+    /// ```
+    pub fn reached(&self, ray: &Ray, out: &mut Vec<u32>, counts: &mut TraversalCounts) {
+        out.clear();
+        counts.rays += 1;
+        self.walk(
+            ray,
+            counts,
+            &mut |objects, _| {
+                out.extend_from_slice(objects);
+                Walk::Continue(f64::INFINITY)
+            },
+            f64::INFINITY,
+        );
+        out.extend_from_slice(&self.unbounded);
+        out.sort_unstable();
+        counts.object_tests += out.len() as u64;
+        counts.unbounded_tests += self.unbounded.len() as u64;
+    }
+
     /// Depth-first, near child first, with a stack of [`STACK_DEPTH`] entries; `leaf` is given
     /// each reached leaf's objects and answers the new depth bound or stop.
     fn walk(

@@ -122,13 +122,15 @@ pub fn run_tune(args: &TuneArgs) -> Result<(), CliError> {
     );
     if let Some(f) = &args.format {
         let format = parse_tuned_arg(f)?;
-        let (reference, _) =
-            reference_and_ranges(&scene, args.algorithm, config.size).map_err(CliError::Failure)?;
+        let culling = config.culling(scene.shapes().len());
+        let (reference, _) = reference_and_ranges(&scene, args.algorithm, culling, config.size)
+            .map_err(CliError::Failure)?;
         let m = measure(
             &scene,
             &format,
             args.algorithm,
             config.camera_unit(),
+            culling,
             config.size,
             &reference,
         )

@@ -37,7 +37,8 @@ pub use frame::{
     encode_rgb8, encode_row, srgb_encode, PixelExceptions, Render, RenderCounts, RenderError,
 };
 pub use intersector::{
-    BestHit, BvhCounts, BvhIntersector, DatapathIntersector, Intersector, SoftwareIntersector,
+    BestHit, BvhCounts, BvhIntersector, Candidates, Culling, DatapathIntersector, Intersector,
+    ObjectTest, SoftwareIntersector, TestedIntersector,
 };
 pub use rows::{RenderSummary, Row, RowRenderer};
 

@@ -1,245 +1,97 @@
-//! The engines the tuner renders with: the per-signal datapath ([`MixedIntersector`]), one
-//! format with the camera unit's primary rays ([`CameraIntersector`]), and the f64 reference
-//! that also records every signal's range ([`ObservingIntersector`]).
+//! The engines the tuner renders with: the per-signal datapath ([`MixedIntersector`], the
+//! generic [`TestedIntersector`] over [`MixedDatapath`]; the uniform formats go through
+//! [`crate::render::DatapathIntersector`]), and the f64 reference that also records every
+//! signal's range ([`ObservingIntersector`]). Each tests a ray against the objects its
+//! [`Culling`] gives (every object, or those the hierarchy's boxes let through).
 
-use modules::accel::nearest_in_order;
-use modules::datapath::{
-    reference, Counters, Datapath, DpCamera, DpShape, DEPTH_TOLERANCE, REFERENCE_ALGORITHM,
-};
-use modules::geom::{Camera, Ray, Shape};
+use modules::datapath::{reference, Counters, RowOffset, DEPTH_TOLERANCE, REFERENCE_ALGORITHM};
+use modules::geom::{Camera, Hit, Ray, Shape};
 use modules::tuning::{MixedCamera, MixedDatapath, MixedRay, MixedShape, Ranges, SignalCounters};
 use modules::Algorithm;
 
-use crate::render::{BestHit, Intersector};
+use crate::render::{BestHit, Candidates, Culling, Intersector, ObjectTest, TestedIntersector};
 
 /// The bit-true datapath with a format per signal group, untimed: each shape converted once,
-/// every (ray, shape) pair through [`MixedDatapath::intersect`], nearest hit by
-/// [`modules::accel::keep_nearest`]; exceptions summed per group. With the camera unit
-/// ([`MixedIntersector::with_camera_unit`]) the primary rays are the per-signal camera's
-/// (the camera's conversion counted in the totals, a row's offset with its first ray).
-#[derive(Debug)]
-pub struct MixedIntersector {
-    datapath: MixedDatapath,
-    shapes: Vec<MixedShape>,
-    counters: SignalCounters,
-    last: Vec<Counters>,
-    camera_unit: bool,
-    camera: Option<(Camera, MixedCamera)>,
-}
+/// each (ray, candidate) pair through [`MixedDatapath::intersect`], nearest hit by
+/// [`crate::render::Candidates::nearest`]; exceptions summed per group
+/// ([`TestedIntersector::test_counters`]). With the camera unit
+/// ([`TestedIntersector::with_camera_unit`]) the primary rays are the per-signal camera's.
+pub type MixedIntersector = TestedIntersector<MixedDatapath>;
 
-impl MixedIntersector {
-    /// An intersector for `datapath`; [`Intersector::load`] converts the shapes.
-    pub fn new(datapath: MixedDatapath) -> Self {
-        MixedIntersector {
-            datapath,
-            shapes: Vec::new(),
-            counters: SignalCounters::default(),
-            last: Vec::new(),
-            camera_unit: false,
-            camera: None,
-        }
+impl ObjectTest for MixedDatapath {
+    type Shape = MixedShape;
+    type Ray = MixedRay;
+    type Camera = MixedCamera;
+    type Counters = SignalCounters;
+    fn load_shape(&self, shape: &Shape, c: &mut SignalCounters) -> MixedShape {
+        MixedDatapath::load_shape(self, shape, c)
     }
-
-    /// The same, generating the primary rays in the camera unit.
-    pub fn with_camera_unit(self) -> Self {
-        MixedIntersector {
-            camera_unit: true,
-            ..self
-        }
+    fn shape_to_host(shape: &MixedShape) -> Shape {
+        shape.to_host()
     }
-
-    /// Exceptions so far, per group.
-    pub fn signal_counters(&self) -> SignalCounters {
-        self.counters
+    fn load_ray(&self, ray: &Ray, c: &mut SignalCounters) -> MixedRay {
+        MixedDatapath::load_ray(self, ray, c)
     }
-
-    fn nearest(&mut self, r: &MixedRay, c: &mut SignalCounters) -> Option<BestHit> {
-        nearest_in_order(self.shapes.iter().map(|s| self.datapath.intersect(r, s, c)))
+    fn ray_to_host(ray: &MixedRay) -> Ray {
+        ray.to_host()
     }
-}
-
-impl Intersector for MixedIntersector {
-    fn load(&mut self, shapes: &[Shape]) -> Result<(), String> {
-        let mut c = SignalCounters::default();
-        self.shapes = shapes
-            .iter()
-            .map(|s| self.datapath.load_shape(s, &mut c))
-            .collect();
-        self.counters.add(&c);
-        Ok(())
+    fn intersect(&self, ray: &MixedRay, shape: &MixedShape, c: &mut SignalCounters) -> Option<Hit> {
+        MixedDatapath::intersect(self, ray, shape, c)
     }
-
-    fn find_intersections(&mut self, rays: &[Ray]) -> Vec<Option<BestHit>> {
-        self.last.clear();
-        rays.iter()
-            .map(|ray| {
-                let mut c = SignalCounters::default();
-                let r = self.datapath.load_ray(ray, &mut c);
-                let best = self.nearest(&r, &mut c);
-                self.counters.add(&c);
-                self.last.push(c.total());
-                best
-            })
-            .collect()
+    fn load_camera(&self, camera: &Camera, c: &mut SignalCounters) -> MixedCamera {
+        MixedDatapath::load_camera(self, camera, c)
     }
-
-    fn find_primary_intersections(
-        &mut self,
-        camera: &Camera,
-        row: u32,
-        rays: &[Ray],
-    ) -> Vec<Option<BestHit>> {
-        if !self.camera_unit {
-            return self.find_intersections(rays);
-        }
-        self.last.clear();
-        let cam = match self.camera {
-            Some((c, m)) if c == *camera => m,
-            _ => {
-                let mut c = SignalCounters::default();
-                let m = self.datapath.load_camera(camera, &mut c);
-                self.counters.add(&c);
-                self.camera = Some((*camera, m));
-                m
-            }
-        };
-        let mut c = SignalCounters::default();
-        let y0 = self.datapath.camera_row(&cam, row, &mut c);
-        (0..camera.width)
-            .map(|i| {
-                let r = self.datapath.camera_ray(&cam, y0, i, &mut c);
-                let best = self.nearest(&r, &mut c);
-                self.counters.add(&c);
-                self.last.push(c.total());
-                c = SignalCounters::default();
-                best
-            })
-            .collect()
+    fn camera_row(&self, camera: &MixedCamera, row: u32, c: &mut SignalCounters) -> RowOffset {
+        MixedDatapath::camera_row(self, camera, row, c)
     }
-
-    fn counters(&self) -> Option<Counters> {
-        Some(self.counters.total())
+    fn camera_ray(
+        &self,
+        camera: &MixedCamera,
+        y0: RowOffset,
+        column: u32,
+        c: &mut SignalCounters,
+    ) -> MixedRay {
+        MixedDatapath::camera_ray(self, camera, y0, column, c)
     }
-
-    fn take_ray_exceptions(&mut self) -> Option<Vec<Counters>> {
-        Some(std::mem::take(&mut self.last))
+    fn add(total: &mut SignalCounters, c: &SignalCounters) {
+        total.add(c);
     }
-}
-
-/// The bit-true datapath in one format with the camera unit's primary rays
-/// ([`Datapath::camera_ray`]; other rays from the host), untimed, as
-/// [`crate::render::DatapathIntersector`] otherwise.
-#[derive(Debug)]
-pub struct CameraIntersector {
-    datapath: Datapath,
-    shapes: Vec<DpShape>,
-    counters: Counters,
-    last: Vec<Counters>,
-    camera: Option<(Camera, DpCamera)>,
-}
-
-impl CameraIntersector {
-    /// An intersector for `datapath`; [`Intersector::load`] converts the shapes.
-    pub fn new(datapath: Datapath) -> Self {
-        CameraIntersector {
-            datapath,
-            shapes: Vec::new(),
-            counters: Counters::default(),
-            last: Vec::new(),
-            camera: None,
-        }
-    }
-
-    fn nearest(&self, r: &modules::datapath::DpRay, c: &mut Counters) -> Option<BestHit> {
-        nearest_in_order(self.shapes.iter().map(|s| self.datapath.intersect(r, s, c)))
-    }
-}
-
-impl Intersector for CameraIntersector {
-    fn load(&mut self, shapes: &[Shape]) -> Result<(), String> {
-        let mut c = Counters::default();
-        self.shapes = shapes
-            .iter()
-            .map(|s| self.datapath.load_shape(s, &mut c))
-            .collect();
-        self.counters += c;
-        Ok(())
-    }
-
-    fn find_intersections(&mut self, rays: &[Ray]) -> Vec<Option<BestHit>> {
-        self.last.clear();
-        rays.iter()
-            .map(|ray| {
-                let mut c = Counters::default();
-                let r = self.datapath.load_ray(ray, &mut c);
-                let best = self.nearest(&r, &mut c);
-                self.counters += c;
-                self.last.push(c);
-                best
-            })
-            .collect()
-    }
-
-    fn find_primary_intersections(
-        &mut self,
-        camera: &Camera,
-        row: u32,
-        _rays: &[Ray],
-    ) -> Vec<Option<BestHit>> {
-        self.last.clear();
-        let cam = match self.camera {
-            Some((c, d)) if c == *camera => d,
-            _ => {
-                let mut c = Counters::default();
-                let d = self.datapath.load_camera(camera, &mut c);
-                self.counters += c;
-                self.camera = Some((*camera, d));
-                d
-            }
-        };
-        let mut c = Counters::default();
-        let y0 = self.datapath.camera_row(&cam, row, &mut c);
-        (0..camera.width)
-            .map(|i| {
-                let r = self.datapath.camera_ray(&cam, y0, i, &mut c);
-                let best = self.nearest(&r, &mut c);
-                self.counters += c;
-                self.last.push(c);
-                c = Counters::default();
-                best
-            })
-            .collect()
-    }
-
-    fn counters(&self) -> Option<Counters> {
-        Some(self.counters)
-    }
-
-    fn take_ray_exceptions(&mut self) -> Option<Vec<Counters>> {
-        Some(std::mem::take(&mut self.last))
+    fn exceptions(c: &SignalCounters) -> Counters {
+        c.total()
     }
 }
 
 /// The f64 reference path ([`reference`](fn@modules::datapath::reference) with
 /// [`REFERENCE_ALGORITHM`], as [`crate::render::SoftwareIntersector`]) that also observes each
-/// (ray, shape) test's signal ranges for `algorithm` ([`Ranges::observe`]), each ray's
+/// (ray, candidate) test's signal ranges for `algorithm` ([`Ranges::observe`]), each ray's
 /// reciprocals and each shape's bounds as the traversal unit would hold them
 /// ([`Ranges::observe_ray`], [`Ranges::observe_bounds`]): one pass gives the reference image
-/// and the range analysis.
+/// and the range analysis. With [`Culling::Hierarchy`] only the pairs the hierarchy lets
+/// through are observed (the image is the same: the f64 test's hits lie in their boxes).
 #[derive(Debug)]
 pub struct ObservingIntersector {
     algorithm: Algorithm,
     shapes: Vec<Shape>,
+    candidates: Candidates,
     ranges: Ranges,
 }
 
 impl ObservingIntersector {
-    /// Observing for the datapath's `algorithm`.
+    /// Observing for the datapath's `algorithm`, every (ray, object) pair.
     pub fn new(algorithm: Algorithm) -> Self {
         ObservingIntersector {
             algorithm,
             shapes: Vec::new(),
+            candidates: Candidates::default(),
             ranges: Ranges::default(),
+        }
+    }
+
+    /// The same, observing the pairs `culling` lets through.
+    pub fn with_culling(self, culling: Culling) -> Self {
+        ObservingIntersector {
+            candidates: Candidates::new(culling),
+            ..self
         }
     }
 
@@ -255,6 +107,7 @@ impl Intersector for ObservingIntersector {
         for s in shapes {
             self.ranges.observe_bounds(s);
         }
+        self.candidates.load(shapes.len(), || shapes.to_vec());
         Ok(())
     }
 
@@ -262,11 +115,120 @@ impl Intersector for ObservingIntersector {
         rays.iter()
             .map(|ray| {
                 self.ranges.observe_ray(ray);
-                nearest_in_order(self.shapes.iter().map(|s| {
-                    self.ranges.observe(ray, s, self.algorithm, DEPTH_TOLERANCE);
-                    reference(ray, s, REFERENCE_ALGORITHM)
-                }))
+                let (shapes, ranges, alg) = (&self.shapes, &mut self.ranges, self.algorithm);
+                self.candidates.nearest(
+                    || *ray,
+                    |k| {
+                        ranges.observe(ray, &shapes[k], alg, DEPTH_TOLERANCE);
+                        reference(ray, &shapes[k], REFERENCE_ALGORITHM)
+                    },
+                )
             })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use modules::datapath::Datapath;
+    use modules::format::Format;
+    use modules::tuning::{Signal, SignalFormat, SignalFormats};
+
+    use super::*;
+    use crate::render::{render, DatapathIntersector, Render, RenderOptions};
+    use crate::scene::{parse_file, Scene};
+
+    fn scene(name: &str) -> Scene {
+        parse_file(
+            Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../scenes")
+                .join(name),
+        )
+        .unwrap()
+    }
+
+    const SIZE: RenderOptions = RenderOptions {
+        width: 40,
+        height: 30,
+    };
+
+    /// Renders with `ix` and returns the image, the exceptions and the objects tested.
+    fn run<T: ObjectTest>(
+        s: &Scene,
+        ix: TestedIntersector<T>,
+    ) -> (Render, T::Counters, Culling, u64) {
+        let mut ix = ix;
+        let r = render(s, &mut ix, &SIZE, &mut |_, _| {}).unwrap();
+        let c = ix.candidates();
+        (r, ix.test_counters(), c.culling(), c.counts().object_tests)
+    }
+
+    fn same_both_ways<T: ObjectTest + Clone>(what: &str, s: &Scene, test: T, camera: bool)
+    where
+        T::Counters: PartialEq,
+    {
+        let make = |culling| {
+            let ix = TestedIntersector::new(test.clone()).with_culling(culling);
+            if camera {
+                ix.with_camera_unit()
+            } else {
+                ix
+            }
+        };
+        let (ra, ca, cull_a, na) = run(s, make(Culling::Exhaustive));
+        let (rb, cb, cull_b, nb) = run(s, make(Culling::Hierarchy));
+        assert_eq!(
+            (cull_a, cull_b),
+            (Culling::Exhaustive, Culling::Hierarchy),
+            "{what}"
+        );
+        assert!(ra == rb, "{what}: the images differ");
+        assert!(ca == cb, "{what}: exceptions {ca:?} and {cb:?}");
+        assert!(
+            nb < na,
+            "{what}: {nb} tests with the hierarchy, {na} without"
+        );
+    }
+
+    /// A good per-signal format: 40 fraction bits everywhere, integer bits varying by group.
+    fn good_signals() -> SignalFormats {
+        SignalFormats::from_array(
+            Signal::ALL
+                .map(|s| SignalFormat::new(if s == Signal::Dir { 4 } else { 16 }, 40).unwrap()),
+        )
+    }
+
+    #[test]
+    fn the_hierarchy_gives_the_exhaustive_image_and_counters_in_a_good_format() {
+        for name in ["mesh.pov", "spheres.pov", "seed.pov"] {
+            let s = scene(name);
+            for camera in [false, true] {
+                let uniform: Format = "q32.32".parse().unwrap();
+                same_both_ways(
+                    &format!("{name} q32.32 camera {camera}"),
+                    &s,
+                    Datapath::new(uniform, Algorithm::Robust),
+                    camera,
+                );
+                same_both_ways(
+                    &format!("{name} per-signal camera {camera}"),
+                    &s,
+                    MixedDatapath::new(good_signals(), Algorithm::Robust),
+                    camera,
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_observing_reference_is_the_same_through_the_hierarchy() {
+        let s = scene("mesh.pov");
+        let mut a = ObservingIntersector::new(Algorithm::Robust);
+        let mut b = ObservingIntersector::new(Algorithm::Robust).with_culling(Culling::Hierarchy);
+        let ra = render(&s, &mut a, &SIZE, &mut |_, _| {}).unwrap();
+        let rb = render(&s, &mut b, &SIZE, &mut |_, _| {}).unwrap();
+        assert!(ra == rb, "the reference images differ");
     }
 }

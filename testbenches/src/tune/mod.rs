@@ -67,11 +67,11 @@ use std::collections::HashMap;
 use std::sync::{LazyLock, Mutex};
 
 use crate::render::{
-    compare, render, DatapathIntersector, Intersector as _, Render, RenderOptions,
+    compare, render, Culling, DatapathIntersector, Intersector as _, Render, RenderOptions,
 };
 use crate::scene::Scene;
 
-pub use intersector::{CameraIntersector, MixedIntersector, ObservingIntersector};
+pub use intersector::{MixedIntersector, ObservingIntersector};
 
 /// Fraction bits every group starts the search with.
 pub const START_FRAC_BITS: u32 = 40;
@@ -91,6 +91,9 @@ pub const UNIFORM_CANDIDATES: [&str; 6] = ["f32", "q8.24", "q12.20", "q16.16", "
 /// Word length of the traversal unit's groups (`box`, `inv`, `slab`): their integer bits
 /// from range analysis, the rest fraction bits (module docs).
 pub const TRAVERSAL_WORD_BITS: u32 = 32;
+/// Most objects a scene may have for a design without a traversal unit to be measured by
+/// testing every ray against every object (module docs, "Culling").
+pub const EXHAUSTIVE_MAX_OBJECTS: usize = 64;
 /// Default PSNR target against the f64 reference, dB.
 pub const DEFAULT_TARGET_PSNR_DB: f64 = 50.0;
 
@@ -150,6 +153,24 @@ impl TuneConfig {
     /// Whether the design has a traversal unit (its groups are set by rule, module docs).
     pub fn traversal_unit(&self) -> bool {
         self.design.spec().traversal.is_some()
+    }
+
+    /// Which objects each ray of a measure is tested against in a scene of `objects` objects
+    /// (module docs, "Culling").
+    pub fn culling(&self, objects: usize) -> Culling {
+        if std::env::var_os("RTACCEL_TUNE_HIERARCHY").is_some() {
+            return Culling::Hierarchy;
+        }
+        if self.traversal_unit() || objects > EXHAUSTIVE_MAX_OBJECTS {
+            Culling::Hierarchy
+        } else {
+            Culling::Exhaustive
+        }
+    }
+
+    /// Which (ray, object) pairs the range analysis observes (module docs, "Culling").
+    pub fn observed_culling(&self, objects: usize) -> Culling {
+        self.culling(objects)
     }
 }
 
@@ -221,7 +242,7 @@ pub fn paths_of(shapes: &[Shape]) -> Paths {
 /// Measures already made by this process, by scene content, description, algorithm and size:
 /// a render is deterministic, and searches for several designs of one scene (a report's
 /// `auto` rows) measure mostly the same descriptions.
-type MeasureKey = ([u8; 32], TunedFormat, Algorithm, bool, u32, u32);
+type MeasureKey = ([u8; 32], TunedFormat, Algorithm, bool, Culling, u32, u32);
 static MEASURED: LazyLock<Mutex<HashMap<MeasureKey, Measure>>> =
     LazyLock::new(|| Mutex::new(HashMap::new()));
 
@@ -237,12 +258,14 @@ pub fn scene_digest(scene: &Scene) -> [u8; 32] {
 
 /// Renders `scene` at `size` with `format` and compares with `reference` (which must be the
 /// f64 reference of `scene` at `size`, as [`reference_and_ranges`] renders it); with
-/// `camera_unit` the primary rays are the camera unit's in `format`.
+/// `camera_unit` the primary rays are the camera unit's in `format`; each ray is tested
+/// against the objects `culling` gives ([`TuneConfig::culling`]).
 pub fn measure(
     scene: &Scene,
     format: &TunedFormat,
     algorithm: Algorithm,
     camera_unit: bool,
+    culling: Culling,
     size: RenderOptions,
     reference: &Render,
 ) -> Result<Measure, String> {
@@ -251,13 +274,22 @@ pub fn measure(
         *format,
         algorithm,
         camera_unit,
+        culling,
         size.width,
         size.height,
     );
     if let Some(m) = MEASURED.lock().ok().and_then(|m| m.get(&key).copied()) {
         return Ok(m);
     }
-    let m = measure_uncached(scene, format, algorithm, camera_unit, size, reference)?;
+    let m = measure_uncached(
+        scene,
+        format,
+        algorithm,
+        camera_unit,
+        culling,
+        size,
+        reference,
+    )?;
     if let Ok(mut map) = MEASURED.lock() {
         map.insert(key, m);
     }
@@ -269,6 +301,7 @@ fn measure_uncached(
     format: &TunedFormat,
     algorithm: Algorithm,
     camera_unit: bool,
+    culling: Culling,
     size: RenderOptions,
     reference: &Render,
 ) -> Result<Measure, String> {
@@ -277,7 +310,8 @@ fn measure_uncached(
             // The uniform datapath (faster; the same bits, see `uniform_is_the_uniform_datapath`).
             Some(ff) => Format::Fixed(ff),
             None => {
-                let mut ix = MixedIntersector::new(MixedDatapath::new(g, algorithm));
+                let mut ix =
+                    MixedIntersector::new(MixedDatapath::new(g, algorithm)).with_culling(culling);
                 if camera_unit {
                     ix = ix.with_camera_unit();
                 }
@@ -287,23 +321,19 @@ fn measure_uncached(
                 return Ok(Measure {
                     psnr_db: cmp.psnr_db.unwrap_or(f64::INFINITY),
                     misclassified: cmp.hit_mismatches,
-                    exceptions: ix.signal_counters().total(),
-                    per_signal: Some(ix.signal_counters()),
+                    exceptions: ix.test_counters().total(),
+                    per_signal: Some(ix.test_counters()),
                 });
             }
         },
         TunedFormat::Uniform(f) => f,
     };
-    let dp = Datapath::new(uniform, algorithm);
-    let (test, exceptions) = if camera_unit {
-        let mut ix = CameraIntersector::new(dp);
-        let test = render(scene, &mut ix, &size, &mut |_, _| {}).map_err(|e| e.to_string())?;
-        (test, ix.counters().unwrap_or_default())
-    } else {
-        let mut ix = DatapathIntersector::new(dp);
-        let test = render(scene, &mut ix, &size, &mut |_, _| {}).map_err(|e| e.to_string())?;
-        (test, ix.counters().unwrap_or_default())
-    };
+    let mut ix = DatapathIntersector::new(Datapath::new(uniform, algorithm)).with_culling(culling);
+    if camera_unit {
+        ix = ix.with_camera_unit();
+    }
+    let test = render(scene, &mut ix, &size, &mut |_, _| {}).map_err(|e| e.to_string())?;
+    let exceptions = ix.counters().unwrap_or_default();
     let (cmp, _) = compare(&test, reference).map_err(|e| e.to_string())?;
     Ok(Measure {
         psnr_db: cmp.psnr_db.unwrap_or(f64::INFINITY),
@@ -313,13 +343,15 @@ fn measure_uncached(
     })
 }
 
-/// The f64 reference of `scene` at `size` and the ranges it observed for `algorithm`.
+/// The f64 reference of `scene` at `size` and the ranges it observed for `algorithm` over the
+/// (ray, object) pairs `culling` lets through.
 pub fn reference_and_ranges(
     scene: &Scene,
     algorithm: Algorithm,
+    culling: Culling,
     size: RenderOptions,
 ) -> Result<(Render, Ranges), String> {
-    let mut obs = ObservingIntersector::new(algorithm);
+    let mut obs = ObservingIntersector::new(algorithm).with_culling(culling);
     let r = render(scene, &mut obs, &size, &mut |_, _| {}).map_err(|e| e.to_string())?;
     Ok((r, obs.ranges()))
 }
@@ -333,6 +365,7 @@ fn pixels(s: RenderOptions) -> u64 {
 struct Judge<'a> {
     scene: &'a Scene,
     config: &'a TuneConfig,
+    culling: Culling,
     reference: &'a Render,
     evaluations: u32,
 }
@@ -345,6 +378,7 @@ impl Judge<'_> {
             &TunedFormat::Signals(*f),
             self.config.algorithm,
             self.config.camera_unit(),
+            self.culling,
             self.config.size,
             self.reference,
         )?;
@@ -355,6 +389,7 @@ impl Judge<'_> {
 struct Search<'a> {
     scene: &'a Scene,
     config: &'a TuneConfig,
+    culling: Culling,
     reference: Render,
     misclassified_bound: Option<u64>,
     evaluations: u32,
@@ -368,6 +403,7 @@ impl Search<'_> {
             &TunedFormat::Signals(*f),
             self.config.algorithm,
             self.config.camera_unit(),
+            self.culling,
             self.config.search_size,
             &self.reference,
         )?;
@@ -407,8 +443,14 @@ pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
     let shapes = scene.shapes();
     let paths = paths_of(&shapes);
     let alg = config.algorithm;
-    let (full_ref, mut ranges) = reference_and_ranges(scene, alg, config.size)?;
-    let (search_ref, _) = reference_and_ranges(scene, alg, config.search_size)?;
+    let culling = config.culling(shapes.len());
+    let (full_ref, mut ranges) = reference_and_ranges(
+        scene,
+        alg,
+        config.observed_culling(shapes.len()),
+        config.size,
+    )?;
+    let (search_ref, _) = reference_and_ranges(scene, alg, culling, config.search_size)?;
     // The camera unit's rays (a perspective camera: the renderer asks an engine for a row's
     // primary rays only then).
     let camera_rays =
@@ -455,6 +497,7 @@ pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
     let mut search = Search {
         scene,
         config,
+        culling,
         reference: search_ref,
         misclassified_bound: bound,
         evaluations: 0,
@@ -493,6 +536,7 @@ pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
     let mut full = Judge {
         scene,
         config,
+        culling,
         reference: &full_ref,
         evaluations: 0,
     };
@@ -583,6 +627,7 @@ pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
                 &format,
                 alg,
                 config.camera_unit(),
+                culling,
                 config.size,
                 &full_ref,
             )?;
