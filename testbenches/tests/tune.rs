@@ -10,10 +10,11 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use common::{for_cases, RngExt};
+use modules::accel::Design;
 use modules::tuning::{Signal, TunedFormat};
-use testbenches::render::RenderOptions;
+use testbenches::render::{Culling, RenderOptions};
 use testbenches::scene::{parse_file, parse_str, Scene};
-use testbenches::tune::{tune, TuneConfig, TuneOutcome};
+use testbenches::tune::{tune, TuneConfig, TuneOutcome, EXHAUSTIVE_MAX_OBJECTS};
 
 fn scene(name: &str) -> Scene {
     let p = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -463,4 +464,38 @@ fn auto_is_the_search_and_respects_the_design() {
         assert_eq!(out.stats.format_requested, "auto", "{design}");
         assert_eq!(out.stats.format, first.format.to_string(), "{design}");
     }
+}
+
+/// A small mesh (`mesh.pov`: a terrain, an icosahedron, a dome and a triangle over a plane, 222
+/// objects) is searched through the hierarchy on a design with a traversal unit and on one
+/// without (more than `EXHAUSTIVE_MAX_OBJECTS` objects), deterministically, and the choice
+/// meets the requirement; the shipped sphere scenes stay exhaustive without one.
+#[test]
+fn a_small_mesh_is_searched_through_the_hierarchy() {
+    let s = scene("mesh.pov");
+    assert!(s.shapes().len() > EXHAUSTIVE_MAX_OBJECTS);
+    let size = RenderOptions {
+        width: 32,
+        height: 24,
+    };
+    for design in [Design::seed_parallel(), Design::preset("bvh").unwrap()] {
+        let cfg = TuneConfig::for_design(size, design);
+        let a = tune(&s, &cfg).unwrap();
+        let what = format!("mesh.pov on {}", design.name());
+        assert_eq!(a.culling, Culling::Hierarchy, "{what}");
+        let observed = if cfg.traversal_unit() {
+            Culling::Hierarchy
+        } else {
+            Culling::Exhaustive
+        };
+        assert_eq!(a.observed, observed, "{what}");
+        assert_eq!(a, tune(&s, &cfg).unwrap(), "{what}: two runs differ");
+        check_requirement(&what, &a);
+        assert!(a.chosen().meets, "{what}: {:?}", a.chosen());
+    }
+    let small = TuneConfig::new(size);
+    assert_eq!(
+        small.culling(scene("spheres.pov").shapes().len()),
+        Culling::Exhaustive
+    );
 }

@@ -18,7 +18,7 @@ use super::render::scene_path;
 use super::stdout::stdout;
 use crate::job::{self, JobConfig};
 use crate::output::{self, Staged};
-use crate::render::RenderOptions;
+use crate::render::{Culling, RenderOptions};
 use crate::scene::parse_file;
 use crate::tune::{
     self, measure, meets, paths_of, reference_and_ranges, TuneConfig, TuneOutcome,
@@ -137,6 +137,9 @@ pub fn run_tune(args: &TuneArgs) -> Result<(), CliError> {
         .map_err(CliError::Failure)?;
         let r = format_resources(design, &format, args.algorithm, paths_of(&scene.shapes()));
         w(&mut out, format!("measure {what}: {format}"))?;
+        if let Some(note) = culling_note(&config, scene.shapes().len()) {
+            w(&mut out, note)?;
+        }
         w(
             &mut out,
             format!(
@@ -247,6 +250,9 @@ pub fn run_tune(args: &TuneArgs) -> Result<(), CliError> {
         .map(|s| format!("{s} {}", outcome.int_bits[s.index()]))
         .collect();
     w(&mut out, format!("integer bits: {}", bits.join(", ")))?;
+    if let Some(note) = culling_note(&config, scene.shapes().len()) {
+        w(&mut out, note)?;
+    }
     w(
         &mut out,
         format!(
@@ -350,6 +356,25 @@ pub fn run_tune(args: &TuneArgs) -> Result<(), CliError> {
         wall.as_secs_f64()
     );
     stdout(&out)
+}
+
+/// What the output says when the measures cull through the hierarchy (docs/tuning.md,
+/// "Culling"): nothing when every ray meets every object.
+fn culling_note(config: &TuneConfig, objects: usize) -> Option<String> {
+    match config.culling(objects) {
+        Culling::Exhaustive => None,
+        Culling::Hierarchy if config.traversal_unit() => Some(
+            "culling: each ray is tested against the objects whose leaf boxes it reaches, as \
+             the traversal unit does (ranges observed over those pairs)"
+                .to_string(),
+        ),
+        Culling::Hierarchy => Some(format!(
+            "culling: {objects} objects (more than {}): each ray is tested against the objects \
+             whose leaf boxes it reaches, though this design tests every object: a hit a format \
+             gives outside an object's box is not seen (ranges observed over every pair)",
+            tune::EXHAUSTIVE_MAX_OBJECTS
+        )),
+    }
 }
 
 /// The stored summary when `dir` holds a complete result of the search `key` names.

@@ -4,7 +4,9 @@
 //! The cache is one JSON file per search in the directory the caller names (the CLI's
 //! `out/tune-auto/`), named by the SHA-256 of the search's key: the rtaccel version, the
 //! scene's content (every camera, light, object and setting as parsed, not its file name),
-//! the sizes, the design file's text, the algorithm and the target. A file whose key differs
+//! the sizes, the design file's text, the algorithm, the target and how a measure culls
+//! ([`super::MEASURE_RULE`] and the culling of the measures and of the range analysis), so a
+//! result of an older measure is never read back. A file whose key differs
 //! (a hash collision, a hand edit) or does not parse is searched again and replaced; files
 //! are written whole and renamed, so concurrent runs see either no file or a complete one.
 //!
@@ -36,7 +38,7 @@ use modules::Algorithm;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-use super::{scene_digest, tune, TuneConfig};
+use super::{scene_digest, tune, TuneConfig, MEASURE_RULE};
 use crate::render::RenderOptions;
 use crate::scene::Scene;
 
@@ -114,7 +116,8 @@ pub fn search_key(scene: &Scene, config: &TuneConfig) -> String {
         .collect();
     format!(
         "rtaccel {}\nscene content sha256 {}\nsize {}x{}\nsearch size {}x{}\ndesign {} sha256 {}\n\
-         per signal {}\nalgorithm {}\ntarget psnr db {:?}\nmax misclassified {:?}\n",
+         per signal {}\nalgorithm {}\ntarget psnr db {:?}\nmax misclassified {:?}\n\
+         measure rule {} culling {} observed {}\n",
         env!("CARGO_PKG_VERSION"),
         content,
         config.size.width,
@@ -127,6 +130,9 @@ pub fn search_key(scene: &Scene, config: &TuneConfig) -> String {
         config.algorithm,
         config.target_psnr_db,
         config.max_misclassified,
+        MEASURE_RULE,
+        config.culling(scene.shapes().len()).name(),
+        config.observed_culling().name(),
     )
 }
 

@@ -137,7 +137,7 @@ mod tests {
     use modules::tuning::{Signal, SignalFormat, SignalFormats};
 
     use super::*;
-    use crate::render::{render, DatapathIntersector, Render, RenderOptions};
+    use crate::render::{render, Render, RenderOptions};
     use crate::scene::{parse_file, Scene};
 
     fn scene(name: &str) -> Scene {

@@ -45,6 +45,26 @@
 //! With [`TuneConfig::per_signal`] false steps 2 and 3 are skipped and the candidates are
 //! the uniform formats.
 //!
+//! # Culling
+//! A measure tests each ray through the format under test against every object
+//! ([`Culling::Exhaustive`]) or only against the objects of the leaves of a hierarchy over
+//! the loaded shapes that the ray reaches ([`Culling::Hierarchy`], the rule in
+//! [`crate::render`]'s intersector docs: nearest by `keep_nearest` over them in index order,
+//! on equal depths the lowest index, whatever order the leaves are found in). The boxes are
+//! `f64` rounded outwards, so a culled test cannot give a correct hit: what culling drops is
+//! a hit that lies outside its loaded shape's box (a bad format's spurious far-off hit) and
+//! the exceptions of culled tests. [`TuneConfig::culling`]: on a design with a traversal unit
+//! the hierarchy always (that is what its hardware does: an object whose leaf box the ray
+//! misses is never tested); on a design without one, every object up to
+//! [`EXHAUSTIVE_MAX_OBJECTS`] objects (what the hardware does, and cheap), the hierarchy
+//! beyond (a mesh of hundreds of triangles; `rtaccel tune` says so). On `seed.pov` and
+//! `mesh.pov` at 80x60 the choices of `seed-parallel` and `seed-raygen` measured both ways are
+//! the same (only candidates below 30 dB moved, by a few hundredths of a dB). The range
+//! analysis observes the pairs the design tests: with a traversal unit the hierarchy's
+//! (narrower ranges than every pair: a ray far from a sphere never reaches its intersect
+//! test), else every pair, whatever the culling of the measures
+//! ([`TuneConfig::observed_culling`]).
+//!
 //! Every step is deterministic: same scene, size, design, algorithm and target, same result.
 
 pub mod auto;
@@ -92,8 +112,13 @@ pub const UNIFORM_CANDIDATES: [&str; 6] = ["f32", "q8.24", "q12.20", "q16.16", "
 /// from range analysis, the rest fraction bits (module docs).
 pub const TRAVERSAL_WORD_BITS: u32 = 32;
 /// Most objects a scene may have for a design without a traversal unit to be measured by
-/// testing every ray against every object (module docs, "Culling").
+/// testing every ray against every object, as the design does (module docs, "Culling"); the
+/// shipped scenes of up to five objects stay exhaustive, meshes (hundreds) do not.
 pub const EXHAUSTIVE_MAX_OBJECTS: usize = 64;
+/// The version of the measure's rule (culling, module docs) in the search's key
+/// ([`auto::search_key`]): bumped when a measure of the same description may change, so that
+/// stored results of the old rule are searched again. 1: every object always; 2: culling.
+pub const MEASURE_RULE: u32 = 2;
 /// Default PSNR target against the f64 reference, dB.
 pub const DEFAULT_TARGET_PSNR_DB: f64 = 50.0;
 
@@ -156,11 +181,9 @@ impl TuneConfig {
     }
 
     /// Which objects each ray of a measure is tested against in a scene of `objects` objects
-    /// (module docs, "Culling").
+    /// (module docs, "Culling"): through the hierarchy on a design with a traversal unit or
+    /// beyond [`EXHAUSTIVE_MAX_OBJECTS`] objects, else every object.
     pub fn culling(&self, objects: usize) -> Culling {
-        if std::env::var_os("RTACCEL_TUNE_HIERARCHY").is_some() {
-            return Culling::Hierarchy;
-        }
         if self.traversal_unit() || objects > EXHAUSTIVE_MAX_OBJECTS {
             Culling::Hierarchy
         } else {
@@ -168,9 +191,15 @@ impl TuneConfig {
         }
     }
 
-    /// Which (ray, object) pairs the range analysis observes (module docs, "Culling").
-    pub fn observed_culling(&self, objects: usize) -> Culling {
-        self.culling(objects)
+    /// Which (ray, object) pairs the range analysis observes (module docs, "Culling"): those
+    /// the hierarchy lets through on a design with a traversal unit (the only pairs its
+    /// intersect units see), else every pair, as the design tests them.
+    pub fn observed_culling(&self) -> Culling {
+        if self.traversal_unit() {
+            Culling::Hierarchy
+        } else {
+            Culling::Exhaustive
+        }
     }
 }
 
@@ -225,6 +254,10 @@ pub struct TuneOutcome {
     pub search_evaluations: u32,
     /// Renders of the full image in step 3.
     pub full_evaluations: u32,
+    /// Which objects each measured ray was tested against ([`TuneConfig::culling`]).
+    pub culling: Culling,
+    /// Which pairs the range analysis observed ([`TuneConfig::observed_culling`]).
+    pub observed: Culling,
 }
 
 impl TuneOutcome {
@@ -444,12 +477,8 @@ pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
     let paths = paths_of(&shapes);
     let alg = config.algorithm;
     let culling = config.culling(shapes.len());
-    let (full_ref, mut ranges) = reference_and_ranges(
-        scene,
-        alg,
-        config.observed_culling(shapes.len()),
-        config.size,
-    )?;
+    let (full_ref, mut ranges) =
+        reference_and_ranges(scene, alg, config.observed_culling(), config.size)?;
     let (search_ref, _) = reference_and_ranges(scene, alg, culling, config.search_size)?;
     // The camera unit's rays (a perspective camera: the renderer asks an engine for a row's
     // primary rays only then).
@@ -654,6 +683,8 @@ pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
         used,
         search_evaluations: search.evaluations,
         full_evaluations,
+        culling,
+        observed: config.observed_culling(),
     })
 }
 
