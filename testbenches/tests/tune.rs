@@ -469,7 +469,8 @@ fn auto_is_the_search_and_respects_the_design() {
 /// A small mesh (`mesh.pov`: a terrain, an icosahedron, a dome and a triangle over a plane, 222
 /// objects) is searched through the hierarchy on a design with a traversal unit and on one
 /// without (more than `EXHAUSTIVE_MAX_OBJECTS` objects), deterministically, and the choice
-/// meets the requirement; the shipped sphere scenes stay exhaustive without one.
+/// meets the requirement; without a traversal unit the choice is the one every ray tested
+/// against every object gives; the shipped sphere scenes stay exhaustive without one.
 #[test]
 fn a_small_mesh_is_searched_through_the_hierarchy() {
     let s = scene("mesh.pov");
@@ -493,6 +494,20 @@ fn a_small_mesh_is_searched_through_the_hierarchy() {
         check_requirement(&what, &a);
         assert!(a.chosen().meets, "{what}: {:?}", a.chosen());
     }
+    // Without a traversal unit the hierarchy's choice is the exhaustive test's.
+    let culled = tune(&s, &TuneConfig::new(size)).unwrap();
+    let exhaustive = TuneConfig {
+        exhaustive_max_objects: usize::MAX,
+        ..TuneConfig::new(size)
+    };
+    let every = tune(&s, &exhaustive).unwrap();
+    assert_eq!(every.culling, Culling::Exhaustive);
+    let (a, b) = (culled.chosen(), every.chosen());
+    assert_eq!(
+        (&a.label, a.format, a.resources, a.measure.misclassified),
+        (&b.label, b.format, b.resources, b.measure.misclassified),
+        "mesh.pov: the choice depends on the culling"
+    );
     let small = TuneConfig::new(size);
     assert_eq!(
         small.culling(scene("spheres.pov").shapes().len()),

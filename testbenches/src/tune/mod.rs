@@ -57,9 +57,8 @@
 //! the hierarchy always (that is what its hardware does: an object whose leaf box the ray
 //! misses is never tested); on a design without one, every object up to
 //! [`EXHAUSTIVE_MAX_OBJECTS`] objects (what the hardware does, and cheap), the hierarchy
-//! beyond (a mesh of hundreds of triangles; `rtaccel tune` says so). On `seed.pov` and
-//! `mesh.pov` at 80x60 the choices of `seed-parallel` and `seed-raygen` measured both ways are
-//! the same (only candidates below 30 dB moved, by a few hundredths of a dB). The range
+//! beyond (a mesh of hundreds of triangles; `rtaccel tune` says so). On `mesh.pov` the
+//! choice of `seed-parallel` is the same both ways (a test checks it). The range
 //! analysis observes the pairs the design tests: with a traversal unit the hierarchy's
 //! (narrower ranges than every pair: a ray far from a sphere never reaches its intersect
 //! test), else every pair, whatever the culling of the measures
@@ -111,9 +110,10 @@ pub const UNIFORM_CANDIDATES: [&str; 6] = ["f32", "q8.24", "q12.20", "q16.16", "
 /// Word length of the traversal unit's groups (`box`, `inv`, `slab`): their integer bits
 /// from range analysis, the rest fraction bits (module docs).
 pub const TRAVERSAL_WORD_BITS: u32 = 32;
-/// Most objects a scene may have for a design without a traversal unit to be measured by
-/// testing every ray against every object, as the design does (module docs, "Culling"); the
-/// shipped scenes of up to five objects stay exhaustive, meshes (hundreds) do not.
+/// [`TuneConfig::exhaustive_max_objects`]'s default: most objects a scene may have for a
+/// design without a traversal unit to be measured by testing every ray against every object,
+/// as the design does (module docs, "Culling"); the shipped scenes of up to five objects stay
+/// exhaustive, meshes (hundreds) do not.
 pub const EXHAUSTIVE_MAX_OBJECTS: usize = 64;
 /// The version of the measure's rule (culling, module docs) in the search's key
 /// ([`auto::search_key`]): bumped when a measure of the same description may change, so that
@@ -140,6 +140,10 @@ pub struct TuneConfig {
     pub max_misclassified: Option<u64>,
     /// Search per-signal formats (steps 2-3); false: only the uniform candidates.
     pub per_signal: bool,
+    /// Most objects a scene may have to be measured by testing every ray against every
+    /// object on a design without a traversal unit (module docs, "Culling"); `usize::MAX`:
+    /// always.
+    pub exhaustive_max_objects: usize,
 }
 
 impl TuneConfig {
@@ -157,6 +161,7 @@ impl TuneConfig {
             target_psnr_db: DEFAULT_TARGET_PSNR_DB,
             max_misclassified: None,
             per_signal: true,
+            exhaustive_max_objects: EXHAUSTIVE_MAX_OBJECTS,
         }
     }
 
@@ -182,9 +187,9 @@ impl TuneConfig {
 
     /// Which objects each ray of a measure is tested against in a scene of `objects` objects
     /// (module docs, "Culling"): through the hierarchy on a design with a traversal unit or
-    /// beyond [`EXHAUSTIVE_MAX_OBJECTS`] objects, else every object.
+    /// beyond [`TuneConfig::exhaustive_max_objects`] objects, else every object.
     pub fn culling(&self, objects: usize) -> Culling {
-        if self.traversal_unit() || objects > EXHAUSTIVE_MAX_OBJECTS {
+        if self.traversal_unit() || objects > self.exhaustive_max_objects {
             Culling::Hierarchy
         } else {
             Culling::Exhaustive
