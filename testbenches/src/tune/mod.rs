@@ -45,6 +45,25 @@
 //! With [`TuneConfig::per_signal`] false steps 2 and 3 are skipped and the candidates are
 //! the uniform formats.
 //!
+//! # Culling
+//! A measure tests each ray through the format under test against every object
+//! ([`Culling::Exhaustive`]) or only against the objects of the leaves of a hierarchy over
+//! the loaded shapes that the ray reaches ([`Culling::Hierarchy`], the rule in
+//! [`crate::render`]'s intersector docs: nearest by `keep_nearest` over them in index order,
+//! on equal depths the lowest index, whatever order the leaves are found in). The boxes are
+//! `f64` rounded outwards, so a culled test cannot give a correct hit: what culling drops is
+//! a hit that lies outside its loaded shape's box (a bad format's spurious far-off hit) and
+//! the exceptions of culled tests. [`TuneConfig::culling`]: on a design with a traversal unit
+//! the hierarchy always (that is what its hardware does: an object whose leaf box the ray
+//! misses is never tested); on a design without one, every object up to
+//! [`EXHAUSTIVE_MAX_OBJECTS`] objects (what the hardware does, and cheap), the hierarchy
+//! beyond (a mesh of hundreds of triangles; `rtaccel tune` says so). On `mesh.pov` the
+//! choice of `seed-parallel` is the same both ways (a test checks it). The range
+//! analysis observes the pairs the design tests: with a traversal unit the hierarchy's
+//! (narrower ranges than every pair: a ray far from a sphere never reaches its intersect
+//! test), else every pair, whatever the culling of the measures
+//! ([`TuneConfig::observed_culling`]).
+//!
 //! Every step is deterministic: same scene, size, design, algorithm and target, same result.
 
 pub mod auto;
@@ -67,11 +86,11 @@ use std::collections::HashMap;
 use std::sync::{LazyLock, Mutex};
 
 use crate::render::{
-    compare, render, DatapathIntersector, Intersector as _, Render, RenderOptions,
+    compare, render, Culling, DatapathIntersector, Intersector as _, Render, RenderOptions,
 };
 use crate::scene::Scene;
 
-pub use intersector::{CameraIntersector, MixedIntersector, ObservingIntersector};
+pub use intersector::{MixedIntersector, ObservingIntersector};
 
 /// Fraction bits every group starts the search with.
 pub const START_FRAC_BITS: u32 = 40;
@@ -91,6 +110,15 @@ pub const UNIFORM_CANDIDATES: [&str; 6] = ["f32", "q8.24", "q12.20", "q16.16", "
 /// Word length of the traversal unit's groups (`box`, `inv`, `slab`): their integer bits
 /// from range analysis, the rest fraction bits (module docs).
 pub const TRAVERSAL_WORD_BITS: u32 = 32;
+/// [`TuneConfig::exhaustive_max_objects`]'s default: most objects a scene may have for a
+/// design without a traversal unit to be measured by testing every ray against every object,
+/// as the design does (module docs, "Culling"); the shipped scenes of up to five objects stay
+/// exhaustive, meshes (hundreds) do not.
+pub const EXHAUSTIVE_MAX_OBJECTS: usize = 64;
+/// The version of the measure's rule (culling, module docs) in the search's key
+/// ([`auto::search_key`]): bumped when a measure of the same description may change, so that
+/// stored results of the old rule are searched again. 1: every object always; 2: culling.
+pub const MEASURE_RULE: u32 = 2;
 /// Default PSNR target against the f64 reference, dB.
 pub const DEFAULT_TARGET_PSNR_DB: f64 = 50.0;
 
@@ -112,6 +140,10 @@ pub struct TuneConfig {
     pub max_misclassified: Option<u64>,
     /// Search per-signal formats (steps 2-3); false: only the uniform candidates.
     pub per_signal: bool,
+    /// Most objects a scene may have to be measured by testing every ray against every
+    /// object on a design without a traversal unit (module docs, "Culling"); `usize::MAX`:
+    /// always.
+    pub exhaustive_max_objects: usize,
 }
 
 impl TuneConfig {
@@ -129,6 +161,7 @@ impl TuneConfig {
             target_psnr_db: DEFAULT_TARGET_PSNR_DB,
             max_misclassified: None,
             per_signal: true,
+            exhaustive_max_objects: EXHAUSTIVE_MAX_OBJECTS,
         }
     }
 
@@ -150,6 +183,28 @@ impl TuneConfig {
     /// Whether the design has a traversal unit (its groups are set by rule, module docs).
     pub fn traversal_unit(&self) -> bool {
         self.design.spec().traversal.is_some()
+    }
+
+    /// Which objects each ray of a measure is tested against in a scene of `objects` objects
+    /// (module docs, "Culling"): through the hierarchy on a design with a traversal unit or
+    /// beyond [`TuneConfig::exhaustive_max_objects`] objects, else every object.
+    pub fn culling(&self, objects: usize) -> Culling {
+        if self.traversal_unit() || objects > self.exhaustive_max_objects {
+            Culling::Hierarchy
+        } else {
+            Culling::Exhaustive
+        }
+    }
+
+    /// Which (ray, object) pairs the range analysis observes (module docs, "Culling"): those
+    /// the hierarchy lets through on a design with a traversal unit (the only pairs its
+    /// intersect units see), else every pair, as the design tests them.
+    pub fn observed_culling(&self) -> Culling {
+        if self.traversal_unit() {
+            Culling::Hierarchy
+        } else {
+            Culling::Exhaustive
+        }
     }
 }
 
@@ -204,6 +259,10 @@ pub struct TuneOutcome {
     pub search_evaluations: u32,
     /// Renders of the full image in step 3.
     pub full_evaluations: u32,
+    /// Which objects each measured ray was tested against ([`TuneConfig::culling`]).
+    pub culling: Culling,
+    /// Which pairs the range analysis observed ([`TuneConfig::observed_culling`]).
+    pub observed: Culling,
 }
 
 impl TuneOutcome {
@@ -221,7 +280,7 @@ pub fn paths_of(shapes: &[Shape]) -> Paths {
 /// Measures already made by this process, by scene content, description, algorithm and size:
 /// a render is deterministic, and searches for several designs of one scene (a report's
 /// `auto` rows) measure mostly the same descriptions.
-type MeasureKey = ([u8; 32], TunedFormat, Algorithm, bool, u32, u32);
+type MeasureKey = ([u8; 32], TunedFormat, Algorithm, bool, Culling, u32, u32);
 static MEASURED: LazyLock<Mutex<HashMap<MeasureKey, Measure>>> =
     LazyLock::new(|| Mutex::new(HashMap::new()));
 
@@ -237,12 +296,14 @@ pub fn scene_digest(scene: &Scene) -> [u8; 32] {
 
 /// Renders `scene` at `size` with `format` and compares with `reference` (which must be the
 /// f64 reference of `scene` at `size`, as [`reference_and_ranges`] renders it); with
-/// `camera_unit` the primary rays are the camera unit's in `format`.
+/// `camera_unit` the primary rays are the camera unit's in `format`; each ray is tested
+/// against the objects `culling` gives ([`TuneConfig::culling`]).
 pub fn measure(
     scene: &Scene,
     format: &TunedFormat,
     algorithm: Algorithm,
     camera_unit: bool,
+    culling: Culling,
     size: RenderOptions,
     reference: &Render,
 ) -> Result<Measure, String> {
@@ -251,13 +312,22 @@ pub fn measure(
         *format,
         algorithm,
         camera_unit,
+        culling,
         size.width,
         size.height,
     );
     if let Some(m) = MEASURED.lock().ok().and_then(|m| m.get(&key).copied()) {
         return Ok(m);
     }
-    let m = measure_uncached(scene, format, algorithm, camera_unit, size, reference)?;
+    let m = measure_uncached(
+        scene,
+        format,
+        algorithm,
+        camera_unit,
+        culling,
+        size,
+        reference,
+    )?;
     if let Ok(mut map) = MEASURED.lock() {
         map.insert(key, m);
     }
@@ -269,6 +339,7 @@ fn measure_uncached(
     format: &TunedFormat,
     algorithm: Algorithm,
     camera_unit: bool,
+    culling: Culling,
     size: RenderOptions,
     reference: &Render,
 ) -> Result<Measure, String> {
@@ -277,7 +348,8 @@ fn measure_uncached(
             // The uniform datapath (faster; the same bits, see `uniform_is_the_uniform_datapath`).
             Some(ff) => Format::Fixed(ff),
             None => {
-                let mut ix = MixedIntersector::new(MixedDatapath::new(g, algorithm));
+                let mut ix =
+                    MixedIntersector::new(MixedDatapath::new(g, algorithm)).with_culling(culling);
                 if camera_unit {
                     ix = ix.with_camera_unit();
                 }
@@ -287,23 +359,19 @@ fn measure_uncached(
                 return Ok(Measure {
                     psnr_db: cmp.psnr_db.unwrap_or(f64::INFINITY),
                     misclassified: cmp.hit_mismatches,
-                    exceptions: ix.signal_counters().total(),
-                    per_signal: Some(ix.signal_counters()),
+                    exceptions: ix.test_counters().total(),
+                    per_signal: Some(ix.test_counters()),
                 });
             }
         },
         TunedFormat::Uniform(f) => f,
     };
-    let dp = Datapath::new(uniform, algorithm);
-    let (test, exceptions) = if camera_unit {
-        let mut ix = CameraIntersector::new(dp);
-        let test = render(scene, &mut ix, &size, &mut |_, _| {}).map_err(|e| e.to_string())?;
-        (test, ix.counters().unwrap_or_default())
-    } else {
-        let mut ix = DatapathIntersector::new(dp);
-        let test = render(scene, &mut ix, &size, &mut |_, _| {}).map_err(|e| e.to_string())?;
-        (test, ix.counters().unwrap_or_default())
-    };
+    let mut ix = DatapathIntersector::new(Datapath::new(uniform, algorithm)).with_culling(culling);
+    if camera_unit {
+        ix = ix.with_camera_unit();
+    }
+    let test = render(scene, &mut ix, &size, &mut |_, _| {}).map_err(|e| e.to_string())?;
+    let exceptions = ix.counters().unwrap_or_default();
     let (cmp, _) = compare(&test, reference).map_err(|e| e.to_string())?;
     Ok(Measure {
         psnr_db: cmp.psnr_db.unwrap_or(f64::INFINITY),
@@ -313,13 +381,15 @@ fn measure_uncached(
     })
 }
 
-/// The f64 reference of `scene` at `size` and the ranges it observed for `algorithm`.
+/// The f64 reference of `scene` at `size` and the ranges it observed for `algorithm` over the
+/// (ray, object) pairs `culling` lets through.
 pub fn reference_and_ranges(
     scene: &Scene,
     algorithm: Algorithm,
+    culling: Culling,
     size: RenderOptions,
 ) -> Result<(Render, Ranges), String> {
-    let mut obs = ObservingIntersector::new(algorithm);
+    let mut obs = ObservingIntersector::new(algorithm).with_culling(culling);
     let r = render(scene, &mut obs, &size, &mut |_, _| {}).map_err(|e| e.to_string())?;
     Ok((r, obs.ranges()))
 }
@@ -333,6 +403,7 @@ fn pixels(s: RenderOptions) -> u64 {
 struct Judge<'a> {
     scene: &'a Scene,
     config: &'a TuneConfig,
+    culling: Culling,
     reference: &'a Render,
     evaluations: u32,
 }
@@ -345,6 +416,7 @@ impl Judge<'_> {
             &TunedFormat::Signals(*f),
             self.config.algorithm,
             self.config.camera_unit(),
+            self.culling,
             self.config.size,
             self.reference,
         )?;
@@ -355,6 +427,7 @@ impl Judge<'_> {
 struct Search<'a> {
     scene: &'a Scene,
     config: &'a TuneConfig,
+    culling: Culling,
     reference: Render,
     misclassified_bound: Option<u64>,
     evaluations: u32,
@@ -368,6 +441,7 @@ impl Search<'_> {
             &TunedFormat::Signals(*f),
             self.config.algorithm,
             self.config.camera_unit(),
+            self.culling,
             self.config.search_size,
             &self.reference,
         )?;
@@ -407,8 +481,10 @@ pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
     let shapes = scene.shapes();
     let paths = paths_of(&shapes);
     let alg = config.algorithm;
-    let (full_ref, mut ranges) = reference_and_ranges(scene, alg, config.size)?;
-    let (search_ref, _) = reference_and_ranges(scene, alg, config.search_size)?;
+    let culling = config.culling(shapes.len());
+    let (full_ref, mut ranges) =
+        reference_and_ranges(scene, alg, config.observed_culling(), config.size)?;
+    let (search_ref, _) = reference_and_ranges(scene, alg, culling, config.search_size)?;
     // The camera unit's rays (a perspective camera: the renderer asks an engine for a row's
     // primary rays only then).
     let camera_rays =
@@ -455,6 +531,7 @@ pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
     let mut search = Search {
         scene,
         config,
+        culling,
         reference: search_ref,
         misclassified_bound: bound,
         evaluations: 0,
@@ -493,6 +570,7 @@ pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
     let mut full = Judge {
         scene,
         config,
+        culling,
         reference: &full_ref,
         evaluations: 0,
     };
@@ -583,6 +661,7 @@ pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
                 &format,
                 alg,
                 config.camera_unit(),
+                culling,
                 config.size,
                 &full_ref,
             )?;
@@ -609,6 +688,8 @@ pub fn tune(scene: &Scene, config: &TuneConfig) -> Result<TuneOutcome, String> {
         used,
         search_evaluations: search.evaluations,
         full_evaluations,
+        culling,
+        observed: config.observed_culling(),
     })
 }
 
