@@ -39,8 +39,8 @@
 //! test's), so no render can judge them: on a design with a traversal unit each takes the
 //! integer bits of range analysis (the boxes' bounds, the rays' reciprocals up to
 //! [`modules::tuning::ranges::INV_BOUND`] beyond which the divider saturates conservatively,
-//! the depths seen) and fraction bits up to [`TRAVERSAL_WORD_BITS`], and they are costed in
-//! the nominal format as the traversal unit is ([`modules::tuning::cost`]).
+//! the depths seen) and fraction bits up to [`TRAVERSAL_WORD_BITS`], and the traversal unit
+//! is costed at their widths ([`modules::tuning::cost`]).
 //!
 //! With [`TuneConfig::per_signal`] false steps 2 and 3 are skipped and the candidates are
 //! the uniform formats.
