@@ -130,6 +130,31 @@ impl TriangleMesh {
         Arc::make_mut(&mut self.normal_indices).push(n);
     }
 
+    /// Adds a `triangle` or `smooth_triangle` (its vertices and normals stored once);
+    /// `false` for any other primitive, which is not added.
+    pub fn push_primitive(&mut self, p: &Primitive) -> bool {
+        match *p {
+            Primitive::Triangle { p1, p2, p3 } => {
+                let v = [p1, p2, p3].map(|p| self.vertex(p));
+                self.push_flat(v);
+            }
+            Primitive::SmoothTriangle {
+                p1,
+                n1,
+                p2,
+                n2,
+                p3,
+                n3,
+            } => {
+                let v = [p1, p2, p3].map(|p| self.vertex(p));
+                let n = [n1, n2, n3].map(|n| self.normal(n));
+                self.push_smooth(v, n);
+            }
+            _ => return false,
+        }
+        true
+    }
+
     /// Drops the lookup tables of [`Self::vertex`] and [`Self::normal`] once the mesh is read.
     pub fn finish(&mut self) {
         self.index = HashMap::new();

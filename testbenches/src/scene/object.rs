@@ -372,25 +372,8 @@ impl Parser {
             }
             self.expect(Tok::RBrace, "`}` to close the triangle")?;
             if !degenerate(&p) {
-                match p {
-                    Primitive::Triangle { p1, p2, p3 } => {
-                        let v = [p1, p2, p3].map(|p| mesh.vertex(p));
-                        mesh.push_flat(v);
-                    }
-                    Primitive::SmoothTriangle {
-                        p1,
-                        n1,
-                        p2,
-                        n2,
-                        p3,
-                        n3,
-                    } => {
-                        let v = [p1, p2, p3].map(|p| mesh.vertex(p));
-                        let n = [n1, n2, n3].map(|n| mesh.normal(n));
-                        mesh.push_smooth(v, n);
-                    }
-                    _ => unreachable!("a mesh holds triangles"),
-                }
+                // `primitive` parsed the `triangle` or `smooth_triangle` named above.
+                mesh.push_primitive(&p);
             } else {
                 eprintln!(
                     "{}: warning: degenerate triangle dropped from the mesh",

@@ -483,18 +483,9 @@ fn accel_mesh(o: &ObjectDef) -> Option<Arc<TriangleMesh>> {
     let mesh = match &o.kind {
         ObjKind::Mesh(mesh) => mesh,
         // A `smooth_triangle` on its own: a mesh of one, so that its normals reach shading.
-        ObjKind::Primitive(Primitive::SmoothTriangle {
-            p1,
-            n1,
-            p2,
-            n2,
-            p3,
-            n3,
-        }) => {
+        ObjKind::Primitive(p @ Primitive::SmoothTriangle { .. }) => {
             let mut m = TriangleMesh::default();
-            let v = [*p1, *p2, *p3].map(|p| m.vertex(p));
-            let n = [*n1, *n2, *n3].map(|n| m.normal(n));
-            m.push_smooth(v, n);
+            m.push_primitive(p);
             m.finish();
             one = Arc::new(m);
             &one
