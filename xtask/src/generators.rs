@@ -910,9 +910,10 @@ fn presets(t: &Tools) -> Result<String, Error> {
     Ok(fenced("text", &format!("$ rtaccel presets\n{stdout}")))
 }
 
-/// The scenes of the tuning table (many.pov's 251 objects make its search a minute long in
-/// release: it is left out).
-const TUNE_SCENES: &[&str] = &["seed", "spheres", "far", "grazing", "features"];
+/// The scenes of the tuning table (many.pov's 251 spheres make its search and its `at` runs
+/// long in the debug build that checks the table: it is left out; mesh.pov's triangles are
+/// measured through the hierarchy, a few seconds).
+const TUNE_SCENES: &[&str] = &["seed", "spheres", "far", "grazing", "features", "mesh"];
 
 /// The uniform formats `rtaccel tune` measures.
 const TUNE_UNIFORM: &[&str] = &["f32", "q8.24", "q12.20", "q16.16", "q20.12", "q24.8"];
