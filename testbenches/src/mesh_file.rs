@@ -427,8 +427,13 @@ impl Mesh {
     /// Bytes the host keeps for the mesh: positions and normals (three `f64`s each), and
     /// three `u32` indices per triangle for its vertices and, with normals, for its normals.
     pub fn host_bytes(&self) -> usize {
-        (self.vertices.len() + self.normals.len()) * std::mem::size_of::<DVec3>()
-            + (self.triangles.len() + self.normal_indices.len()) * std::mem::size_of::<[u32; 3]>()
+        self.store().host_bytes()
+    }
+
+    /// The model's triangles as the scene's mesh store, sharing the model's arrays.
+    pub fn store(&self) -> TriangleMesh {
+        TriangleMesh::flat(self.vertices.clone(), self.triangles.clone())
+            .with_normals(self.normals.clone(), self.normal_indices.clone())
     }
 
     /// The model as a scene for an image of `width` x `height` pixels: its triangles (one
@@ -438,10 +443,7 @@ impl Mesh {
         let framing = Framing::of(self, width, height)?;
         let mut objects = Objects::default();
         objects.push_mesh(
-            Arc::new(
-                TriangleMesh::flat(self.vertices.clone(), self.triangles.clone())
-                    .with_normals(self.normals.clone(), self.normal_indices.clone()),
-            ),
+            Arc::new(self.store()),
             0,
             Interior::default(),
             ObjectFlags::default(),

@@ -353,9 +353,12 @@ impl Scene {
 
     /// What the scene needs from an accelerator: shape paths, object count, coordinate range.
     pub fn needs(&self) -> SceneNeeds {
-        let count = |tag| self.objects.shapes().filter(|s| s.tag() == tag).count();
+        // One pass over the shapes (a mesh's are made from its vertices): counts by shape
+        // path and the coordinate range.
+        let mut count = [0usize; ShapeTag::ALL.len()];
         let mut shape_max_abs = 0.0f64;
         for shape in self.objects.shapes() {
+            count[shape.tag() as usize] += 1;
             let m = match shape {
                 Shape::Sphere { center, radius } => center.abs().max_element() + radius,
                 Shape::Plane { distance, .. } => distance.abs().max(1.0),
@@ -371,9 +374,9 @@ impl Scene {
         }
         SceneNeeds {
             objects: self.objects.len(),
-            spheres: count(ShapeTag::Sphere),
-            planes: count(ShapeTag::Plane),
-            triangles: count(ShapeTag::Triangle),
+            spheres: count[ShapeTag::Sphere as usize],
+            planes: count[ShapeTag::Plane as usize],
+            triangles: count[ShapeTag::Triangle as usize],
             host_objects: self.host_objects.len(),
             lights: self.lights.len(),
             shape_max_abs_coordinate: shape_max_abs,

@@ -6,14 +6,17 @@
 //! host's shading interpolates its normals at the hit point as triangle.cpp does
 //! ([`TriangleMesh::smooth_normal`]).
 //!
+//! A mesh is read through a [`MeshBuilder`], which shares equal vertices and normals:
+//!
 //! ```
 //! use glam::DVec3;
-//! use testbenches::scene::TriangleMesh;
-//! let mut m = TriangleMesh::default();
-//! let v = [DVec3::ZERO, DVec3::X, DVec3::Y].map(|p| m.vertex(p));
-//! m.push_flat(v);
-//! let n = [DVec3::Z, DVec3::Z, DVec3::new(0.0, 0.6, 0.8)].map(|p| m.normal(p));
-//! m.push_smooth(v, n);
+//! use testbenches::scene::MeshBuilder;
+//! let mut b = MeshBuilder::default();
+//! let v = [DVec3::ZERO, DVec3::X, DVec3::Y].map(|p| b.vertex(p));
+//! b.mesh.push_flat(v);
+//! let n = [DVec3::Z, DVec3::Z, DVec3::new(0.0, 0.6, 0.8)].map(|p| b.normal(p));
+//! b.mesh.push_smooth(v, n);
+//! let m = b.finish();
 //! assert_eq!((m.vertices.len(), m.len()), (3, 2)); // the vertices once
 //! assert_eq!(m.smooth_normal(0, DVec3::splat(0.25)), None); // flat
 //! let at_p3 = m.smooth_normal(1, DVec3::Y).unwrap();
@@ -44,14 +47,74 @@ pub struct TriangleMesh {
     /// Per triangle, its normals' indices into `normals` (`[u32::MAX; 3]` for a flat one);
     /// empty when no triangle is smooth.
     pub normal_indices: Arc<Vec<[u32; 3]>>,
-    /// Index of each vertex position already stored (while a `mesh { }` is read).
+}
+
+/// A [`TriangleMesh`] being read: the index of each vertex position and normal stored so far,
+/// so that equal ones (by their bits) are stored once, as POV-Ray's mesh parser shares them.
+#[derive(Debug, Default)]
+pub struct MeshBuilder {
+    /// The mesh so far.
+    pub mesh: TriangleMesh,
     index: HashMap<[u64; 3], u32>,
-    /// Index of each normal already stored.
     normal_index: HashMap<[u64; 3], u32>,
 }
 
 fn key(p: DVec3) -> [u64; 3] {
     p.to_array().map(f64::to_bits)
+}
+
+impl MeshBuilder {
+    /// The index of vertex position `p`, stored if it is new.
+    pub fn vertex(&mut self, p: DVec3) -> u32 {
+        let vertices = Arc::make_mut(&mut self.mesh.vertices);
+        *self.index.entry(key(p)).or_insert_with(|| {
+            vertices.push(p);
+            (vertices.len() - 1) as u32
+        })
+    }
+
+    /// The index of vertex normal `n` (normalized here, a zero one kept), stored if new.
+    pub fn normal(&mut self, n: DVec3) -> u32 {
+        let n = if n.length() == 0.0 { n } else { n.normalize() };
+        let normals = Arc::make_mut(&mut self.mesh.normals);
+        *self.normal_index.entry(key(n)).or_insert_with(|| {
+            normals.push(n);
+            (normals.len() - 1) as u32
+        })
+    }
+
+    /// Adds a `triangle` or `smooth_triangle` (its vertices and normals stored once);
+    /// `false` for any other primitive, which is not added.
+    pub fn push_primitive(&mut self, p: &Primitive) -> bool {
+        match *p {
+            Primitive::Triangle { p1, p2, p3 } => {
+                let v = [p1, p2, p3].map(|p| self.vertex(p));
+                self.mesh.push_flat(v);
+            }
+            Primitive::SmoothTriangle {
+                p1,
+                n1,
+                p2,
+                n2,
+                p3,
+                n3,
+            } => {
+                let v = [p1, p2, p3].map(|p| self.vertex(p));
+                let n = [n1, n2, n3].map(|n| self.normal(n));
+                self.mesh.push_smooth(v, n);
+            }
+            _ => return false,
+        }
+        true
+    }
+
+    /// The mesh, its arrays trimmed to their lengths.
+    pub fn finish(self) -> TriangleMesh {
+        let mut m = self.mesh;
+        Arc::make_mut(&mut m.vertices).shrink_to_fit();
+        Arc::make_mut(&mut m.triangles).shrink_to_fit();
+        m
+    }
 }
 
 impl TriangleMesh {
@@ -93,26 +156,6 @@ impl TriangleMesh {
         !self.normal_indices.is_empty()
     }
 
-    /// The index of vertex position `p`, stored if it is new (equal bits are one vertex, as
-    /// POV-Ray's mesh parser shares them).
-    pub fn vertex(&mut self, p: DVec3) -> u32 {
-        let vertices = Arc::make_mut(&mut self.vertices);
-        *self.index.entry(key(p)).or_insert_with(|| {
-            vertices.push(p);
-            (vertices.len() - 1) as u32
-        })
-    }
-
-    /// The index of vertex normal `n` (normalized here, a zero one kept), stored if new.
-    pub fn normal(&mut self, n: DVec3) -> u32 {
-        let n = if n.length() == 0.0 { n } else { n.normalize() };
-        let normals = Arc::make_mut(&mut self.normals);
-        *self.normal_index.entry(key(n)).or_insert_with(|| {
-            normals.push(n);
-            (normals.len() - 1) as u32
-        })
-    }
-
     /// Adds a flat triangle.
     pub fn push_flat(&mut self, v: [u32; 3]) {
         Arc::make_mut(&mut self.triangles).push(v);
@@ -121,46 +164,13 @@ impl TriangleMesh {
         }
     }
 
-    /// Adds a smooth triangle: vertices `v`, normals `n` (indices from [`Self::normal`]).
+    /// Adds a smooth triangle: vertices `v`, normals `n` (indices into `normals`).
     pub fn push_smooth(&mut self, v: [u32; 3], n: [u32; 3]) {
         if !self.is_smooth() {
             self.normal_indices = Arc::new(vec![FLAT; self.len()]);
         }
         Arc::make_mut(&mut self.triangles).push(v);
         Arc::make_mut(&mut self.normal_indices).push(n);
-    }
-
-    /// Adds a `triangle` or `smooth_triangle` (its vertices and normals stored once);
-    /// `false` for any other primitive, which is not added.
-    pub fn push_primitive(&mut self, p: &Primitive) -> bool {
-        match *p {
-            Primitive::Triangle { p1, p2, p3 } => {
-                let v = [p1, p2, p3].map(|p| self.vertex(p));
-                self.push_flat(v);
-            }
-            Primitive::SmoothTriangle {
-                p1,
-                n1,
-                p2,
-                n2,
-                p3,
-                n3,
-            } => {
-                let v = [p1, p2, p3].map(|p| self.vertex(p));
-                let n = [n1, n2, n3].map(|n| self.normal(n));
-                self.push_smooth(v, n);
-            }
-            _ => return false,
-        }
-        true
-    }
-
-    /// Drops the lookup tables of [`Self::vertex`] and [`Self::normal`] once the mesh is read.
-    pub fn finish(&mut self) {
-        self.index = HashMap::new();
-        self.normal_index = HashMap::new();
-        Arc::make_mut(&mut self.vertices).shrink_to_fit();
-        Arc::make_mut(&mut self.triangles).shrink_to_fit();
     }
 
     /// The vertex positions of triangle `k`.
@@ -320,15 +330,16 @@ mod tests {
     /// smooth triangle does (interpolation in object space, the normal transformed).
     #[test]
     fn a_transformed_smooth_mesh_shades_as_the_object_space_triangle() {
-        let mut m = TriangleMesh::default();
-        let v = [DVec3::ZERO, DVec3::X, DVec3::Y].map(|p| m.vertex(p));
+        let mut b = MeshBuilder::default();
+        let v = [DVec3::ZERO, DVec3::X, DVec3::Y].map(|p| b.vertex(p));
         let n = [
             DVec3::Z,
             DVec3::new(0.3, 0.0, 1.0),
             DVec3::new(0.0, -0.4, 1.0),
         ]
-        .map(|n| m.normal(n));
-        m.push_smooth(v, n);
+        .map(|n| b.normal(n));
+        b.mesh.push_smooth(v, n);
+        let m = b.finish();
         let t = Transform::scale(DVec3::new(3.0, 0.5, 2.0))
             .then(&Transform::rotate(DVec3::new(20.0, 35.0, -10.0)))
             .then(&Transform::translate(DVec3::new(1.0, -2.0, 4.0)));

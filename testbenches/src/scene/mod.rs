@@ -61,7 +61,7 @@ pub use description::{
     SceneNeeds, TextureDef,
 };
 pub use error::{ErrorKind, LocatedError, SceneError, Span};
-pub use mesh::TriangleMesh;
+pub use mesh::{MeshBuilder, TriangleMesh};
 pub use objects::{Entry, MeshObject};
 pub use parser::{ParseOptions, DEFAULT_MAX_TOKENS};
 

@@ -10,7 +10,7 @@ use glam::DVec3;
 use super::description::{Light, TextureDef};
 use super::error::{ErrorKind, Span};
 use super::lexer::Tok;
-use super::mesh::TriangleMesh;
+use super::mesh::{MeshBuilder, TriangleMesh};
 pub(crate) use super::parsed::{CsgOp, ObjKind, ObjectDef};
 use super::parser::{PResult, Parser};
 use super::value::Value;
@@ -343,7 +343,7 @@ impl Parser {
 
     /// `mesh { triangle {...} smooth_triangle {...} ... inside_vector V }`.
     fn mesh(&mut self, span: Span) -> PResult<ObjectDef> {
-        let mut mesh = TriangleMesh::default();
+        let mut mesh = MeshBuilder::default();
         loop {
             let t = self.next()?;
             let w = match &t.kind {
@@ -381,8 +381,7 @@ impl Parser {
                 );
             }
         }
-        mesh.finish();
-        Ok(ObjectDef::new(ObjKind::Mesh(Arc::new(mesh)), span))
+        Ok(ObjectDef::new(ObjKind::Mesh(Arc::new(mesh.finish())), span))
     }
 
     /// `mesh2 { vertex_vectors {...} normal_vectors {...} face_indices {...} normal_indices {...} }`.

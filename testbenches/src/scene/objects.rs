@@ -10,20 +10,20 @@
 //! use std::sync::Arc;
 //! use glam::DVec3;
 //! use modules::geom::Shape;
-//! use testbenches::scene::{Interior, Object, ObjectFlags, Objects, TriangleMesh};
+//! use testbenches::scene::{Interior, MeshBuilder, Object, ObjectFlags, Objects};
 //! let ball = Object {
 //!     shape: Shape::Sphere { center: DVec3::ZERO, radius: 1.0 },
 //!     texture: 0,
 //!     interior: Interior::default(),
 //!     flags: ObjectFlags::default(),
 //! };
-//! let mut m = TriangleMesh::default();
+//! let mut m = MeshBuilder::default();
 //! let v = [DVec3::X, DVec3::Y, DVec3::Z, DVec3::ONE].map(|p| m.vertex(p));
-//! m.push_flat([v[0], v[1], v[2]]);
-//! m.push_flat([v[1], v[2], v[3]]);
+//! m.mesh.push_flat([v[0], v[1], v[2]]);
+//! m.mesh.push_flat([v[1], v[2], v[3]]);
 //! let mut objects = Objects::default();
 //! objects.push(ball);
-//! objects.push_mesh(Arc::new(m), 1, Interior::default(), ObjectFlags::default());
+//! objects.push_mesh(Arc::new(m.finish()), 1, Interior::default(), ObjectFlags::default());
 //! objects.push(ball);
 //! assert_eq!(objects.len(), 4);
 //! assert_eq!(objects.get(2).unwrap().shape, Shape::Triangle { p1: DVec3::Y, p2: DVec3::Z, p3: DVec3::ONE });

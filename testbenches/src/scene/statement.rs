@@ -15,7 +15,7 @@ use super::description::{
 use super::error::{ErrorKind, Span};
 use super::lexer::Tok;
 use super::material::transform_texture;
-use super::mesh::TriangleMesh;
+use super::mesh::{MeshBuilder, TriangleMesh};
 use super::object::{CsgOp, ObjKind, ObjectDef, OBJECT_KEYWORDS, UNSUPPORTED_SHAPES};
 use super::parser::{PResult, Parser};
 use super::settings::Globals;
@@ -484,10 +484,9 @@ fn accel_mesh(o: &ObjectDef) -> Option<Arc<TriangleMesh>> {
         ObjKind::Mesh(mesh) => mesh,
         // A `smooth_triangle` on its own: a mesh of one, so that its normals reach shading.
         ObjKind::Primitive(p @ Primitive::SmoothTriangle { .. }) => {
-            let mut m = TriangleMesh::default();
+            let mut m = MeshBuilder::default();
             m.push_primitive(p);
-            m.finish();
-            one = Arc::new(m);
+            one = Arc::new(m.finish());
             &one
         }
         _ => return None,
